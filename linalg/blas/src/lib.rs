@@ -1,0 +1,444 @@
+//! The level-2 and level-3 BLAS routines that Clarabel's PSD cones call, in safe Rust.
+//!
+//! This crate stands in for the crates.io `blas` crate (version 0.22, substituted through
+//! `[patch.crates-io]` in the workspace root). It exposes exactly the functions
+//! Clarabel 0.11 uses, with the same Rust signatures as the real wrappers, but instead of
+//! calling an external Fortran symbol (`dgemm_`, ...) each routine is implemented here.
+//! Consequences:
+//!
+//! * `cargo build` needs no system library;
+//! * no `#[no_mangle]` symbol is defined, so a `cdylib` that links Clarabel (the FMUs)
+//!   still exports only its own symbols.
+//!
+//! The functions are safe `fn`s; Clarabel calls them inside `unsafe` blocks written for
+//! the FFI version, which is allowed.
+//!
+//! # Conventions (identical to reference BLAS)
+//!
+//! * Matrices are column-major: element `(i, j)` of a matrix with leading dimension
+//!   `lda` is `a[i + j * lda]`, with `lda >= max(1, rows)`.
+//! * `trans` is `b'N'` (no transpose) or `b'T'`/`b'C'` (transpose; real data so `C = T`),
+//!   upper or lower case.
+//! * `uplo` is `b'U'` or `b'L'`: which triangle of a symmetric matrix is read (`symv`) or
+//!   written (`syrk`, `syr2k`); the other triangle is never touched.
+//! * When `beta == 0` the output is overwritten without being read, so NaN or garbage in
+//!   it does not propagate (as in reference BLAS).
+//! * Vector increments may be negative: the vector is then traversed from its end.
+//!
+//! Invalid arguments (a bad flag, a too-small leading dimension or slice) make reference
+//! BLAS call `xerbla`, which stops the program; here they panic with a message naming the
+//! routine and the argument. Clarabel never passes invalid arguments.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod scalar;
+
+pub use scalar::Scalar;
+
+/// Whether `op(A)` is `A` (false) or `A^T` (true), from a BLAS `trans` flag.
+fn transposed(routine: &str, flag: u8) -> bool {
+    match flag.to_ascii_uppercase() {
+        b'N' => false,
+        b'T' | b'C' => true,
+        other => panic!("{routine}: invalid trans flag {:?}", other as char),
+    }
+}
+
+/// Whether the upper triangle is meant (true) or the lower (false), from a `uplo` flag.
+fn upper(routine: &str, flag: u8) -> bool {
+    match flag.to_ascii_uppercase() {
+        b'U' => true,
+        b'L' => false,
+        other => panic!("{routine}: invalid uplo flag {:?}", other as char),
+    }
+}
+
+/// Check a column-major `rows x cols` operand with leading dimension `ld` fits in `len`.
+fn check_matrix(routine: &str, name: &str, rows: i32, cols: i32, ld: i32, len: usize) {
+    assert!(
+        rows >= 0 && cols >= 0,
+        "{routine}: negative dimension for {name}"
+    );
+    assert!(
+        ld >= rows.max(1),
+        "{routine}: leading dimension of {name} ({ld}) smaller than its rows ({rows})"
+    );
+    if rows > 0 && cols > 0 {
+        let needed = (cols as usize - 1) * ld as usize + rows as usize;
+        assert!(
+            len >= needed,
+            "{routine}: {name} has {len} elements, needs {needed}"
+        );
+    }
+}
+
+/// Index of element `k` (0-based) of a strided BLAS vector of length `n`.
+fn vidx(k: usize, n: usize, inc: i32) -> usize {
+    if inc > 0 {
+        k * inc as usize
+    } else {
+        (n - 1 - k) * inc.unsigned_abs() as usize
+    }
+}
+
+fn check_vector(routine: &str, name: &str, n: usize, inc: i32, len: usize) {
+    assert!(inc != 0, "{routine}: increment of {name} is zero");
+    if n > 0 {
+        let needed = (n - 1) * inc.unsigned_abs() as usize + 1;
+        assert!(
+            len >= needed,
+            "{routine}: {name} has {len} elements, needs {needed}"
+        );
+    }
+}
+
+/// `y <- beta * y` over `n` strided elements, without reading `y` when `beta == 0`.
+fn scale_vector<T: Scalar>(n: usize, beta: T, y: &mut [T], incy: i32) {
+    for k in 0..n {
+        let i = vidx(k, n, incy);
+        y[i] = if beta == T::ZERO {
+            T::ZERO
+        } else {
+            beta * y[i]
+        };
+    }
+}
+
+/// General matrix product: `C <- alpha * op(A) * op(B) + beta * C`, `C` being `m x n`
+/// and the inner dimension `k`.
+#[allow(clippy::too_many_arguments)]
+fn gemm<T: Scalar>(
+    transa: u8,
+    transb: u8,
+    m: i32,
+    n: i32,
+    k: i32,
+    alpha: T,
+    a: &[T],
+    lda: i32,
+    b: &[T],
+    ldb: i32,
+    beta: T,
+    c: &mut [T],
+    ldc: i32,
+) {
+    let ta = transposed("gemm", transa);
+    let tb = transposed("gemm", transb);
+    let (ar, ac) = if ta { (k, m) } else { (m, k) };
+    let (br, bc) = if tb { (n, k) } else { (k, n) };
+    check_matrix("gemm", "A", ar, ac, lda, a.len());
+    check_matrix("gemm", "B", br, bc, ldb, b.len());
+    check_matrix("gemm", "C", m, n, ldc, c.len());
+    let (m, n, k) = (m as usize, n as usize, k as usize);
+    let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
+    let opa = |i: usize, l: usize| if ta { a[l + i * lda] } else { a[i + l * lda] };
+    let opb = |l: usize, j: usize| if tb { b[j + l * ldb] } else { b[l + j * ldb] };
+    for j in 0..n {
+        for i in 0..m {
+            let mut acc = T::ZERO;
+            if alpha != T::ZERO {
+                for l in 0..k {
+                    acc += opa(i, l) * opb(l, j);
+                }
+            }
+            let cij = &mut c[i + j * ldc];
+            *cij = if beta == T::ZERO {
+                alpha * acc
+            } else {
+                alpha * acc + beta * *cij
+            };
+        }
+    }
+}
+
+/// General matrix-vector product: `y <- alpha * op(A) * x + beta * y`, `A` being `m x n`.
+#[allow(clippy::too_many_arguments)]
+fn gemv<T: Scalar>(
+    trans: u8,
+    m: i32,
+    n: i32,
+    alpha: T,
+    a: &[T],
+    lda: i32,
+    x: &[T],
+    incx: i32,
+    beta: T,
+    y: &mut [T],
+    incy: i32,
+) {
+    let t = transposed("gemv", trans);
+    check_matrix("gemv", "A", m, n, lda, a.len());
+    let (m, n, lda) = (m as usize, n as usize, lda as usize);
+    let (lx, ly) = if t { (m, n) } else { (n, m) };
+    check_vector("gemv", "x", lx, incx, x.len());
+    check_vector("gemv", "y", ly, incy, y.len());
+    scale_vector(ly, beta, y, incy);
+    if alpha == T::ZERO {
+        return;
+    }
+    if t {
+        for j in 0..n {
+            let mut acc = T::ZERO;
+            for i in 0..m {
+                acc += a[i + j * lda] * x[vidx(i, m, incx)];
+            }
+            y[vidx(j, n, incy)] += alpha * acc;
+        }
+    } else {
+        for j in 0..n {
+            let xj = alpha * x[vidx(j, n, incx)];
+            for i in 0..m {
+                y[vidx(i, m, incy)] += a[i + j * lda] * xj;
+            }
+        }
+    }
+}
+
+/// Element `(i, j)` of a symmetric matrix of which only the `upper` (or lower) triangle
+/// is stored.
+fn sym_at<T: Scalar>(a: &[T], lda: usize, upper: bool, i: usize, j: usize) -> T {
+    let (r, c) = if (i <= j) == upper { (i, j) } else { (j, i) };
+    a[r + c * lda]
+}
+
+/// Symmetric matrix-vector product `y <- alpha * A * x + beta * y`, reading only the
+/// `uplo` triangle of the `n x n` matrix `A`.
+#[allow(clippy::too_many_arguments)]
+fn symv<T: Scalar>(
+    uplo: u8,
+    n: i32,
+    alpha: T,
+    a: &[T],
+    lda: i32,
+    x: &[T],
+    incx: i32,
+    beta: T,
+    y: &mut [T],
+    incy: i32,
+) {
+    let up = upper("symv", uplo);
+    check_matrix("symv", "A", n, n, lda, a.len());
+    let (n, lda) = (n as usize, lda as usize);
+    check_vector("symv", "x", n, incx, x.len());
+    check_vector("symv", "y", n, incy, y.len());
+    scale_vector(n, beta, y, incy);
+    if alpha == T::ZERO {
+        return;
+    }
+    for i in 0..n {
+        let mut acc = T::ZERO;
+        for j in 0..n {
+            acc += sym_at(a, lda, up, i, j) * x[vidx(j, n, incx)];
+        }
+        y[vidx(i, n, incy)] += alpha * acc;
+    }
+}
+
+/// Whether `(i, j)` lies in the stored triangle.
+fn in_triangle(upper: bool, i: usize, j: usize) -> bool {
+    if upper {
+        i <= j
+    } else {
+        i >= j
+    }
+}
+
+/// Symmetric rank-k update: `C <- alpha * A * A^T + beta * C` (`trans = N`, `A` is
+/// `n x k`) or `C <- alpha * A^T * A + beta * C` (`trans = T`, `A` is `k x n`); only the
+/// `uplo` triangle of `C` is written.
+#[allow(clippy::too_many_arguments)]
+fn syrk<T: Scalar>(
+    uplo: u8,
+    trans: u8,
+    n: i32,
+    k: i32,
+    alpha: T,
+    a: &[T],
+    lda: i32,
+    beta: T,
+    c: &mut [T],
+    ldc: i32,
+) {
+    let up = upper("syrk", uplo);
+    let t = transposed("syrk", trans);
+    let (ar, ac) = if t { (k, n) } else { (n, k) };
+    check_matrix("syrk", "A", ar, ac, lda, a.len());
+    check_matrix("syrk", "C", n, n, ldc, c.len());
+    let (n, k, lda, ldc) = (n as usize, k as usize, lda as usize, ldc as usize);
+    // op(A)(i, l): row i of the n x k factor
+    let f = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
+    for j in 0..n {
+        for i in 0..n {
+            if !in_triangle(up, i, j) {
+                continue;
+            }
+            let mut acc = T::ZERO;
+            if alpha != T::ZERO {
+                for l in 0..k {
+                    acc += f(i, l) * f(j, l);
+                }
+            }
+            let cij = &mut c[i + j * ldc];
+            *cij = if beta == T::ZERO {
+                alpha * acc
+            } else {
+                alpha * acc + beta * *cij
+            };
+        }
+    }
+}
+
+/// Symmetric rank-2k update: `C <- alpha * (A * B^T + B * A^T) + beta * C` (`trans = N`,
+/// `A`, `B` are `n x k`) or `C <- alpha * (A^T * B + B^T * A) + beta * C` (`trans = T`,
+/// `A`, `B` are `k x n`); only the `uplo` triangle of `C` is written.
+#[allow(clippy::too_many_arguments)]
+fn syr2k<T: Scalar>(
+    uplo: u8,
+    trans: u8,
+    n: i32,
+    k: i32,
+    alpha: T,
+    a: &[T],
+    lda: i32,
+    b: &[T],
+    ldb: i32,
+    beta: T,
+    c: &mut [T],
+    ldc: i32,
+) {
+    let up = upper("syr2k", uplo);
+    let t = transposed("syr2k", trans);
+    let (r, cl) = if t { (k, n) } else { (n, k) };
+    check_matrix("syr2k", "A", r, cl, lda, a.len());
+    check_matrix("syr2k", "B", r, cl, ldb, b.len());
+    check_matrix("syr2k", "C", n, n, ldc, c.len());
+    let (n, k) = (n as usize, k as usize);
+    let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
+    let fa = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
+    let fb = |i: usize, l: usize| if t { b[l + i * ldb] } else { b[i + l * ldb] };
+    for j in 0..n {
+        for i in 0..n {
+            if !in_triangle(up, i, j) {
+                continue;
+            }
+            let mut acc = T::ZERO;
+            if alpha != T::ZERO {
+                for l in 0..k {
+                    acc += fa(i, l) * fb(j, l) + fb(i, l) * fa(j, l);
+                }
+            }
+            let cij = &mut c[i + j * ldc];
+            *cij = if beta == T::ZERO {
+                alpha * acc
+            } else {
+                alpha * acc + beta * *cij
+            };
+        }
+    }
+}
+
+macro_rules! blas_routines {
+    ($T:ty, $gemm:ident, $gemv:ident, $symv:ident, $syrk:ident, $syr2k:ident) => {
+        /// General matrix product `C <- alpha op(A) op(B) + beta C` (`C` is `m x n`, inner
+        /// dimension `k`), reference-BLAS semantics.
+        #[allow(clippy::too_many_arguments)]
+        pub fn $gemm(
+            transa: u8,
+            transb: u8,
+            m: i32,
+            n: i32,
+            k: i32,
+            alpha: $T,
+            a: &[$T],
+            lda: i32,
+            b: &[$T],
+            ldb: i32,
+            beta: $T,
+            c: &mut [$T],
+            ldc: i32,
+        ) {
+            gemm(transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc)
+        }
+
+        /// Matrix-vector product `y <- alpha op(A) x + beta y` (`A` is `m x n`),
+        /// reference-BLAS semantics.
+        #[allow(clippy::too_many_arguments)]
+        pub fn $gemv(
+            trans: u8,
+            m: i32,
+            n: i32,
+            alpha: $T,
+            a: &[$T],
+            lda: i32,
+            x: &[$T],
+            incx: i32,
+            beta: $T,
+            y: &mut [$T],
+            incy: i32,
+        ) {
+            gemv(trans, m, n, alpha, a, lda, x, incx, beta, y, incy)
+        }
+
+        /// Symmetric matrix-vector product `y <- alpha A x + beta y`, reading the `uplo`
+        /// triangle of `A` only.
+        #[allow(clippy::too_many_arguments)]
+        pub fn $symv(
+            uplo: u8,
+            n: i32,
+            alpha: $T,
+            a: &[$T],
+            lda: i32,
+            x: &[$T],
+            incx: i32,
+            beta: $T,
+            y: &mut [$T],
+            incy: i32,
+        ) {
+            symv(uplo, n, alpha, a, lda, x, incx, beta, y, incy)
+        }
+
+        /// Symmetric rank-k update `C <- alpha A A^T + beta C` (or `A^T A`), writing the
+        /// `uplo` triangle of `C` only.
+        #[allow(clippy::too_many_arguments)]
+        pub fn $syrk(
+            uplo: u8,
+            trans: u8,
+            n: i32,
+            k: i32,
+            alpha: $T,
+            a: &[$T],
+            lda: i32,
+            beta: $T,
+            c: &mut [$T],
+            ldc: i32,
+        ) {
+            syrk(uplo, trans, n, k, alpha, a, lda, beta, c, ldc)
+        }
+
+        /// Symmetric rank-2k update `C <- alpha (A B^T + B A^T) + beta C` (or the
+        /// transposed form), writing the `uplo` triangle of `C` only.
+        #[allow(clippy::too_many_arguments)]
+        pub fn $syr2k(
+            uplo: u8,
+            trans: u8,
+            n: i32,
+            k: i32,
+            alpha: $T,
+            a: &[$T],
+            lda: i32,
+            b: &[$T],
+            ldb: i32,
+            beta: $T,
+            c: &mut [$T],
+            ldc: i32,
+        ) {
+            syr2k(uplo, trans, n, k, alpha, a, lda, b, ldb, beta, c, ldc)
+        }
+    };
+}
+
+blas_routines!(f64, dgemm, dgemv, dsymv, dsyrk, dsyr2k);
+blas_routines!(f32, sgemm, sgemv, ssymv, ssyrk, ssyr2k);
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,274 @@
+//! Each routine against the same product computed with nalgebra, on non-square shapes,
+//! padded leading dimensions, both flags and strided vectors.
+
+use super::*;
+use nalgebra::DMatrix;
+
+/// Deterministic pseudo-random matrix (a small LCG: no dependency, reproducible).
+fn rand_mat(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    DMatrix::from_fn(rows, cols, |_, _| {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    })
+}
+
+/// Column-major storage with leading dimension `ld >= rows`, padding filled with NaN so
+/// that any read outside the matrix shows up in the result.
+fn store(m: &DMatrix<f64>, ld: usize) -> Vec<f64> {
+    let mut v = vec![f64::NAN; ld * m.ncols().max(1)];
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            v[i + j * ld] = m[(i, j)];
+        }
+    }
+    v
+}
+
+fn load(v: &[f64], rows: usize, cols: usize, ld: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(rows, cols, |i, j| v[i + j * ld])
+}
+
+fn close(a: &DMatrix<f64>, b: &DMatrix<f64>) {
+    assert_eq!(a.shape(), b.shape());
+    let err = (a - b).abs().max();
+    assert!(err < 1e-12, "max error {err}\n{a}\n{b}");
+}
+
+#[test]
+fn gemm_all_transposes_match_nalgebra() {
+    let (m, n, k) = (4, 3, 5);
+    for (ta, tb) in [(b'N', b'N'), (b'T', b'N'), (b'N', b'T'), (b't', b'c')] {
+        let a = if ta == b'N' {
+            rand_mat(m, k, 1)
+        } else {
+            rand_mat(k, m, 1)
+        };
+        let b = if tb == b'N' {
+            rand_mat(k, n, 2)
+        } else {
+            rand_mat(n, k, 2)
+        };
+        let c0 = rand_mat(m, n, 3);
+        let opa = if ta == b'N' { a.clone() } else { a.transpose() };
+        let opb = if tb == b'N' { b.clone() } else { b.transpose() };
+        let expect = &opa * &opb * 0.7 + &c0 * -1.3;
+        let (lda, ldb, ldc) = (a.nrows() + 2, b.nrows() + 1, m + 3);
+        let mut c = store(&c0, ldc);
+        dgemm(
+            ta,
+            tb,
+            m as i32,
+            n as i32,
+            k as i32,
+            0.7,
+            &store(&a, lda),
+            lda as i32,
+            &store(&b, ldb),
+            ldb as i32,
+            -1.3,
+            &mut c,
+            ldc as i32,
+        );
+        close(&load(&c, m, n, ldc), &expect);
+        // padding untouched
+        assert!(c[m + 1].is_nan());
+    }
+}
+
+#[test]
+fn gemm_beta_zero_ignores_garbage_in_c() {
+    let a = rand_mat(2, 2, 4);
+    let b = rand_mat(2, 2, 5);
+    let mut c = vec![f64::NAN; 4];
+    dgemm(
+        b'N',
+        b'N',
+        2,
+        2,
+        2,
+        1.0,
+        &store(&a, 2),
+        2,
+        &store(&b, 2),
+        2,
+        0.0,
+        &mut c,
+        2,
+    );
+    close(&load(&c, 2, 2, 2), &(&a * &b));
+}
+
+#[test]
+fn gemv_with_negative_and_positive_strides() {
+    let (m, n) = (5, 3);
+    let a = rand_mat(m, n, 6);
+    let x = rand_mat(n, 1, 7);
+    let y0 = rand_mat(m, 1, 8);
+    // incx = -2: x stored reversed with a gap
+    let mut xs = vec![f64::NAN; 2 * (n - 1) + 1];
+    for k in 0..n {
+        xs[(n - 1 - k) * 2] = x[k];
+    }
+    let mut ys = vec![f64::NAN; 3 * (m - 1) + 1];
+    for k in 0..m {
+        ys[k * 3] = y0[k];
+    }
+    dgemv(
+        b'N',
+        m as i32,
+        n as i32,
+        2.0,
+        &store(&a, m + 1),
+        (m + 1) as i32,
+        &xs,
+        -2,
+        0.5,
+        &mut ys,
+        3,
+    );
+    let expect = &a * &x * 2.0 + &y0 * 0.5;
+    for k in 0..m {
+        assert!((ys[k * 3] - expect[k]).abs() < 1e-12);
+    }
+    // transposed
+    let xt = rand_mat(m, 1, 9);
+    let mut yt = vec![0.25; n];
+    dgemv(
+        b'T',
+        m as i32,
+        n as i32,
+        -1.0,
+        &store(&a, m),
+        m as i32,
+        xt.as_slice(),
+        1,
+        1.0,
+        &mut yt,
+        1,
+    );
+    let expect = a.transpose() * &xt * -1.0 + DMatrix::from_element(n, 1, 0.25);
+    close(&DMatrix::from_column_slice(n, 1, &yt), &expect);
+}
+
+#[test]
+fn symv_reads_only_its_triangle() {
+    let n = 4;
+    let s = rand_mat(n, n, 10);
+    let s = &s + s.transpose();
+    let x = rand_mat(n, 1, 11);
+    for uplo in [b'U', b'L'] {
+        let mut a = store(&s, n);
+        // poison the other triangle
+        for j in 0..n {
+            for i in 0..n {
+                if (uplo == b'U' && i > j) || (uplo == b'L' && i < j) {
+                    a[i + j * n] = f64::NAN;
+                }
+            }
+        }
+        let mut y = vec![1.0; n];
+        dsymv(
+            uplo,
+            n as i32,
+            1.5,
+            &a,
+            n as i32,
+            x.as_slice(),
+            1,
+            -2.0,
+            &mut y,
+            1,
+        );
+        let expect = &s * &x * 1.5 - DMatrix::from_element(n, 1, 2.0);
+        close(&DMatrix::from_column_slice(n, 1, &y), &expect);
+    }
+}
+
+#[test]
+fn syrk_and_syr2k_write_only_their_triangle() {
+    let (n, k) = (4, 3);
+    for trans in [b'N', b'T'] {
+        let (r, c) = if trans == b'N' { (n, k) } else { (k, n) };
+        let a = rand_mat(r, c, 12);
+        let b = rand_mat(r, c, 13);
+        let opa = if trans == b'N' {
+            a.clone()
+        } else {
+            a.transpose()
+        };
+        let opb = if trans == b'N' {
+            b.clone()
+        } else {
+            b.transpose()
+        };
+        let c0 = rand_mat(n, n, 14);
+        let c0 = &c0 + c0.transpose();
+        for uplo in [b'U', b'L'] {
+            let mut cs = store(&c0, n);
+            dsyrk(
+                uplo,
+                trans,
+                n as i32,
+                k as i32,
+                0.3,
+                &store(&a, r),
+                r as i32,
+                2.0,
+                &mut cs,
+                n as i32,
+            );
+            let expect = &opa * opa.transpose() * 0.3 + &c0 * 2.0;
+            let mut cs2 = store(&c0, n);
+            dsyr2k(
+                uplo,
+                trans,
+                n as i32,
+                k as i32,
+                -0.4,
+                &store(&a, r),
+                r as i32,
+                &store(&b, r),
+                r as i32,
+                1.0,
+                &mut cs2,
+                n as i32,
+            );
+            let expect2 = (&opa * opb.transpose() + &opb * opa.transpose()) * -0.4 + &c0;
+            for j in 0..n {
+                for i in 0..n {
+                    let inside = if uplo == b'U' { i <= j } else { i >= j };
+                    let (want, want2) = if inside {
+                        (expect[(i, j)], expect2[(i, j)])
+                    } else {
+                        (c0[(i, j)], c0[(i, j)])
+                    };
+                    assert!((cs[i + j * n] - want).abs() < 1e-12);
+                    assert!((cs2[i + j * n] - want2).abs() < 1e-12);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn single_precision_matches_double() {
+    let a: Vec<f32> = vec![1.0, 2.0, 3.0, 4.0];
+    let b: Vec<f32> = vec![0.5, -1.0, 2.0, 0.25];
+    let mut c = vec![0.0f32; 4];
+    sgemm(b'N', b'N', 2, 2, 2, 1.0, &a, 2, &b, 2, 0.0, &mut c, 2);
+    // [1 3; 2 4] * [0.5 2; -1 0.25] = [-2.5 2.75; -3 5]
+    assert_eq!(c, vec![-2.5, -3.0, 2.75, 5.0]);
+}
+
+#[test]
+#[should_panic(expected = "leading dimension")]
+fn too_small_leading_dimension_is_rejected() {
+    let a = [0.0; 4];
+    let mut y = [0.0; 2];
+    dgemv(b'N', 2, 2, 1.0, &a, 1, &[1.0, 1.0], 1, 0.0, &mut y, 1);
+}

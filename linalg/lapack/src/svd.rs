@@ -1,0 +1,311 @@
+//! `?gesdd` and `?gesvd`: singular value decomposition `A = U diag(s) V^T`.
+//!
+//! Both are computed with `nalgebra::SVD` (bidiagonalization and implicit QR); the two
+//! LAPACK drivers differ only in their algorithm, not in their result, so they share one
+//! implementation. Singular values are returned in descending order with the matching
+//! columns of `U` and rows of `V^T`, as LAPACK does.
+//!
+//! Supported jobs: `'N'` (values only), `'S'` (thin: `U` is `m x min(m,n)`, `V^T` is
+//! `min(m,n) x n`), and `'A'` (full) when `m == n` (where thin and full coincide). `'O'`
+//! (overwrite `A`) and full factors of a non-square matrix are not implemented and
+//! return the argument error LAPACK would give for an unknown job. `info = 1` if the
+//! input is not finite or the iteration did not converge. `A` is not modified.
+
+use nalgebra::{DMatrix, SVD};
+
+use crate::{fits, Real};
+
+/// Which factors a job flag asks for: `Some(true)` = thin/full factor, `Some(false)` =
+/// none, `None` = unsupported for this shape.
+fn job_wants(flag: u8, square: bool) -> Option<bool> {
+    match flag.to_ascii_uppercase() {
+        b'N' => Some(false),
+        b'S' => Some(true),
+        b'A' if square => Some(true),
+        _ => None,
+    }
+}
+
+/// Shared body. Argument positions for `info` follow `gesvd` when `gesvd` is true.
+#[allow(clippy::too_many_arguments)]
+fn svd<T: Real>(
+    want_u: bool,
+    want_vt: bool,
+    m: usize,
+    n: usize,
+    a: &[T],
+    lda: usize,
+    s: &mut [T],
+    u: &mut [T],
+    ldu: usize,
+    vt: &mut [T],
+    ldvt: usize,
+    info: &mut i32,
+) {
+    let k = m.min(n);
+    *info = 0;
+    if k == 0 {
+        return;
+    }
+    let mat = DMatrix::from_fn(m, n, |i, j| a[i + j * lda]);
+    if mat.iter().any(|x| !x.is_finite()) {
+        *info = 1;
+        return;
+    }
+    let Some(dec) = SVD::try_new(mat, want_u, want_vt, T::default_epsilon(), 1000 * k) else {
+        *info = 1;
+        return;
+    };
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&p, &q| {
+        dec.singular_values[q]
+            .partial_cmp(&dec.singular_values[p])
+            .unwrap_or(core::cmp::Ordering::Equal)
+    });
+    for (out, &p) in order.iter().enumerate() {
+        s[out] = dec.singular_values[p];
+        if let Some(uu) = &dec.u {
+            for i in 0..m {
+                u[i + out * ldu] = uu[(i, p)];
+            }
+        }
+        if let Some(v) = &dec.v_t {
+            for j in 0..n {
+                vt[out + j * ldvt] = v[(p, j)];
+            }
+        }
+    }
+}
+
+/// Argument checks common to both drivers; returns `Err(position)` of a bad argument.
+#[allow(clippy::too_many_arguments)]
+fn check(
+    m: i32,
+    n: i32,
+    a_len: usize,
+    lda: i32,
+    s_len: usize,
+    want_u: bool,
+    u_len: usize,
+    ldu: i32,
+    want_vt: bool,
+    vt_len: usize,
+    ldvt: i32,
+    pos: [i32; 6],
+) -> Result<(usize, usize), i32> {
+    if m < 0 {
+        return Err(pos[0]);
+    }
+    if n < 0 {
+        return Err(pos[1]);
+    }
+    let (mu, nu) = (m as usize, n as usize);
+    let k = mu.min(nu);
+    if lda < m.max(1) || !fits(mu, nu, lda as usize, a_len) {
+        return Err(pos[2]);
+    }
+    if s_len < k {
+        return Err(pos[3]);
+    }
+    if ldu < 1 || (want_u && (ldu < m || !fits(mu, k, ldu as usize, u_len))) {
+        return Err(pos[4]);
+    }
+    if ldvt < 1 || (want_vt && (ldvt < k as i32 || !fits(k, nu, ldvt as usize, vt_len))) {
+        return Err(pos[5]);
+    }
+    Ok((mu, nu))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn gesdd<T: Real>(
+    jobz: u8,
+    m: i32,
+    n: i32,
+    a: &mut [T],
+    lda: i32,
+    s: &mut [T],
+    u: &mut [T],
+    ldu: i32,
+    vt: &mut [T],
+    ldvt: i32,
+    work: &mut [T],
+    lwork: i32,
+    _iwork: &mut [i32],
+    info: &mut i32,
+) {
+    let Some(want) = job_wants(jobz, m == n) else {
+        *info = -1;
+        return;
+    };
+    let (mu, nu) = match check(
+        m,
+        n,
+        a.len(),
+        lda,
+        s.len(),
+        want,
+        u.len(),
+        ldu,
+        want,
+        vt.len(),
+        ldvt,
+        [-2, -3, -5, -6, -8, -10],
+    ) {
+        Ok(d) => d,
+        Err(p) => {
+            *info = p;
+            return;
+        }
+    };
+    if lwork == -1 {
+        let (k, mx) = (mu.min(nu), mu.max(nu));
+        let min_work = if want {
+            3 * k * k + mx.max(4 * k * k + 4 * k)
+        } else {
+            3 * k + mx.max(7 * k)
+        };
+        if let Some(w0) = work.first_mut() {
+            *w0 = T::workspace_size(min_work.max(1));
+        }
+        *info = 0;
+        return;
+    }
+    svd(
+        want,
+        want,
+        mu,
+        nu,
+        a,
+        lda as usize,
+        s,
+        u,
+        ldu as usize,
+        vt,
+        ldvt as usize,
+        info,
+    );
+}
+
+#[allow(clippy::too_many_arguments)]
+fn gesvd<T: Real>(
+    jobu: u8,
+    jobvt: u8,
+    m: i32,
+    n: i32,
+    a: &mut [T],
+    lda: i32,
+    s: &mut [T],
+    u: &mut [T],
+    ldu: i32,
+    vt: &mut [T],
+    ldvt: i32,
+    work: &mut [T],
+    lwork: i32,
+    info: &mut i32,
+) {
+    let Some(want_u) = job_wants(jobu, m == n) else {
+        *info = -1;
+        return;
+    };
+    let Some(want_vt) = job_wants(jobvt, m == n) else {
+        *info = -2;
+        return;
+    };
+    let (mu, nu) = match check(
+        m,
+        n,
+        a.len(),
+        lda,
+        s.len(),
+        want_u,
+        u.len(),
+        ldu,
+        want_vt,
+        vt.len(),
+        ldvt,
+        [-3, -4, -6, -7, -9, -11],
+    ) {
+        Ok(d) => d,
+        Err(p) => {
+            *info = p;
+            return;
+        }
+    };
+    if lwork == -1 {
+        let (k, mx) = (mu.min(nu), mu.max(nu));
+        if let Some(w0) = work.first_mut() {
+            *w0 = T::workspace_size((3 * k + mx).max(5 * k).max(1));
+        }
+        *info = 0;
+        return;
+    }
+    svd(
+        want_u,
+        want_vt,
+        mu,
+        nu,
+        a,
+        lda as usize,
+        s,
+        u,
+        ldu as usize,
+        vt,
+        ldvt as usize,
+        info,
+    );
+}
+
+macro_rules! svd_routines {
+    ($T:ty, $gesdd:ident, $gesvd:ident) => {
+        /// Singular value decomposition, divide-and-conquer driver (LAPACK `?gesdd`);
+        /// see the module documentation for the supported jobs.
+        #[allow(clippy::too_many_arguments)]
+        pub fn $gesdd(
+            jobz: u8,
+            m: i32,
+            n: i32,
+            a: &mut [$T],
+            lda: i32,
+            s: &mut [$T],
+            u: &mut [$T],
+            ldu: i32,
+            vt: &mut [$T],
+            ldvt: i32,
+            work: &mut [$T],
+            lwork: i32,
+            iwork: &mut [i32],
+            info: &mut i32,
+        ) {
+            gesdd(
+                jobz, m, n, a, lda, s, u, ldu, vt, ldvt, work, lwork, iwork, info,
+            )
+        }
+
+        /// Singular value decomposition, QR driver (LAPACK `?gesvd`); see the module
+        /// documentation for the supported jobs.
+        #[allow(clippy::too_many_arguments)]
+        pub fn $gesvd(
+            jobu: u8,
+            jobvt: u8,
+            m: i32,
+            n: i32,
+            a: &mut [$T],
+            lda: i32,
+            s: &mut [$T],
+            u: &mut [$T],
+            ldu: i32,
+            vt: &mut [$T],
+            ldvt: i32,
+            work: &mut [$T],
+            lwork: i32,
+            info: &mut i32,
+        ) {
+            gesvd(
+                jobu, jobvt, m, n, a, lda, s, u, ldu, vt, ldvt, work, lwork, info,
+            )
+        }
+    };
+}
+
+svd_routines!(f64, dgesdd, dgesvd);
+svd_routines!(f32, sgesdd, sgesvd);

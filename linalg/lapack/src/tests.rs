@@ -1,0 +1,349 @@
+//! Each routine against nalgebra or against the defining identity, including LAPACK's
+//! info codes and workspace queries.
+
+use super::*;
+use nalgebra::DMatrix;
+
+fn rand_mat(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    DMatrix::from_fn(rows, cols, |_, _| {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    })
+}
+
+fn spd(n: usize, seed: u64) -> DMatrix<f64> {
+    let r = rand_mat(n, n, seed);
+    &r * r.transpose() + DMatrix::identity(n, n) * 0.5
+}
+
+#[test]
+fn potrf_lower_and_upper_reproduce_the_matrix_and_keep_the_other_triangle() {
+    let n = 5;
+    let a = spd(n, 1);
+    for uplo in [b'L', b'U'] {
+        let lda = n + 1;
+        let mut s = vec![7.0; lda * n];
+        for j in 0..n {
+            for i in 0..n {
+                let inside = if uplo == b'L' { i >= j } else { i <= j };
+                if inside {
+                    s[i + j * lda] = a[(i, j)];
+                }
+            }
+        }
+        let mut info = -99;
+        dpotrf(uplo, n as i32, &mut s, lda as i32, &mut info);
+        assert_eq!(info, 0);
+        let f = DMatrix::from_fn(n, n, |i, j| {
+            let inside = if uplo == b'L' { i >= j } else { i <= j };
+            if inside {
+                s[i + j * lda]
+            } else {
+                0.0
+            }
+        });
+        let rebuilt = if uplo == b'L' {
+            &f * f.transpose()
+        } else {
+            f.transpose() * &f
+        };
+        assert!((rebuilt - &a).abs().max() < 1e-12);
+        // the other triangle and the padding row still hold the fill value
+        for j in 0..n {
+            for i in 0..lda {
+                let inside = i < n && if uplo == b'L' { i >= j } else { i <= j };
+                if !inside {
+                    assert_eq!(s[i + j * lda], 7.0);
+                }
+            }
+        }
+        // potrs solves A x = b
+        let b = rand_mat(n, 2, 2);
+        let mut x = b.as_slice().to_vec();
+        dpotrs(
+            uplo, n as i32, 2, &s, lda as i32, &mut x, n as i32, &mut info,
+        );
+        assert_eq!(info, 0);
+        let x = DMatrix::from_column_slice(n, 2, &x);
+        assert!((&a * x - b).abs().max() < 1e-10);
+    }
+}
+
+#[test]
+fn potrf_reports_the_first_non_positive_minor() {
+    // leading 2x2 minor is PD, the 3x3 is not
+    let a = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, 0.0, 2.0, 5.0, 3.0, 0.0, 3.0, 1.0]);
+    let mut s = a.as_slice().to_vec();
+    let mut info = 0;
+    dpotrf(b'L', 3, &mut s, 3, &mut info);
+    assert_eq!(info, 3);
+    dpotrf(b'X', 3, &mut s, 3, &mut info);
+    assert_eq!(info, -1);
+    dpotrf(b'L', 3, &mut s, 2, &mut info);
+    assert_eq!(info, -4);
+}
+
+#[test]
+fn gesv_matches_nalgebra_lu_and_reports_singularity() {
+    let n = 6;
+    let a = rand_mat(n, n, 3);
+    let b = rand_mat(n, 3, 4);
+    let mut s = a.as_slice().to_vec();
+    let mut x = b.as_slice().to_vec();
+    let mut ipiv = vec![0; n];
+    let mut info = -1;
+    dgesv(
+        n as i32, 3, &mut s, n as i32, &mut ipiv, &mut x, n as i32, &mut info,
+    );
+    assert_eq!(info, 0);
+    let expect = a.clone().lu().solve(&b).unwrap();
+    assert!((DMatrix::from_column_slice(n, 3, &x) - expect).abs().max() < 1e-10);
+    assert!(ipiv.iter().all(|&p| p >= 1 && p <= n as i32));
+
+    let sing = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+    let mut s = sing.as_slice().to_vec();
+    let mut x = vec![1.0, 1.0];
+    dgesv(2, 1, &mut s, 2, &mut ipiv, &mut x, 2, &mut info);
+    assert_eq!(info, 2);
+}
+
+/// Call `dsyevr` the way Clarabel does: a workspace query, a resize, the real call.
+fn syevr_like_clarabel(a: &DMatrix<f64>, jobz: u8) -> (Vec<f64>, DMatrix<f64>) {
+    let n = a.nrows();
+    let mut s = a.as_slice().to_vec();
+    // poison the strictly lower triangle: uplo = 'U' must not read it
+    for j in 0..n {
+        for i in j + 1..n {
+            s[i + j * n] = f64::NAN;
+        }
+    }
+    let (mut w, mut z, mut isuppz) = (vec![0.0; n], vec![0.0; n * n], vec![0; 2 * n]);
+    let (mut work, mut iwork) = (vec![1.0], vec![1]);
+    let (mut lwork, mut liwork, mut m, mut info) = (-1, -1, 0, 0);
+    for pass in 0..2 {
+        dsyevr(
+            jobz,
+            b'A',
+            b'U',
+            n as i32,
+            &mut s,
+            n as i32,
+            0.0,
+            0.0,
+            0,
+            0,
+            -1.0,
+            &mut m,
+            &mut w,
+            &mut z,
+            n as i32,
+            &mut isuppz,
+            &mut work,
+            lwork,
+            &mut iwork,
+            liwork,
+            &mut info,
+        );
+        assert_eq!(info, 0);
+        if pass == 0 {
+            lwork = work[0] as i32;
+            liwork = iwork[0];
+            assert_eq!(lwork, 26 * n as i32);
+            assert_eq!(liwork, 10 * n as i32);
+            work.resize(lwork as usize, 0.0);
+            iwork.resize(liwork as usize, 0);
+        }
+    }
+    assert_eq!(m, n as i32);
+    (w, DMatrix::from_column_slice(n, n, &z))
+}
+
+#[test]
+fn syevr_eigenpairs_ascending_and_orthonormal() {
+    let n = 6;
+    let r = rand_mat(n, n, 5);
+    let a = &r + r.transpose();
+    let (w, z) = syevr_like_clarabel(&a, b'V');
+    assert!(w.windows(2).all(|p| p[0] <= p[1]));
+    let rebuilt =
+        &z * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(w.clone())) * z.transpose();
+    assert!((rebuilt - &a).abs().max() < 1e-12);
+    assert!(
+        (z.transpose() * &z - DMatrix::<f64>::identity(n, n))
+            .abs()
+            .max()
+            < 1e-12
+    );
+    // values only: same eigenvalues
+    let (w2, _) = syevr_like_clarabel(&a, b'N');
+    for (x, y) in w.iter().zip(&w2) {
+        assert!((x - y).abs() < 1e-12);
+    }
+    // Clarabel's own 4x4 test matrix: eigenvalues -1, -1, 8, 9
+    let c = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            3., 2., 4., 0., 2., 0., 2., 0., 4., 2., 3., 0., 0., 0., 0., 9.,
+        ],
+    );
+    let (w, _) = syevr_like_clarabel(&c, b'V');
+    for (x, y) in w.iter().zip([-1.0, -1.0, 8.0, 9.0]) {
+        assert!((x - y).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn syevr_index_and_value_ranges() {
+    let a = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![3.0, -1.0, 2.0, 5.0]));
+    let mut s = a.as_slice().to_vec();
+    let (mut w, mut z, mut isuppz) = (vec![0.0; 4], vec![0.0; 16], vec![0; 8]);
+    let (mut work, mut iwork) = (vec![0.0; 104], vec![0; 40]);
+    let (mut m, mut info) = (0, 0);
+    dsyevr(
+        b'N',
+        b'I',
+        b'L',
+        4,
+        &mut s,
+        4,
+        0.0,
+        0.0,
+        2,
+        3,
+        0.0,
+        &mut m,
+        &mut w,
+        &mut z,
+        4,
+        &mut isuppz,
+        &mut work,
+        104,
+        &mut iwork,
+        40,
+        &mut info,
+    );
+    assert_eq!((info, m), (0, 2));
+    assert_eq!(&w[..2], &[2.0, 3.0]);
+    dsyevr(
+        b'N',
+        b'V',
+        b'L',
+        4,
+        &mut s,
+        4,
+        2.0,
+        5.0,
+        0,
+        0,
+        0.0,
+        &mut m,
+        &mut w,
+        &mut z,
+        4,
+        &mut isuppz,
+        &mut work,
+        104,
+        &mut iwork,
+        40,
+        &mut info,
+    );
+    assert_eq!((info, m), (0, 2));
+    assert_eq!(&w[..2], &[3.0, 5.0]);
+}
+
+fn svd_like_clarabel(
+    a: &DMatrix<f64>,
+    divide_and_conquer: bool,
+) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let (m, n) = a.shape();
+    let k = m.min(n);
+    let mut s_a = a.as_slice().to_vec();
+    let (mut s, mut u, mut vt) = (vec![0.0; k], vec![0.0; m * k], vec![0.0; k * n]);
+    let mut work = vec![1.0];
+    let mut iwork = vec![0; 8 * k];
+    let (mut lwork, mut info) = (-1, 0);
+    for pass in 0..2 {
+        if divide_and_conquer {
+            dgesdd(
+                b'S', m as i32, n as i32, &mut s_a, m as i32, &mut s, &mut u, m as i32, &mut vt,
+                k as i32, &mut work, lwork, &mut iwork, &mut info,
+            );
+        } else {
+            dgesvd(
+                b'S', b'S', m as i32, n as i32, &mut s_a, m as i32, &mut s, &mut u, m as i32,
+                &mut vt, k as i32, &mut work, lwork, &mut info,
+            );
+        }
+        assert_eq!(info, 0);
+        if pass == 0 {
+            lwork = work[0] as i32;
+            assert!(lwork >= 1);
+            work.resize(lwork as usize, 0.0);
+        }
+    }
+    (
+        s,
+        DMatrix::from_column_slice(m, k, &u),
+        DMatrix::from_column_slice(k, n, &vt),
+    )
+}
+
+#[test]
+fn svd_drivers_reconstruct_with_descending_values() {
+    for (m, n) in [(5, 5), (6, 4), (3, 5)] {
+        let a = rand_mat(m, n, 6 + m as u64);
+        for dc in [true, false] {
+            let (s, u, vt) = svd_like_clarabel(&a, dc);
+            assert!(s.windows(2).all(|p| p[0] >= p[1]));
+            let rebuilt =
+                &u * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s.clone())) * &vt;
+            assert!((rebuilt - &a).abs().max() < 1e-12, "{m}x{n}");
+            let expect = a.clone().singular_values();
+            let mut expect: Vec<f64> = expect.iter().copied().collect();
+            expect.sort_by(|x, y| y.partial_cmp(x).unwrap());
+            for (x, y) in s.iter().zip(&expect) {
+                assert!((x - y).abs() < 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn unsupported_svd_jobs_are_argument_errors() {
+    let mut a = vec![1.0; 6];
+    let (mut s, mut u, mut vt, mut work, mut iwork) = (
+        vec![0.0; 2],
+        vec![0.0; 9],
+        vec![0.0; 4],
+        vec![0.0; 100],
+        vec![0; 16],
+    );
+    let mut info = 0;
+    dgesdd(
+        b'A', 3, 2, &mut a, 3, &mut s, &mut u, 3, &mut vt, 2, &mut work, 100, &mut iwork, &mut info,
+    );
+    assert_eq!(info, -1);
+    dgesvd(
+        b'S', b'O', 3, 2, &mut a, 3, &mut s, &mut u, 3, &mut vt, 2, &mut work, 100, &mut info,
+    );
+    assert_eq!(info, -2);
+}
+
+#[test]
+fn single_precision_routines() {
+    let mut a = vec![4.0f32, 2.0, 2.0, 3.0];
+    let mut info = 0;
+    spotrf(b'L', 2, &mut a, 2, &mut info);
+    assert_eq!(info, 0);
+    assert!((a[0] - 2.0).abs() < 1e-6 && (a[1] - 1.0).abs() < 1e-6);
+    let mut b = vec![6.0f32, 5.0];
+    spotrs(b'L', 2, 1, &a, 2, &mut b, 2, &mut info);
+    // [4 2; 2 3] x = [6; 5] -> x = [1, 1]
+    assert!((b[0] - 1.0).abs() < 1e-5 && (b[1] - 1.0).abs() < 1e-5);
+}
