@@ -1,1 +1,19 @@
-//! Placeholder: being written.
+//! The paper's elbow controller and human-torque observer (Ibarra, Moussa, Lauber,
+//! ACC 2024, section IV), as plain Rust physics.
+//!
+//! - [`reference`]: the desired trajectory `th_d(t)` and its derivatives;
+//! - [`premise`]: `z = sin(x)/x` and the convex memberships of the sector `[z_min, z_max]`;
+//! - [`law`]: the computed-torque law (eq. 24) with PDC feedback;
+//! - [`observer`]: the Takagi-Sugeno observer estimating `tau_h`, discretised exactly
+//!   over each communication step;
+//! - [`gains`]: the `F_k` and `L_i` gains;
+//! - [`controller`]: the whole controller as one FMU sees it (inputs, outputs, step).
+#![warn(missing_docs)]
+
+pub mod controller;
+pub mod gains;
+pub mod law;
+pub mod nominal;
+pub mod observer;
+pub mod premise;
+pub mod reference;

@@ -1,0 +1,293 @@
+//! The whole controller as one FMU instance sees it: parameters, inputs at a
+//! communication point, outputs at that point (with direct feedthrough), and the step.
+//!
+//! Timing contract (what lets a master close the loop without an algebraic loop on the
+//! plant side): at communication point `t` the master sets `theta(t)`, `theta_dot(t)`;
+//! [`Controller::outputs`] then gives `tau_robot(t)` from those inputs and the observer
+//! estimate at `t` (direct feedthrough from `theta`, `theta_dot`, and from the reference
+//! inputs when they are used); the estimate outputs depend on the state only.
+//! [`Controller::step`] advances the observer from `t` to `t + h` holding `theta(t)`,
+//! `theta_dot(t)` and `tau_robot(t)`.
+
+use crate::gains::Gains;
+use crate::law::ControlLaw;
+use crate::nominal::NominalModel;
+use crate::observer::{State, TsObserver};
+use crate::premise::PremiseBounds;
+use crate::reference::{ReferenceSample, SineReference};
+
+/// Every parameter of the controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerParams {
+    /// Nominal model `m`, `l`, `g`.
+    pub model: NominalModel,
+    /// Premise sector bounds.
+    pub bounds: PremiseBounds,
+    /// Built-in sinusoidal reference.
+    pub reference: SineReference,
+    /// Take `th_d`, `th_d'`, `th_d''` from the reference inputs instead of
+    /// [`ControllerParams::reference`].
+    pub reference_from_inputs: bool,
+    /// Controller and observer gains.
+    pub gains: Gains,
+    /// Initial observer estimate `(th, th', tau_h, tau_h', tau_h'')`.
+    pub observer_start: [f64; 5],
+}
+
+impl ControllerParams {
+    /// Checks every parameter, naming the first bad one.
+    pub fn validate(&self) -> Result<(), String> {
+        self.model.validate()?;
+        self.bounds.validate()?;
+        self.reference.validate()?;
+        self.gains.validate()?;
+        if let Some(v) = self.observer_start.iter().find(|v| !v.is_finite()) {
+            return Err(format!("observer start values must be finite, got {v}"));
+        }
+        Ok(())
+    }
+}
+
+/// Inputs at one communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerInputs {
+    /// Measured elbow angle `th`, rad.
+    pub theta: f64,
+    /// Measured elbow velocity `th'`, rad/s.
+    pub theta_dot: f64,
+    /// Reference from the master (used when `reference_from_inputs`).
+    pub reference: ReferenceSample,
+}
+
+/// Outputs at one communication point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerOutputs {
+    /// Robot torque `tau_r`, N.m.
+    pub tau_robot: f64,
+    /// Estimated human torque, N.m.
+    pub tau_human_hat: f64,
+    /// Desired angle used, rad.
+    pub theta_d: f64,
+    /// Estimated angle, rad.
+    pub theta_hat: f64,
+    /// Estimated velocity, rad/s.
+    pub theta_dot_hat: f64,
+    /// True when the premise left `[z_min, z_max]` and the memberships were clamped.
+    pub premise_clamped: bool,
+}
+
+/// One controller: law, observer and their parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Controller {
+    params: ControllerParams,
+    law: ControlLaw,
+    observer: TsObserver,
+}
+
+impl Controller {
+    /// Builds a controller after checking `params`.
+    pub fn new(params: ControllerParams) -> Result<Self, String> {
+        params.validate()?;
+        Ok(Controller {
+            params,
+            law: ControlLaw {
+                model: params.model,
+                bounds: params.bounds,
+                f: params.gains.f,
+            },
+            observer: TsObserver::new(
+                &params.model,
+                params.bounds,
+                &params.gains,
+                State::from(params.observer_start),
+            ),
+        })
+    }
+
+    /// The parameters it was built with.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// Observer estimate.
+    pub fn observer_state(&self) -> [f64; 5] {
+        (*self.observer.state()).into()
+    }
+
+    /// Replaces the observer estimate (FMU state restore).
+    pub fn set_observer_state(&mut self, x: [f64; 5]) {
+        self.observer.set_state(State::from(x));
+    }
+
+    /// Reference at time `t` for `inputs`.
+    pub fn reference(&self, t: f64, inputs: &ControllerInputs) -> ReferenceSample {
+        if self.params.reference_from_inputs {
+            inputs.reference
+        } else {
+            self.params.reference.at(t)
+        }
+    }
+
+    /// Outputs at communication point `t` for the inputs set there.
+    pub fn outputs(&self, t: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+        let r = self.reference(t, inputs);
+        let x = self.observer.state();
+        let law = self.law.torque(&r, inputs.theta, inputs.theta_dot, x[2]);
+        ControllerOutputs {
+            tau_robot: law.tau_robot,
+            tau_human_hat: x[2],
+            theta_d: r.theta,
+            theta_hat: x[0],
+            theta_dot_hat: x[1],
+            premise_clamped: law.memberships.clamped,
+        }
+    }
+
+    /// Advances from `t` to `t + h` (`h > 0`) with the inputs of `t` held.
+    pub fn step(&mut self, t: f64, h: f64, inputs: &ControllerInputs) {
+        let tau_r = self.outputs(t, inputs).tau_robot;
+        self.observer
+            .step([inputs.theta, inputs.theta_dot], tau_r, h);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// The FMU's start values (paper scenario).
+    pub(crate) fn paper_params() -> ControllerParams {
+        ControllerParams {
+            model: NominalModel {
+                mass: 1.53,
+                length: 0.21,
+                gravity: 9.81,
+            },
+            bounds: PremiseBounds {
+                z_min: -0.217,
+                z_max: 1.0,
+            },
+            reference: SineReference {
+                amplitude: 1.57,
+                omega: 1.0,
+                phase: 1.5 * PI,
+                offset: 1.5,
+            },
+            reference_from_inputs: false,
+            gains: Gains::published(),
+            observer_start: [0.0; 5],
+        }
+    }
+
+    #[test]
+    fn bad_parameters_are_refused_with_their_name() {
+        let mut p = paper_params();
+        p.model.length = 0.0;
+        assert!(Controller::new(p).unwrap_err().contains("l must be"));
+        let mut p = paper_params();
+        p.bounds.z_min = 2.0;
+        assert!(Controller::new(p).unwrap_err().contains("z_min < z_max"));
+    }
+
+    #[test]
+    fn reference_source_switch() {
+        let mut p = paper_params();
+        let inputs = ControllerInputs {
+            theta: 0.0,
+            theta_dot: 0.0,
+            reference: ReferenceSample {
+                theta: 0.3,
+                theta_dot: 0.1,
+                theta_ddot: -0.2,
+            },
+        };
+        let c = Controller::new(p).unwrap();
+        assert!((c.outputs(0.0, &inputs).theta_d - (1.5 - 1.57)).abs() < 1e-12);
+        p.reference_from_inputs = true;
+        let c = Controller::new(p).unwrap();
+        assert_eq!(c.outputs(0.0, &inputs).theta_d, 0.3);
+    }
+
+    #[test]
+    fn tau_robot_feeds_through_from_the_inputs_and_the_estimate_does_not() {
+        let c = Controller::new(paper_params()).unwrap();
+        let a = ControllerInputs::default();
+        let b = ControllerInputs {
+            theta: 0.1,
+            theta_dot: 0.2,
+            ..a
+        };
+        let (oa, ob) = (c.outputs(0.5, &a), c.outputs(0.5, &b));
+        assert_ne!(oa.tau_robot, ob.tau_robot);
+        assert_eq!(oa.tau_human_hat, ob.tau_human_hat);
+        assert_eq!(oa.theta_hat, ob.theta_hat);
+    }
+
+    /// Sampled-data loop at communication step `h` against the nominal plant, as a
+    /// master would run it: outputs at t, plant input set, both stepped. The plant is
+    /// RK4 with 0.1 ms substeps and tau_r held. Returns (tracking RMS, relative torque
+    /// estimate RMS) after 2 s.
+    fn coupled(h: f64, t_end: f64) -> (f64, f64) {
+        let p = paper_params();
+        let mut c = Controller::new(p).unwrap();
+        let (inertia, gt) = (p.model.inertia(), p.model.gravity_torque());
+        let tau_h = |t: f64| 1.2 * (0.9 * t + 0.4).sin() + 0.6 * (2.3 * t).sin();
+        let mut x = [0.0_f64, 0.0];
+        let steps = (t_end / h).round() as usize;
+        let sub = (h / 1e-4).round().max(1.0) as usize;
+        let dt = h / sub as f64;
+        let (mut e2, mut d2, mut s2, mut n) = (0.0, 0.0, 0.0, 0usize);
+        for k in 0..steps {
+            let t = k as f64 * h;
+            let inputs = ControllerInputs {
+                theta: x[0],
+                theta_dot: x[1],
+                ..Default::default()
+            };
+            let out = c.outputs(t, &inputs);
+            if t >= 2.0 {
+                e2 += (out.theta_d - x[0]).powi(2);
+                d2 += (tau_h(t) - out.tau_human_hat).powi(2);
+                s2 += tau_h(t).powi(2);
+                n += 1;
+            }
+            let u = out.tau_robot;
+            c.step(t, h, &inputs);
+            let f = |s: f64, x: [f64; 2]| [x[1], (u + tau_h(s) - gt * x[0].sin()) / inertia];
+            for j in 0..sub {
+                let s = t + j as f64 * dt;
+                let k1 = f(s, x);
+                let k2 = f(
+                    s + dt / 2.0,
+                    [x[0] + dt / 2.0 * k1[0], x[1] + dt / 2.0 * k1[1]],
+                );
+                let k3 = f(
+                    s + dt / 2.0,
+                    [x[0] + dt / 2.0 * k2[0], x[1] + dt / 2.0 * k2[1]],
+                );
+                let k4 = f(s + dt, [x[0] + dt * k3[0], x[1] + dt * k3[1]]);
+                for i in 0..2 {
+                    x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                }
+            }
+        }
+        ((e2 / n as f64).sqrt(), (d2 / s2).sqrt())
+    }
+
+    #[test]
+    fn coupled_nominal_loop_meets_the_issue_figures_at_1_ms() {
+        let (tracking, torque) = coupled(1e-3, 20.0);
+        eprintln!("1 ms: tracking RMS {tracking:.3e} rad, torque relative RMS {torque:.3e}");
+        assert!(tracking < 1e-3, "tracking RMS {tracking}");
+        assert!(torque < 0.01, "torque relative RMS {torque}");
+    }
+
+    #[test]
+    fn coupled_nominal_loop_stays_stable_at_10_ms() {
+        let (tracking, torque) = coupled(1e-2, 20.0);
+        eprintln!("10 ms: tracking RMS {tracking:.3e} rad, torque relative RMS {torque:.3e}");
+        assert!(tracking < 1e-3, "tracking RMS {tracking}");
+        assert!(torque < 0.1, "torque relative RMS {torque}");
+    }
+}

@@ -1,0 +1,102 @@
+//! Controller gains `F_k` (PDC, eq. 5) and observer gains `L_i` (eq. 17), one per vertex
+//! of the premise sector.
+//!
+//! Where they come from is deliberately outside this module: today the FMU's parameter
+//! start values are the paper's published gains ([`Gains::published`]); the LMI crate will
+//! later synthesize them from the nominal model at initialization and hand a [`Gains`] to
+//! the controller through the same constructor.
+
+use nalgebra::SMatrix;
+
+/// Gains of the PDC controller and the TS observer, indexed by vertex (0: `z_min`,
+/// 1: `z_max`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// `F_k = [F_k(1), F_k(2)]`, acting on `[e, e']` (N.m/rad, N.m.s/rad).
+    pub f: [[f64; 2]; 2],
+    /// `L_i`, 5x2: observer correction of `(th, th', tau_h, tau_h', tau_h'')` from the
+    /// output error `(th - th_hat, th' - th_hat')`.
+    pub l: [SMatrix<f64, 5, 2>; 2],
+}
+
+impl Gains {
+    /// The gains published in the paper (section IV), computed by its authors with
+    /// MATLAB's LMI toolbox for m = 1.53 kg, l = 0.21 m, g = 9.81, premise bounds
+    /// [-0.217, 1] and observer decay rate 15. They are the FMU's parameter start values
+    /// until the LMI synthesis lands; they are not valid for other nominal models.
+    pub fn published() -> Self {
+        Gains {
+            f: [[-358.19, -13.40], [-399.66, -13.87]],
+            l: [
+                SMatrix::<f64, 5, 2>::from_row_slice(&[
+                    15.50, 14.52, //
+                    -23.89, 175.71, //
+                    -165.98, 942.79, //
+                    -4540.56, 25778.87, //
+                    -41922.10, 237940.50,
+                ]),
+                SMatrix::<f64, 5, 2>::from_row_slice(&[
+                    15.49, -64.53, //
+                    117.67, 175.71, //
+                    804.13, 942.79, //
+                    21997.70, 25778.87, //
+                    203100.27, 237940.50,
+                ]),
+            ],
+        }
+    }
+
+    /// Checks that every gain is finite.
+    pub fn validate(&self) -> Result<(), String> {
+        for (k, f) in self.f.iter().enumerate() {
+            for (j, v) in f.iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(format!("gain F{k}[{}] must be finite, got {v}", j + 1));
+                }
+            }
+        }
+        for (k, l) in self.l.iter().enumerate() {
+            for i in 0..5 {
+                for j in 0..2 {
+                    let v = l[(i, j)];
+                    if !v.is_finite() {
+                        return Err(format!(
+                            "gain L{k}[{},{}] must be finite, got {v}",
+                            i + 1,
+                            j + 1
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn published_layout() {
+        let g = Gains::published();
+        assert!(g.validate().is_ok());
+        // Row-major transcription: L1[5,1] is the 203100.27 of the paper.
+        assert_eq!(g.l[1][(4, 0)], 203100.27);
+        assert_eq!(g.l[0][(0, 1)], 14.52);
+        assert_eq!(g.f[1][1], -13.87);
+    }
+
+    #[test]
+    fn non_finite_gain_is_named() {
+        let mut g = Gains::published();
+        g.l[1][(2, 1)] = f64::NAN;
+        assert_eq!(
+            g.validate().unwrap_err(),
+            "gain L1[3,2] must be finite, got NaN"
+        );
+        let mut g = Gains::published();
+        g.f[0][0] = f64::INFINITY;
+        assert!(g.validate().unwrap_err().starts_with("gain F0[1]"));
+    }
+}
