@@ -1,0 +1,474 @@
+//! The arm26 elbow plant: forearm + six Thelen 2003 muscles + the robot's elbow torque,
+//! and its error-controlled integration.
+//!
+//! State y = (theta, theta', a_1..a_6, l_M1..l_M6), inputs held over a step:
+//! robot torque tau_r and excitations u_1..u_6. Equations:
+//!
+//! * theta'' = (tau_r + tau_h + tau_g(theta)) / I_a, with the human torque
+//!   tau_h = sum_i r_i(theta) F_T,i (net muscle moment about the elbow, the quantity
+//!   OpenSim's inverse dynamics attributes to the muscles);
+//! * a_i' and l_Mi' from [`crate::muscle::Thelen::rates`] at l_MT,i(theta).
+//!
+//! The fibre dynamics are stiff (the tendon is ~30 times stiffer than the fibre's
+//! force-velocity damping allows an explicit step to follow: eigenvalues to about
+//! -2e4 1/s), so [`Arm26Model::advance`] uses a linearly implicit Rosenbrock method
+//! (Shampine and Reichelt's second-order W-method with third-order error estimate, the
+//! one of MATLAB's `ode23s`), with a Jacobian built from the model's structure, step
+//! size control, and the last step shortened to land exactly on t + h.
+
+use crate::body::{Forearm, Kinematics};
+use crate::error::Error;
+use crate::muscle::Thelen;
+use crate::osim::{OsimModel, ARM26_OSIM};
+use crate::path::{MusclePath, PathState};
+use crate::wrap::PlacedWrap;
+use nalgebra::SVector;
+
+/// Number of muscles of arm26.
+pub const N_MUSCLES: usize = 6;
+/// Length of the state vector.
+pub const N_STATE: usize = 2 + 2 * N_MUSCLES;
+
+/// The state vector type.
+pub type StateVec = SVector<f64, N_STATE>;
+
+/// The plant's state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Time (s).
+    pub time: f64,
+    /// Elbow angle theta = `r_elbow_flex` (rad).
+    pub theta: f64,
+    /// Elbow angular velocity theta' (rad/s).
+    pub theta_dot: f64,
+    /// Muscle activations, file order.
+    pub activation: [f64; N_MUSCLES],
+    /// Fibre lengths (m), file order.
+    pub fiber_length: [f64; N_MUSCLES],
+    /// Step size the integrator will try first (s); carried so that successive
+    /// communication steps do not restart from a tiny step. Any positive value is valid.
+    pub step_hint: f64,
+}
+
+/// Inputs held constant over one [`Arm26Model::advance`] call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs {
+    /// Robot torque on the elbow (N m), positive flexes (a `CoordinateActuator` with
+    /// optimal force 1 on `r_elbow_flex`).
+    pub tau_robot: f64,
+    /// Muscle excitations u in [0, 1], file order.
+    pub excitation: [f64; N_MUSCLES],
+}
+
+/// Everything the plant reports at one state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Outputs {
+    /// theta (rad).
+    pub theta: f64,
+    /// theta' (rad/s).
+    pub theta_dot: f64,
+    /// theta'' (rad/s^2) under the current inputs.
+    pub theta_ddot: f64,
+    /// Net muscle moment about the elbow tau_h = sum r_i F_T,i (N m).
+    pub tau_human: f64,
+    /// Gravity torque about the elbow (N m).
+    pub tau_gravity: f64,
+    /// Activations.
+    pub activation: [f64; N_MUSCLES],
+    /// Fibre lengths (m).
+    pub fiber_length: [f64; N_MUSCLES],
+    /// Tendon forces F_T (N).
+    pub tendon_force: [f64; N_MUSCLES],
+    /// Moment arms r about the elbow (m).
+    pub moment_arm: [f64; N_MUSCLES],
+    /// Musculotendon lengths l_MT (m).
+    pub mt_length: [f64; N_MUSCLES],
+    /// Whether theta is outside the coordinate's nominal range (0..2.269 rad in arm26).
+    pub out_of_range: bool,
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance on every state component.
+    pub rtol: f64,
+    /// Absolute tolerance on theta (rad), theta' (rad/s), activations, and fibre
+    /// lengths (in units of each muscle's optimal fibre length).
+    pub atol: [f64; 4],
+    /// Smallest step before giving up (s).
+    pub h_min: f64,
+    /// Largest step (s).
+    pub h_max: f64,
+    /// Most steps per `advance` call.
+    pub max_steps: usize,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            rtol: 1e-6,
+            atol: [1e-7, 1e-6, 1e-6, 1e-6],
+            h_min: 1e-10,
+            h_max: 0.01,
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+/// The arm26 plant built from an `.osim` model.
+#[derive(Debug, Clone)]
+pub struct Arm26Model {
+    /// Muscles (file order).
+    pub muscles: Vec<Thelen>,
+    paths: Vec<MusclePath>,
+    wraps: Vec<PlacedWrap>,
+    /// Elbow kinematics and forearm mass properties.
+    pub forearm: Forearm,
+    /// Integrator tolerances (public so callers can tighten or relax them).
+    pub tolerances: Tolerances,
+    scale: StateVec,
+}
+
+/// Name of the elbow coordinate driven by the plant.
+pub const ELBOW: &str = "r_elbow_flex";
+
+impl Default for Arm26Model {
+    /// The model from the embedded `reference/arm26.osim`.
+    fn default() -> Self {
+        Self::from_osim_str(ARM26_OSIM).expect("embedded arm26.osim is valid")
+    }
+}
+
+struct Eval {
+    ydot: StateVec,
+    out: Outputs,
+}
+
+impl Arm26Model {
+    /// Builds the plant from `.osim` text (OpenSim 4.x), the elbow being
+    /// `r_elbow_flex` and every other coordinate held at its default value.
+    pub fn from_osim_str(text: &str) -> Result<Self, Error> {
+        Self::from_osim(&OsimModel::parse(text)?)
+    }
+
+    /// Builds the plant from an `.osim` file.
+    pub fn from_osim_path(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
+        Self::from_osim(&OsimModel::from_path(path)?)
+    }
+
+    /// Builds the plant from a parsed model.
+    pub fn from_osim(model: &OsimModel) -> Result<Self, Error> {
+        let kin = Kinematics::new(model, ELBOW)?;
+        if model.muscles.len() != N_MUSCLES {
+            return Err(Error::Unsupported(format!(
+                "{} muscles; this plant is built for arm26's {N_MUSCLES}",
+                model.muscles.len()
+            )));
+        }
+        let mut wraps = Vec::new();
+        let mut wrap_bodies = Vec::new();
+        for w in &model.wrap_objects {
+            let x = if w.body == kin.forearm.body {
+                kin.forearm.transform(0.0)
+            } else {
+                *kin.fixed_transform(&w.body)
+                    .ok_or_else(|| Error::Model(format!("wrap object `{}`: unknown body `{}`", w.name, w.body)))?
+            };
+            wraps.push(PlacedWrap::new(w, &x));
+            wrap_bodies.push(w.body.clone());
+        }
+        let held = |c: &str| -> Option<f64> {
+            model
+                .joints
+                .iter()
+                .flat_map(|j| j.coordinates.iter())
+                .find(|x| x.name == c)
+                .map(|x| x.default_value)
+        };
+        let mut paths = Vec::new();
+        let mut muscles = Vec::new();
+        for m in &model.muscles {
+            paths.push(MusclePath::new(m, &kin, &wraps, &wrap_bodies, &held)?);
+            muscles.push(Thelen::new(&m.name, &m.params)?);
+        }
+        let mut scale = StateVec::zeros();
+        scale[0] = 1.0;
+        scale[1] = 1.0;
+        for (i, m) in muscles.iter().enumerate() {
+            scale[2 + i] = 1.0;
+            scale[2 + N_MUSCLES + i] = m.p.optimal_fiber_length;
+        }
+        Ok(Arm26Model {
+            muscles,
+            paths,
+            wraps,
+            forearm: kin.forearm,
+            tolerances: Tolerances::default(),
+            scale,
+        })
+    }
+
+    /// Muscle names in file order.
+    pub fn muscle_names(&self) -> [&str; N_MUSCLES] {
+        std::array::from_fn(|i| self.muscles[i].name.as_str())
+    }
+
+    /// Musculotendon length and moment arm of every muscle at elbow angle `theta`.
+    pub fn path_geometry(&self, theta: f64) -> [PathState; N_MUSCLES] {
+        let x = self.forearm.transform(theta);
+        std::array::from_fn(|i| self.paths[i].eval(theta, &x, &self.forearm, &self.wraps))
+    }
+
+    /// A state at rest at (`theta`, `theta_dot`) with the given activations and the
+    /// fibres in equilibrium with their tendons (OpenSim's `equilibrateMuscles`:
+    /// fibre-velocity split between tendon and fibre by their stiffnesses, with the
+    /// musculotendon lengthening speed -r theta').
+    pub fn equilibrate(
+        &self,
+        theta: f64,
+        theta_dot: f64,
+        activation: &[f64; N_MUSCLES],
+    ) -> Result<State, Error> {
+        if !theta.is_finite() || !theta_dot.is_finite() || activation.iter().any(|a| !a.is_finite()) {
+            return Err(Error::Input("equilibrate: non-finite theta, theta_dot or activation".into()));
+        }
+        let g = self.path_geometry(theta);
+        let mut fiber_length = [0.0; N_MUSCLES];
+        for i in 0..N_MUSCLES {
+            let (l, _) = self.muscles[i].equilibrium(activation[i], g[i].length, -g[i].moment_arm * theta_dot)?;
+            fiber_length[i] = l;
+        }
+        Ok(State {
+            time: 0.0,
+            theta,
+            theta_dot,
+            activation: *activation,
+            fiber_length,
+            step_hint: 1e-4,
+        })
+    }
+
+    fn to_vec(s: &State) -> StateVec {
+        let mut y = StateVec::zeros();
+        y[0] = s.theta;
+        y[1] = s.theta_dot;
+        for i in 0..N_MUSCLES {
+            y[2 + i] = s.activation[i];
+            y[2 + N_MUSCLES + i] = s.fiber_length[i];
+        }
+        y
+    }
+
+    fn from_vec(y: &StateVec, s: &mut State) {
+        s.theta = y[0];
+        s.theta_dot = y[1];
+        for i in 0..N_MUSCLES {
+            s.activation[i] = y[2 + i];
+            s.fiber_length[i] = y[2 + N_MUSCLES + i];
+        }
+    }
+
+    fn eval(&self, y: &StateVec, u: &Inputs) -> Eval {
+        let theta = y[0];
+        let x = self.forearm.transform(theta);
+        let mut ydot = StateVec::zeros();
+        let mut out = Outputs {
+            theta,
+            theta_dot: y[1],
+            out_of_range: !self.forearm.in_range(theta),
+            ..Default::default()
+        };
+        let mut tau_h = 0.0;
+        for i in 0..N_MUSCLES {
+            let g = self.paths[i].eval(theta, &x, &self.forearm, &self.wraps);
+            let (a, l) = (y[2 + i], y[2 + N_MUSCLES + i]);
+            let r = self.muscles[i].rates(a, l, u.excitation[i], g.length);
+            ydot[2 + i] = r.activation_rate;
+            ydot[2 + N_MUSCLES + i] = r.fiber_velocity;
+            tau_h += g.moment_arm * r.tendon_force;
+            out.activation[i] = a;
+            out.fiber_length[i] = l;
+            out.tendon_force[i] = r.tendon_force;
+            out.moment_arm[i] = g.moment_arm;
+            out.mt_length[i] = g.length;
+        }
+        let tau_g = self.forearm.gravity_torque(&x);
+        let acc = (u.tau_robot + tau_h + tau_g) / self.forearm.inertia_axis;
+        ydot[0] = y[1];
+        ydot[1] = acc;
+        out.theta_ddot = acc;
+        out.tau_human = tau_h;
+        out.tau_gravity = tau_g;
+        Eval { ydot, out }
+    }
+
+    /// Outputs at `state` under `inputs` (one evaluation of the model).
+    pub fn outputs(&self, state: &State, inputs: &Inputs) -> Outputs {
+        self.eval(&Self::to_vec(state), inputs).out
+    }
+
+    /// Structured Jacobian at y (see [`Jac`]), from one geometry evaluation at a
+    /// perturbed angle and per-muscle perturbations that reuse the geometry.
+    fn jacobian(&self, y: &StateVec, u: &Inputs, f0: &Eval) -> Jac {
+        let mut j = Jac::default();
+        let theta = y[0];
+        let ht = 1e-7;
+        let e1 = {
+            let mut y1 = *y;
+            y1[0] = theta + ht;
+            self.eval(&y1, u)
+        };
+        j.w_t = (e1.ydot[1] - f0.ydot[1]) / ht;
+        let ia = self.forearm.inertia_axis;
+        for i in 0..N_MUSCLES {
+            j.l_t[i] = (e1.ydot[2 + N_MUSCLES + i] - f0.ydot[2 + N_MUSCLES + i]) / ht;
+            let m = &self.muscles[i];
+            let (a, l) = (y[2 + i], y[2 + N_MUSCLES + i]);
+            let lmt = f0.out.mt_length[i];
+            let r = f0.out.moment_arm[i];
+            let base = m.rates(a, l, u.excitation[i], lmt);
+            let ha = 1e-7;
+            let ra = m.rates(a + ha, l, u.excitation[i], lmt);
+            j.a_a[i] = (ra.activation_rate - base.activation_rate) / ha;
+            j.l_a[i] = (ra.fiber_velocity - base.fiber_velocity) / ha;
+            j.w_a[i] = r * (ra.tendon_force - base.tendon_force) / ha / ia;
+            let hl = 1e-9 * m.p.optimal_fiber_length;
+            let rl = m.rates(a, l + hl, u.excitation[i], lmt);
+            j.l_l[i] = (rl.fiber_velocity - base.fiber_velocity) / hl;
+            j.w_l[i] = r * (rl.tendon_force - base.tendon_force) / hl / ia;
+        }
+        j
+    }
+
+    /// Solves (I - g J) x = b for the structured J.
+    fn solve(j: &Jac, g: f64, b: &StateVec) -> StateVec {
+        let mut x = StateVec::zeros();
+        // Activations: (1 - g J_aa) x_a = b_a.
+        for i in 0..N_MUSCLES {
+            x[2 + i] = b[2 + i] / (1.0 - g * j.a_a[i]);
+        }
+        // Fibres: x_l = c + d x_theta.
+        let mut c = [0.0; N_MUSCLES];
+        let mut d = [0.0; N_MUSCLES];
+        for i in 0..N_MUSCLES {
+            let den = 1.0 - g * j.l_l[i];
+            c[i] = (b[2 + N_MUSCLES + i] + g * j.l_a[i] * x[2 + i]) / den;
+            d[i] = g * j.l_t[i] / den;
+        }
+        // Velocity row: x_w = bb + cc x_theta.
+        let mut bb = b[1];
+        let mut cc = g * j.w_t;
+        for i in 0..N_MUSCLES {
+            bb += g * (j.w_a[i] * x[2 + i] + j.w_l[i] * c[i]);
+            cc += g * j.w_l[i] * d[i];
+        }
+        // Angle row: x_theta - g x_w = b_theta.
+        let xt = (b[0] + g * bb) / (1.0 - g * cc);
+        x[0] = xt;
+        x[1] = bb + cc * xt;
+        for i in 0..N_MUSCLES {
+            x[2 + N_MUSCLES + i] = c[i] + d[i] * xt;
+        }
+        x
+    }
+
+    fn err_norm(&self, e: &StateVec, y0: &StateVec, y1: &StateVec) -> f64 {
+        let t = &self.tolerances;
+        let mut m: f64 = 0.0;
+        for k in 0..N_STATE {
+            let atol = match k {
+                0 => t.atol[0],
+                1 => t.atol[1],
+                k if k < 2 + N_MUSCLES => t.atol[2],
+                _ => t.atol[3] * self.scale[k],
+            };
+            let sc = atol + t.rtol * y0[k].abs().max(y1[k].abs());
+            m = m.max((e[k] / sc).abs());
+        }
+        m
+    }
+
+    /// Advances `state` from `state.time` by `h` (> 0) under `inputs` held constant,
+    /// landing exactly on `state.time + h`, and returns the outputs there.
+    pub fn advance(&self, state: &mut State, h: f64, inputs: &Inputs) -> Result<Outputs, Error> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(Error::Input(format!("advance: step {h} must be positive and finite")));
+        }
+        if !inputs.tau_robot.is_finite() || inputs.excitation.iter().any(|u| !u.is_finite()) {
+            return Err(Error::Input("advance: non-finite robot torque or excitation".into()));
+        }
+        let tol = self.tolerances;
+        let t_end = state.time + h;
+        let mut t = state.time;
+        let mut y = Self::to_vec(state);
+        let mut hs = state.step_hint.clamp(tol.h_min, tol.h_max).min(h);
+        let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
+        let e32 = 6.0 + std::f64::consts::SQRT_2;
+        let mut f0 = self.eval(&y, inputs);
+        let mut jac = self.jacobian(&y, inputs, &f0);
+        let mut steps = 0;
+        let mut hint = hs;
+        while t < t_end {
+            steps += 1;
+            if steps > tol.max_steps {
+                return Err(Error::Integration(format!("more than {} steps at t = {t}", tol.max_steps)));
+            }
+            let last = t + hs >= t_end - 1e-12 * t_end.abs().max(1.0);
+            let hh = if last { t_end - t } else { hs };
+            let g = hh * d;
+            let k1 = Self::solve(&jac, g, &f0.ydot);
+            let f1 = self.eval(&(y + k1 * (0.5 * hh)), inputs);
+            let k2 = Self::solve(&jac, g, &(f1.ydot - k1)) + k1;
+            let y1 = y + k2 * hh;
+            let f2 = self.eval(&y1, inputs);
+            let k3 = Self::solve(&jac, g, &(f2.ydot - (k2 - f1.ydot) * e32 - (k1 - f0.ydot) * 2.0));
+            let err = (k1 - k2 * 2.0 + k3) * (hh / 6.0);
+            let en = self.err_norm(&err, &y, &y1);
+            let finite = y1.iter().all(|v| v.is_finite()) && en.is_finite();
+            if finite && en <= 1.0 {
+                t = if last { t_end } else { t + hh };
+                y = y1;
+                f0 = f2;
+                let fac = if en > 0.0 { (0.8 * en.powf(-1.0 / 3.0)).clamp(0.2, 5.0) } else { 5.0 };
+                if !last {
+                    hint = hh;
+                }
+                hs = (hh * fac).clamp(tol.h_min, tol.h_max);
+                if last {
+                    hint = hint.max(hs.min(hint * 5.0));
+                }
+                if t < t_end {
+                    jac = self.jacobian(&y, inputs, &f0);
+                }
+            } else {
+                let fac = if finite { (0.8 * en.powf(-1.0 / 3.0)).clamp(0.1, 0.5) } else { 0.25 };
+                hs = hh * fac;
+                if hs < tol.h_min {
+                    return Err(Error::Integration(format!(
+                        "step size {hs:.3e} below minimum at t = {t} (error norm {en:.3e})"
+                    )));
+                }
+            }
+        }
+        Self::from_vec(&y, state);
+        state.time = t_end;
+        state.step_hint = hint;
+        Ok(f0.out)
+    }
+}
+
+/// Non-zero partial derivatives of the state derivative (per muscle i):
+/// d theta'/d theta' = 1 (exact), d theta''/d theta = `w_t`, d theta''/d a_i = `w_a`,
+/// d theta''/d l_i = `w_l`, d a_i'/d a_i = `a_a`, d l_i'/d a_i = `l_a`,
+/// d l_i'/d l_i = `l_l`, d l_i'/d theta = `l_t`. (Thelen's fibre velocity does not
+/// depend on theta', nor activation on anything but itself and the excitation.)
+#[derive(Debug, Clone, Copy, Default)]
+struct Jac {
+    w_t: f64,
+    w_a: [f64; N_MUSCLES],
+    w_l: [f64; N_MUSCLES],
+    a_a: [f64; N_MUSCLES],
+    l_a: [f64; N_MUSCLES],
+    l_l: [f64; N_MUSCLES],
+    l_t: [f64; N_MUSCLES],
+}

@@ -1,0 +1,369 @@
+//! Muscle paths as OpenSim 4.6's `GeometryPath` computes them: active path points
+//! (conditional points by their coordinate range), then the wrap objects applied by
+//! `applyWrapObjects` (each wrap tried on every segment of its range, a crossing
+//! segment wraps at once, otherwise the wrap with the least length increase; up to
+//! eight passes when a path has several wraps, until the length changes by less
+//! than 0.5 mm), then the length
+//!
+//! L = sum of straight segments + sum of surface lengths between tangent points.
+//!
+//! The moment arm about the elbow is computed as OpenSim's `MomentArmSolver` does: a
+//! unit tension along the path applied as point forces (each segment joining two
+//! different bodies pulls both ends toward each other), mapped to the elbow's
+//! generalized force:
+//!
+//! r = s sum_{i on forearm} f_i . (a_G x (p_i - O)),  f_i = sum of unit vectors from p_i
+//! to its neighbours on other bodies,
+//!
+//! which equals -dL/dtheta wherever the wrap geometry is smooth. The lengthening speed
+//! is L' = -r theta' (OpenSim sums the relative point speeds along each segment; the
+//! wrap points are fixed on the humerus).
+//!
+//! Everything is computed into fixed-size buffers: no allocation per evaluation.
+
+use crate::body::{Forearm, Kinematics};
+use crate::error::Error;
+use crate::geom::{Transform, Vec3};
+use crate::osim::{MuscleData, WrapMethod};
+use crate::wrap::{PlacedWrap, WrapAction, WrapResult};
+
+/// Most entries (path points + 2 per wrap) a path may hold.
+pub const MAX_PATH: usize = 32;
+/// Most wraps per path.
+pub const MAX_WRAPS: usize = 4;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Entry {
+    /// Path point by index into the muscle's points.
+    Point(u8),
+    /// Tangent point 1 or 2 of the path's wrap k.
+    Wrap(u8, u8),
+}
+
+#[derive(Debug, Clone)]
+enum Activity {
+    Always,
+    /// Active iff theta (the elbow) is in [lo, hi].
+    Elbow(f64, f64),
+    /// Inactive for good (conditional on a held coordinate outside its range).
+    Never,
+}
+
+#[derive(Debug, Clone)]
+struct PointDef {
+    /// Location in ground for fixed bodies, in the forearm frame for moving ones.
+    loc: Vec3,
+    moving: bool,
+    activity: Activity,
+}
+
+#[derive(Debug, Clone)]
+struct WrapDef {
+    /// Index into the model's placed wrap objects.
+    object: usize,
+    method: WrapMethod,
+    range: [i32; 2],
+}
+
+/// Geometry of one muscle path.
+#[derive(Debug, Clone)]
+pub struct MusclePath {
+    /// Muscle name.
+    pub name: String,
+    points: Vec<PointDef>,
+    wraps: Vec<WrapDef>,
+    /// Memo of wraps of segments joining two fixed path points, which do not depend
+    /// on theta: index [wrap][i][j] for points i, j.
+    fixed_memo: Vec<Option<(WrapAction, Option<WrapResult>)>>,
+}
+
+/// Length and moment arm of one path at one angle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PathState {
+    /// Musculotendon length L (m).
+    pub length: f64,
+    /// Moment arm r about the elbow (m), OpenSim's sign: positive flexes.
+    pub moment_arm: f64,
+}
+
+struct Buf {
+    n: usize,
+    e: [Entry; MAX_PATH],
+}
+
+impl Buf {
+    fn remove(&mut self, i: usize) {
+        for k in i..self.n - 1 {
+            self.e[k] = self.e[k + 1];
+        }
+        self.n -= 1;
+    }
+    fn insert(&mut self, i: usize, x: Entry) {
+        for k in (i..self.n).rev() {
+            self.e[k + 1] = self.e[k];
+        }
+        self.e[i] = x;
+        self.n += 1;
+    }
+    fn remove_wrap(&mut self, k: u8) {
+        if let Some(j) = (0..self.n).find(|&j| self.e[j] == Entry::Wrap(k, 1)) {
+            self.remove(j);
+            self.remove(j);
+        }
+    }
+}
+
+impl MusclePath {
+    /// Builds the path of `muscle`; `wraps` are the model's placed wrap objects.
+    pub fn new(
+        muscle: &MuscleData,
+        kin: &Kinematics,
+        wraps: &[PlacedWrap],
+        wrap_bodies: &[String],
+        held: &dyn Fn(&str) -> Option<f64>,
+    ) -> Result<Self, Error> {
+        let fore = &kin.forearm;
+        if muscle.points.len() + 2 * muscle.wraps.len() > MAX_PATH || muscle.wraps.len() > MAX_WRAPS {
+            return Err(Error::Unsupported(format!(
+                "muscle `{}`: more than {MAX_PATH} path entries or {MAX_WRAPS} wraps",
+                muscle.name
+            )));
+        }
+        let mut points = Vec::new();
+        for p in &muscle.points {
+            let (loc, moving) = if p.body == fore.body {
+                (p.location, true)
+            } else {
+                let x = kin.fixed_transform(&p.body).ok_or_else(|| {
+                    Error::Model(format!("muscle `{}` point `{}`: unknown body `{}`", muscle.name, p.name, p.body))
+                })?;
+                (x.apply(&p.location), false)
+            };
+            let activity = match &p.condition {
+                None => Activity::Always,
+                Some((c, [lo, hi])) if *c == fore.coordinate => Activity::Elbow(*lo, *hi),
+                Some((c, [lo, hi])) => {
+                    let v = held(c).ok_or_else(|| {
+                        Error::Model(format!("muscle `{}` point `{}`: unknown coordinate `{c}`", muscle.name, p.name))
+                    })?;
+                    if v >= *lo && v <= *hi {
+                        Activity::Always
+                    } else {
+                        Activity::Never
+                    }
+                }
+            };
+            points.push(PointDef { loc, moving, activity });
+        }
+        let mut wdefs = Vec::new();
+        for w in &muscle.wraps {
+            let object = wraps.iter().position(|o| o.name == w.wrap_object).ok_or_else(|| {
+                Error::Model(format!("muscle `{}`: unknown wrap object `{}`", muscle.name, w.wrap_object))
+            })?;
+            if wrap_bodies[object] == fore.body {
+                return Err(Error::Unsupported(format!(
+                    "wrap object `{}` on the moving body",
+                    w.wrap_object
+                )));
+            }
+            wdefs.push(WrapDef {
+                object,
+                method: w.method,
+                range: w.range,
+            });
+        }
+        let np = points.len();
+        let single = wdefs.len() == 1;
+        let mut fixed_memo = vec![None; wdefs.len() * np * np];
+        for (k, w) in wdefs.iter().enumerate() {
+            for i in 0..np {
+                for j in 0..np {
+                    if i != j && !points[i].moving && !points[j].moving {
+                        fixed_memo[(k * np + i) * np + j] =
+                            Some(wraps[w.object].wrap_segment(&points[i].loc, &points[j].loc, w.method, single));
+                    }
+                }
+            }
+        }
+        Ok(MusclePath {
+            name: muscle.name.clone(),
+            points,
+            wraps: wdefs,
+            fixed_memo,
+        })
+    }
+
+    /// Length and moment arm at elbow angle `theta`, given X_GB(theta) of the forearm.
+    pub fn eval(&self, theta: f64, x_gb: &Transform, fore: &Forearm, objects: &[PlacedWrap]) -> PathState {
+        let np = self.points.len();
+        let nw = self.wraps.len();
+        let mut loc = [Vec3::zeros(); MAX_PATH];
+        let mut active = [false; MAX_PATH];
+        for (i, p) in self.points.iter().enumerate() {
+            loc[i] = if p.moving { x_gb.apply(&p.loc) } else { p.loc };
+            active[i] = match p.activity {
+                Activity::Always => true,
+                Activity::Elbow(lo, hi) => theta >= lo && theta <= hi,
+                Activity::Never => false,
+            };
+        }
+        let mut buf = Buf {
+            n: 0,
+            e: [Entry::Point(0); MAX_PATH],
+        };
+        for (i, a) in active.iter().enumerate().take(np) {
+            if *a {
+                buf.e[buf.n] = Entry::Point(i as u8);
+                buf.n += 1;
+            }
+        }
+        let mut wstate = [WrapResult {
+            r1: Vec3::zeros(),
+            r2: Vec3::zeros(),
+            wrap_length: 0.0,
+        }; MAX_WRAPS];
+        let pos = |e: Entry, ws: &[WrapResult; MAX_WRAPS]| -> Vec3 {
+            match e {
+                Entry::Point(i) => loc[i as usize],
+                Entry::Wrap(k, 1) => ws[k as usize].r1,
+                Entry::Wrap(k, _) => ws[k as usize].r2,
+            }
+        };
+        let object_of = |e: Entry| -> Option<usize> {
+            match e {
+                Entry::Point(_) => None,
+                Entry::Wrap(k, _) => Some(self.wraps[k as usize].object),
+            }
+        };
+        let length_of = |buf: &Buf, ws: &[WrapResult; MAX_WRAPS]| -> f64 {
+            let mut l = 0.0;
+            for i in 1..buf.n {
+                let (a, b) = (buf.e[i - 1], buf.e[i]);
+                match (object_of(a), object_of(b), b) {
+                    (Some(oa), Some(ob), Entry::Wrap(k, w)) if oa == ob => {
+                        if w == 2 {
+                            l += ws[k as usize].wrap_length;
+                        }
+                    }
+                    _ => l += (pos(a, ws) - pos(b, ws)).norm(),
+                }
+            }
+            l
+        };
+
+        if nw > 0 {
+            let mut order = [0usize; MAX_WRAPS];
+            for (i, o) in order.iter_mut().enumerate() {
+                *o = i;
+            }
+            let mut result = [WrapAction::NoWrap; MAX_WRAPS];
+            let max_iter = if nw < 2 { 1 } else { 8 };
+            let mut last_length = f64::INFINITY;
+            'passes: for kk in 0..max_iter {
+                for i in 0..nw {
+                    result[i] = WrapAction::NoWrap;
+                    let k = order[i];
+                    let wd = &self.wraps[k];
+                    buf.remove_wrap(k as u8);
+                    let obj = &objects[wd.object];
+                    if !obj.active {
+                        continue;
+                    }
+                    let ws = if wd.range[0] < 1 { 0 } else { (wd.range[0] - 1) as usize };
+                    let we = if wd.range[1] < 1 { np - 1 } else { (wd.range[1] - 1) as usize };
+                    let Some(jf) = (ws..=we.min(np - 1)).find(|&j| active[j]) else {
+                        break 'passes;
+                    };
+                    let Some(jr) = (ws..=we.min(np - 1)).rev().find(|&j| active[j]) else {
+                        break 'passes;
+                    };
+                    let find = |j: usize| (0..buf.n).find(|&x| buf.e[x] == Entry::Point(j as u8));
+                    let (Some(start), Some(end)) = (find(jf), find(jr)) else {
+                        break 'passes;
+                    };
+                    let mut best: Option<(usize, WrapResult)> = None;
+                    let mut min_change = f64::INFINITY;
+                    for pt1 in start..end {
+                        let pt2 = pt1 + 1;
+                        let (e1, e2) = (buf.e[pt1], buf.e[pt2]);
+                        if let (Some(o1), Some(o2)) = (object_of(e1), object_of(e2)) {
+                            if o1 == o2 {
+                                continue;
+                            }
+                        }
+                        let (a1, a2) = (pos(e1, &wstate), pos(e2, &wstate));
+                        let (action, res) = match (e1, e2) {
+                            (Entry::Point(x), Entry::Point(y))
+                                if !self.points[x as usize].moving && !self.points[y as usize].moving =>
+                            {
+                                self.fixed_memo[(k * np + x as usize) * np + y as usize].unwrap()
+                            }
+                            _ => obj.wrap_segment(&a1, &a2, wd.method, nw == 1),
+                        };
+                        result[i] = action;
+                        match (action, res) {
+                            (WrapAction::Mandatory, Some(r)) => {
+                                best = Some((pt2, r));
+                                break;
+                            }
+                            (WrapAction::Wrapped, Some(r)) => {
+                                let change = (a1 - r.r1).norm() + r.wrap_length + (a2 - r.r2).norm()
+                                    - (a1 - a2).norm();
+                                if change < min_change {
+                                    best = Some((pt2, r));
+                                    min_change = change;
+                                }
+                            }
+                            _ => {}
+                        }
+                    }
+                    if let Some((at, r)) = best {
+                        wstate[k] = r;
+                        buf.insert(at, Entry::Wrap(k as u8, 1));
+                        buf.insert(at + 1, Entry::Wrap(k as u8, 2));
+                    }
+                }
+                let length = length_of(&buf, &wstate);
+                if (length - last_length).abs() < 0.0005 {
+                    break;
+                }
+                last_length = length;
+                if kk == 0 && nw > 1 && result[0] == WrapAction::NoWrap && result[1] == WrapAction::InsideRadius {
+                    order[0] = 1;
+                    order[1] = 0;
+                    buf.remove_wrap(0);
+                }
+            }
+        }
+
+        let length = length_of(&buf, &wstate);
+        // Moment arm from a unit tension: forces on forearm entries.
+        let body_moving = |e: Entry| -> bool {
+            match e {
+                Entry::Point(i) => self.points[i as usize].moving,
+                Entry::Wrap(..) => false,
+            }
+        };
+        let o = fore.axis_point();
+        let mut r = 0.0;
+        for i in 0..buf.n {
+            let e = buf.e[i];
+            if !body_moving(e) {
+                continue;
+            }
+            let p = pos(e, &wstate);
+            let mut f = Vec3::zeros();
+            if i > 0 && !body_moving(buf.e[i - 1]) {
+                f += (pos(buf.e[i - 1], &wstate) - p).normalize();
+            }
+            if i + 1 < buf.n && !body_moving(buf.e[i + 1]) {
+                f += (pos(buf.e[i + 1], &wstate) - p).normalize();
+            }
+            r += f.dot(&fore.axis_g.cross(&(p - o)));
+        }
+        PathState {
+            length,
+            moment_arm: fore.slope * r,
+        }
+    }
+}
