@@ -8,6 +8,27 @@
 
 use nalgebra::SMatrix;
 
+/// The paper's `F0`, `F1` (see [`Gains::published`]).
+pub const PUBLISHED_F: [[f64; 2]; 2] = [[-358.19, -13.40], [-399.66, -13.87]];
+
+/// The paper's `L0`, `L1`, row-major (see [`Gains::published`]).
+pub const PUBLISHED_L: [[[f64; 2]; 5]; 2] = [
+    [
+        [15.50, 14.52],
+        [-23.89, 175.71],
+        [-165.98, 942.79],
+        [-4540.56, 25778.87],
+        [-41922.10, 237940.50],
+    ],
+    [
+        [15.49, -64.53],
+        [117.67, 175.71],
+        [804.13, 942.79],
+        [21997.70, 25778.87],
+        [203100.27, 237940.50],
+    ],
+];
+
 /// Gains of the PDC controller and the TS observer, indexed by vertex (0: `z_min`,
 /// 1: `z_max`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,24 +46,15 @@ impl Gains {
     /// [-0.217, 1] and observer decay rate 15. They are the FMU's parameter start values
     /// until the LMI synthesis lands; they are not valid for other nominal models.
     pub fn published() -> Self {
+        Gains::from_arrays(PUBLISHED_F, PUBLISHED_L)
+    }
+
+    /// Gains from plain arrays: `f[k]`, and `l[k][i][j]` = `L_k(i+1, j+1)` (row-major,
+    /// the layout of the FMU parameters `L0[i,j]`).
+    pub fn from_arrays(f: [[f64; 2]; 2], l: [[[f64; 2]; 5]; 2]) -> Self {
         Gains {
-            f: [[-358.19, -13.40], [-399.66, -13.87]],
-            l: [
-                SMatrix::<f64, 5, 2>::from_row_slice(&[
-                    15.50, 14.52, //
-                    -23.89, 175.71, //
-                    -165.98, 942.79, //
-                    -4540.56, 25778.87, //
-                    -41922.10, 237940.50,
-                ]),
-                SMatrix::<f64, 5, 2>::from_row_slice(&[
-                    15.49, -64.53, //
-                    117.67, 175.71, //
-                    804.13, 942.79, //
-                    21997.70, 25778.87, //
-                    203100.27, 237940.50,
-                ]),
-            ],
+            f,
+            l: l.map(|rows| SMatrix::<f64, 5, 2>::from_fn(|i, j| rows[i][j])),
         }
     }
 

@@ -7,13 +7,18 @@
 //! - [`observer`]: the Takagi-Sugeno observer estimating `tau_h`, discretised exactly
 //!   over each communication step;
 //! - [`gains`]: the `F_k` and `L_i` gains;
-//! - [`controller`]: the whole controller as one FMU sees it (inputs, outputs, step).
+//! - [`controller`]: the whole controller as one FMU sees it (inputs, outputs, step);
+//! - [`fmu`]: its FMI 2.0 variable table and model hooks ([`ControllerFmu`]), exported by
+//!   the `fmu-controller` cdylib.
 #![warn(missing_docs)]
 
 pub mod controller;
+pub mod fmu;
 pub mod gains;
 pub mod law;
 pub mod nominal;
 pub mod observer;
 pub mod premise;
 pub mod reference;
+
+pub use fmu::{ControllerFmu, ControllerVars};
