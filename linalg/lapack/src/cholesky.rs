@@ -47,7 +47,7 @@ fn potrf<T: Real>(uplo: u8, n: i32, a: &mut [T], lda: i32, info: &mut i32) {
             let l = a[at(up, j, k, lda)];
             d -= l * l;
         }
-        if d.is_nan() || d <= T::zero() || !d.is_finite() {
+        if !d.is_finite() || d <= T::zero() {
             a[at(up, j, j, lda)] = d;
             *info = j as i32 + 1;
             return;
