@@ -1,0 +1,735 @@
+//! Variable tables: one declaration per FMU gives the Rust struct of its variables, the
+//! get/set dispatch by value reference and the `ModelVariables` of `modelDescription.xml`.
+//!
+//! A model declares its variables with [`variables!`](crate::variables); the macro writes a
+//! plain struct (one public field per declared variable or array of variables) and
+//! implements [`Variables`] for it, whose [`Table`] lists every scalar variable with its
+//! attributes and two accessor functions. Nothing else in the project names a value
+//! reference by hand.
+
+use std::collections::HashMap;
+use std::fmt;
+
+/// FMI base type of a scalar variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VarType {
+    /// `fmi2Real` (`f64`).
+    Real,
+    /// `fmi2Integer` (`i32`).
+    Integer,
+    /// `fmi2Boolean` (`bool`).
+    Boolean,
+    /// `fmi2String` (`String`).
+    String,
+}
+
+impl VarType {
+    /// Name of the type as in the XML schema (`"Real"`...).
+    pub fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
+/// `causality` attribute of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Causality {
+    /// Set by the master before initialization (and after, if tunable).
+    Parameter,
+    /// Computed by the FMU from parameters during initialization.
+    CalculatedParameter,
+    /// Set by the master at communication points.
+    Input,
+    /// Computed by the FMU, read by the master.
+    Output,
+    /// Internal value exposed for inspection.
+    Local,
+    /// The independent variable (time).
+    Independent,
+}
+
+impl Causality {
+    /// Name as in the XML schema.
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        }
+    }
+}
+
+/// `variability` attribute of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variability {
+    /// Never changes.
+    Constant,
+    /// Fixed after initialization.
+    Fixed,
+    /// Changes only when the master sets it between steps.
+    Tunable,
+    /// Changes only at communication points.
+    Discrete,
+    /// May change continuously (Real only).
+    Continuous,
+}
+
+impl Variability {
+    /// Name as in the XML schema.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// `initial` attribute of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Initial {
+    /// Initialized with its start value.
+    Exact,
+    /// The start value is a guess for an iteration.
+    Approx,
+    /// Computed during initialization; no start value.
+    Calculated,
+}
+
+impl Initial {
+    /// Name as in the XML schema.
+    pub fn name(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Approx => "approx",
+            Initial::Calculated => "calculated",
+        }
+    }
+
+    /// The standard's default `initial` for a causality/variability pair (FMI 2.0 table
+    /// in section 2.2.7); `None` where `initial` must not be given (inputs, independent).
+    pub fn default_for(causality: Causality, variability: Variability) -> Option<Initial> {
+        use Causality as C;
+        use Variability as V;
+        match (causality, variability) {
+            (C::Input | C::Independent, _) => None,
+            (C::Parameter, _) => Some(Initial::Exact),
+            (C::CalculatedParameter, _) => Some(Initial::Calculated),
+            (C::Output | C::Local, V::Constant) => Some(Initial::Exact),
+            (C::Output | C::Local, _) => Some(Initial::Calculated),
+        }
+    }
+}
+
+/// One value of any FMI type, as read from or written to a variable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// A Real.
+    Real(f64),
+    /// An Integer.
+    Integer(i32),
+    /// A Boolean.
+    Boolean(bool),
+    /// A String.
+    String(String),
+}
+
+impl Value {
+    /// The FMI type of this value.
+    pub fn var_type(&self) -> VarType {
+        match self {
+            Value::Real(_) => VarType::Real,
+            Value::Integer(_) => VarType::Integer,
+            Value::Boolean(_) => VarType::Boolean,
+            Value::String(_) => VarType::String,
+        }
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x:?}"),
+            Value::Integer(x) => write!(f, "{x}"),
+            Value::Boolean(x) => write!(f, "{x}"),
+            Value::String(x) => write!(f, "{x:?}"),
+        }
+    }
+}
+
+/// A Rust type that can hold FMI variables: a scalar (`f64`, `i32`, `bool`, `String`)
+/// or an array of them, nested to any depth (`[f64; 2]`, `[[f64; 2]; 5]`).
+///
+/// An array field holds `LEN` scalar variables with consecutive value references, named
+/// with the structured convention: `F0[1]`, `F0[2]`, `L0[1,1]` ... `L0[5,2]` (row-major,
+/// indices from 1).
+pub trait Field {
+    /// FMI type of every element.
+    const TYPE: VarType;
+    /// Number of scalar variables in the field.
+    const LEN: usize;
+    /// Value of element `i` (`i < LEN`).
+    fn get(&self, i: usize) -> Value;
+    /// Writes element `i`; `false` (and nothing written) if the value has another type.
+    fn set(&mut self, i: usize, value: Value) -> bool;
+    /// Structured-name indices of element `i`, from 1 (empty for a scalar).
+    fn indices(i: usize) -> Vec<usize>;
+}
+
+macro_rules! scalar_field {
+    ($t:ty, $variant:ident) => {
+        impl Field for $t {
+            const TYPE: VarType = VarType::$variant;
+            const LEN: usize = 1;
+            fn get(&self, _i: usize) -> Value {
+                Value::$variant(self.clone())
+            }
+            fn set(&mut self, _i: usize, value: Value) -> bool {
+                match value {
+                    Value::$variant(v) => {
+                        *self = v;
+                        true
+                    }
+                    _ => false,
+                }
+            }
+            fn indices(_i: usize) -> Vec<usize> {
+                Vec::new()
+            }
+        }
+    };
+}
+scalar_field!(f64, Real);
+scalar_field!(i32, Integer);
+scalar_field!(bool, Boolean);
+scalar_field!(String, String);
+
+impl<T: Field, const N: usize> Field for [T; N] {
+    const TYPE: VarType = T::TYPE;
+    const LEN: usize = N * T::LEN;
+    fn get(&self, i: usize) -> Value {
+        self[i / T::LEN].get(i % T::LEN)
+    }
+    fn set(&mut self, i: usize, value: Value) -> bool {
+        self[i / T::LEN].set(i % T::LEN, value)
+    }
+    fn indices(i: usize) -> Vec<usize> {
+        let mut v = vec![i / T::LEN + 1];
+        v.extend(T::indices(i % T::LEN));
+        v
+    }
+}
+
+/// Reads one element of one field of a variables struct.
+pub type Getter<V> = fn(&V, usize) -> Value;
+/// Writes one element of one field; `false` on a type mismatch.
+pub type Setter<V> = fn(&mut V, usize, Value) -> bool;
+
+/// Everything the framework knows about one scalar variable.
+pub struct Variable<V> {
+    /// Full name (`theta`, `F0[1]`, `L0[3,2]`).
+    pub name: String,
+    /// Value reference.
+    pub vr: u32,
+    /// FMI type.
+    pub var_type: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial` as written in the declaration (`None`: the standard's default).
+    pub declared_initial: Option<Initial>,
+    /// Whether the declaration gives a start value (the field's value in
+    /// `V::default()` is then the XML `start`).
+    pub has_start: bool,
+    /// Unit (a name known to [`crate::units`]), if any.
+    pub unit: Option<&'static str>,
+    /// Declared type name (a `SimpleType` generated in `TypeDefinitions`), if any.
+    pub declared_type: Option<&'static str>,
+    /// Description.
+    pub description: &'static str,
+    /// Rust field holding it.
+    pub field: &'static str,
+    /// Element of the field (0 for scalars).
+    pub element: usize,
+    /// Fields this variable depends on (outputs, calculated parameters), or `None` for
+    /// "not declared" (the XML then omits `dependencies`: depends on everything).
+    pub depends_on: Option<&'static [&'static str]>,
+    getter: Getter<V>,
+    setter: Setter<V>,
+}
+
+impl<V> Variable<V> {
+    /// `initial` in effect (declared, or the standard's default).
+    pub fn initial(&self) -> Option<Initial> {
+        self.declared_initial
+            .or_else(|| Initial::default_for(self.causality, self.variability))
+    }
+
+    /// Reads this variable from `vars`.
+    pub fn get(&self, vars: &V) -> Value {
+        (self.getter)(vars, self.element)
+    }
+
+    /// Writes this variable in `vars`; `false` on a type mismatch.
+    pub fn set(&self, vars: &mut V, value: Value) -> bool {
+        (self.setter)(vars, self.element, value)
+    }
+
+    /// `"value reference 3 (theta)"`, for messages.
+    pub fn label(&self) -> String {
+        format!("value reference {} ({})", self.vr, self.name)
+    }
+}
+
+impl<V> fmt::Debug for Variable<V> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Variable")
+            .field("name", &self.name)
+            .field("vr", &self.vr)
+            .field("type", &self.var_type)
+            .field("causality", &self.causality)
+            .field("variability", &self.variability)
+            .field("initial", &self.initial())
+            .field("unit", &self.unit)
+            .finish()
+    }
+}
+
+/// One field of a declaration, as the [`variables!`](crate::variables) macro hands it to
+/// [`Table::from_fields`]. Not meant to be written by hand.
+#[doc(hidden)]
+pub struct FieldDecl<V> {
+    pub field: &'static str,
+    pub name: &'static str,
+    pub vr: u32,
+    pub var_type: VarType,
+    pub len: usize,
+    pub indices: fn(usize) -> Vec<usize>,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub has_start: bool,
+    pub unit: Option<&'static str>,
+    pub declared_type: Option<&'static str>,
+    pub description: &'static str,
+    pub depends_on: Option<&'static [&'static str]>,
+    pub getter: Getter<V>,
+    pub setter: Setter<V>,
+}
+
+/// The variable table of one model: every scalar variable, sorted by value reference.
+pub struct Table<V> {
+    variables: Vec<Variable<V>>,
+    by_vr: HashMap<u32, usize>,
+    problems: Vec<String>,
+}
+
+impl<V: Variables> Table<V> {
+    /// Builds the table from the macro's field declarations, and checks it (see
+    /// [`Table::check`]).
+    #[doc(hidden)]
+    pub fn from_fields(fields: Vec<FieldDecl<V>>) -> Self {
+        let mut variables = Vec::new();
+        for f in &fields {
+            for i in 0..f.len {
+                let idx = (f.indices)(i);
+                let name = if idx.is_empty() {
+                    f.name.to_string()
+                } else {
+                    let list: Vec<String> = idx.iter().map(|k| k.to_string()).collect();
+                    format!("{}[{}]", f.name, list.join(","))
+                };
+                variables.push(Variable {
+                    name,
+                    vr: f.vr + i as u32,
+                    var_type: f.var_type,
+                    causality: f.causality,
+                    variability: f.variability,
+                    declared_initial: f.initial,
+                    has_start: f.has_start,
+                    unit: f.unit,
+                    declared_type: f.declared_type,
+                    description: f.description,
+                    field: f.field,
+                    element: i,
+                    depends_on: f.depends_on,
+                    getter: f.getter,
+                    setter: f.setter,
+                });
+            }
+        }
+        variables.sort_by_key(|v| v.vr);
+        let mut by_vr = HashMap::new();
+        let mut problems = Vec::new();
+        for (k, v) in variables.iter().enumerate() {
+            if by_vr.insert(v.vr, k).is_some() {
+                problems.push(format!("value reference {} is used twice", v.vr));
+            }
+        }
+        let mut table = Table {
+            variables,
+            by_vr,
+            problems,
+        };
+        table.problems.extend(table.rule_problems());
+        table
+    }
+
+    /// All scalar variables, in value-reference order.
+    pub fn variables(&self) -> &[Variable<V>] {
+        &self.variables
+    }
+
+    /// The variable with this value reference.
+    pub fn by_vr(&self, vr: u32) -> Option<&Variable<V>> {
+        self.by_vr.get(&vr).map(|&k| &self.variables[k])
+    }
+
+    /// Position (from 0) of the variable with this value reference in
+    /// [`Table::variables`]; the XML index is this plus one.
+    pub fn position(&self, vr: u32) -> Option<usize> {
+        self.by_vr.get(&vr).copied()
+    }
+
+    /// The variable with this full name.
+    pub fn by_name(&self, name: &str) -> Option<&Variable<V>> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// Every scalar variable of one Rust field.
+    pub fn of_field<'a>(&'a self, field: &'a str) -> impl Iterator<Item = &'a Variable<V>> {
+        self.variables.iter().filter(move |v| v.field == field)
+    }
+
+    /// `Ok` if the declaration obeys the standard's rules, else every problem found:
+    /// duplicate value references or names, causality/variability/initial combinations
+    /// the standard forbids, start values missing or forbidden, unknown units, unknown
+    /// dependency fields, a declared type used with two units.
+    pub fn check(&self) -> Result<(), Vec<String>> {
+        if self.problems.is_empty() {
+            Ok(())
+        } else {
+            Err(self.problems.clone())
+        }
+    }
+
+    fn rule_problems(&self) -> Vec<String> {
+        use Causality as C;
+        use Variability as Va;
+        let mut p = Vec::new();
+        let mut names = HashMap::new();
+        let mut types: HashMap<&str, Option<&str>> = HashMap::new();
+        for v in &self.variables {
+            let who = format!("variable {} (value reference {})", v.name, v.vr);
+            if names.insert(v.name.as_str(), v.vr).is_some() {
+                p.push(format!("{who}: name used twice"));
+            }
+            if v.name.is_empty() {
+                p.push(format!("{who}: empty name"));
+            }
+            match (v.causality, v.variability) {
+                (C::Parameter | C::CalculatedParameter, Va::Fixed | Va::Tunable) => {}
+                (C::Parameter | C::CalculatedParameter, other) => p.push(format!(
+                    "{who}: a {} must be fixed or tunable, not {}",
+                    v.causality.name(),
+                    other.name()
+                )),
+                (C::Input, Va::Constant | Va::Fixed | Va::Tunable) => p.push(format!(
+                    "{who}: an input must be discrete or continuous, not {}",
+                    v.variability.name()
+                )),
+                (C::Independent, Va::Continuous) => {}
+                (C::Independent, _) => p.push(format!("{who}: independent must be continuous")),
+                _ => {}
+            }
+            if v.variability == Va::Continuous && v.var_type != VarType::Real {
+                p.push(format!("{who}: only Real variables can be continuous"));
+            }
+            if v.causality == C::Independent && v.var_type != VarType::Real {
+                p.push(format!("{who}: the independent variable must be Real"));
+            }
+            if let Some(init) = v.declared_initial {
+                let allowed: &[Initial] = match (v.causality, v.variability) {
+                    (C::Input | C::Independent, _) => &[],
+                    (C::Parameter, _) => &[Initial::Exact],
+                    (C::CalculatedParameter, _) => &[Initial::Approx, Initial::Calculated],
+                    (C::Output | C::Local, Va::Constant) => &[Initial::Exact],
+                    (C::Output | C::Local, _) => {
+                        &[Initial::Exact, Initial::Approx, Initial::Calculated]
+                    }
+                };
+                if !allowed.contains(&init) {
+                    p.push(format!(
+                        "{who}: initial=\"{}\" is not allowed for causality {} and variability {}",
+                        init.name(),
+                        v.causality.name(),
+                        v.variability.name()
+                    ));
+                }
+            }
+            let needs_start = v.causality == C::Input
+                || matches!(v.initial(), Some(Initial::Exact | Initial::Approx));
+            let forbids_start =
+                v.causality == C::Independent || v.initial() == Some(Initial::Calculated);
+            if needs_start && !v.has_start {
+                p.push(format!("{who}: needs a start value"));
+            }
+            if forbids_start && v.has_start {
+                p.push(format!(
+                    "{who}: must not have a start value (initial={})",
+                    v.initial().map_or("none", Initial::name)
+                ));
+            }
+            if v.var_type == VarType::String && v.has_start {
+                p.push(format!(
+                    "{who}: String start values cannot be written by fmi-schema 0.8; \
+                     make it a calculated output or local"
+                ));
+            }
+            if v.unit.is_some() && v.var_type != VarType::Real {
+                p.push(format!("{who}: only Real variables have a unit"));
+            }
+            if v.declared_type.is_some() && v.var_type != VarType::Real {
+                p.push(format!(
+                    "{who}: declared_type is only supported for Real variables"
+                ));
+            }
+            if let Some(u) = v.unit {
+                if crate::units::lookup(u).is_none() {
+                    p.push(format!(
+                        "{who}: unit {u:?} is not known to fmi2_slave::units; add it there"
+                    ));
+                }
+            }
+            if let Some(t) = v.declared_type {
+                if self.variables.iter().any(|o| o.name == t) {
+                    p.push(format!(
+                        "{who}: declared type {t:?} has the name of a variable"
+                    ));
+                }
+                match types.get(t) {
+                    Some(u) if *u != v.unit => p.push(format!(
+                        "{who}: declared type {t:?} is used with units {:?} and {:?}",
+                        u, v.unit
+                    )),
+                    _ => {
+                        types.insert(t, v.unit);
+                    }
+                }
+            }
+            if let Some(deps) = v.depends_on {
+                if !matches!(v.causality, C::Output | C::CalculatedParameter | C::Local) {
+                    p.push(format!(
+                        "{who}: depends_on is only meaningful for outputs, calculated \
+                         parameters and locals"
+                    ));
+                }
+                for d in deps {
+                    if !self.variables.iter().any(|o| o.field == *d) {
+                        p.push(format!("{who}: depends_on names unknown field {d:?}"));
+                    }
+                }
+            }
+        }
+        p
+    }
+}
+
+/// A struct of model variables, declared with [`variables!`](crate::variables).
+pub trait Variables: Default + Clone + Send + 'static {
+    /// The table, built once per process.
+    fn table() -> &'static Table<Self>;
+}
+
+/// `Default::default()` or the declared start expression (used by the macro).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_start {
+    () => {
+        ::std::default::Default::default()
+    };
+    ($e:expr) => {
+        $e
+    };
+}
+
+/// `true` if a token group is present (used by the macro).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_present {
+    () => {
+        false
+    };
+    ($($t:tt)+) => {
+        true
+    };
+}
+
+/// `Some(value)` or `None` (used by the macro).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_opt {
+    () => {
+        ::std::option::Option::None
+    };
+    ($e:expr) => {
+        ::std::option::Option::Some($e)
+    };
+}
+
+/// `Some(Initial::X)` or `None` (used by the macro).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_initial {
+    () => {
+        ::std::option::Option::None
+    };
+    ($i:ident) => {
+        ::std::option::Option::Some($crate::Initial::$i)
+    };
+}
+
+/// Declares a model's variables: the struct, its [`Default`] (the start values) and its
+/// [`Variables`] table, from one list.
+///
+/// Every entry is a Rust field with its FMI attributes, in this order (keys in brackets
+/// are optional):
+///
+/// ```text
+/// /// optional extra doc lines
+/// field: RustType {
+///     vr: <u32>,                   // first value reference (arrays: consecutive)
+///     name: "<FMI name>",          // arrays get [i] / [i,j] appended
+///     causality: Parameter | CalculatedParameter | Input | Output | Local | Independent,
+///     variability: Constant | Fixed | Tunable | Discrete | Continuous,
+///     [initial: Exact | Approx | Calculated,]
+///     [start: <expr of RustType>,] // value in Default and start="" in the XML
+///     [unit: "<unit>",]            // see fmi2_slave::units
+///     [declared_type: "<Name>",]   // SimpleType name, e.g. "Angle"
+///     description: "<text>",       // also the field's doc comment
+///     [depends_on: [field, ...],]  // outputs / calculated parameters
+/// },
+/// ```
+///
+/// `RustType` is `f64` (Real), `i32` (Integer), `bool` (Boolean), `String` (String), or an
+/// array of one of them, nested as deep as needed.
+///
+/// ```
+/// fmi2_slave::variables! {
+///     /// Variables of a damped spring.
+///     pub struct SpringVars {
+///         k: f64 {
+///             vr: 0, name: "k", causality: Parameter, variability: Fixed,
+///             start: 4.0, unit: "N/m", description: "Stiffness",
+///         },
+///         gains: [f64; 2] {
+///             vr: 1, name: "K", causality: Parameter, variability: Tunable,
+///             start: [1.0, 2.0], description: "Feedback gains",
+///         },
+///         x: f64 {
+///             vr: 3, name: "body.x", causality: Output, variability: Continuous,
+///             unit: "m", description: "Position", depends_on: [],
+///         },
+///     }
+/// }
+/// use fmi2_slave::Variables;
+/// let table = SpringVars::table();
+/// assert_eq!(table.by_vr(2).unwrap().name, "K[2]");
+/// assert_eq!(SpringVars::default().gains, [1.0, 2.0]);
+/// assert!(table.check().is_ok());
+/// ```
+#[macro_export]
+macro_rules! variables {
+    (
+        $(#[$smeta:meta])*
+        $svis:vis struct $sname:ident {
+            $(
+                $(#[$fmeta:meta])*
+                $field:ident : $fty:ty {
+                    vr: $vr:expr,
+                    name: $vname:expr,
+                    causality: $caus:ident,
+                    variability: $vari:ident,
+                    $(initial: $init:ident,)?
+                    $(start: $start:expr,)?
+                    $(unit: $unit:expr,)?
+                    $(declared_type: $dtype:expr,)?
+                    description: $desc:literal
+                    $(, depends_on: [$($dep:ident),* $(,)?])?
+                    $(,)?
+                }
+            ),* $(,)?
+        }
+    ) => {
+        $(#[$smeta])*
+        #[derive(Clone, Debug, PartialEq)]
+        $svis struct $sname {
+            $(
+                #[doc = $desc]
+                $(#[$fmeta])*
+                pub $field: $fty,
+            )*
+        }
+
+        impl ::std::default::Default for $sname {
+            fn default() -> Self {
+                Self {
+                    $( $field: $crate::__fmi2_start!($($start)?), )*
+                }
+            }
+        }
+
+        impl $crate::Variables for $sname {
+            fn table() -> &'static $crate::variables::Table<Self> {
+                static TABLE: ::std::sync::OnceLock<$crate::variables::Table<$sname>> =
+                    ::std::sync::OnceLock::new();
+                TABLE.get_or_init(|| {
+                    $crate::variables::Table::from_fields(::std::vec![
+                        $(
+                            $crate::variables::FieldDecl {
+                                field: ::std::stringify!($field),
+                                name: $vname,
+                                vr: $vr,
+                                var_type: <$fty as $crate::variables::Field>::TYPE,
+                                len: <$fty as $crate::variables::Field>::LEN,
+                                indices: <$fty as $crate::variables::Field>::indices,
+                                causality: $crate::Causality::$caus,
+                                variability: $crate::Variability::$vari,
+                                initial: $crate::__fmi2_initial!($($init)?),
+                                has_start: $crate::__fmi2_present!($($start)?),
+                                unit: $crate::__fmi2_opt!($($unit)?),
+                                declared_type: $crate::__fmi2_opt!($($dtype)?),
+                                description: $desc,
+                                depends_on: $crate::__fmi2_opt!(
+                                    $(&[$(::std::stringify!($dep)),*])?
+                                ),
+                                getter: {
+                                    fn get(v: &$sname, i: usize) -> $crate::Value {
+                                        $crate::variables::Field::get(&v.$field, i)
+                                    }
+                                    get
+                                },
+                                setter: {
+                                    fn set(v: &mut $sname, i: usize, x: $crate::Value) -> bool {
+                                        $crate::variables::Field::set(&mut v.$field, i, x)
+                                    }
+                                    set
+                                },
+                            },
+                        )*
+                    ])
+                })
+            }
+        }
+    };
+}

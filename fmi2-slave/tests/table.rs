@@ -1,0 +1,119 @@
+//! The variable table: names, value references, accessors, and the rule checks.
+use fmi2_slave::example::OscillatorVars;
+use fmi2_slave::{Causality, Initial, Value, VarType, Variability, Variables};
+
+#[test]
+fn declaration_gives_struct_defaults_and_table() {
+    let d = OscillatorVars::default();
+    assert_eq!(d.stiffness, 4.0);
+    assert_eq!(d.feedback, [0.0, 0.0]);
+    assert!(d.damped);
+    assert_eq!(d.x, 0.0, "no start: Default::default()");
+    let t = OscillatorVars::table();
+    t.check().expect("example table is valid");
+    let k2 = t.by_vr(4).unwrap();
+    assert_eq!(k2.name, "K[2]");
+    assert_eq!(k2.field, "feedback");
+    assert_eq!(k2.element, 1);
+    assert_eq!(k2.causality, Causality::Parameter);
+    assert_eq!(k2.variability, Variability::Tunable);
+    assert_eq!(k2.initial(), Some(Initial::Exact));
+    let x = t.by_name("body.x").unwrap();
+    assert_eq!(x.initial(), Some(Initial::Calculated));
+    assert_eq!(x.unit, Some("m"));
+    assert_eq!(t.by_name("steps").unwrap().var_type, VarType::Integer);
+    assert_eq!(t.by_name("status").unwrap().var_type, VarType::String);
+    assert!(t.by_vr(99).is_none());
+    assert_eq!(t.of_field("feedback").count(), 2);
+}
+
+#[test]
+fn accessors_read_and_write_the_right_field_and_element() {
+    let t = OscillatorVars::table();
+    let mut v = OscillatorVars::default();
+    let k2 = t.by_name("K[2]").unwrap();
+    assert!(k2.set(&mut v, Value::Real(-13.4)));
+    assert_eq!(v.feedback, [0.0, -13.4]);
+    assert_eq!(k2.get(&v), Value::Real(-13.4));
+    assert!(!k2.set(&mut v, Value::Integer(3)), "type mismatch refused");
+    assert_eq!(v.feedback, [0.0, -13.4]);
+    let damped = t.by_name("damped").unwrap();
+    assert!(damped.set(&mut v, Value::Boolean(false)));
+    assert!(!v.damped);
+}
+
+fmi2_slave::variables! {
+    /// A table breaking the rules in every way the check knows.
+    pub struct BadVars {
+        a: f64 {
+            vr: 0, name: "a", causality: Parameter, variability: Continuous,
+            start: 1.0, description: "parameter that is continuous",
+        },
+        b: f64 {
+            vr: 0, name: "b", causality: Input, variability: Continuous,
+            description: "input without start, duplicate vr",
+        },
+        c: f64 {
+            vr: 2, name: "a", causality: Output, variability: Continuous,
+            start: 1.0, unit: "furlong", description: "duplicate name, calculated with start, unknown unit",
+        },
+        d: i32 {
+            vr: 3, name: "d", causality: Output, variability: Continuous,
+            description: "continuous Integer", depends_on: [nothing],
+        },
+        e: f64 {
+            vr: 4, name: "e", causality: Parameter, variability: Fixed, initial: Calculated,
+            start: 0.0, description: "parameter with initial calculated",
+        },
+        m: [[f64; 2]; 3] {
+            vr: 10, name: "L", causality: Parameter, variability: Tunable,
+            start: [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]], description: "a matrix",
+        },
+    }
+}
+
+#[test]
+fn rule_violations_are_all_reported() {
+    let problems = BadVars::table().check().unwrap_err();
+    let all = problems.join("\n");
+    for needle in [
+        "value reference 0 is used twice",
+        "variable a (value reference 0): a parameter must be fixed or tunable, not continuous",
+        "variable b (value reference 0): needs a start value",
+        "variable a (value reference 2): name used twice",
+        "variable a (value reference 2): must not have a start value",
+        "unit \"furlong\" is not known",
+        "variable d (value reference 3): only Real variables can be continuous",
+        "depends_on names unknown field \"nothing\"",
+        "initial=\"calculated\" is not allowed for causality parameter",
+    ] {
+        assert!(all.contains(needle), "missing {needle:?} in:\n{all}");
+    }
+}
+
+#[test]
+fn matrices_are_row_major_with_two_indices() {
+    let t = BadVars::table();
+    let names: Vec<&str> = t.of_field("m").map(|v| v.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["L[1,1]", "L[1,2]", "L[2,1]", "L[2,2]", "L[3,1]", "L[3,2]"]
+    );
+    let l32 = t.by_name("L[3,2]").unwrap();
+    assert_eq!(l32.vr, 15);
+    assert_eq!(l32.get(&BadVars::default()), Value::Real(6.0));
+}
+
+#[test]
+fn guid_follows_the_interface() {
+    use fmi2_slave::example::Oscillator;
+    let g = fmi2_slave::guid::<Oscillator>();
+    assert_eq!(g, fmi2_slave::guid::<Oscillator>());
+    assert_eq!(g.len(), 38);
+    assert!(g.starts_with('{') && g.ends_with('}'));
+    let fp = fmi2_slave::guid::fingerprint::<Oscillator>();
+    assert!(
+        fp.contains("4|K[2]|Real|parameter|tunable|exact|0.0||"),
+        "{fp}"
+    );
+}
