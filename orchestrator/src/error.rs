@@ -1,0 +1,245 @@
+//! Every way a co-simulation can fail, each with a message that names the problem.
+
+use std::path::PathBuf;
+
+/// Formats a list of suggestions as ` (did you mean a, b?)`, or nothing.
+fn did_you_mean(s: &[String]) -> String {
+    if s.is_empty() {
+        String::new()
+    } else {
+        format!(" (did you mean {}?)", s.join(", "))
+    }
+}
+
+/// Formats messages an FMU logged before failing, or nothing.
+fn logged(log: &[String]) -> String {
+    if log.is_empty() {
+        " (the FMU logged nothing)".to_owned()
+    } else {
+        format!("; the FMU logged:\n  {}", log.join("\n  "))
+    }
+}
+
+/// Errors of the orchestrator.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The `.fmu` archive could not be unpacked.
+    #[error("{path}: not a valid FMU archive: {message}")]
+    Archive {
+        /// The archive.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// `modelDescription.xml` is malformed or incomplete.
+    #[error("{path}: invalid modelDescription.xml: {message}")]
+    ModelDescription {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+    /// The FMU is not FMI 2.0.
+    #[error("{path}: fmiVersion is {version:?}; this master runs FMI 2.0 FMUs only")]
+    UnsupportedVersion {
+        /// The FMU.
+        path: PathBuf,
+        /// Its fmiVersion.
+        version: String,
+    },
+    /// The FMU has no `<CoSimulation>` element.
+    #[error("{path}: the FMU does not support co-simulation (no <CoSimulation> element)")]
+    NoCoSimulation {
+        /// The FMU.
+        path: PathBuf,
+    },
+    /// No binary for this platform.
+    #[error("{path}: no binary for this platform: expected {expected}; the FMU has {}", if available.is_empty() { "no binaries at all".to_owned() } else { format!("binaries for {}", available.join(", ")) })]
+    MissingBinary {
+        /// The FMU.
+        path: PathBuf,
+        /// The path looked for, relative to the FMU root.
+        expected: String,
+        /// Platform folders found under `binaries/`.
+        available: Vec<String>,
+    },
+    /// `dlopen` failed.
+    #[error("{path}: cannot load the shared library: {message}")]
+    LoadLibrary {
+        /// The library.
+        path: PathBuf,
+        /// The loader's message.
+        message: String,
+    },
+    /// A required FMI function is not exported by the binary.
+    #[error("{path}: the binary does not export the FMI 2.0 function {function}")]
+    MissingFunction {
+        /// The library.
+        path: PathBuf,
+        /// The function.
+        function: String,
+    },
+    /// The scenario pins a GUID the FMU does not have.
+    #[error("instance {instance:?}: GUID mismatch: the scenario expects {expected}, the FMU {path} has {found}")]
+    GuidMismatch {
+        /// The instance.
+        instance: String,
+        /// The FMU file.
+        path: PathBuf,
+        /// GUID in the scenario.
+        expected: String,
+        /// GUID in the modelDescription.
+        found: String,
+    },
+    /// The scenario file is malformed (TOML syntax or schema); the message has line and column.
+    #[error("{path}: {message}")]
+    Scenario {
+        /// The scenario file.
+        path: PathBuf,
+        /// Why, with position when known.
+        message: String,
+    },
+    /// The scenario names an instance that does not exist.
+    #[error("{context}: unknown instance {name:?}{}", did_you_mean(suggestions))]
+    UnknownInstance {
+        /// Where it was named.
+        context: String,
+        /// The name.
+        name: String,
+        /// Closest names.
+        suggestions: Vec<String>,
+    },
+    /// The scenario names a variable the FMU does not have.
+    #[error(
+        "{context}: instance {instance:?} has no variable {name:?}{}",
+        did_you_mean(suggestions)
+    )]
+    UnknownVariable {
+        /// Where it was named.
+        context: String,
+        /// The instance.
+        instance: String,
+        /// The name.
+        name: String,
+        /// Closest names.
+        suggestions: Vec<String>,
+    },
+    /// A value or connection with a type that does not fit the variable.
+    #[error("{context}: wrong type: {message}")]
+    WrongType {
+        /// Where.
+        context: String,
+        /// What was expected and found.
+        message: String,
+    },
+    /// Setting an output, a constant, or connecting to something that is not an input.
+    #[error("{context}: {message}")]
+    Causality {
+        /// Where.
+        context: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Connected variables with different units.
+    #[error("{context}: unit mismatch: {from} has unit {from_unit:?}, {to} has unit {to_unit:?}")]
+    UnitMismatch {
+        /// The connection.
+        context: String,
+        /// Source variable.
+        from: String,
+        /// Its unit.
+        from_unit: String,
+        /// Destination variable.
+        to: String,
+        /// Its unit.
+        to_unit: String,
+    },
+    /// Something else is inconsistent in the scenario.
+    #[error("{context}: {message}")]
+    Invalid {
+        /// Where.
+        context: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// `fmi2Instantiate` returned NULL.
+    #[error("instance {instance:?}: fmi2Instantiate returned NULL{}", logged(log))]
+    Instantiate {
+        /// The instance.
+        instance: String,
+        /// What the FMU logged.
+        log: Vec<String>,
+    },
+    /// An FMI call answered fmi2Discard, fmi2Error or fmi2Fatal.
+    #[error(
+        "instance {instance:?}: {function} answered {status} at t = {time}{}",
+        logged(log)
+    )]
+    FmuStatus {
+        /// The instance.
+        instance: String,
+        /// The FMI function.
+        function: &'static str,
+        /// Communication time of the failing call.
+        time: f64,
+        /// The status name.
+        status: String,
+        /// What the FMU logged.
+        log: Vec<String>,
+    },
+    /// A NaN appeared in an exchanged value.
+    #[error("instance {instance:?}: {variable} is NaN at t = {time} (exchanged on a connection)")]
+    NotANumber {
+        /// The instance that produced it.
+        instance: String,
+        /// The variable.
+        variable: String,
+        /// When.
+        time: f64,
+    },
+    /// The initialization fixed point did not converge.
+    #[error("initialization: the exchange of connected values did not converge in {iterations} iterations; still changing: {changing}")]
+    InitNotConverged {
+        /// Iterations made.
+        iterations: usize,
+        /// Variables still changing.
+        changing: String,
+    },
+    /// Building the project's FMUs failed.
+    #[error("building the FMUs with `{command}` failed: {message}")]
+    BuildFmus {
+        /// The command run.
+        command: String,
+        /// Why.
+        message: String,
+    },
+    /// Writing a figure failed.
+    #[error("figure {name}: {message}")]
+    Plot {
+        /// The figure.
+        name: String,
+        /// Why.
+        message: String,
+    },
+}
+
+impl Error {
+    /// Wraps an I/O error with the path it concerns.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// Result with [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,713 @@
+//! The only module with `unsafe`: loading an FMU's shared library, resolving its FMI 2.0
+//! functions, and a safe wrapper around one instance with one thin, typed method per C
+//! function (as `fmpy.fmi2.FMU2Slave` does in Python).
+//!
+//! The methods return the raw [`fmi2Status`]; deciding what a status means for the
+//! simulation is the master's business. Slices replace pointer/length pairs, so a call
+//! can never read or write out of bounds: each method checks that the value-reference
+//! slice and the value slice have the same length before it calls into the FMU.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use fmi2_sys::*;
+
+use crate::error::{Error, Result};
+use crate::log::LogSink;
+
+extern "C" {
+    /// The variadic logger, in C (`csrc/logger.c`): formats, then calls `LogEnv::sink`.
+    fn exo_orchestrator_logger(
+        env: fmi2ComponentEnvironment,
+        instance: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    );
+    fn calloc(nobj: usize, size: usize) -> *mut c_void;
+    fn free(obj: *mut c_void);
+}
+
+/// `fmi2CallbackAllocateMemory`: the C library's calloc.
+unsafe extern "C" fn allocate_memory(nobj: usize, size: usize) -> *mut c_void {
+    // SAFETY: calloc accepts any sizes and returns NULL on failure, as the FMU expects.
+    unsafe { calloc(nobj, size) }
+}
+
+/// `fmi2CallbackFreeMemory`: the C library's free.
+unsafe extern "C" fn free_memory(obj: *mut c_void) {
+    // SAFETY: the FMU passes back a pointer it got from `allocate_memory` (or NULL).
+    unsafe { free(obj) }
+}
+
+/// What the component environment pointer of an instance points to. `repr(C)` with the
+/// sink first: the C shim reads that field (see `exo_log_env` in `csrc/logger.c`).
+#[repr(C)]
+struct LogEnv {
+    sink: unsafe extern "C" fn(*mut c_void, fmi2String, c_int, fmi2String, fmi2String),
+    log: Arc<LogSink>,
+    instance: String,
+}
+
+/// Called by the C shim with the formatted message.
+unsafe extern "C" fn log_sink(
+    env: *mut c_void,
+    instance: fmi2String,
+    status: c_int,
+    category: fmi2String,
+    message: fmi2String,
+) {
+    let text = |p: fmi2String| {
+        if p.is_null() {
+            String::new()
+        } else {
+            // SAFETY: the FMU passes NUL-terminated strings valid for the call.
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        }
+    };
+    // No panic may unwind into the FMU's C code.
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: env is the `LogEnv` we passed to fmi2Instantiate; it lives in a Box
+        // owned by the `Instance`, which outlives every call into the FMU.
+        let env = unsafe { (env as *const LogEnv).as_ref() };
+        let (instance, category, message) = (text(instance), text(category), text(message));
+        match env {
+            Some(env) => {
+                let name = if instance.is_empty() {
+                    &env.instance
+                } else {
+                    &instance
+                };
+                env.log
+                    .message(name, fmi2Status(status), &category, &message)
+            }
+            None => eprintln!("[{instance}] status {status} [{category}] {message}"),
+        }
+    }));
+}
+
+/// The resolved FMI 2.0 co-simulation functions of one library.
+#[allow(missing_docs)]
+struct Api {
+    get_types_platform: fmi2GetTypesPlatformFn,
+    get_version: fmi2GetVersionFn,
+    set_debug_logging: fmi2SetDebugLoggingFn,
+    instantiate: fmi2InstantiateFn,
+    free_instance: fmi2FreeInstanceFn,
+    setup_experiment: fmi2SetupExperimentFn,
+    enter_initialization_mode: fmi2ComponentFn,
+    exit_initialization_mode: fmi2ComponentFn,
+    terminate: fmi2ComponentFn,
+    reset: fmi2ComponentFn,
+    get_real: fmi2GetRealFn,
+    get_integer: fmi2GetIntegerFn,
+    get_boolean: fmi2GetBooleanFn,
+    get_string: fmi2GetStringFn,
+    set_real: fmi2SetRealFn,
+    set_integer: fmi2SetIntegerFn,
+    set_boolean: fmi2SetBooleanFn,
+    set_string: fmi2SetStringFn,
+    get_fmu_state: fmi2GetFMUstateFn,
+    set_fmu_state: fmi2SetFMUstateFn,
+    free_fmu_state: fmi2FreeFMUstateFn,
+    serialized_fmu_state_size: fmi2SerializedFMUstateSizeFn,
+    serialize_fmu_state: fmi2SerializeFMUstateFn,
+    deserialize_fmu_state: fmi2DeSerializeFMUstateFn,
+    get_directional_derivative: fmi2GetDirectionalDerivativeFn,
+    set_real_input_derivatives: fmi2SetRealInputDerivativesFn,
+    get_real_output_derivatives: fmi2GetRealOutputDerivativesFn,
+    do_step: fmi2DoStepFn,
+    cancel_step: fmi2ComponentFn,
+    get_status: fmi2GetStatusFn,
+    get_real_status: fmi2GetRealStatusFn,
+    get_integer_status: fmi2GetIntegerStatusFn,
+    get_boolean_status: fmi2GetBooleanStatusFn,
+    get_string_status: fmi2GetStringStatusFn,
+}
+
+/// A loaded FMU binary with all its FMI 2.0 co-simulation functions resolved.
+pub struct Library {
+    api: Api,
+    path: PathBuf,
+    // Dropped last: the function pointers above point into it.
+    _lib: libloading::Library,
+}
+
+impl std::fmt::Debug for Library {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Library").field("path", &self.path).finish()
+    }
+}
+
+impl Library {
+    /// Loads the shared library at `path` and resolves every FMI 2.0 co-simulation
+    /// function; a missing one is an error naming it.
+    pub fn load(path: &Path) -> Result<Arc<Self>> {
+        // SAFETY: loading a library runs its initializers; an FMU binary is foreign code
+        // the user chose to run, which is the purpose of this program.
+        let lib = unsafe { libloading::Library::new(path) }.map_err(|e| Error::LoadLibrary {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        macro_rules! sym {
+            ($name:literal, $ty:ty) => {{
+                // SAFETY: the symbol is declared by the FMI 2.0 standard with exactly the
+                // signature `$ty` (from fmi2-sys, transcribed from fmi2FunctionTypes.h).
+                let s: std::result::Result<libloading::Symbol<$ty>, _> =
+                    unsafe { lib.get(concat!($name, "\0").as_bytes()) };
+                *s.map_err(|_| Error::MissingFunction {
+                    path: path.to_owned(),
+                    function: $name.to_owned(),
+                })?
+            }};
+        }
+        let api = Api {
+            get_types_platform: sym!("fmi2GetTypesPlatform", fmi2GetTypesPlatformFn),
+            get_version: sym!("fmi2GetVersion", fmi2GetVersionFn),
+            set_debug_logging: sym!("fmi2SetDebugLogging", fmi2SetDebugLoggingFn),
+            instantiate: sym!("fmi2Instantiate", fmi2InstantiateFn),
+            free_instance: sym!("fmi2FreeInstance", fmi2FreeInstanceFn),
+            setup_experiment: sym!("fmi2SetupExperiment", fmi2SetupExperimentFn),
+            enter_initialization_mode: sym!("fmi2EnterInitializationMode", fmi2ComponentFn),
+            exit_initialization_mode: sym!("fmi2ExitInitializationMode", fmi2ComponentFn),
+            terminate: sym!("fmi2Terminate", fmi2ComponentFn),
+            reset: sym!("fmi2Reset", fmi2ComponentFn),
+            get_real: sym!("fmi2GetReal", fmi2GetRealFn),
+            get_integer: sym!("fmi2GetInteger", fmi2GetIntegerFn),
+            get_boolean: sym!("fmi2GetBoolean", fmi2GetBooleanFn),
+            get_string: sym!("fmi2GetString", fmi2GetStringFn),
+            set_real: sym!("fmi2SetReal", fmi2SetRealFn),
+            set_integer: sym!("fmi2SetInteger", fmi2SetIntegerFn),
+            set_boolean: sym!("fmi2SetBoolean", fmi2SetBooleanFn),
+            set_string: sym!("fmi2SetString", fmi2SetStringFn),
+            get_fmu_state: sym!("fmi2GetFMUstate", fmi2GetFMUstateFn),
+            set_fmu_state: sym!("fmi2SetFMUstate", fmi2SetFMUstateFn),
+            free_fmu_state: sym!("fmi2FreeFMUstate", fmi2FreeFMUstateFn),
+            serialized_fmu_state_size: sym!(
+                "fmi2SerializedFMUstateSize",
+                fmi2SerializedFMUstateSizeFn
+            ),
+            serialize_fmu_state: sym!("fmi2SerializeFMUstate", fmi2SerializeFMUstateFn),
+            deserialize_fmu_state: sym!("fmi2DeSerializeFMUstate", fmi2DeSerializeFMUstateFn),
+            get_directional_derivative: sym!(
+                "fmi2GetDirectionalDerivative",
+                fmi2GetDirectionalDerivativeFn
+            ),
+            set_real_input_derivatives: sym!(
+                "fmi2SetRealInputDerivatives",
+                fmi2SetRealInputDerivativesFn
+            ),
+            get_real_output_derivatives: sym!(
+                "fmi2GetRealOutputDerivatives",
+                fmi2GetRealOutputDerivativesFn
+            ),
+            do_step: sym!("fmi2DoStep", fmi2DoStepFn),
+            cancel_step: sym!("fmi2CancelStep", fmi2ComponentFn),
+            get_status: sym!("fmi2GetStatus", fmi2GetStatusFn),
+            get_real_status: sym!("fmi2GetRealStatus", fmi2GetRealStatusFn),
+            get_integer_status: sym!("fmi2GetIntegerStatus", fmi2GetIntegerStatusFn),
+            get_boolean_status: sym!("fmi2GetBooleanStatus", fmi2GetBooleanStatusFn),
+            get_string_status: sym!("fmi2GetStringStatus", fmi2GetStringStatusFn),
+        };
+        Ok(Arc::new(Self {
+            api,
+            path: path.to_owned(),
+            _lib: lib,
+        }))
+    }
+
+    /// Path of the loaded library.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `fmi2GetTypesPlatform`.
+    pub fn types_platform(&self) -> String {
+        // SAFETY: takes no arguments and returns a static NUL-terminated string (or NULL
+        // from a broken FMU, handled by `owned`).
+        owned(unsafe { (self.api.get_types_platform)() })
+    }
+
+    /// `fmi2GetVersion`.
+    pub fn version(&self) -> String {
+        // SAFETY: as for `types_platform`.
+        owned(unsafe { (self.api.get_version)() })
+    }
+}
+
+/// Copies a C string the FMU owns (NULL gives the empty string).
+fn owned(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: the FMU returns a NUL-terminated string valid until its next call.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+fn boolean(b: bool) -> fmi2Boolean {
+    if b {
+        fmi2True
+    } else {
+        fmi2False
+    }
+}
+
+fn check_len(vr: usize, values: usize) {
+    assert_eq!(
+        vr, values,
+        "value-reference and value slices must have the same length"
+    );
+}
+
+/// Reusable storage for string exchange (pointer slots and NUL-terminated copies).
+#[derive(Debug, Default)]
+pub struct StringScratch {
+    ptrs: Vec<fmi2String>,
+    bytes: Vec<Vec<u8>>,
+}
+
+/// A saved FMU state (`fmi2FMUstate`), valid for the instance that produced it.
+#[derive(Debug)]
+pub struct FmuState(fmi2FMUstate);
+
+/// One FMU instance: the component pointer and what must outlive it.
+///
+/// Dropping it calls `fmi2FreeInstance`, except after `fmi2Fatal`, when the standard
+/// forbids any further call ([`Instance::mark_fatal`]).
+pub struct Instance {
+    lib: Arc<Library>,
+    c: fmi2Component,
+    name: String,
+    fatal: bool,
+    // The FMU may keep both pointers until fmi2FreeInstance: boxed, so they do not move.
+    _env: Box<LogEnv>,
+    _callbacks: Box<fmi2CallbackFunctions>,
+}
+
+impl std::fmt::Debug for Instance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance")
+            .field("name", &self.name)
+            .finish()
+    }
+}
+
+/// Converts to a C string, refusing interior NULs with an error naming `what`.
+fn c_string(s: &str, what: &str) -> Result<CString> {
+    CString::new(s).map_err(|_| Error::Invalid {
+        context: what.to_owned(),
+        message: format!("{s:?} contains a NUL character"),
+    })
+}
+
+impl Instance {
+    /// `fmi2Instantiate` as co-simulation. Messages go to `log` under `name`.
+    pub fn instantiate(
+        lib: Arc<Library>,
+        name: &str,
+        guid: &str,
+        resource_uri: &str,
+        visible: bool,
+        logging_on: bool,
+        log: Arc<LogSink>,
+    ) -> Result<Self> {
+        let c_name = c_string(name, "instance name")?;
+        let c_guid = c_string(guid, "GUID")?;
+        let c_uri = c_string(resource_uri, "resource location")?;
+        let mut env = Box::new(LogEnv {
+            sink: log_sink,
+            log: log.clone(),
+            instance: name.to_owned(),
+        });
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(exo_orchestrator_logger),
+            allocateMemory: Some(allocate_memory),
+            freeMemory: Some(free_memory),
+            stepFinished: None,
+            componentEnvironment: (&mut *env as *mut LogEnv).cast(),
+        });
+        // SAFETY: all strings are NUL-terminated and live across the call; the callbacks
+        // struct and the environment are boxed and owned by the returned Instance, so
+        // they stay valid for as long as the FMU may use them.
+        let c = unsafe {
+            (lib.api.instantiate)(
+                c_name.as_ptr(),
+                fmi2Type::CoSimulation,
+                c_guid.as_ptr(),
+                c_uri.as_ptr(),
+                &*callbacks,
+                boolean(visible),
+                boolean(logging_on),
+            )
+        };
+        if c.is_null() {
+            return Err(Error::Instantiate {
+                instance: name.to_owned(),
+                log: log.recent(name),
+            });
+        }
+        Ok(Self {
+            lib,
+            c,
+            name: name.to_owned(),
+            fatal: false,
+            _env: env,
+            _callbacks: callbacks,
+        })
+    }
+
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Records that a call answered `fmi2Fatal`: no function may be called afterwards,
+    /// not even `fmi2FreeInstance`.
+    pub fn mark_fatal(&mut self) {
+        self.fatal = true;
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Result<fmi2Status> {
+        let owned = categories
+            .iter()
+            .map(|c| c_string(c, "log category"))
+            .collect::<Result<Vec<_>>>()?;
+        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: `ptrs` holds `ptrs.len()` valid NUL-terminated strings for the call.
+        Ok(unsafe {
+            (self.lib.api.set_debug_logging)(self.c, boolean(on), ptrs.len(), ptrs.as_ptr())
+        })
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(
+        &self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> fmi2Status {
+        // SAFETY: scalar arguments only; `self.c` is a live component.
+        unsafe {
+            (self.lib.api.setup_experiment)(
+                self.c,
+                boolean(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start,
+                boolean(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&self) -> fmi2Status {
+        // SAFETY: `self.c` is a live component.
+        unsafe { (self.lib.api.enter_initialization_mode)(self.c) }
+    }
+
+    /// `fmi2ExitInitializationMode`.
+    pub fn exit_initialization_mode(&self) -> fmi2Status {
+        // SAFETY: `self.c` is a live component.
+        unsafe { (self.lib.api.exit_initialization_mode)(self.c) }
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&self) -> fmi2Status {
+        // SAFETY: `self.c` is a live component.
+        unsafe { (self.lib.api.terminate)(self.c) }
+    }
+
+    /// `fmi2Reset`.
+    pub fn reset(&self) -> fmi2Status {
+        // SAFETY: `self.c` is a live component.
+        unsafe { (self.lib.api.reset)(self.c) }
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&self, vr: &[u32], values: &mut [f64]) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        // SAFETY: both buffers hold `vr.len()` elements.
+        unsafe { (self.lib.api.get_real)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) }
+    }
+
+    /// `fmi2SetReal`.
+    pub fn set_real(&self, vr: &[u32], values: &[f64]) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        // SAFETY: both buffers hold `vr.len()` elements.
+        unsafe { (self.lib.api.set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) }
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&self, vr: &[u32], values: &mut [i32]) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        // SAFETY: both buffers hold `vr.len()` elements.
+        unsafe { (self.lib.api.get_integer)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) }
+    }
+
+    /// `fmi2SetInteger`.
+    pub fn set_integer(&self, vr: &[u32], values: &[i32]) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        // SAFETY: both buffers hold `vr.len()` elements.
+        unsafe { (self.lib.api.set_integer)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) }
+    }
+
+    /// `fmi2GetBoolean` (values are `fmi2True`/`fmi2False` as C ints).
+    pub fn get_boolean(&self, vr: &[u32], values: &mut [fmi2Boolean]) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        // SAFETY: both buffers hold `vr.len()` elements.
+        unsafe { (self.lib.api.get_boolean)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) }
+    }
+
+    /// `fmi2SetBoolean`.
+    pub fn set_boolean(&self, vr: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        // SAFETY: both buffers hold `vr.len()` elements.
+        unsafe { (self.lib.api.set_boolean)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) }
+    }
+
+    /// `fmi2GetString`: copies each string (without its NUL) into the matching buffer,
+    /// reusing the buffers' capacity, so a steady exchange does not allocate.
+    pub fn get_string(
+        &self,
+        vr: &[u32],
+        values: &mut [Vec<u8>],
+        scratch: &mut StringScratch,
+    ) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        scratch.ptrs.clear();
+        scratch.ptrs.resize(vr.len(), std::ptr::null());
+        // SAFETY: `scratch.ptrs` holds `vr.len()` pointer slots for the FMU to fill.
+        let status = unsafe {
+            (self.lib.api.get_string)(self.c, vr.as_ptr(), vr.len(), scratch.ptrs.as_mut_ptr())
+        };
+        if status.0 <= fmi2Status::Warning.0 {
+            for (buf, &p) in values.iter_mut().zip(scratch.ptrs.iter()) {
+                buf.clear();
+                if !p.is_null() {
+                    // SAFETY: the FMU returned NUL-terminated strings valid until its next
+                    // call; we copy them before calling it again.
+                    buf.extend_from_slice(unsafe { CStr::from_ptr(p) }.to_bytes());
+                }
+            }
+        }
+        status
+    }
+
+    /// `fmi2SetString`: `values` are the strings' bytes without NUL (an interior NUL
+    /// ends the text, as it would in C).
+    pub fn set_string(
+        &self,
+        vr: &[u32],
+        values: &[Vec<u8>],
+        scratch: &mut StringScratch,
+    ) -> fmi2Status {
+        check_len(vr.len(), values.len());
+        scratch.bytes.resize_with(values.len(), Vec::new);
+        for (dst, src) in scratch.bytes.iter_mut().zip(values) {
+            dst.clear();
+            dst.extend(src.iter().copied().take_while(|&b| b != 0));
+            dst.push(0);
+        }
+        scratch.ptrs.clear();
+        scratch
+            .ptrs
+            .extend(scratch.bytes.iter().map(|s| s.as_ptr().cast::<c_char>()));
+        // SAFETY: `scratch.ptrs` holds `vr.len()` NUL-terminated strings that live across
+        // the call.
+        unsafe { (self.lib.api.set_string)(self.c, vr.as_ptr(), vr.len(), scratch.ptrs.as_ptr()) }
+    }
+
+    /// `fmi2DoStep`.
+    pub fn do_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> fmi2Status {
+        // SAFETY: scalar arguments only.
+        unsafe { (self.lib.api.do_step)(self.c, t, h, boolean(no_set_fmu_state_prior)) }
+    }
+
+    /// `fmi2CancelStep`.
+    pub fn cancel_step(&self) -> fmi2Status {
+        // SAFETY: `self.c` is a live component.
+        unsafe { (self.lib.api.cancel_step)(self.c) }
+    }
+
+    /// `fmi2GetStatus`.
+    pub fn get_status(&self, kind: fmi2StatusKind) -> (fmi2Status, fmi2Status) {
+        let mut v = fmi2Status::OK;
+        // SAFETY: `v` is a valid out pointer.
+        (
+            unsafe { (self.lib.api.get_status)(self.c, kind, &mut v) },
+            v,
+        )
+    }
+
+    /// `fmi2GetRealStatus`.
+    pub fn get_real_status(&self, kind: fmi2StatusKind) -> (fmi2Status, f64) {
+        let mut v = 0.0;
+        // SAFETY: `v` is a valid out pointer.
+        (
+            unsafe { (self.lib.api.get_real_status)(self.c, kind, &mut v) },
+            v,
+        )
+    }
+
+    /// `fmi2GetIntegerStatus`.
+    pub fn get_integer_status(&self, kind: fmi2StatusKind) -> (fmi2Status, i32) {
+        let mut v = 0;
+        // SAFETY: `v` is a valid out pointer.
+        (
+            unsafe { (self.lib.api.get_integer_status)(self.c, kind, &mut v) },
+            v,
+        )
+    }
+
+    /// `fmi2GetBooleanStatus`.
+    pub fn get_boolean_status(&self, kind: fmi2StatusKind) -> (fmi2Status, bool) {
+        let mut v = fmi2False;
+        // SAFETY: `v` is a valid out pointer.
+        (
+            unsafe { (self.lib.api.get_boolean_status)(self.c, kind, &mut v) },
+            v != fmi2False,
+        )
+    }
+
+    /// `fmi2GetStringStatus`.
+    pub fn get_string_status(&self, kind: fmi2StatusKind) -> (fmi2Status, String) {
+        let mut v: fmi2String = std::ptr::null();
+        // SAFETY: `v` is a valid out pointer; the string is copied right away.
+        let s = unsafe { (self.lib.api.get_string_status)(self.c, kind, &mut v) };
+        (s, owned(v))
+    }
+
+    /// `fmi2GetFMUstate` (a new state).
+    pub fn get_fmu_state(&self) -> (fmi2Status, FmuState) {
+        let mut st: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: `st` is NULL, which asks the FMU to allocate a new state.
+        (
+            unsafe { (self.lib.api.get_fmu_state)(self.c, &mut st) },
+            FmuState(st),
+        )
+    }
+
+    /// `fmi2SetFMUstate`.
+    pub fn set_fmu_state(&self, state: &FmuState) -> fmi2Status {
+        // SAFETY: the state came from this instance's `get_fmu_state`/`deserialize`.
+        unsafe { (self.lib.api.set_fmu_state)(self.c, state.0) }
+    }
+
+    /// `fmi2FreeFMUstate`.
+    pub fn free_fmu_state(&self, mut state: FmuState) -> fmi2Status {
+        // SAFETY: the state came from this instance and is consumed here.
+        unsafe { (self.lib.api.free_fmu_state)(self.c, &mut state.0) }
+    }
+
+    /// `fmi2SerializedFMUstateSize` then `fmi2SerializeFMUstate`.
+    pub fn serialize_fmu_state(&self, state: &FmuState) -> (fmi2Status, Vec<u8>) {
+        let mut size = 0usize;
+        // SAFETY: `size` is a valid out pointer; the state came from this instance.
+        let s = unsafe { (self.lib.api.serialized_fmu_state_size)(self.c, state.0, &mut size) };
+        if s.0 > fmi2Status::Warning.0 {
+            return (s, Vec::new());
+        }
+        let mut bytes = vec![0u8; size];
+        // SAFETY: `bytes` holds `size` bytes.
+        let s = unsafe {
+            (self.lib.api.serialize_fmu_state)(self.c, state.0, bytes.as_mut_ptr().cast(), size)
+        };
+        (s, bytes)
+    }
+
+    /// `fmi2DeSerializeFMUstate`.
+    pub fn deserialize_fmu_state(&self, bytes: &[u8]) -> (fmi2Status, FmuState) {
+        let mut st: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: `bytes` holds `bytes.len()` bytes; `st` is a valid out pointer.
+        let s = unsafe {
+            (self.lib.api.deserialize_fmu_state)(
+                self.c,
+                bytes.as_ptr().cast(),
+                bytes.len(),
+                &mut st,
+            )
+        };
+        (s, FmuState(st))
+    }
+
+    /// `fmi2GetDirectionalDerivative`.
+    pub fn get_directional_derivative(
+        &self,
+        unknown: &[u32],
+        known: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> fmi2Status {
+        check_len(known.len(), dv_known.len());
+        check_len(unknown.len(), dv_unknown.len());
+        // SAFETY: each buffer has the length passed with it.
+        unsafe {
+            (self.lib.api.get_directional_derivative)(
+                self.c,
+                unknown.as_ptr(),
+                unknown.len(),
+                known.as_ptr(),
+                known.len(),
+                dv_known.as_ptr(),
+                dv_unknown.as_mut_ptr(),
+            )
+        }
+    }
+
+    /// `fmi2SetRealInputDerivatives`.
+    pub fn set_real_input_derivatives(
+        &self,
+        vr: &[u32],
+        order: &[i32],
+        values: &[f64],
+    ) -> fmi2Status {
+        check_len(vr.len(), order.len());
+        check_len(vr.len(), values.len());
+        // SAFETY: all three buffers hold `vr.len()` elements.
+        unsafe {
+            (self.lib.api.set_real_input_derivatives)(
+                self.c,
+                vr.as_ptr(),
+                vr.len(),
+                order.as_ptr(),
+                values.as_ptr(),
+            )
+        }
+    }
+
+    /// `fmi2GetRealOutputDerivatives`.
+    pub fn get_real_output_derivatives(
+        &self,
+        vr: &[u32],
+        order: &[i32],
+        values: &mut [f64],
+    ) -> fmi2Status {
+        check_len(vr.len(), order.len());
+        check_len(vr.len(), values.len());
+        // SAFETY: all three buffers hold `vr.len()` elements.
+        unsafe {
+            (self.lib.api.get_real_output_derivatives)(
+                self.c,
+                vr.as_ptr(),
+                vr.len(),
+                order.as_ptr(),
+                values.as_mut_ptr(),
+            )
+        }
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        if !self.fatal {
+            // SAFETY: `self.c` is live and freed exactly once, here; the environment and
+            // callbacks it may still use are dropped after this call.
+            unsafe { (self.lib.api.free_instance)(self.c) }
+        }
+    }
+}

@@ -1,0 +1,596 @@
+//! `modelDescription.xml` of an FMI 2.0 FMU: what the master needs to know about it.
+//!
+//! The file is parsed with `roxmltree` into plain Rust structs. We evaluated the
+//! `fmi-schema` crate first (0.2.1 and 0.8.0): 0.8 rejects valid FMI 2.0 files outright
+//! (its `ScalarVariable` is `strict(unknown_attribute)` and does not know the standard
+//! attribute `canHandleMultipleSetPerTimeInstant`, which OpenModelica writes), and neither
+//! version reads the `unit` of a `<Real>`, which the master must check on every
+//! connection. A lenient reader of the few elements a co-simulation master needs is
+//! shorter than working around both.
+//!
+//! Only what the master uses is kept: the header attributes, the `<CoSimulation>`
+//! capabilities, `<DefaultExperiment>`, type definitions (for units declared through a
+//! `declaredType`), the variables and the `<ModelStructure>` output dependencies.
+
+use std::collections::HashMap;
+use std::fmt;
+
+use crate::error::Error;
+
+/// Base type of a scalar variable, as its child element in the XML names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VarType {
+    /// `<Real>`: exchanged with `fmi2GetReal`/`fmi2SetReal`.
+    Real,
+    /// `<Integer>`: exchanged with `fmi2GetInteger`/`fmi2SetInteger`.
+    Integer,
+    /// `<Boolean>`: exchanged with `fmi2GetBoolean`/`fmi2SetBoolean`.
+    Boolean,
+    /// `<String>`: exchanged with `fmi2GetString`/`fmi2SetString`.
+    String,
+    /// `<Enumeration>`: exchanged as an Integer, as the standard says.
+    Enumeration,
+}
+
+impl VarType {
+    /// The C API type used to exchange values of this type (Enumeration travels as Integer).
+    pub fn exchange_type(self) -> VarType {
+        match self {
+            VarType::Enumeration => VarType::Integer,
+            t => t,
+        }
+    }
+}
+
+impl fmt::Display for VarType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+            VarType::Enumeration => "Enumeration",
+        })
+    }
+}
+
+/// `causality` of a variable (default `local`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the environment before initialization, fixed or tunable.
+    Parameter,
+    /// Computed from parameters by the FMU.
+    CalculatedParameter,
+    /// Set by the master from connections or sources.
+    Input,
+    /// Computed by the FMU, read by the master.
+    Output,
+    /// Internal; readable if the FMU exposes it.
+    Local,
+    /// The independent variable (time).
+    Independent,
+}
+
+impl Causality {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "parameter" => Self::Parameter,
+            "calculatedParameter" => Self::CalculatedParameter,
+            "input" => Self::Input,
+            "output" => Self::Output,
+            "local" => Self::Local,
+            "independent" => Self::Independent,
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for Causality {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Parameter => "parameter",
+            Self::CalculatedParameter => "calculatedParameter",
+            Self::Input => "input",
+            Self::Output => "output",
+            Self::Local => "local",
+            Self::Independent => "independent",
+        })
+    }
+}
+
+/// `variability` of a variable (default `continuous`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Never changes; may not be set.
+    Constant,
+    /// Fixed after initialization.
+    Fixed,
+    /// Changes only at events (tunable parameters).
+    Tunable,
+    /// Changes only at events.
+    Discrete,
+    /// May change continuously.
+    Continuous,
+}
+
+impl Variability {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "constant" => Self::Constant,
+            "fixed" => Self::Fixed,
+            "tunable" => Self::Tunable,
+            "discrete" => Self::Discrete,
+            "continuous" => Self::Continuous,
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for Variability {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Constant => "constant",
+            Self::Fixed => "fixed",
+            Self::Tunable => "tunable",
+            Self::Discrete => "discrete",
+            Self::Continuous => "continuous",
+        })
+    }
+}
+
+/// A start value as written in the XML.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StartValue {
+    /// Real or (for display) any numeric start.
+    Real(f64),
+    /// Integer or Enumeration.
+    Integer(i32),
+    /// Boolean.
+    Boolean(bool),
+    /// String.
+    String(String),
+}
+
+impl fmt::Display for StartValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Real(x) => write!(f, "{x}"),
+            Self::Integer(i) => write!(f, "{i}"),
+            Self::Boolean(b) => write!(f, "{b}"),
+            Self::String(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+/// One `<ScalarVariable>`.
+#[derive(Clone, Debug)]
+pub struct Variable {
+    /// Its name, unique in the FMU.
+    pub name: String,
+    /// Value reference used in every get/set call.
+    pub value_reference: u32,
+    /// Base type.
+    pub var_type: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial` attribute if given (`exact`, `approx`, `calculated`).
+    pub initial: Option<String>,
+    /// Unit: the element's own `unit`, else the unit of its `declaredType`.
+    pub unit: Option<String>,
+    /// `declaredType` if any.
+    pub declared_type: Option<String>,
+    /// Start value if given.
+    pub start: Option<StartValue>,
+    /// Description text.
+    pub description: Option<String>,
+}
+
+/// `<CoSimulation>` capabilities.
+#[derive(Clone, Debug, Default)]
+pub struct CoSimulation {
+    /// Name of the shared library (without extension) and prefix of nothing (FMI 2.0 has no prefixes).
+    pub model_identifier: String,
+    /// `needsExecutionTool`.
+    pub needs_execution_tool: bool,
+    /// `canHandleVariableCommunicationStepSize`.
+    pub can_handle_variable_step: bool,
+    /// `canInterpolateInputs`.
+    pub can_interpolate_inputs: bool,
+    /// `maxOutputDerivativeOrder`.
+    pub max_output_derivative_order: u32,
+    /// `canRunAsynchronuously` (sic, as in the standard).
+    pub can_run_asynchronously: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess`.
+    pub only_once_per_process: bool,
+    /// `canNotUseMemoryManagementFunctions`.
+    pub cannot_use_memory_functions: bool,
+    /// `canGetAndSetFMUstate`.
+    pub can_get_set_state: bool,
+    /// `canSerializeFMUstate`.
+    pub can_serialize_state: bool,
+    /// `providesDirectionalDerivative`.
+    pub provides_directional_derivative: bool,
+}
+
+/// `<DefaultExperiment>`.
+#[derive(Clone, Debug, Default)]
+pub struct DefaultExperiment {
+    /// `startTime`.
+    pub start_time: Option<f64>,
+    /// `stopTime`.
+    pub stop_time: Option<f64>,
+    /// `tolerance`.
+    pub tolerance: Option<f64>,
+    /// `stepSize`.
+    pub step_size: Option<f64>,
+}
+
+/// The parsed `modelDescription.xml`.
+#[derive(Clone, Debug)]
+pub struct ModelDescription {
+    /// `fmiVersion`.
+    pub fmi_version: String,
+    /// `modelName`.
+    pub model_name: String,
+    /// `guid`: passed to `fmi2Instantiate`, which checks it.
+    pub guid: String,
+    /// `description`.
+    pub description: Option<String>,
+    /// `generationTool`.
+    pub generation_tool: Option<String>,
+    /// Present if the FMU supports co-simulation.
+    pub co_simulation: Option<CoSimulation>,
+    /// True if the FMU also declares Model Exchange (informational only).
+    pub model_exchange: bool,
+    /// `<DefaultExperiment>` if present.
+    pub default_experiment: Option<DefaultExperiment>,
+    /// Variables in file order (index `i` is XML index `i + 1`).
+    pub variables: Vec<Variable>,
+    /// Output dependencies from `<ModelStructure><Outputs>`: for each output (by variable
+    /// index into [`Self::variables`]), the indices it depends on, or `None` when the
+    /// attribute is absent (the standard's "depends on all inputs and states").
+    pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
+    by_name: HashMap<String, usize>,
+}
+
+impl ModelDescription {
+    /// Parses the text of a `modelDescription.xml`; `origin` names the file in errors.
+    pub fn parse(xml: &str, origin: &str) -> Result<Self, Error> {
+        let err = |msg: String| Error::ModelDescription {
+            path: origin.to_owned(),
+            message: msg,
+        };
+        let doc = roxmltree::Document::parse(xml).map_err(|e| err(e.to_string()))?;
+        let root = doc.root_element();
+        if root.tag_name().name() != "fmiModelDescription" {
+            return Err(err(format!(
+                "root element is <{}>, expected <fmiModelDescription>",
+                root.tag_name().name()
+            )));
+        }
+        let attr = |n: roxmltree::Node, a: &str| n.attribute(a).map(str::to_owned);
+        let req = |n: roxmltree::Node, a: &str| {
+            n.attribute(a)
+                .map(str::to_owned)
+                .ok_or_else(|| err(format!("<{}> has no attribute {a:?}", n.tag_name().name())))
+        };
+        let fmi_version = req(root, "fmiVersion")?;
+        let model_name = req(root, "modelName")?;
+        // FMI 3.0 names it instantiationToken; a missing guid is reported by the version check.
+        let guid = attr(root, "guid").unwrap_or_default();
+
+        let child = |name: &str| root.children().find(|c| c.has_tag_name(name));
+
+        let co_simulation = child("CoSimulation")
+            .map(|cs| -> Result<CoSimulation, Error> {
+                let flag = |a: &str| -> Result<bool, Error> {
+                    match cs.attribute(a) {
+                        None => Ok(false),
+                        Some("true") | Some("1") => Ok(true),
+                        Some("false") | Some("0") => Ok(false),
+                        Some(v) => Err(err(format!("<CoSimulation {a}={v:?}> is not a boolean"))),
+                    }
+                };
+                Ok(CoSimulation {
+                    model_identifier: req(cs, "modelIdentifier")?,
+                    needs_execution_tool: flag("needsExecutionTool")?,
+                    can_handle_variable_step: flag("canHandleVariableCommunicationStepSize")?,
+                    can_interpolate_inputs: flag("canInterpolateInputs")?,
+                    max_output_derivative_order: cs
+                        .attribute("maxOutputDerivativeOrder")
+                        .and_then(|v| v.parse().ok())
+                        .unwrap_or(0),
+                    can_run_asynchronously: flag("canRunAsynchronuously")?,
+                    only_once_per_process: flag("canBeInstantiatedOnlyOncePerProcess")?,
+                    cannot_use_memory_functions: flag("canNotUseMemoryManagementFunctions")?,
+                    can_get_set_state: flag("canGetAndSetFMUstate")?,
+                    can_serialize_state: flag("canSerializeFMUstate")?,
+                    provides_directional_derivative: flag("providesDirectionalDerivative")?,
+                })
+            })
+            .transpose()?;
+
+        let num = |n: roxmltree::Node, a: &str| -> Result<Option<f64>, Error> {
+            n.attribute(a)
+                .map(|v| {
+                    v.trim().parse::<f64>().map_err(|_| {
+                        err(format!(
+                            "<{} {a}={v:?}> is not a number",
+                            n.tag_name().name()
+                        ))
+                    })
+                })
+                .transpose()
+        };
+        let default_experiment = child("DefaultExperiment")
+            .map(|de| -> Result<DefaultExperiment, Error> {
+                Ok(DefaultExperiment {
+                    start_time: num(de, "startTime")?,
+                    stop_time: num(de, "stopTime")?,
+                    tolerance: num(de, "tolerance")?,
+                    step_size: num(de, "stepSize")?,
+                })
+            })
+            .transpose()?;
+
+        // Units of declared types: <TypeDefinitions><SimpleType name=..><Real unit=../>.
+        let mut type_units: HashMap<String, String> = HashMap::new();
+        if let Some(td) = child("TypeDefinitions") {
+            for st in td.children().filter(|c| c.has_tag_name("SimpleType")) {
+                if let (Some(name), Some(unit)) = (
+                    st.attribute("name"),
+                    st.children()
+                        .filter(|c| c.is_element())
+                        .find_map(|c| c.attribute("unit")),
+                ) {
+                    type_units.insert(name.to_owned(), unit.to_owned());
+                }
+            }
+        }
+
+        let mut variables = Vec::new();
+        if let Some(mv) = child("ModelVariables") {
+            for sv in mv.children().filter(|c| c.has_tag_name("ScalarVariable")) {
+                let name = req(sv, "name")?;
+                let vr_text = req(sv, "valueReference")?;
+                let value_reference = vr_text.trim().parse::<u32>().map_err(|_| {
+                    err(format!(
+                        "variable {name:?}: valueReference {vr_text:?} is not an unsigned integer"
+                    ))
+                })?;
+                let causality = match sv.attribute("causality") {
+                    None => Causality::Local,
+                    Some(c) => Causality::parse(c).ok_or_else(|| {
+                        err(format!("variable {name:?}: unknown causality {c:?}"))
+                    })?,
+                };
+                let variability = match sv.attribute("variability") {
+                    None => Variability::Continuous,
+                    Some(v) => Variability::parse(v).ok_or_else(|| {
+                        err(format!("variable {name:?}: unknown variability {v:?}"))
+                    })?,
+                };
+                let elem = sv
+                    .children()
+                    .find(|c| c.is_element())
+                    .ok_or_else(|| err(format!("variable {name:?} has no type element")))?;
+                let var_type = match elem.tag_name().name() {
+                    "Real" => VarType::Real,
+                    "Integer" => VarType::Integer,
+                    "Boolean" => VarType::Boolean,
+                    "String" => VarType::String,
+                    "Enumeration" => VarType::Enumeration,
+                    other => {
+                        return Err(err(format!(
+                            "variable {name:?}: unknown type element <{other}>"
+                        )))
+                    }
+                };
+                let start = match elem.attribute("start") {
+                    None => None,
+                    Some(s) => Some(
+                        match var_type {
+                            VarType::Real => s.trim().parse::<f64>().ok().map(StartValue::Real),
+                            VarType::Integer | VarType::Enumeration => {
+                                s.trim().parse::<i32>().ok().map(StartValue::Integer)
+                            }
+                            VarType::Boolean => match s.trim() {
+                                "true" | "1" => Some(StartValue::Boolean(true)),
+                                "false" | "0" => Some(StartValue::Boolean(false)),
+                                _ => None,
+                            },
+                            VarType::String => Some(StartValue::String(s.to_owned())),
+                        }
+                        .ok_or_else(|| {
+                            err(format!(
+                                "variable {name:?}: start {s:?} is not a valid {var_type}"
+                            ))
+                        })?,
+                    ),
+                };
+                let declared_type = attr(elem, "declaredType");
+                let unit = attr(elem, "unit").or_else(|| {
+                    declared_type
+                        .as_ref()
+                        .and_then(|t| type_units.get(t).cloned())
+                });
+                variables.push(Variable {
+                    name,
+                    value_reference,
+                    var_type,
+                    causality,
+                    variability,
+                    initial: attr(sv, "initial"),
+                    unit,
+                    declared_type,
+                    start,
+                    description: attr(sv, "description"),
+                });
+            }
+        }
+
+        let mut output_dependencies = Vec::new();
+        if let Some(outputs) =
+            child("ModelStructure").and_then(|ms| ms.children().find(|c| c.has_tag_name("Outputs")))
+        {
+            let index = |text: &str| -> Result<usize, Error> {
+                let i: usize = text
+                    .parse()
+                    .map_err(|_| err(format!("ModelStructure index {text:?} is not a number")))?;
+                if i == 0 || i > variables.len() {
+                    return Err(err(format!(
+                        "ModelStructure index {i} is outside 1..={}",
+                        variables.len()
+                    )));
+                }
+                Ok(i - 1)
+            };
+            for u in outputs.children().filter(|c| c.has_tag_name("Unknown")) {
+                let i = index(&req(u, "index")?)?;
+                let deps = u
+                    .attribute("dependencies")
+                    .map(|d| {
+                        d.split_whitespace()
+                            .map(index)
+                            .collect::<Result<Vec<_>, _>>()
+                    })
+                    .transpose()?;
+                output_dependencies.push((i, deps));
+            }
+        }
+
+        let by_name = variables
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.name.clone(), i))
+            .collect();
+        Ok(Self {
+            fmi_version,
+            model_name,
+            guid,
+            description: attr(root, "description"),
+            generation_tool: attr(root, "generationTool"),
+            co_simulation,
+            model_exchange: child("ModelExchange").is_some(),
+            default_experiment,
+            variables,
+            output_dependencies,
+            by_name,
+        })
+    }
+
+    /// Index of the variable called `name`, if any.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
+    }
+
+    /// The variable called `name`, if any.
+    pub fn variable(&self, name: &str) -> Option<&Variable> {
+        self.index_of(name).map(|i| &self.variables[i])
+    }
+
+    /// Up to three variable names closest to `name` (for "did you mean" messages).
+    pub fn closest_names(&self, name: &str) -> Vec<String> {
+        closest(name, self.variables.iter().map(|v| v.name.as_str()))
+    }
+
+    /// True if output `output` (a variable index) may depend on `input` (a variable index)
+    /// at the same instant, according to `<ModelStructure>`. An output not listed, or
+    /// listed without a `dependencies` attribute, is taken to depend on every input.
+    pub fn output_depends_on(&self, output: usize, input: usize) -> bool {
+        match self.output_dependencies.iter().find(|(o, _)| *o == output) {
+            Some((_, Some(deps))) => deps.contains(&input),
+            _ => true,
+        }
+    }
+}
+
+/// Up to three candidates closest to `name`, best first, by normalized Levenshtein
+/// similarity (only those reasonably similar).
+pub fn closest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let mut scored: Vec<(f64, &str)> = candidates
+        .map(|c| {
+            let sim = strsim::normalized_levenshtein(&name.to_lowercase(), &c.to_lowercase());
+            // A candidate that contains the name (or the reverse) is a strong hint too.
+            let contains = c.to_lowercase().contains(&name.to_lowercase())
+                || name.to_lowercase().contains(&c.to_lowercase());
+            (if contains { sim.max(0.5) } else { sim }, c)
+        })
+        .filter(|(s, _)| *s >= 0.3)
+        .collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(b.1)));
+    scored
+        .into_iter()
+        .take(3)
+        .map(|(_, c)| c.to_owned())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}" generationTool="hand">
+  <CoSimulation modelIdentifier="lib" canHandleVariableCommunicationStepSize="true"/>
+  <UnitDefinitions><Unit name="rad"/></UnitDefinitions>
+  <TypeDefinitions><SimpleType name="Angle"><Real quantity="Angle" unit="rad"/></SimpleType></TypeDefinitions>
+  <DefaultExperiment startTime="0" stopTime="2" tolerance="1e-6"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="1" causality="input" canHandleMultipleSetPerTimeInstant="true"><Real start="0.5" unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="2" causality="output"><Real declaredType="Angle"/></ScalarVariable>
+    <ScalarVariable name="n" valueReference="3" causality="parameter" variability="fixed"><Integer start="4"/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="4" causality="parameter" variability="fixed"><String start="hi"/></ScalarVariable>
+    <ScalarVariable name="z" valueReference="5" causality="output"><Boolean/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="2" dependencies=""/><Unknown index="5"/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn parses_variables_units_and_dependencies() {
+        let md = ModelDescription::parse(XML, "test").unwrap();
+        assert_eq!(md.guid, "{g}");
+        assert_eq!(md.co_simulation.as_ref().unwrap().model_identifier, "lib");
+        assert!(md.co_simulation.as_ref().unwrap().can_handle_variable_step);
+        let u = md.variable("u").unwrap();
+        assert_eq!(u.unit.as_deref(), Some("N.m"));
+        assert_eq!(u.start, Some(StartValue::Real(0.5)));
+        assert_eq!(u.causality, Causality::Input);
+        // Unit through declaredType.
+        assert_eq!(md.variable("y").unwrap().unit.as_deref(), Some("rad"));
+        assert_eq!(
+            md.variable("n").unwrap().start,
+            Some(StartValue::Integer(4))
+        );
+        assert_eq!(
+            md.variable("s").unwrap().start,
+            Some(StartValue::String("hi".into()))
+        );
+        // y lists no dependencies: no feedthrough; z lists none: depends on all.
+        assert!(!md.output_depends_on(1, 0));
+        assert!(md.output_depends_on(4, 0));
+        assert_eq!(
+            md.default_experiment.as_ref().unwrap().tolerance,
+            Some(1e-6)
+        );
+    }
+
+    #[test]
+    fn rejects_bad_numbers_with_the_variable_name() {
+        let bad = XML.replace("start=\"4\"", "start=\"four\"");
+        let e = ModelDescription::parse(&bad, "test")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("\"n\"") && e.contains("four"), "{e}");
+    }
+
+    #[test]
+    fn suggests_close_names() {
+        let md = ModelDescription::parse(XML, "test").unwrap();
+        let v = closest("thetta", ["theta", "theta_dot", "tau"].into_iter());
+        assert_eq!(v[0], "theta");
+        assert!(md.closest_names("uu").contains(&"u".to_owned()));
+    }
+}

@@ -1,0 +1,598 @@
+//! Resolving a run of a scenario against the FMUs' model descriptions: every name,
+//! type, causality and unit is checked here, before anything is instantiated, and the
+//! result is a [`RunPlan`] of plain indices the master can execute without lookups.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+
+use crate::error::{Error, Result};
+use crate::model_description::{closest, Causality, ModelDescription, VarType, Variability};
+use crate::scenario::{flatten_values, Algorithm, MetricSpec, RunSpec, Scenario};
+use crate::signal::{Signal, Value};
+
+/// A variable of an instance of the run: indices into [`RunPlan::instances`] and into
+/// that instance's model description variables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct VarRef {
+    /// Instance index in the run.
+    pub instance: usize,
+    /// Variable index in the model description.
+    pub var: usize,
+}
+
+/// One instance of the run.
+#[derive(Clone, Debug)]
+pub struct InstancePlan {
+    /// Instance name.
+    pub name: String,
+    /// The FMU file or folder.
+    pub path: PathBuf,
+    /// GUID the scenario pins, if any.
+    pub guid: Option<String>,
+    /// loggingOn for fmi2Instantiate.
+    pub logging: bool,
+    /// Tolerance for fmi2SetupExperiment.
+    pub tolerance: Option<f64>,
+    /// Parameters and start values to set before initialization.
+    pub settings: Vec<(usize, Value)>,
+}
+
+/// A connection from an output to an input.
+#[derive(Clone, Debug)]
+pub struct ConnectionPlan {
+    /// The output.
+    pub from: VarRef,
+    /// The input.
+    pub to: VarRef,
+    /// The exchange type (Enumeration travels as Integer).
+    pub var_type: VarType,
+    /// As written in the scenario.
+    pub text: String,
+}
+
+/// A signal source driving an input.
+#[derive(Clone, Debug)]
+pub struct SourcePlan {
+    /// The input.
+    pub to: VarRef,
+    /// The signal.
+    pub signal: Signal,
+}
+
+/// What a CSV column holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Column {
+    /// A variable of an instance.
+    Var(VarRef),
+    /// A master signal (index into [`RunPlan::signals`]).
+    Signal(usize),
+}
+
+/// Everything the master needs to execute one run.
+#[derive(Clone, Debug)]
+pub struct RunPlan {
+    /// Run name.
+    pub name: String,
+    /// Instances, in scenario order.
+    pub instances: Vec<InstancePlan>,
+    /// Connections.
+    pub connections: Vec<ConnectionPlan>,
+    /// Sources.
+    pub sources: Vec<SourcePlan>,
+    /// Recorded master signals, by name.
+    pub signals: Vec<(String, Signal)>,
+    /// Recorded columns after `time`, with their header names.
+    pub columns: Vec<(String, Column)>,
+    /// t0.
+    pub start: f64,
+    /// Communication step h.
+    pub step: f64,
+    /// Number of steps n: the run ends at t0 + n h.
+    pub steps: u64,
+    /// Algorithm.
+    pub algorithm: Algorithm,
+    /// Exchange order for Gauss-Seidel (instance indices).
+    pub order: Vec<usize>,
+    /// Initialization fixed point: maximum exchanges.
+    pub init_max_iterations: usize,
+    /// Initialization fixed point: relative tolerance.
+    pub init_tolerance: f64,
+    /// Metrics to compute afterwards.
+    pub metrics: Vec<MetricSpec>,
+}
+
+impl RunPlan {
+    /// t_k = t0 + k h, computed from the integer grid (never accumulated).
+    #[inline]
+    pub fn time(&self, k: u64) -> f64 {
+        self.start + k as f64 * self.step
+    }
+}
+
+/// The instance names a run uses, in order.
+pub fn run_instances(scenario: &Scenario, run: &RunSpec) -> Result<Vec<String>> {
+    match &run.instances {
+        None => Ok(scenario.fmu.keys().cloned().collect()),
+        Some(list) => {
+            for n in list {
+                if !scenario.fmu.contains_key(n) {
+                    return Err(Error::UnknownInstance {
+                        context: format!("run {:?}: instances", run.name),
+                        name: n.clone(),
+                        suggestions: closest(n, scenario.fmu.keys().map(String::as_str)),
+                    });
+                }
+            }
+            Ok(list.clone())
+        }
+    }
+}
+
+/// Resolves `run` of `scenario`; `mds[i]` is the model description of the i-th name
+/// returned by [`run_instances`].
+pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -> Result<RunPlan> {
+    let names = run_instances(scenario, run)?;
+    assert_eq!(names.len(), mds.len(), "one model description per instance");
+    let ctx = |what: &str| format!("run {:?}: {what}", run.name);
+    let index: HashMap<&str, usize> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.as_str(), i))
+        .collect();
+
+    // "instance.variable" -> VarRef, with suggestions on failure.
+    let resolve = |text: &str, context: &str| -> Result<VarRef> {
+        let (inst, var) = text.split_once('.').ok_or_else(|| Error::Invalid {
+            context: context.to_owned(),
+            message: format!("{text:?} is not of the form instance.variable"),
+        })?;
+        let inst = inst.trim();
+        let var = var.trim();
+        let &i = index.get(inst).ok_or_else(|| Error::UnknownInstance {
+            context: context.to_owned(),
+            name: inst.to_owned(),
+            suggestions: closest(inst, names.iter().map(String::as_str)),
+        })?;
+        let v = mds[i].index_of(var).ok_or_else(|| Error::UnknownVariable {
+            context: context.to_owned(),
+            instance: inst.to_owned(),
+            name: var.to_owned(),
+            suggestions: mds[i].closest_names(var),
+        })?;
+        Ok(VarRef {
+            instance: i,
+            var: v,
+        })
+    };
+    let var = |r: VarRef| &mds[r.instance].variables[r.var];
+    let full = |r: VarRef| format!("{}.{}", names[r.instance], var(r).name);
+
+    // Experiment.
+    let exp = scenario.experiment.overridden_by(&run.experiment);
+    let start = exp.start.unwrap_or(0.0);
+    let stop = exp.stop.ok_or_else(|| Error::Invalid {
+        context: ctx("experiment"),
+        message: "no stop time (set experiment.stop)".into(),
+    })?;
+    let step = exp.step.ok_or_else(|| Error::Invalid {
+        context: ctx("experiment"),
+        message: "no communication step (set experiment.step)".into(),
+    })?;
+    if !(step > 0.0 && step.is_finite())
+        || !(stop > start)
+        || !start.is_finite()
+        || !stop.is_finite()
+    {
+        return Err(Error::Invalid {
+            context: ctx("experiment"),
+            message: format!("need finite start < stop and step > 0; got start {start}, stop {stop}, step {step}"),
+        });
+    }
+    let n = ((stop - start) / step).round();
+    if (n * step - (stop - start)).abs() > 1e-9 * (stop - start) || n < 1.0 {
+        return Err(Error::Invalid {
+            context: ctx("experiment"),
+            message: format!(
+                "stop - start = {} is not a whole number of steps of {step}",
+                stop - start
+            ),
+        });
+    }
+
+    // Instances, parameters.
+    let mut instances = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        let spec = &scenario.fmu[name];
+        if name.contains('.') || name.is_empty() {
+            return Err(Error::Invalid {
+                context: format!("fmu.{name}"),
+                message: "instance names must be non-empty and contain no '.'".into(),
+            });
+        }
+        let mut settings: BTreeMap<usize, Value> = BTreeMap::new();
+        let mut put = |vname: &str, v: &toml::Value, context: String| -> Result<()> {
+            let r = resolve(&format!("{name}.{vname}"), &context)?;
+            let sv = var(r);
+            let bad = |message: String| Error::Causality {
+                context: context.clone(),
+                message,
+            };
+            if sv.variability == Variability::Constant {
+                return Err(bad(format!("{} is a constant and cannot be set", full(r))));
+            }
+            match sv.causality {
+                Causality::Parameter | Causality::Input => {}
+                c => {
+                    return Err(bad(format!(
+                        "{} is {c}; only parameters and inputs can be set",
+                        full(r)
+                    )))
+                }
+            }
+            if sv.initial.as_deref() == Some("calculated") {
+                return Err(bad(format!(
+                    "{} has initial=\"calculated\" and cannot be set",
+                    full(r)
+                )));
+            }
+            let value = Value::from_toml(v, sv.var_type).map_err(|m| Error::WrongType {
+                context: context.clone(),
+                message: format!("{}: {m}", full(r)),
+            })?;
+            settings.insert(r.var, value);
+            Ok(())
+        };
+        for (k, v) in flatten_values(&spec.parameters) {
+            put(&k, &v, format!("fmu.{name}.parameters"))?;
+        }
+        for (k, v) in flatten_values(&run.parameters) {
+            if let Some(rest) = k.strip_prefix(&format!("{name}.")) {
+                put(rest, &v, ctx("parameters"))?;
+            } else if !k.contains('.') || !index.contains_key(k.split('.').next().unwrap_or("")) {
+                let inst = k.split('.').next().unwrap_or("");
+                return Err(Error::UnknownInstance {
+                    context: ctx("parameters"),
+                    name: inst.to_owned(),
+                    suggestions: closest(inst, names.iter().map(String::as_str)),
+                });
+            }
+        }
+        let tolerance = exp
+            .tolerance
+            .or_else(|| mds[i].default_experiment.as_ref().and_then(|d| d.tolerance));
+        instances.push(InstancePlan {
+            name: name.clone(),
+            path: scenario.resolve_path(&spec.path)?,
+            guid: spec.guid.clone(),
+            logging: spec.logging,
+            tolerance,
+            settings: settings.into_iter().collect(),
+        });
+    }
+
+    // Connections.
+    let mut driven: HashMap<VarRef, String> = HashMap::new();
+    let mut connections = Vec::new();
+    for text in &run.connections {
+        let c = ctx(&format!("connection {text:?}"));
+        let (a, b) = text.split_once("->").ok_or_else(|| Error::Invalid {
+            context: c.clone(),
+            message: "expected \"instance.output -> instance.input\"".into(),
+        })?;
+        let (from, to) = (resolve(a, &c)?, resolve(b, &c)?);
+        let (fv, tv) = (var(from), var(to));
+        if fv.causality != Causality::Output {
+            return Err(Error::Causality {
+                context: c,
+                message: format!(
+                    "{} is {}, a connection must start at an output",
+                    full(from),
+                    fv.causality
+                ),
+            });
+        }
+        if tv.causality != Causality::Input {
+            return Err(Error::Causality {
+                context: c,
+                message: format!(
+                    "{} is {}, a connection must end at an input",
+                    full(to),
+                    tv.causality
+                ),
+            });
+        }
+        if fv.var_type.exchange_type() != tv.var_type.exchange_type() {
+            return Err(Error::WrongType {
+                context: c,
+                message: format!(
+                    "{} is {}, {} is {}",
+                    full(from),
+                    fv.var_type,
+                    full(to),
+                    tv.var_type
+                ),
+            });
+        }
+        // A unit declared on both ends must agree; an undeclared unit is unknown, not wrong.
+        if let (Some(fu), Some(tu)) = (&fv.unit, &tv.unit) {
+            if fu != tu {
+                return Err(Error::UnitMismatch {
+                    context: c,
+                    from: full(from),
+                    from_unit: fu.clone(),
+                    to: full(to),
+                    to_unit: tu.clone(),
+                });
+            }
+        }
+        if let Some(prev) = driven.insert(to, text.clone()) {
+            return Err(Error::Invalid {
+                context: c,
+                message: format!("{} is already driven by {prev:?}", full(to)),
+            });
+        }
+        connections.push(ConnectionPlan {
+            from,
+            to,
+            var_type: fv.var_type.exchange_type(),
+            text: text.clone(),
+        });
+    }
+
+    // Sources.
+    let mut sources = Vec::new();
+    for s in &run.source {
+        let target = s.target.as_deref().ok_or_else(|| Error::Invalid {
+            context: ctx("source"),
+            message: "a source needs target = \"instance.input\"".into(),
+        })?;
+        let c = ctx(&format!("source for {target:?}"));
+        if s.name.is_some() {
+            return Err(Error::Invalid {
+                context: c,
+                message: "a source has a target, not a name (use [[run.signal]] for named signals)"
+                    .into(),
+            });
+        }
+        let to = resolve(target, &c)?;
+        let tv = var(to);
+        if tv.causality != Causality::Input {
+            return Err(Error::Causality {
+                context: c,
+                message: format!(
+                    "{} is {}, a source must drive an input",
+                    full(to),
+                    tv.causality
+                ),
+            });
+        }
+        let kind = s.kind().map_err(|m| Error::Invalid {
+            context: c.clone(),
+            message: m,
+        })?;
+        let signal = Signal::build(&kind, tv.var_type, &scenario.base_dir).map_err(|m| {
+            Error::WrongType {
+                context: c.clone(),
+                message: format!("{}: {m}", full(to)),
+            }
+        })?;
+        if let Some(prev) = driven.insert(to, format!("source {target:?}")) {
+            return Err(Error::Invalid {
+                context: c,
+                message: format!("{} is already driven by {prev:?}", full(to)),
+            });
+        }
+        sources.push(SourcePlan { to, signal });
+    }
+
+    // Named signals.
+    let mut signals = Vec::new();
+    for s in &run.signal {
+        let name = s.name.clone().ok_or_else(|| Error::Invalid {
+            context: ctx("signal"),
+            message: "a signal needs name = \"...\"".into(),
+        })?;
+        let c = ctx(&format!("signal {name:?}"));
+        if s.target.is_some() || name.contains('.') || name == "time" {
+            return Err(Error::Invalid {
+                context: c,
+                message: "a signal has a name without '.' (not \"time\") and no target".into(),
+            });
+        }
+        let kind = s.kind().map_err(|m| Error::Invalid {
+            context: c.clone(),
+            message: m,
+        })?;
+        let signal = Signal::build(&kind, VarType::Real, &scenario.base_dir).map_err(|m| {
+            Error::Invalid {
+                context: c,
+                message: m,
+            }
+        })?;
+        signals.push((name, signal));
+    }
+
+    // Recorded columns (default: every output and every signal).
+    let mut columns: Vec<(String, Column)> = Vec::new();
+    let mut push = |name: String, col: Column, columns: &mut Vec<(String, Column)>| {
+        if !columns.iter().any(|(n, _)| *n == name) {
+            columns.push((name, col));
+        }
+    };
+    let all_outputs =
+        |i: usize,
+         columns: &mut Vec<(String, Column)>,
+         push: &mut dyn FnMut(String, Column, &mut Vec<(String, Column)>)| {
+            for (v, sv) in mds[i].variables.iter().enumerate() {
+                if sv.causality == Causality::Output {
+                    push(
+                        format!("{}.{}", names[i], sv.name),
+                        Column::Var(VarRef {
+                            instance: i,
+                            var: v,
+                        }),
+                        columns,
+                    );
+                }
+            }
+        };
+    if run.record.is_empty() {
+        for i in 0..names.len() {
+            all_outputs(i, &mut columns, &mut push);
+        }
+        for (k, (n, _)) in signals.iter().enumerate() {
+            push(n.clone(), Column::Signal(k), &mut columns);
+        }
+    } else {
+        for r in &run.record {
+            let c = ctx(&format!("record {r:?}"));
+            if let Some(k) = signals.iter().position(|(n, _)| n == r) {
+                push(r.clone(), Column::Signal(k), &mut columns);
+            } else if let Some(inst) = r.strip_suffix(".*") {
+                let &i = index.get(inst).ok_or_else(|| Error::UnknownInstance {
+                    context: c.clone(),
+                    name: inst.to_owned(),
+                    suggestions: closest(inst, names.iter().map(String::as_str)),
+                })?;
+                all_outputs(i, &mut columns, &mut push);
+            } else if !r.contains('.') {
+                return Err(Error::Invalid {
+                    context: c,
+                    message: format!("no signal {r:?}{}", {
+                        let s = closest(r, signals.iter().map(|(n, _)| n.as_str()));
+                        if s.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" (did you mean {}?)", s.join(", "))
+                        }
+                    }),
+                });
+            } else {
+                let v = resolve(r, &c)?;
+                push(full(v), Column::Var(v), &mut columns);
+            }
+        }
+    }
+
+    // Metrics refer to recorded columns.
+    for m in &run.metric {
+        for s in std::iter::once(&m.signal).chain(m.reference.iter()) {
+            if !columns.iter().any(|(n, _)| n == s) {
+                return Err(Error::Invalid {
+                    context: ctx(&format!("metric {:?}", m.name)),
+                    message: format!("{s:?} is not recorded{}", {
+                        let c = closest(s, columns.iter().map(|(n, _)| n.as_str()));
+                        if c.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" (did you mean {}?)", c.join(", "))
+                        }
+                    }),
+                });
+            }
+        }
+    }
+
+    let algorithm = exp.algorithm.unwrap_or(Algorithm::GaussSeidel);
+    let order = match &exp.order {
+        Some(list) => {
+            let mut order = Vec::new();
+            for n in list {
+                let &i = index
+                    .get(n.as_str())
+                    .ok_or_else(|| Error::UnknownInstance {
+                        context: ctx("experiment.order"),
+                        name: n.clone(),
+                        suggestions: closest(n, names.iter().map(String::as_str)),
+                    })?;
+                if order.contains(&i) {
+                    return Err(Error::Invalid {
+                        context: ctx("experiment.order"),
+                        message: format!("{n:?} appears twice"),
+                    });
+                }
+                order.push(i);
+            }
+            if order.len() != names.len() {
+                let missing: Vec<&str> = (0..names.len())
+                    .filter(|i| !order.contains(i))
+                    .map(|i| names[i].as_str())
+                    .collect();
+                return Err(Error::Invalid {
+                    context: ctx("experiment.order"),
+                    message: format!("missing instances {missing:?}"),
+                });
+            }
+            order
+        }
+        None => derive_order(&names, mds, &connections).map_err(|m| Error::Invalid {
+            context: ctx("Gauss-Seidel order"),
+            message: m,
+        })?,
+    };
+
+    Ok(RunPlan {
+        name: run.name.clone(),
+        instances,
+        connections,
+        sources,
+        signals,
+        columns,
+        start,
+        step,
+        steps: n as u64,
+        algorithm,
+        order,
+        init_max_iterations: exp.init_max_iterations.unwrap_or(50),
+        init_tolerance: exp.init_tolerance.unwrap_or(1e-12),
+        metrics: run.metric.clone(),
+    })
+}
+
+/// Exchange order from the connections and the FMUs' direct feedthrough: instance a
+/// must come before b when a connection a.y -> b.u ends at an input u that some
+/// output of b depends on at the same instant (per `<ModelStructure>`). Among
+/// instances free to go, scenario order is kept. A cycle is an algebraic loop.
+pub fn derive_order(
+    names: &[String],
+    mds: &[&ModelDescription],
+    connections: &[ConnectionPlan],
+) -> std::result::Result<Vec<usize>, String> {
+    let n = names.len();
+    let mut before = vec![Vec::<usize>::new(); n]; // before[b] = instances that must precede b
+    for c in connections {
+        let (a, b) = (c.from.instance, c.to.instance);
+        let md = mds[b];
+        let feeds_through = md
+            .variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .any(|(o, _)| md.output_depends_on(o, c.to.var));
+        if feeds_through && !before[b].contains(&a) {
+            before[b].push(a);
+        }
+    }
+    let mut order = Vec::with_capacity(n);
+    let mut placed = vec![false; n];
+    while order.len() < n {
+        let next = (0..n).find(|&b| !placed[b] && before[b].iter().all(|&a| placed[a] && a != b));
+        match next {
+            Some(b) => {
+                placed[b] = true;
+                order.push(b);
+            }
+            None => {
+                let stuck: Vec<&str> = (0..n)
+                    .filter(|&b| !placed[b])
+                    .map(|b| names[b].as_str())
+                    .collect();
+                return Err(format!(
+                    "algebraic loop through direct feedthrough among {stuck:?}; give experiment.order explicitly \
+                     (accepting a one-step delay on the loop) or use algorithm = \"jacobi\""
+                ));
+            }
+        }
+    }
+    Ok(order)
+}

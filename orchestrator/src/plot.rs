@@ -1,0 +1,202 @@
+//! Figures as SVG and PNG, drawn with plotters from the runs' CSV files.
+//!
+//! Text is rendered with DejaVu Sans, embedded from the `dejavu` crate and registered
+//! with plotters' `ab_glyph` backend, so the PNGs have readable labels on any machine,
+//! with no dependency on system fonts.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::metrics::read_columns;
+use crate::scenario::FigureSpec;
+
+const FONT: &str = "sans-serif";
+const MAX_POINTS: usize = 4000;
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
+];
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded font is a valid TrueType file; failing here would be a bug in
+        // the dependency, and plotters would then report a font error per figure.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+/// One curve, split into segments where it has gaps.
+struct Curve {
+    label: String,
+    segments: Vec<Vec<(f64, f64)>>,
+}
+
+fn load_curves(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Result<Vec<Curve>> {
+    let mut curves = Vec::new();
+    for s in &spec.series {
+        let err = |message: String| Error::Plot {
+            name: spec.name.clone(),
+            message,
+        };
+        let csv = csv_of_run
+            .get(&s.run)
+            .ok_or_else(|| err(format!("series {:?}: no run {:?}", s.label, s.run)))?;
+        let mut names = vec![s.signal.as_str()];
+        if let Some(r) = &s.relative_error_to {
+            names.push(r);
+        }
+        let (time, data) = read_columns(csv, &names).map_err(|e| err(e.to_string()))?;
+        let after = s.after.unwrap_or(f64::NEG_INFINITY);
+        let values: Vec<Option<f64>> = match &s.relative_error_to {
+            None => data[0].iter().map(|&v| Some(v)).collect(),
+            Some(_) => {
+                let (sig, r) = (&data[0], &data[1]);
+                let max = r
+                    .iter()
+                    .zip(&time)
+                    .filter(|(_, &t)| t >= after)
+                    .map(|(v, _)| v.abs())
+                    .fold(0.0, f64::max);
+                let frac = s.min_fraction.unwrap_or(0.0);
+                sig.iter()
+                    .zip(r)
+                    .map(|(&e, &r)| {
+                        (r != 0.0 && r.abs() >= frac * max).then(|| 100.0 * (r - e) / r)
+                    })
+                    .collect()
+            }
+        };
+        let stride = time.len().div_ceil(MAX_POINTS).max(1);
+        let mut segments = vec![Vec::new()];
+        for i in (0..time.len()).step_by(stride) {
+            match values[i].filter(|v| v.is_finite() && time[i] >= after) {
+                Some(v) => segments.last_mut().expect("non-empty").push((time[i], v)),
+                None => {
+                    if !segments.last().expect("non-empty").is_empty() {
+                        segments.push(Vec::new());
+                    }
+                }
+            }
+        }
+        segments.retain(|s| !s.is_empty());
+        curves.push(Curve {
+            label: s.label.clone(),
+            segments,
+        });
+    }
+    Ok(curves)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    spec: &FigureSpec,
+    curves: &[Curve],
+) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let pts = || curves.iter().flat_map(|c| c.segments.iter().flatten());
+    let (mut x0, mut x1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.0), b.max(p.0))
+    });
+    let (mut y0, mut y1) = match spec.y_range {
+        Some([a, b]) => (a, b),
+        None => pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        }),
+    };
+    if !x0.is_finite() {
+        (x0, x1) = (0.0, 1.0);
+    }
+    if !y0.is_finite() {
+        (y0, y1) = (-1.0, 1.0);
+    }
+    if spec.y_range.is_none() {
+        let pad = ((y1 - y0) * 0.05).max(1e-9);
+        (y0, y1) = (y0 - pad, y1 + pad);
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&spec.title, (FONT, 22))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(spec.x_label.as_deref().unwrap_or("time (s)"))
+        .y_desc(&spec.y_label)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(e)?;
+    for (k, c) in curves.iter().enumerate() {
+        let color = COLORS[k % COLORS.len()];
+        let style = ShapeStyle::from(&color).stroke_width(2);
+        for (j, seg) in c.segments.iter().enumerate() {
+            let series = chart
+                .draw_series(LineSeries::new(seg.iter().copied(), style))
+                .map_err(e)?;
+            if j == 0 {
+                series
+                    .label(c.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Draws `spec` into `out/<name>.svg` and `out/<name>.png`; returns both paths.
+pub fn render(
+    spec: &FigureSpec,
+    csv_of_run: &BTreeMap<String, PathBuf>,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    register_font();
+    let curves = load_curves(spec, csv_of_run)?;
+    let err = |message: String| Error::Plot {
+        name: spec.name.clone(),
+        message,
+    };
+    let svg = out.join(format!("{}.svg", spec.name));
+    let png = out.join(format!("{}.png", spec.name));
+    draw(
+        SVGBackend::new(&svg, (900, 540)).into_drawing_area(),
+        spec,
+        &curves,
+    )
+    .map_err(err)?;
+    draw(
+        BitMapBackend::new(&png, (900, 540)).into_drawing_area(),
+        spec,
+        &curves,
+    )
+    .map_err(err)?;
+    Ok(vec![svg, png])
+}

@@ -1,0 +1,121 @@
+//! Streaming CSV output: one row per communication point, written as it is computed,
+//! so memory stays flat however long the run. Reals are written in their shortest
+//! round-trip form (ryu), so reading the CSV back gives the exact values.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+
+/// A CSV file being written row by row.
+pub struct Recorder {
+    out: BufWriter<File>,
+    path: PathBuf,
+    rows: u64,
+    first_in_row: bool,
+    ryu: ryu::Buffer,
+}
+
+impl Recorder {
+    /// Creates the file and writes the header `time,<columns...>`.
+    pub fn create(path: &Path, columns: &[String]) -> Result<Self> {
+        let f = File::create(path).map_err(|e| Error::io(path, e))?;
+        let mut r = Self {
+            out: BufWriter::with_capacity(1 << 16, f),
+            path: path.to_owned(),
+            rows: 0,
+            first_in_row: true,
+            ryu: ryu::Buffer::new(),
+        };
+        r.string(b"time")?;
+        for c in columns {
+            r.string(c.as_bytes())?;
+        }
+        r.end_row()?;
+        r.rows = 0;
+        Ok(r)
+    }
+
+    fn sep(&mut self) -> std::io::Result<()> {
+        if !self.first_in_row {
+            self.out.write_all(b",")?;
+        }
+        self.first_in_row = false;
+        Ok(())
+    }
+
+    fn wrap<T>(&self, r: std::io::Result<T>) -> Result<T> {
+        r.map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// Appends a Real field.
+    #[inline]
+    pub fn real(&mut self, x: f64) -> Result<()> {
+        let r = self.sep().and_then(|_| {
+            let s = self.ryu.format(x);
+            self.out.write_all(s.as_bytes())
+        });
+        self.wrap(r)
+    }
+
+    /// Appends an Integer field.
+    #[inline]
+    pub fn integer(&mut self, i: i32) -> Result<()> {
+        let r = self.sep().and_then(|_| write!(self.out, "{i}"));
+        self.wrap(r)
+    }
+
+    /// Appends a Boolean field as 0 or 1.
+    #[inline]
+    pub fn boolean(&mut self, b: bool) -> Result<()> {
+        let r = self
+            .sep()
+            .and_then(|_| self.out.write_all(if b { b"1" } else { b"0" }));
+        self.wrap(r)
+    }
+
+    /// Appends a String field, quoted when it holds a comma, quote or line break.
+    pub fn string(&mut self, s: &[u8]) -> Result<()> {
+        let r = self.sep().and_then(|_| {
+            if s.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
+                self.out.write_all(b"\"")?;
+                for &b in s {
+                    if b == b'"' {
+                        self.out.write_all(b"\"\"")?;
+                    } else {
+                        self.out.write_all(&[b])?;
+                    }
+                }
+                self.out.write_all(b"\"")
+            } else {
+                self.out.write_all(s)
+            }
+        });
+        self.wrap(r)
+    }
+
+    /// Ends the current row.
+    pub fn end_row(&mut self) -> Result<()> {
+        let r = self.out.write_all(b"\n");
+        self.first_in_row = true;
+        self.rows += 1;
+        self.wrap(r)
+    }
+
+    /// Number of complete data rows written.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Writes buffered rows to the file.
+    pub fn flush(&mut self) -> Result<()> {
+        let r = self.out.flush();
+        self.wrap(r)
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}

@@ -1,0 +1,330 @@
+//! Running a whole scenario: each run into its CSV, metrics, figures, `summary.json`
+//! and the terminal summary; and `check`, which resolves everything without running.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::fmu::Fmu;
+use crate::log::LogSink;
+use crate::master::Simulation;
+use crate::plan::{plan_run, run_instances, RunPlan};
+use crate::scenario::{RunSpec, Scenario};
+
+/// Options of a scenario run.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Output folder (created).
+    pub out: PathBuf,
+    /// No progress bar, FMU messages below warning level not printed.
+    pub quiet: bool,
+}
+
+/// What one run produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport {
+    /// Run name.
+    pub name: String,
+    /// Its description.
+    pub description: Option<String>,
+    /// Communication steps done.
+    pub steps: u64,
+    /// Step size.
+    pub step_size: f64,
+    /// t0.
+    pub start: f64,
+    /// End time t0 + n h.
+    pub stop: f64,
+    /// "gauss-seidel" or "jacobi".
+    pub algorithm: crate::scenario::Algorithm,
+    /// Exchange order.
+    pub order: Vec<String>,
+    /// Exchanges of the initialization fixed point.
+    pub init_iterations: usize,
+    /// Wall time from the first fmi2Instantiate to the last fmi2Terminate, in s.
+    pub wall_time_s: f64,
+    /// The CSV.
+    pub csv: PathBuf,
+    /// Metrics (null when undefined).
+    pub metrics: BTreeMap<String, Option<f64>>,
+}
+
+/// What a scenario produced.
+#[derive(Clone, Debug)]
+pub struct ScenarioReport {
+    /// Scenario name.
+    pub name: String,
+    /// The runs.
+    pub runs: Vec<RunReport>,
+    /// Figure files.
+    pub figures: Vec<PathBuf>,
+    /// The summary.json.
+    pub summary: PathBuf,
+}
+
+/// Opens the FMUs of a run (checking version, co-simulation and binary presence).
+pub fn open_fmus(scenario: &Scenario, run: &RunSpec) -> Result<Vec<Fmu>> {
+    run_instances(scenario, run)?
+        .iter()
+        .map(|n| {
+            let path = scenario.resolve_path(&scenario.fmu[n].path)?;
+            if !path.exists() {
+                return Err(Error::Invalid {
+                    context: format!("fmu.{n}"),
+                    message: format!("{} does not exist", path.display()),
+                });
+            }
+            let fmu = Fmu::open(&path)?;
+            fmu.binary_path()?;
+            Ok(fmu)
+        })
+        .collect()
+}
+
+/// Resolves every run of the scenario against its FMUs without instantiating
+/// anything: names, types, causalities, units, GUID pins, binaries, time grids.
+pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
+    let mut plans = Vec::new();
+    let mut metric_names: BTreeMap<String, String> = BTreeMap::new();
+    if scenario.run.is_empty() {
+        return Err(Error::Invalid {
+            context: scenario.file.display().to_string(),
+            message: "the scenario has no [[run]]".into(),
+        });
+    }
+    for run in &scenario.run {
+        if scenario.run.iter().filter(|r| r.name == run.name).count() > 1 {
+            return Err(Error::Invalid {
+                context: format!("run {:?}", run.name),
+                message: "two runs have this name".into(),
+            });
+        }
+        let fmus = open_fmus(scenario, run)?;
+        let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
+        let plan = plan_run(scenario, run, &mds)?;
+        for (ip, f) in plan.instances.iter().zip(&fmus) {
+            if let Some(pin) = &ip.guid {
+                if *pin != f.model_description.guid {
+                    return Err(Error::GuidMismatch {
+                        instance: ip.name.clone(),
+                        path: f.path.clone(),
+                        expected: pin.clone(),
+                        found: f.model_description.guid.clone(),
+                    });
+                }
+            }
+        }
+        for m in &run.metric {
+            if ["steps", "wall_time_s", "scenario", "runs", "figures"].contains(&m.name.as_str()) {
+                return Err(Error::Invalid {
+                    context: format!("run {:?}: metric {:?}", run.name, m.name),
+                    message: "this name is reserved in summary.json".into(),
+                });
+            }
+            if let Some(other) = metric_names.insert(m.name.clone(), run.name.clone()) {
+                return Err(Error::Invalid {
+                    context: format!("run {:?}: metric {:?}", run.name, m.name),
+                    message: format!("run {other:?} already has a metric of this name"),
+                });
+            }
+        }
+        plans.push(plan);
+    }
+    for f in &scenario.figure {
+        for s in &f.series {
+            let Some(p) = plans.iter().find(|p| p.name == s.run) else {
+                return Err(Error::UnknownInstance {
+                    context: format!("figure {:?}", f.name),
+                    name: s.run.clone(),
+                    suggestions: crate::model_description::closest(
+                        &s.run,
+                        plans.iter().map(|p| p.name.as_str()),
+                    ),
+                });
+            };
+            for sig in std::iter::once(&s.signal).chain(s.relative_error_to.iter()) {
+                if !p.columns.iter().any(|(n, _)| n == sig) {
+                    return Err(Error::Invalid {
+                        context: format!("figure {:?}", f.name),
+                        message: format!("run {:?} does not record {sig:?}", s.run),
+                    });
+                }
+            }
+        }
+    }
+    Ok(plans)
+}
+
+/// Runs one run: opens its FMUs, simulates into `<out>/<run>.csv`, computes metrics.
+pub fn execute_run(
+    scenario: &Scenario,
+    run: &RunSpec,
+    opts: &Options,
+    log: Arc<LogSink>,
+) -> Result<RunReport> {
+    let mut fmus = open_fmus(scenario, run)?;
+    let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
+    let plan = plan_run(scenario, run, &mds)?;
+    let csv = opts.out.join(format!("{}.csv", run.name));
+    let started = Instant::now();
+    let mut sim = Simulation::new(&plan, &mut fmus, log.clone(), &csv)?;
+    sim.initialize()?;
+    let bar = indicatif::ProgressBar::hidden();
+    let mut shown = false;
+    while sim.step()? {
+        // Show a progress bar only for runs that last more than a second.
+        if sim.steps_done() % 256 == 0 && !opts.quiet {
+            if !shown && started.elapsed() > Duration::from_secs(1) {
+                bar.set_length(sim.steps_total());
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{msg} [{bar:40}] {pos}/{len} steps, eta {eta}",
+                    )
+                    .expect("static template")
+                    .progress_chars("=> "),
+                );
+                bar.set_message(run.name.clone());
+                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                shown = true;
+            }
+            if shown {
+                bar.set_position(sim.steps_done());
+            }
+        }
+    }
+    let stats = sim.finish()?;
+    let wall = started.elapsed().as_secs_f64();
+    if shown {
+        bar.finish_and_clear();
+    }
+    drop(fmus);
+    let metrics = crate::metrics::compute(&csv, &plan.metrics)?;
+    Ok(RunReport {
+        name: run.name.clone(),
+        description: run.description.clone(),
+        steps: stats.steps,
+        step_size: plan.step,
+        start: plan.start,
+        stop: plan.time(plan.steps),
+        algorithm: plan.algorithm,
+        order: plan
+            .order
+            .iter()
+            .map(|&i| plan.instances[i].name.clone())
+            .collect(),
+        init_iterations: stats.init_iterations,
+        wall_time_s: wall,
+        csv,
+        metrics,
+    })
+}
+
+/// Runs every run of the scenario, then writes figures, `summary.json` and prints the
+/// summary table (unless quiet).
+pub fn run_scenario(scenario: &Scenario, opts: &Options) -> Result<ScenarioReport> {
+    check(scenario)?;
+    std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
+    let log = Arc::new(LogSink::new(Some(&opts.out.join("fmu.log")), opts.quiet)?);
+    let mut runs = Vec::new();
+    for run in &scenario.run {
+        log.note(&format!("run {:?} ...", run.name));
+        let r = execute_run(scenario, run, opts, log.clone());
+        log.flush();
+        runs.push(r?);
+    }
+    let csv_of_run: BTreeMap<String, PathBuf> = runs
+        .iter()
+        .map(|r| (r.name.clone(), r.csv.clone()))
+        .collect();
+    let mut figures = Vec::new();
+    for f in &scenario.figure {
+        figures.extend(crate::plot::render(f, &csv_of_run, &opts.out)?);
+    }
+    let name = scenario.name.clone().unwrap_or_default();
+    let summary = opts.out.join("summary.json");
+    write_summary(&summary, &name, &scenario.file, &runs, &figures)?;
+    if !opts.quiet {
+        print!("{}", summary_table(&name, &runs));
+        println!("results in {}", opts.out.display());
+    }
+    Ok(ScenarioReport {
+        name,
+        runs,
+        figures,
+        summary,
+    })
+}
+
+fn write_summary(
+    path: &Path,
+    name: &str,
+    file: &Path,
+    runs: &[RunReport],
+    figures: &[PathBuf],
+) -> Result<()> {
+    let mut top = serde_json::Map::new();
+    top.insert("scenario".into(), name.into());
+    top.insert("file".into(), file.display().to_string().into());
+    for r in runs {
+        for (k, v) in &r.metrics {
+            top.insert(k.clone(), serde_json::to_value(v).expect("plain value"));
+        }
+    }
+    top.insert(
+        "steps".into(),
+        runs.iter().map(|r| r.steps).sum::<u64>().into(),
+    );
+    top.insert(
+        "wall_time_s".into(),
+        runs.iter().map(|r| r.wall_time_s).sum::<f64>().into(),
+    );
+    top.insert(
+        "runs".into(),
+        serde_json::to_value(runs).expect("serializable"),
+    );
+    top.insert(
+        "figures".into(),
+        figures
+            .iter()
+            .map(|f| f.display().to_string())
+            .collect::<Vec<_>>()
+            .into(),
+    );
+    let text = serde_json::to_string_pretty(&serde_json::Value::Object(top)).expect("serializable");
+    std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
+}
+
+/// The terminal summary: one line per run, then every metric.
+pub fn summary_table(name: &str, runs: &[RunReport]) -> String {
+    let mut s = format!("\nscenario {name}\n");
+    s += &format!(
+        "  {:<24} {:>9} {:>9} {:>12}  {}\n",
+        "run", "steps", "h (s)", "wall (s)", "order"
+    );
+    for r in runs {
+        s += &format!(
+            "  {:<24} {:>9} {:>9} {:>12.4}  {}\n",
+            r.name,
+            r.steps,
+            r.step_size,
+            r.wall_time_s,
+            r.order.join(" -> ")
+        );
+    }
+    let metrics: Vec<(&String, &Option<f64>, &String)> = runs
+        .iter()
+        .flat_map(|r| r.metrics.iter().map(move |(k, v)| (k, v, &r.name)))
+        .collect();
+    if !metrics.is_empty() {
+        s += &format!("\n  {:<34} {:>14}  {}\n", "metric", "value", "run");
+        for (k, v, run) in metrics {
+            let v = v.map_or("undefined".to_owned(), |v| format!("{v:.6}"));
+            s += &format!("  {k:<34} {v:>14}  {run}\n");
+        }
+    }
+    s
+}

@@ -1,0 +1,575 @@
+//! Scenario files (TOML): which FMUs, their parameters, how they are connected, what
+//! drives the unconnected inputs, how long and how finely to simulate, what to record,
+//! which metrics to compute and which figures to draw. One file may hold several runs
+//! (the paper's has a human-alone run and an assisted run).
+//!
+//! ```toml
+//! [experiment]                 # defaults for every run
+//! start = 0.0
+//! stop = 20.0
+//! step = 0.001
+//! algorithm = "gauss-seidel"   # or "jacobi"
+//!
+//! [fmu.arm]                    # an instance called "arm"
+//! path = "${CARGO_TARGET_DIR:-../target}/fmu/arm.fmu"   # relative to this file
+//! parameters = { theta_start = 0.0 }
+//!
+//! [[run]]
+//! name = "assisted"
+//! instances = ["arm", "controller"]
+//! connections = ["arm.theta -> controller.theta", "controller.tau_robot -> arm.tau_robot"]
+//! record = ["arm.theta", "controller.theta_d"]
+//! [[run.source]]               # drives an unconnected input
+//! target = "arm.excitation.BIClong"
+//! kind = "table"
+//! file = "excitation.csv"
+//! column = "BIClong"
+//! ```
+//!
+//! Every table rejects unknown keys, so a misspelt key is an error with its line and
+//! column rather than a silently ignored setting.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+
+/// A whole scenario file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (defaults to the file stem).
+    pub name: Option<String>,
+    /// What the scenario is about.
+    pub description: Option<String>,
+    /// Experiment defaults for all runs.
+    #[serde(default)]
+    pub experiment: ExperimentSpec,
+    /// FMU instances by instance name.
+    pub fmu: BTreeMap<String, FmuSpec>,
+    /// The runs, executed in order.
+    pub run: Vec<RunSpec>,
+    /// Figures drawn from the runs' results.
+    #[serde(default)]
+    pub figure: Vec<FigureSpec>,
+    /// Folder of the scenario file (set by [`Scenario::load`]); relative paths start here.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// The scenario file (set by [`Scenario::load`]).
+    #[serde(skip)]
+    pub file: PathBuf,
+}
+
+/// Master algorithm.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// All outputs read, then all inputs set, then all FMUs stepped: a one-step delay
+    /// on every connection through a direct feedthrough.
+    Jacobi,
+    /// Outputs read and inputs set FMU by FMU in an order that follows the direct
+    /// feedthrough dependencies, so values at a communication point are consistent.
+    GaussSeidel,
+}
+
+/// Time grid and algorithm; every field optional so runs can override the defaults.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSpec {
+    /// Start time t0 (default 0).
+    pub start: Option<f64>,
+    /// Stop time; (stop - start) must be a whole number of steps.
+    pub stop: Option<f64>,
+    /// Communication step h; t_k = t0 + k h.
+    pub step: Option<f64>,
+    /// Tolerance passed to fmi2SetupExperiment (default: none, or the FMU's
+    /// DefaultExperiment tolerance if it declares one).
+    pub tolerance: Option<f64>,
+    /// Master algorithm (default Gauss-Seidel).
+    pub algorithm: Option<Algorithm>,
+    /// Explicit Gauss-Seidel order of instance names (default: derived).
+    pub order: Option<Vec<String>>,
+    /// Maximum exchanges of the initialization fixed point (default 50).
+    pub init_max_iterations: Option<usize>,
+    /// Relative change below which the initialization fixed point has converged
+    /// (default 1e-12).
+    pub init_tolerance: Option<f64>,
+}
+
+impl ExperimentSpec {
+    /// Fields of `over` replace those of `self`.
+    pub fn overridden_by(&self, over: &ExperimentSpec) -> ExperimentSpec {
+        ExperimentSpec {
+            start: over.start.or(self.start),
+            stop: over.stop.or(self.stop),
+            step: over.step.or(self.step),
+            tolerance: over.tolerance.or(self.tolerance),
+            algorithm: over.algorithm.or(self.algorithm),
+            order: over.order.clone().or_else(|| self.order.clone()),
+            init_max_iterations: over.init_max_iterations.or(self.init_max_iterations),
+            init_tolerance: over.init_tolerance.or(self.init_tolerance),
+        }
+    }
+}
+
+/// One FMU instance.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FmuSpec {
+    /// `.fmu` file or unpacked folder, relative to the scenario file; `${VAR}` and
+    /// `${VAR:-default}` are expanded from the environment.
+    pub path: String,
+    /// If given, the FMU's GUID must be this one (pins the FMU version).
+    pub guid: Option<String>,
+    /// Parameters and start values by variable name. Nested tables are flattened with
+    /// dots, so `excitation = { BIClong = 0.1 }` sets `excitation.BIClong`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, toml::Value>,
+    /// Ask the FMU for debug logging (loggingOn of fmi2Instantiate).
+    #[serde(default)]
+    pub logging: bool,
+}
+
+/// One run: a set of instances, connected and driven, simulated once.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Name, also the stem of its CSV file.
+    pub name: String,
+    /// What the run shows.
+    pub description: Option<String>,
+    /// Instances taking part (default: all).
+    pub instances: Option<Vec<String>>,
+    /// Experiment overrides for this run.
+    #[serde(default)]
+    pub experiment: ExperimentSpec,
+    /// Parameter overrides, `"instance.variable" = value`.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, toml::Value>,
+    /// Connections `"a.out -> b.in"`.
+    #[serde(default)]
+    pub connections: Vec<String>,
+    /// Signal sources driving unconnected inputs.
+    #[serde(default)]
+    pub source: Vec<SignalFields>,
+    /// Named signals computed by the master and recorded (e.g. a reference to compare
+    /// against when no FMU outputs it).
+    #[serde(default)]
+    pub signal: Vec<SignalFields>,
+    /// Recorded variables: `"instance.variable"`, `"instance.*"` (all its outputs), or
+    /// the name of a signal.
+    #[serde(default)]
+    pub record: Vec<String>,
+    /// Metrics computed from the recorded results.
+    #[serde(default)]
+    pub metric: Vec<MetricSpec>,
+}
+
+/// A signal source (`[[run.source]]`, with `target`) or a recorded signal
+/// (`[[run.signal]]`, with `name`), written as one flat table such as
+/// `{ target = "arm.tau_robot", kind = "constant", value = 0.0 }`;
+/// [`SignalFields::kind`] checks and converts the fields.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SignalFields {
+    /// Sources: the input `"instance.variable"` it drives.
+    pub target: Option<String>,
+    /// Signals: the column name.
+    pub name: Option<String>,
+    /// `constant`, `sine` or `table`.
+    pub kind: String,
+    /// constant: the value.
+    pub value: Option<toml::Value>,
+    /// sine: amplitude.
+    pub amplitude: Option<f64>,
+    /// sine: angular frequency in rad/s.
+    pub angular_frequency: Option<f64>,
+    /// sine: frequency in Hz.
+    pub frequency: Option<f64>,
+    /// sine: phase in rad.
+    pub phase: Option<f64>,
+    /// sine: extra phase in multiples of pi.
+    pub phase_pi: Option<f64>,
+    /// sine: offset.
+    pub offset: Option<f64>,
+    /// sine: order of the time derivative.
+    pub derivative: Option<u32>,
+    /// table: CSV file.
+    pub file: Option<String>,
+    /// table: column name.
+    pub column: Option<String>,
+    /// table: interpolation.
+    pub interpolation: Option<Interpolation>,
+}
+
+impl SignalFields {
+    /// Checks that exactly the fields of the kind are given and converts.
+    pub fn kind(&self) -> std::result::Result<SignalKind, String> {
+        let given: Vec<&str> = [
+            ("value", self.value.is_some()),
+            ("amplitude", self.amplitude.is_some()),
+            ("angular_frequency", self.angular_frequency.is_some()),
+            ("frequency", self.frequency.is_some()),
+            ("phase", self.phase.is_some()),
+            ("phase_pi", self.phase_pi.is_some()),
+            ("offset", self.offset.is_some()),
+            ("derivative", self.derivative.is_some()),
+            ("file", self.file.is_some()),
+            ("column", self.column.is_some()),
+            ("interpolation", self.interpolation.is_some()),
+        ]
+        .into_iter()
+        .filter(|(_, g)| *g)
+        .map(|(n, _)| n)
+        .collect();
+        let allowed: &[&str] = match self.kind.as_str() {
+            "constant" => &["value"],
+            "sine" => &[
+                "amplitude",
+                "angular_frequency",
+                "frequency",
+                "phase",
+                "phase_pi",
+                "offset",
+                "derivative",
+            ],
+            "table" => &["file", "column", "interpolation"],
+            k => {
+                return Err(format!(
+                    "unknown kind {k:?} (expected constant, sine or table)"
+                ))
+            }
+        };
+        if let Some(bad) = given.iter().find(|g| !allowed.contains(g)) {
+            return Err(format!("{bad:?} does not belong to kind = {:?}", self.kind));
+        }
+        let need = |o: bool, f: &str| {
+            if o {
+                Ok(())
+            } else {
+                Err(format!("kind = {:?} needs {f:?}", self.kind))
+            }
+        };
+        Ok(match self.kind.as_str() {
+            "constant" => {
+                need(self.value.is_some(), "value")?;
+                SignalKind::Constant {
+                    value: self.value.clone().expect("checked"),
+                }
+            }
+            "sine" => {
+                need(self.amplitude.is_some(), "amplitude")?;
+                let omega = match (self.angular_frequency, self.frequency) {
+                    (Some(w), None) => w,
+                    (None, Some(f)) => 2.0 * std::f64::consts::PI * f,
+                    _ => {
+                        return Err(
+                            "kind = \"sine\" needs exactly one of angular_frequency, frequency"
+                                .into(),
+                        )
+                    }
+                };
+                SignalKind::Sine {
+                    amplitude: self.amplitude.expect("checked"),
+                    angular_frequency: omega,
+                    phase: self.phase.unwrap_or(0.0)
+                        + std::f64::consts::PI * self.phase_pi.unwrap_or(0.0),
+                    offset: self.offset.unwrap_or(0.0),
+                    derivative: self.derivative.unwrap_or(0),
+                }
+            }
+            _ => {
+                need(self.file.is_some(), "file")?;
+                need(self.column.is_some(), "column")?;
+                SignalKind::Table {
+                    file: self.file.clone().expect("checked"),
+                    column: self.column.clone().expect("checked"),
+                    interpolation: self.interpolation.unwrap_or_default(),
+                }
+            }
+        })
+    }
+}
+
+/// Interpolation of a table.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Interpolation {
+    /// Piecewise linear.
+    #[default]
+    Linear,
+    /// Zero-order hold: the value of the last row at or before t.
+    Step,
+}
+
+/// What a source or signal produces.
+#[derive(Clone, Debug)]
+pub enum SignalKind {
+    /// A constant of any type.
+    Constant {
+        /// The value.
+        value: toml::Value,
+    },
+    /// `offset + amplitude sin(omega t + phase)`, or its `derivative`-th time
+    /// derivative `amplitude omega^n sin(omega t + phase + n pi/2)`.
+    Sine {
+        /// Amplitude.
+        amplitude: f64,
+        /// Angular frequency omega in rad/s.
+        angular_frequency: f64,
+        /// Phase in rad.
+        phase: f64,
+        /// Offset (dropped in derivatives).
+        offset: f64,
+        /// Order of the time derivative.
+        derivative: u32,
+    },
+    /// A column of a CSV file with a header row and time in the first column.
+    Table {
+        /// The CSV file, relative to the scenario file.
+        file: String,
+        /// The column name.
+        column: String,
+        /// Interpolation between rows (outside the table the end values hold).
+        interpolation: Interpolation,
+    },
+}
+
+/// The window a metric is computed over.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum After {
+    /// From this time on.
+    Time(f64),
+    /// From the value of this (settle_time) metric of the same run on.
+    Metric(String),
+}
+
+/// A metric over recorded signals.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricSpec {
+    /// Key in summary.json (unique across the scenario).
+    pub name: String,
+    /// What is computed.
+    pub kind: MetricKind,
+    /// Signal (or, for torque estimates, the estimate).
+    pub signal: String,
+    /// Reference (or the true value) for the error metrics.
+    pub reference: Option<String>,
+    /// Only samples at or after this time / settling time.
+    pub after: Option<After>,
+    /// settle_time: the band |signal - reference| <= band.
+    pub band: Option<f64>,
+    /// rel_err_percentile: the percentile in [0, 100].
+    pub percentile: Option<f64>,
+    /// rel_err_percentile: only samples with |reference| >= min_fraction * max |reference|.
+    pub min_fraction: Option<f64>,
+}
+
+/// Kinds of metrics (see `metrics` for the exact definitions).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MetricKind {
+    /// sqrt(mean((signal - reference)^2)).
+    RmsError,
+    /// max |signal - reference|.
+    MaxAbsError,
+    /// Earliest time after which |signal - reference| <= band holds to the end.
+    SettleTime,
+    /// RMS(reference - signal) / RMS(reference).
+    Nrmse,
+    /// Percentile of |(reference - signal) / reference| where |reference| is large enough.
+    RelErrPercentile,
+    /// sqrt(mean(signal^2)).
+    Rms,
+    /// max |signal|.
+    MaxAbs,
+    /// Value at the last sample.
+    Final,
+}
+
+/// A figure.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FigureSpec {
+    /// File stem of the SVG and PNG.
+    pub name: String,
+    /// Title drawn above the plot.
+    pub title: String,
+    /// Label of the y axis.
+    pub y_label: String,
+    /// Label of the x axis (default "time (s)").
+    pub x_label: Option<String>,
+    /// Fixed y range; default: fitted to the data.
+    pub y_range: Option<[f64; 2]>,
+    /// The curves.
+    pub series: Vec<SeriesSpec>,
+}
+
+/// One curve of a figure.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeriesSpec {
+    /// Run it comes from.
+    pub run: String,
+    /// Recorded column to draw.
+    pub signal: String,
+    /// If given, draw 100 (reference - signal) / reference instead, in percent.
+    pub relative_error_to: Option<String>,
+    /// With `relative_error_to`: leave out samples where |reference| is below this
+    /// fraction of its maximum (the ratio is meaningless near zero crossings).
+    pub min_fraction: Option<f64>,
+    /// Only from this time on.
+    pub after: Option<f64>,
+    /// Legend text.
+    pub label: String,
+}
+
+impl Scenario {
+    /// Reads and parses a scenario file. Malformed TOML or an unknown key is an error
+    /// giving line and column.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses scenario text; `path` is used for messages and relative paths.
+    pub fn parse(text: &str, path: &Path) -> Result<Self> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| {
+            let message = match e.span() {
+                Some(span) => {
+                    let (line, col) = line_col(text, span.start);
+                    format!("line {line}, column {col}: {}", e.message())
+                }
+                None => e.message().to_owned(),
+            };
+            Error::Scenario {
+                path: path.to_owned(),
+                message,
+            }
+        })?;
+        s.base_dir = path
+            .parent()
+            .map(Path::to_owned)
+            .unwrap_or_else(|| PathBuf::from("."));
+        s.file = path.to_owned();
+        if s.name.is_none() {
+            s.name = path.file_stem().map(|n| n.to_string_lossy().into_owned());
+        }
+        Ok(s)
+    }
+
+    /// Resolves a path written in the scenario: environment expansion, then relative
+    /// to the scenario's folder.
+    pub fn resolve_path(&self, p: &str) -> Result<PathBuf> {
+        let expanded = expand_env(p).map_err(|message| Error::Invalid {
+            context: format!("{}: path {p:?}", self.file.display()),
+            message,
+        })?;
+        let pb = PathBuf::from(expanded);
+        Ok(if pb.is_absolute() {
+            pb
+        } else {
+            self.base_dir.join(pb)
+        })
+    }
+}
+
+/// 1-based line and column of byte offset `pos`.
+fn line_col(text: &str, pos: usize) -> (usize, usize) {
+    let before = &text[..pos.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Expands `${VAR}` and `${VAR:-default}` (default used when VAR is unset or empty).
+pub fn expand_env(s: &str) -> std::result::Result<String, String> {
+    let mut out = String::new();
+    let mut rest = s;
+    while let Some(i) = rest.find("${") {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + 2..];
+        let end = after
+            .find('}')
+            .ok_or_else(|| "unterminated ${...}".to_owned())?;
+        let inner = &after[..end];
+        let (var, default) = match inner.find(":-") {
+            Some(j) => (&inner[..j], Some(&inner[j + 2..])),
+            None => (inner, None),
+        };
+        match (std::env::var(var).ok().filter(|v| !v.is_empty()), default) {
+            (Some(v), _) => out.push_str(&v),
+            (None, Some(d)) => out.push_str(d),
+            (None, None) => return Err(format!("environment variable {var} is not set")),
+        }
+        rest = &after[end + 1..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+/// Flattens nested tables into dotted names: `{a = {b = 1}}` gives `("a.b", 1)`.
+pub fn flatten_values(map: &BTreeMap<String, toml::Value>) -> Vec<(String, toml::Value)> {
+    fn walk(prefix: &str, v: &toml::Value, out: &mut Vec<(String, toml::Value)>) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    walk(&format!("{prefix}.{k}"), v, out);
+                }
+            }
+            v => out.push((prefix.to_owned(), v.clone())),
+        }
+    }
+    let mut out = Vec::new();
+    for (k, v) in map {
+        walk(k, v, &mut out);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn malformed_toml_reports_line_and_column() {
+        let text = "[experiment]\nstart = 0.0\nstop = = 2\n";
+        let e = Scenario::parse(text, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 3, column"), "{e}");
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected_with_position() {
+        let text = "[fmu.a]\npath = \"a.fmu\"\nparamters = {}\n[[run]]\nname = \"r\"\n";
+        let e = Scenario::parse(text, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("paramters") && e.contains("line 3"), "{e}");
+    }
+
+    #[test]
+    fn env_expansion() {
+        std::env::remove_var("EXO_SURELY_UNSET");
+        assert_eq!(
+            expand_env("${EXO_SURELY_UNSET:-tgt}/fmu").unwrap(),
+            "tgt/fmu"
+        );
+        assert!(expand_env("${EXO_SURELY_UNSET}/x").is_err());
+        assert_eq!(expand_env("plain").unwrap(), "plain");
+    }
+
+    #[test]
+    fn nested_parameters_flatten_to_dotted_names() {
+        let t: BTreeMap<String, toml::Value> =
+            toml::from_str("excitation = { BIClong = 0.5 }\n\"F0[1]\" = -3.0").unwrap();
+        let f = flatten_values(&t);
+        assert!(f.iter().any(|(k, _)| k == "excitation.BIClong"));
+        assert!(f.iter().any(|(k, _)| k == "F0[1]"));
+    }
+}
