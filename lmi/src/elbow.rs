@@ -1,0 +1,248 @@
+//! The elbow problem of the paper (section IV), as the controller FMU calls it.
+//!
+//! Controller model (tracking error `e_bar = (e, e')`, `e = th_d - th`):
+//!
+//! ```text
+//! A_i = [[0, 1], [-(g/l) z^i, 0]],   B = [0, 1/(m l^2)]^T,   z = sin(x)/x in [z_min, z_max]
+//! ```
+//!
+//! Observer model (state `(th, th', tau_h, tau_h', tau_h'')`, `tau_h''' = 0`):
+//!
+//! ```text
+//! A_oi = [[0, 1, 0, 0, 0],
+//!         [-(g/l) z^i, 0, 1/(m l^2), 0, 0],
+//!         [0, 0, 0, 1, 0], [0, 0, 0, 0, 1], [0, 0, 0, 0, 0]],
+//! C = [[1, 0, 0, 0, 0], [0, 1, 0, 0, 0]]        (angle and velocity measured)
+//! ```
+//!
+//! (The paper prints `g/l` in row 2, column 3; the model it derives from has `1/(m l^2)`,
+//! which is what is used here; a test shows the printed version does not reach 15.)
+//!
+//! # Default controller decay rate
+//!
+//! [`ElbowDesign::default`] asks the controller for a decay rate of 20 rad/s: it is the
+//! rate the paper's own gains certify (our checker proves about 20 rad/s for F0, F1, with
+//! vertex poles near -32 and -166 rad/s), i.e. it reproduces the paper's tracking
+//! bandwidth (the reference `1.57 sin(t)` is at 1 rad/s, so a 20 rad/s loop follows it
+//! with a lag of a few hundredths of a radian), while keeping the gains moderate (higher
+//! rates grow the gains roughly with the square of the rate and make the loop more
+//! sensitive to the communication step). The observer default is the paper's 15 rad/s.
+
+use nalgebra::{DMatrix, SMatrix};
+
+use crate::controller::{ControllerProblem, Objective};
+use crate::error::LmiError;
+use crate::observer::ObserverProblem;
+use crate::sampled::{max_stable_step, SampledLoop};
+use crate::ts::{Premise, TsModel};
+
+/// Which outputs the elbow observer measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObserverOutput {
+    /// Angle and velocity (the paper).
+    AngleAndVelocity,
+    /// Angle only (the paper's future work).
+    AngleOnly,
+}
+
+/// Parameters of the elbow design.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ElbowDesign {
+    /// Forearm mass in the controller's model (kg).
+    pub m: f64,
+    /// Distance of the centre of mass from the elbow (m).
+    pub l: f64,
+    /// Gravity (m/s^2).
+    pub g: f64,
+    /// Lower bound of the premise `sin(x)/x`.
+    pub z_min: f64,
+    /// Upper bound of the premise `sin(x)/x`.
+    pub z_max: f64,
+    /// Requested controller decay rate (rad/s).
+    pub controller_decay: f64,
+    /// Requested observer decay rate (rad/s).
+    pub observer_decay: f64,
+}
+
+impl Default for ElbowDesign {
+    /// The paper's patient model and premise bounds, controller decay 20 rad/s (see the
+    /// module documentation), observer decay 15 rad/s.
+    fn default() -> Self {
+        ElbowDesign {
+            m: 1.53,
+            l: 0.21,
+            g: 9.81,
+            z_min: -0.217,
+            z_max: 1.0,
+            controller_decay: 20.0,
+            observer_decay: 15.0,
+        }
+    }
+}
+
+/// Gains for the controller FMU, with their certificates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElbowGains {
+    /// PDC gains `F_0`, `F_1` (rows `[f_e, f_e']`), `u = sum_i w_i F_i e_bar`.
+    pub f: [[f64; 2]; 2],
+    /// Observer gains `L_0`, `L_1` (5 x 2; for an angle-only design column 2 is zero).
+    pub l: [SMatrix<f64, 5, 2>; 2],
+    /// Decay rate certified for the controller (common Lyapunov matrix, all pairs).
+    pub controller_decay: f64,
+    /// Decay rate certified for the observer error.
+    pub observer_decay: f64,
+    /// Largest communication step (s) for which every frozen vertex pair of the
+    /// sampled-data loop is stable; `None` if even 10 us is not.
+    pub max_certified_step: Option<f64>,
+}
+
+impl ElbowDesign {
+    fn validate(&self) -> Result<(), LmiError> {
+        for (name, v) in [("m", self.m), ("l", self.l), ("g", self.g)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(LmiError::InvalidInput(format!(
+                    "{name} must be finite and > 0, got {v}"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// `1 / (m l^2)`.
+    pub fn inv_inertia(&self) -> f64 {
+        1.0 / (self.m * self.l * self.l)
+    }
+
+    fn premise(&self) -> Premise {
+        Premise::new("sin(x)/x", self.z_min, self.z_max)
+    }
+
+    /// The controller's TS model (two vertices).
+    pub fn controller_model(&self) -> Result<TsModel, LmiError> {
+        self.validate()?;
+        let (gl, b) = (self.g / self.l, self.inv_inertia());
+        TsModel::from_fn(vec![self.premise()], |z| {
+            (
+                DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -gl * z[0], 0.0]),
+                DMatrix::from_row_slice(2, 1, &[0.0, b]),
+            )
+        })
+    }
+
+    /// The observer's vertex matrices `A_o0`, `A_o1`, with `coupling` in row 2,
+    /// column 3 (`1/(m l^2)` for the model; the paper prints `g/l`).
+    pub fn observer_vertices_with(&self, coupling: f64) -> Vec<DMatrix<f64>> {
+        let gl = self.g / self.l;
+        [self.z_min, self.z_max]
+            .iter()
+            .map(|&z| {
+                let mut a = DMatrix::zeros(5, 5);
+                a[(0, 1)] = 1.0;
+                a[(1, 0)] = -gl * z;
+                a[(1, 2)] = coupling;
+                a[(2, 3)] = 1.0;
+                a[(3, 4)] = 1.0;
+                a
+            })
+            .collect()
+    }
+
+    /// Output matrix for the chosen measurement.
+    pub fn output_matrix(output: ObserverOutput) -> DMatrix<f64> {
+        match output {
+            ObserverOutput::AngleAndVelocity => {
+                DMatrix::from_row_slice(2, 5, &[1., 0., 0., 0., 0., 0., 1., 0., 0., 0.])
+            }
+            ObserverOutput::AngleOnly => DMatrix::from_row_slice(1, 5, &[1., 0., 0., 0., 0.]),
+        }
+    }
+
+    /// The controller synthesis problem (feasibility at `controller_decay`).
+    pub fn controller_problem(&self) -> Result<ControllerProblem, LmiError> {
+        Ok(ControllerProblem {
+            model: self.controller_model()?,
+            decay: self.controller_decay,
+            gain_bound: None,
+            disk: None,
+            objective: Objective::Feasibility,
+        })
+    }
+
+    /// The observer synthesis problem at `observer_decay`.
+    pub fn observer_problem(&self, output: ObserverOutput) -> Result<ObserverProblem, LmiError> {
+        self.validate()?;
+        Ok(ObserverProblem {
+            a: self.observer_vertices_with(self.inv_inertia()),
+            c: Self::output_matrix(output),
+            decay: self.observer_decay,
+        })
+    }
+
+    /// Sampled-data loop of these gains (for [`crate::sampled`]).
+    pub fn sampled_loop(
+        &self,
+        f: &[[f64; 2]; 2],
+        l: &[SMatrix<f64, 5, 2>; 2],
+        output: ObserverOutput,
+    ) -> Result<SampledLoop, LmiError> {
+        let model = self.controller_model()?;
+        let p = if output == ObserverOutput::AngleOnly {
+            1
+        } else {
+            2
+        };
+        Ok(SampledLoop {
+            a: model.a,
+            b: model.b,
+            f: f.iter().map(|r| DMatrix::from_row_slice(1, 2, r)).collect(),
+            ao: self.observer_vertices_with(self.inv_inertia()),
+            c: Self::output_matrix(output),
+            l: l.iter()
+                .map(|li| DMatrix::from_fn(5, p, |i, j| li[(i, j)]))
+                .collect(),
+            s: DMatrix::from_fn(p, 2, |i, j| if i == j { -1.0 } else { 0.0 }),
+            tau_index: 2,
+        })
+    }
+
+    /// Synthesize both designs (angle-and-velocity observer) without the sampled-data
+    /// analysis; every gain is re-verified before it is returned.
+    pub fn synthesize(&self) -> Result<ElbowGains, LmiError> {
+        self.synthesize_with(ObserverOutput::AngleAndVelocity)
+    }
+
+    /// As [`Self::synthesize`] for a chosen observer output.
+    pub fn synthesize_with(&self, output: ObserverOutput) -> Result<ElbowGains, LmiError> {
+        let ctrl = self.controller_problem()?.solve()?;
+        let obs = self.observer_problem(output)?.solve()?;
+        let f = [
+            [ctrl.gains[0][(0, 0)], ctrl.gains[0][(0, 1)]],
+            [ctrl.gains[1][(0, 0)], ctrl.gains[1][(0, 1)]],
+        ];
+        let mut l = [SMatrix::<f64, 5, 2>::zeros(); 2];
+        for (li, g) in l.iter_mut().zip(&obs.gains) {
+            for i in 0..5 {
+                for j in 0..g.ncols() {
+                    li[(i, j)] = g[(i, j)];
+                }
+            }
+        }
+        Ok(ElbowGains {
+            f,
+            l,
+            controller_decay: ctrl.certified_decay,
+            observer_decay: obs.certified_decay,
+            max_certified_step: None,
+        })
+    }
+
+    /// Synthesize both designs and the largest stable communication step (searched in
+    /// `[10 us, 1 s]`).
+    pub fn design(&self) -> Result<ElbowGains, LmiError> {
+        let mut g = self.synthesize()?;
+        let lp = self.sampled_loop(&g.f, &g.l, ObserverOutput::AngleAndVelocity)?;
+        g.max_certified_step = max_stable_step(&lp, 1e-5, 1.0);
+        Ok(g)
+    }
+}

@@ -1,0 +1,208 @@
+//! The synthesis LMIs shared by the controller and (through duality) the observer.
+//!
+//! For vertices `(A_i, B_i)` and PDC gains `F_k`, the closed loop is
+//! `x' = sum_i sum_k w_i w_k (A_i + B_i F_k) x`. With `X = P^-1 > 0`, `M_k = F_k X`,
+//!
+//! ```text
+//! Y_ik = A_i X + B_i M_k + X A_i^T + M_k^T B_i^T + 2 alpha X
+//! ```
+//!
+//! and the conditions are (eq. 6-7 with the decay rate, and Tanaka's relaxation):
+//!
+//! ```text
+//! X > 0,   Y_ii < 0 (every i),   Y_ik + Y_ki <= 0 (every i < k)          [Tanaka]
+//! X > 0,   Y_ii < 0 (every i)                                            [Matched]
+//! ```
+//!
+//! `Matched` is the observer's structure (gain `L_i` always acts with vertex `i`). Any
+//! solution certifies `V = x^T P x` decreasing at rate `2 alpha`: `||x(t)|| <= c e^{-alpha t}`.
+//!
+//! Optional constraints:
+//! * disk pole region `|s - c| < r` (Chilali-Gahinet), per vertex pair, relaxed the same
+//!   way: `[[-r X, (A_i X + B_i M_k) - c X], [(.)^T, -r X]] < 0`;
+//! * gain bound `||F_k|| <= mu` through `[[X, M_k^T], [M_k, mu^2 I]] >= 0` with `X >= I`
+//!   (both written in the scaled coordinates of [`crate::scaling`]).
+//!
+//! Strict inequalities become margins `<= -eps I` in the scaled problem, whose entries
+//! are of order one. Without an explicit objective the solution is regularised: the
+//! problem minimises `trace(X~)/n + t` with `[[X~, M~_k^T], [M~_k, t I]] >= 0`, which
+//! bounds the scaled gains (`F~^T F~ <= t I`) and keeps the answer away from the
+//! numerically useless corners of the feasible set.
+
+use nalgebra::DMatrix;
+
+use crate::linexpr::LinMat;
+use crate::scaling::Scaling;
+use crate::sdp::{Sdp, SdpOutcome};
+
+/// Which vertex/gain pairs must satisfy the LMIs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pairing {
+    /// All pairs `(i, k)`, combined by Tanaka's relaxation (PDC controller).
+    Tanaka,
+    /// Only `(i, i)`: gain `i` always acts with vertex `i` (TS observer).
+    Matched,
+}
+
+/// A disk pole region `{ s : |s - center| < radius }` of the complex plane.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Disk {
+    /// Centre on the real axis (negative for a stable region), rad/s.
+    pub center: f64,
+    /// Radius, rad/s.
+    pub radius: f64,
+}
+
+/// The specification handed to [`synthesize`].
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Spec {
+    pub decay: f64,
+    pub disk: Option<Disk>,
+    pub gain_bound: Option<f64>,
+    pub min_gain_norm: bool,
+}
+
+/// Solution in physical coordinates.
+#[derive(Debug, Clone)]
+pub(crate) struct CoreSolution {
+    /// `F_k`, `m x n`.
+    pub gains: Vec<DMatrix<f64>>,
+    /// `X` (so `P = X^-1` for the controller), physical coordinates.
+    pub x: DMatrix<f64>,
+    /// Upper bound on every `||F_k||` proven by the LMIs, when requested.
+    pub gain_norm_bound: Option<f64>,
+}
+
+/// Why [`synthesize`] gave no solution.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum CoreFailure {
+    Infeasible,
+    Failed(String),
+}
+
+/// Margin for strict inequalities in the scaled problem.
+const EPS: f64 = 1e-4;
+
+/// The vertex-pair index list for a pairing.
+pub(crate) fn pairs(nv: usize, pairing: Pairing) -> Vec<(usize, usize)> {
+    let mut p = Vec::new();
+    for i in 0..nv {
+        p.push((i, i));
+        if pairing == Pairing::Tanaka {
+            for k in i + 1..nv {
+                p.push((i, k));
+            }
+        }
+    }
+    p
+}
+
+pub(crate) fn synthesize(
+    a: &[DMatrix<f64>],
+    b: &[DMatrix<f64>],
+    pairing: Pairing,
+    spec: &Spec,
+) -> Result<CoreSolution, CoreFailure> {
+    let nv = a.len();
+    let n = a[0].nrows();
+    let m = b[0].ncols();
+    let scaling = Scaling::balance(a, b, spec.decay);
+    let w = scaling.omega;
+    let at: Vec<_> = a.iter().map(|x| scaling.state_matrix(x)).collect();
+    let bt: Vec<_> = b.iter().map(|x| scaling.input_matrix(x)).collect();
+    let alpha = spec.decay / w;
+    let eye = |k: usize| LinMat::constant(&DMatrix::identity(k, k));
+
+    let mut sdp = Sdp::new();
+    let x = sdp.sym(n);
+    let mk: Vec<LinMat> = (0..nv).map(|_| sdp.full(m, n)).collect();
+    let ax_bm = |i: usize, k: usize| x.premul(&at[i]).add(&mk[k].premul(&bt[i]));
+    let bounded = spec.gain_bound.is_some() || spec.min_gain_norm;
+    let dmax = scaling.d.max();
+
+    // normalisation: X~ >= I, or (for gain bounds) X >= I / dmax^2 in physical units
+    if bounded {
+        let dhat = DMatrix::from_diagonal(&scaling.d.map(|d| (d / dmax).powi(2)));
+        sdp.psd(x.add_scaled(&LinMat::constant(&dhat), -1.0));
+    } else {
+        sdp.psd(x.add_scaled(&eye(n), -1.0));
+    }
+
+    for &(i, k) in &pairs(nv, pairing) {
+        // -(Y_ik [+ Y_ki]) - eps I >= 0
+        let mut y = ax_bm(i, k).he().add_scaled(&x, 2.0 * alpha);
+        if i != k {
+            y = y.add(&ax_bm(k, i).he().add_scaled(&x, 2.0 * alpha));
+        }
+        sdp.psd(y.scale(-1.0).add_scaled(&eye(n), -EPS));
+        if let Some(disk) = spec.disk {
+            let (c, r) = (disk.center / w, disk.radius / w);
+            let mut off = ax_bm(i, k).add_scaled(&x, -c);
+            let mut diag = x.scale(r);
+            if i != k {
+                off = off.add(&ax_bm(k, i).add_scaled(&x, -c));
+                diag = diag.scale(2.0);
+            }
+            let blk = LinMat::block2(&diag, &off, &off.t(), &diag);
+            sdp.psd(blk.add_scaled(&eye(2 * n), -EPS));
+        }
+    }
+
+    let mut s_var = None;
+    if bounded {
+        // [[X~, M~^T], [M~, s G^2]] >= 0  =>  ||F_k||^2 <= s dmax^2
+        let g2 = DMatrix::from_diagonal(&scaling.g.map(|g| g * g));
+        let s_block = match spec.gain_bound {
+            Some(mu) if !spec.min_gain_norm => LinMat::constant(&(g2 * (mu * mu / (dmax * dmax)))),
+            _ => {
+                let s = sdp.vars(1);
+                sdp.cost(s, 1.0);
+                s_var = Some(s);
+                LinMat::diag_var(g2.diagonal().as_slice(), s)
+            }
+        };
+        for mkk in &mk {
+            sdp.psd(LinMat::block2(&x, &mkk.t(), mkk, &s_block));
+        }
+        if let (Some(mu), Some(s)) = (spec.gain_bound, s_var) {
+            // min-norm objective with a bound as well: s <= mu^2 / dmax^2
+            let cap = DMatrix::from_element(1, 1, mu * mu / (dmax * dmax));
+            sdp.psd(LinMat::constant(&cap).add_scaled(&LinMat::scalar_identity(1, s, 1.0), -1.0));
+        }
+    } else {
+        let t = sdp.vars(1);
+        sdp.cost(t, 1.0);
+        sdp.cost_trace(&x.scale(1.0 / n as f64));
+        let ti = LinMat::scalar_identity(m, t, 1.0);
+        for mkk in &mk {
+            sdp.psd(LinMat::block2(&x, &mkk.t(), mkk, &ti));
+        }
+    }
+
+    let sol = match sdp.solve() {
+        SdpOutcome::Solved { x: v, .. } => v,
+        SdpOutcome::Infeasible => return Err(CoreFailure::Infeasible),
+        SdpOutcome::Failed(s) => return Err(CoreFailure::Failed(s)),
+    };
+    let xt = x.eval(&sol);
+    let Some(xinv) = xt.clone().try_inverse() else {
+        return Err(CoreFailure::Failed("singular X".into()));
+    };
+    let gains = mk
+        .iter()
+        .map(|mkk| scaling.unscale_gain(&(mkk.eval(&sol) * &xinv)))
+        .collect();
+    let gain_norm_bound = if bounded {
+        Some(match s_var {
+            Some(s) => (sol[s].max(0.0)).sqrt() * dmax,
+            None => spec.gain_bound.unwrap_or(f64::INFINITY),
+        })
+    } else {
+        None
+    };
+    Ok(CoreSolution {
+        gains,
+        x: scaling.unscale_gram(&xt),
+        gain_norm_bound,
+    })
+}

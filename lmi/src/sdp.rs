@@ -1,0 +1,216 @@
+//! A small semidefinite-program builder on Clarabel.
+//!
+//! Problems are stated as
+//!
+//! ```text
+//! minimize    c^T x
+//! subject to  E_j(x) >= 0   (positive semidefinite), j = 1..J
+//! ```
+//!
+//! with each `E_j` a symmetric [`LinMat`]. Clarabel's standard form is
+//! `min q^T x  s.t.  A x + s = b,  s in K`; an LMI `E0 + sum_v x_v E_v >= 0` becomes one
+//! PSD-triangle cone with `s = svec(E(x))`, i.e. `b = svec(E0)`, `A[:, v] = -svec(E_v)`,
+//! where `svec` stacks the upper triangle column by column and multiplies off-diagonal
+//! entries by `sqrt(2)` (Clarabel's convention, which makes `svec` an isometry).
+//!
+//! [`Sdp::solve`] checks the solver status: only `Solved` is accepted as a solution and
+//! `AlmostSolved` is accepted too but flagged, because the callers re-verify every
+//! result by eigenvalues anyway; infeasibility certificates are reported as such.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+use crate::linexpr::LinMat;
+
+/// The decision variables and LMIs of one SDP.
+#[derive(Debug, Clone, Default)]
+pub struct Sdp {
+    nvars: usize,
+    cost: Vec<f64>,
+    blocks: Vec<LinMat>,
+}
+
+/// What Clarabel concluded.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SdpOutcome {
+    /// A solution (`x`, and whether it is only of reduced accuracy).
+    Solved {
+        /// Values of the decision variables.
+        x: Vec<f64>,
+        /// Clarabel said `AlmostSolved` rather than `Solved`.
+        reduced_accuracy: bool,
+    },
+    /// Clarabel found a certificate that the LMIs have no solution.
+    Infeasible,
+    /// Anything else (iteration limit, numerical error, unbounded...), with the status.
+    Failed(String),
+}
+
+impl Sdp {
+    /// An empty problem.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Reserve `count` new scalar variables; returns the index of the first.
+    pub fn vars(&mut self, count: usize) -> usize {
+        let first = self.nvars;
+        self.nvars += count;
+        self.cost.resize(self.nvars, 0.0);
+        first
+    }
+
+    /// Reserve a symmetric `n x n` matrix variable.
+    pub fn sym(&mut self, n: usize) -> LinMat {
+        let first = self.vars(n * (n + 1) / 2);
+        LinMat::symmetric(n, first)
+    }
+
+    /// Reserve a full `rows x cols` matrix variable.
+    pub fn full(&mut self, rows: usize, cols: usize) -> LinMat {
+        let first = self.vars(rows * cols);
+        LinMat::full(rows, cols, first)
+    }
+
+    /// Add `c` to the objective coefficient of variable `var`.
+    pub fn cost(&mut self, var: usize, c: f64) {
+        self.cost[var] += c;
+    }
+
+    /// Add the objective `trace(E)` of a matrix expression.
+    pub fn cost_trace(&mut self, e: &LinMat) {
+        for i in 0..e.nrows().min(e.ncols()) {
+            for &(v, c) in &e.at(i, i).terms {
+                self.cost[v] += c;
+            }
+        }
+    }
+
+    /// Require `E(x)` positive semidefinite. Only the upper triangle of `E` is used, so
+    /// `E` must be symmetric by construction (callers build it with [`LinMat::he`] or
+    /// symmetric blocks).
+    pub fn psd(&mut self, e: LinMat) {
+        assert_eq!(e.nrows(), e.ncols(), "an LMI must be square");
+        self.blocks.push(e);
+    }
+
+    /// Number of scalar variables.
+    pub fn nvars(&self) -> usize {
+        self.nvars
+    }
+
+    /// Solve with Clarabel (quiet, default tolerances).
+    pub fn solve(&self) -> SdpOutcome {
+        let sqrt2 = std::f64::consts::SQRT_2;
+        let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+        let mut b = Vec::new();
+        let mut cones = Vec::with_capacity(self.blocks.len());
+        for e in &self.blocks {
+            let n = e.nrows();
+            for c in 0..n {
+                for r in 0..=c {
+                    let s = if r == c { 1.0 } else { sqrt2 };
+                    let a = e.at(r, c);
+                    let row = b.len();
+                    b.push(s * a.constant);
+                    for &(v, coef) in &a.terms {
+                        if coef != 0.0 {
+                            ri.push(row);
+                            ci.push(v);
+                            vals.push(-s * coef);
+                        }
+                    }
+                }
+            }
+            cones.push(SupportedConeT::PSDTriangleConeT(n));
+        }
+        let a = CscMatrix::new_from_triplets(b.len(), self.nvars, ri, ci, vals);
+        let p = CscMatrix::zeros((self.nvars, self.nvars));
+        let settings = match DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(200)
+            .build()
+        {
+            Ok(s) => s,
+            Err(e) => return SdpOutcome::Failed(format!("settings: {e}")),
+        };
+        let mut solver = match DefaultSolver::new(&p, &self.cost, &a, &b, &cones, settings) {
+            Ok(s) => s,
+            Err(e) => return SdpOutcome::Failed(format!("setup: {e}")),
+        };
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => SdpOutcome::Solved {
+                x: solver.solution.x.clone(),
+                reduced_accuracy: solver.solution.status == SolverStatus::AlmostSolved,
+            },
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                SdpOutcome::Infeasible
+            }
+            other => SdpOutcome::Failed(format!("Clarabel status {other:?}")),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// Largest eigenvalue of a symmetric matrix as an SDP with known optimum:
+    /// `min t  s.t.  t I - S >= 0` has optimum `lambda_max(S)`. Size 5 exercises
+    /// Clarabel's BLAS/LAPACK path (cones of size >= 4), i.e. the linalg crates.
+    #[test]
+    fn lambda_max_sdp_matches_eigenvalues() {
+        let s = DMatrix::from_fn(5, 5, |i, j| {
+            ((i * 7 + j * 3) % 5) as f64 + (i + j) as f64 * 0.1
+        });
+        let s = &s + s.transpose();
+        let mut sdp = Sdp::new();
+        let t = sdp.vars(1);
+        sdp.cost(t, 1.0);
+        sdp.psd(LinMat::scalar_identity(5, t, 1.0).add_scaled(&LinMat::constant(&s), -1.0));
+        let SdpOutcome::Solved { x, .. } = sdp.solve() else {
+            panic!("not solved");
+        };
+        let lmax = s.symmetric_eigenvalues().max();
+        assert!(
+            (x[t] - lmax).abs() < 1e-6 * lmax.abs().max(1.0),
+            "{} vs {lmax}",
+            x[t]
+        );
+    }
+
+    /// Nearest correlation-like problem with a closed form: `min trace(X)` subject to
+    /// `X >= S` has optimum `X = S` when `S` is PSD... use `X >= S` and `X >= I`:
+    /// for diagonal `S` the optimum is `max(S_ii, 1)` on the diagonal.
+    #[test]
+    fn two_cones_diagonal_optimum() {
+        let d = [0.5, 2.0, 3.0, 0.1, 1.5, 4.0];
+        let s = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&d));
+        let mut sdp = Sdp::new();
+        let x = sdp.sym(6);
+        sdp.cost_trace(&x);
+        sdp.psd(x.add_scaled(&LinMat::constant(&s), -1.0));
+        sdp.psd(x.add_scaled(&LinMat::constant(&DMatrix::identity(6, 6)), -1.0));
+        let SdpOutcome::Solved { x: v, .. } = sdp.solve() else {
+            panic!("not solved");
+        };
+        let xv = x.eval(&v);
+        let want: f64 = d.iter().map(|&di| di.max(1.0)).sum();
+        assert!((xv.trace() - want).abs() < 1e-5, "{} vs {want}", xv.trace());
+    }
+
+    #[test]
+    fn infeasible_lmi_is_reported() {
+        // X >= I and X <= 0.5 I
+        let mut sdp = Sdp::new();
+        let x = sdp.sym(4);
+        let i4 = LinMat::constant(&DMatrix::identity(4, 4));
+        sdp.psd(x.add_scaled(&i4, -1.0));
+        sdp.psd(i4.scale(0.5).add_scaled(&x, -1.0));
+        assert_eq!(sdp.solve(), SdpOutcome::Infeasible);
+    }
+}
