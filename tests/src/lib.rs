@@ -1,1 +1,15 @@
-//! Placeholder: being written.
+//! Support for the integration tests: finding the built FMU binaries, loading them with
+//! `libloading` exactly as a master does, and capturing what they log.
+//!
+//! - [`binaries`]: where `cargo fmu` / `cargo build --release` put the shared libraries;
+//! - [`loaded`]: the 34 functions of one binary, resolved by name;
+//! - [`log`]: a logger callback that records every message in memory;
+//! - [`slave`]: one instance of a loaded FMU with typed helpers for the tests;
+//! - [`target`]: what the tests need to know of each FMU, from its model crate.
+#![warn(missing_docs)]
+
+pub mod binaries;
+pub mod loaded;
+pub mod log;
+pub mod slave;
+pub mod target;
