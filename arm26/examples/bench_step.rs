@@ -1,1 +1,77 @@
-fn main(){}
+//! Times one 1 ms co-simulation step of the arm26 plant (`Arm26Model::advance`) over a
+//! 10 s run with the fidelity tests' excitation profiles and PD robot torque, prints
+//! the median / mean / p90 step time, the number of integrator steps, and counts heap
+//! allocations made during the steps (a counting global allocator): it must be zero.
+//!
+//! `cargo run --release -p arm26 --example bench_step [-- SECONDS]`
+
+use arm26::{Arm26Model, Inputs};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn excitation(t: f64) -> [f64; 6] {
+    let s = 0.5 - 0.5 * t.cos();
+    let flex = 0.02 + 0.12 * s;
+    let ext = 0.01 + 0.02 * (1.0 - s);
+    [ext, ext, ext, flex, flex, flex]
+}
+
+fn main() {
+    let secs: f64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(10.0);
+    let model = Arm26Model::default();
+    let mut s = model.equilibrate(0.2, 0.0, &excitation(0.0)).unwrap();
+    let dt = 1e-3;
+    let n = (secs / dt).round() as usize;
+    let mut times = Vec::with_capacity(n);
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let w = t + 1.5 * std::f64::consts::PI;
+        let (thd, thd_dot) = (1.57 * w.sin() + 1.5, 1.57 * w.cos());
+        let u = Inputs {
+            tau_robot: 60.0 * (thd - s.theta) + 6.0 * (thd_dot - s.theta_dot),
+            excitation: excitation(t),
+        };
+        let t0 = Instant::now();
+        let out = model.advance(&mut s, dt, &u).unwrap();
+        times.push(t0.elapsed().as_secs_f64());
+        std::hint::black_box(out);
+    }
+    let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    // `times` was allocated up front with capacity n: pushes do not allocate.
+    let mean = times.iter().sum::<f64>() / n as f64;
+    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let med = times[n / 2];
+    let p90 = times[n * 9 / 10];
+    println!("arm26 rust: {n} steps of 1 ms: median {:.2} us, mean {:.2} us, p90 {:.2} us", med * 1e6, mean * 1e6, p90 * 1e6);
+    println!("arm26 rust: heap allocations during the steps: {allocs}");
+    println!("arm26 rust: integrator steps accepted {} rejected {}", s.stats.accepted, s.stats.rejected);
+    println!("arm26 rust: final theta {:.6} rad", s.theta);
+    println!("RUST_MEDIAN_US={:.4}", med * 1e6);
+    println!("RUST_ALLOCS={allocs}");
+}

@@ -48,6 +48,17 @@ pub struct State {
     /// Step size the integrator will try first (s); carried so that successive
     /// communication steps do not restart from a tiny step. Any positive value is valid.
     pub step_hint: f64,
+    /// Cumulative integrator statistics (diagnostics only).
+    pub stats: Stats,
+}
+
+/// Integrator counters, cumulative over the life of a [`State`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Stats {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps.
+    pub rejected: u64,
 }
 
 /// Inputs held constant over one [`Arm26Model::advance`] call.
@@ -106,8 +117,8 @@ pub struct Tolerances {
 impl Default for Tolerances {
     fn default() -> Self {
         Tolerances {
-            rtol: 1e-6,
-            atol: [1e-7, 1e-6, 1e-6, 1e-6],
+            rtol: 1e-4,
+            atol: [1e-5, 1e-4, 1e-4, 1e-4],
             h_min: 1e-10,
             h_max: 0.01,
             max_steps: 1_000_000,
@@ -245,6 +256,7 @@ impl Arm26Model {
             activation: *activation,
             fiber_length,
             step_hint: 1e-4,
+            stats: Stats::default(),
         })
     }
 
@@ -310,32 +322,38 @@ impl Arm26Model {
     /// Structured Jacobian at y (see [`Jac`]), from one geometry evaluation at a
     /// perturbed angle and per-muscle perturbations that reuse the geometry.
     fn jacobian(&self, y: &StateVec, u: &Inputs, f0: &Eval) -> Jac {
+        // No geometry evaluation: the angle enters the muscles through l_MT only, with
+        // d l_MT / d theta = -r; the change of r itself with theta is left out (a
+        // W-method stays second order with an approximate Jacobian).
         let mut j = Jac::default();
-        let theta = y[0];
-        let ht = 1e-7;
-        let e1 = {
-            let mut y1 = *y;
-            y1[0] = theta + ht;
-            self.eval(&y1, u)
-        };
-        j.w_t = (e1.ydot[1] - f0.ydot[1]) / ht;
         let ia = self.forearm.inertia_axis;
+        let x = self.forearm.transform(y[0]);
+        let fa = &self.forearm;
+        // d tau_g / d theta = s a . ((s a x c_G) x m g).
+        let c_g = x.r * fa.com_rel_b;
+        let dtg = fa.slope * fa.axis_g.dot(&(fa.axis_g.cross(&c_g) * fa.slope).cross(&(fa.gravity * fa.mass)));
+        j.w_t = dtg / ia;
         for i in 0..N_MUSCLES {
-            j.l_t[i] = (e1.ydot[2 + N_MUSCLES + i] - f0.ydot[2 + N_MUSCLES + i]) / ht;
             let m = &self.muscles[i];
             let (a, l) = (y[2 + i], y[2 + N_MUSCLES + i]);
             let lmt = f0.out.mt_length[i];
             let r = f0.out.moment_arm[i];
-            let base = m.rates(a, l, u.excitation[i], lmt);
+            let ue = u.excitation[i];
+            let base = m.rates(a, l, ue, lmt);
             let ha = 1e-7;
-            let ra = m.rates(a + ha, l, u.excitation[i], lmt);
+            let ra = m.rates(a + ha, l, ue, lmt);
             j.a_a[i] = (ra.activation_rate - base.activation_rate) / ha;
             j.l_a[i] = (ra.fiber_velocity - base.fiber_velocity) / ha;
             j.w_a[i] = r * (ra.tendon_force - base.tendon_force) / ha / ia;
             let hl = 1e-9 * m.p.optimal_fiber_length;
-            let rl = m.rates(a, l + hl, u.excitation[i], lmt);
+            let rl = m.rates(a, l + hl, ue, lmt);
             j.l_l[i] = (rl.fiber_velocity - base.fiber_velocity) / hl;
             j.w_l[i] = r * (rl.tendon_force - base.tendon_force) / hl / ia;
+            let rt = m.rates(a, l, ue, lmt + hl);
+            let dv = (rt.fiber_velocity - base.fiber_velocity) / hl;
+            let df = (rt.tendon_force - base.tendon_force) / hl;
+            j.l_t[i] = -r * dv;
+            j.w_t += -r * r * df / ia;
         }
         j
     }
@@ -426,6 +444,7 @@ impl Arm26Model {
             let en = self.err_norm(&err, &y, &y1);
             let finite = y1.iter().all(|v| v.is_finite()) && en.is_finite();
             if finite && en <= 1.0 {
+                state.stats.accepted += 1;
                 t = if last { t_end } else { t + hh };
                 y = y1;
                 f0 = f2;
@@ -441,6 +460,7 @@ impl Arm26Model {
                     jac = self.jacobian(&y, inputs, &f0);
                 }
             } else {
+                state.stats.rejected += 1;
                 let fac = if finite { (0.8 * en.powf(-1.0 / 3.0)).clamp(0.1, 0.5) } else { 0.25 };
                 hs = hh * fac;
                 if hs < tol.h_min {

@@ -251,6 +251,12 @@ impl MusclePath {
             l
         };
 
+        // Passes after the first recompute identical segments (the other wraps did not
+        // move the points): remember each wrap's results for this evaluation.
+        const MEMO: usize = 8;
+        type Memo = (Vec3, Vec3, WrapAction, Option<WrapResult>);
+        let mut memo: [[Option<Memo>; MEMO]; MAX_WRAPS] = [[None; MEMO]; MAX_WRAPS];
+        let mut memo_n = [0usize; MAX_WRAPS];
         if nw > 0 {
             let mut order = [0usize; MAX_WRAPS];
             for (i, o) in order.iter_mut().enumerate() {
@@ -298,7 +304,22 @@ impl MusclePath {
                             {
                                 self.fixed_memo[(k * np + x as usize) * np + y as usize].unwrap()
                             }
-                            _ => obj.wrap_segment(&a1, &a2, wd.method, nw == 1),
+                            _ => {
+                                let hit = memo[k][..memo_n[k].min(MEMO)]
+                                    .iter()
+                                    .flatten()
+                                    .find(|m| m.0 == a1 && m.1 == a2)
+                                    .map(|m| (m.2, m.3));
+                                match hit {
+                                    Some(h) => h,
+                                    None => {
+                                        let r = obj.wrap_segment(&a1, &a2, wd.method, nw == 1);
+                                        memo[k][memo_n[k] % MEMO] = Some((a1, a2, r.0, r.1));
+                                        memo_n[k] += 1;
+                                        r
+                                    }
+                                }
+                            }
                         };
                         result[i] = action;
                         match (action, res) {

@@ -12,7 +12,7 @@ use super::math::{
     intersect_segment_plane, normalize_or_zero,
 };
 use super::{WrapAction, WrapResult};
-use crate::geom::{rot_axis, Vec3};
+use crate::geom::Vec3;
 use crate::osim::Quadrant;
 
 const MAX_ITERATIONS: usize = 100;
@@ -252,7 +252,11 @@ fn spiral_path(
         if n < 2 || iterations >= MAX_ITERATIONS {
             return len;
         }
-        let spiral = |t: f64, r1: &Vec3| rot_axis(&dn, sense * t * theta) * r1 + dn * (t * axial);
+        // Rotation about the cylinder axis (z) by sense t theta, then along it.
+        let spiral = |t: f64, r1: &Vec3| {
+            let (s, c) = (sense * t * theta).sin_cos();
+            Vec3::new(c * r1.x - s * r1.y, s * r1.x + c * r1.y, r1.z + t * axial)
+        };
         let t = 1.0 / n as f64;
         let w1 = spiral(t, r1);
         let adj1 = adjust_tangent_point(p1, &dn, r1, &w1);

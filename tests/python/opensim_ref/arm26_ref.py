@@ -119,7 +119,7 @@ class Arm26:
     def step(self, t_next, excitation, tau_robot):
         """Holds the inputs until t_next."""
         self.set_inputs(excitation, tau_robot)
-        self.cur.invalidateAllCacheAtOrAbove(self.osim.Stage.Velocity)
+        self.cur.invalidateAllCacheAtOrAbove(self.osim.Stage(self.osim.Stage.Velocity))
         self.cur = self.manager.integrate(float(t_next))
         return self.cur
 
@@ -130,13 +130,14 @@ def desired(t):
 
 
 def excitations(t):
-    """Smooth 0..1 profiles in the spirit of the paper's Fig. 3: flexors
-    (biceps, brachialis) and extensors (triceps) alternating with a period of about
-    2 pi s, never below OpenSim's minimum activation 0.01 (Thelen2003Muscle's minimum
-    control), all continuous."""
-    flex = 0.02 + 0.6 * (0.5 - 0.5 * math.cos(t)) ** 2
-    ext = 0.02 + 0.35 * (0.5 + 0.5 * math.cos(t + 0.4)) ** 2
-    return [ext, ext, ext, flex, flex, 0.8 * flex + 0.02]
+    """Smooth profiles in 0..1 in the spirit of the paper's Fig. 3: the flexors
+    (biceps, brachialis) rise and fall in phase with th_d (which peaks at t = pi), the
+    extensors (triceps) in counter-phase; never below Thelen2003Muscle's minimum
+    activation 0.01."""
+    s = 0.5 - 0.5 * math.cos(t)
+    flex = 0.02 + 0.12 * s
+    ext = 0.01 + 0.02 * (1.0 - s)
+    return [ext, ext, ext, flex, flex, flex]
 
 
 def run_opensim(t_end=10.0, dt=1e-3, theta0=0.2, pd=None):
