@@ -14,6 +14,18 @@ use fmi2_slave::{
     StateWriter,
 };
 
+/// The model's equations, for the FMU's `documentation/index.html`.
+pub const EQUATIONS_HTML: &str = r#"<p>Point-mass elbow (eq. 23 of Ibarra, Moussa, Lauber, ACC 2024):</p>
+<pre>inertia theta'' = tau_robot + tau_human(t) - gravity_torque sin(theta)
+theta(t0) = theta_start,   theta'(t0) = theta_dot_start
+tau_human(t) = human_amplitude[1] sin(human_omega[1] t + human_phase[1])
+             + human_amplitude[2] sin(human_omega[2] t + human_phase[2])</pre>
+<p>Integration over a communication step [t, t + h]: classical Runge-Kutta 4 with ceil(h / 1 ms) equal substeps
+landing exactly on t + h; tau_robot is held over the step, tau_human is evaluated at every stage time.</p>
+<p>Outputs theta, theta_dot and tau_human at a communication point depend on the state and time only (no direct
+feedthrough from tau_robot).</p>
+"#;
+
 fmi2_slave::variables! {
     /// Variables of the arm FMU.
     pub struct ArmVars {
@@ -26,19 +38,19 @@ fmi2_slave::variables! {
             vr: 10, name: "theta", causality: Output, variability: Continuous,
             unit: "rad",
             description: "Elbow angle",
-            depends_on: [],
+            depends_on: [theta_start],
         },
         theta_dot: f64 {
             vr: 11, name: "theta_dot", causality: Output, variability: Continuous,
             unit: "rad/s",
             description: "Elbow angular velocity",
-            depends_on: [],
+            depends_on: [theta_dot_start],
         },
         tau_human: f64 {
             vr: 12, name: "tau_human", causality: Output, variability: Continuous,
             unit: "N.m",
             description: "Torque the human applies at the elbow",
-            depends_on: [],
+            depends_on: [human_amplitude, human_omega, human_phase],
         },
         inertia: f64 {
             vr: 20, name: "inertia", causality: Parameter, variability: Fixed,

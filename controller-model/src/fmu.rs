@@ -17,6 +17,29 @@ use fmi2_slave::{
     StateWriter,
 };
 
+/// The model's equations, for the FMU's `documentation/index.html`.
+pub const EQUATIONS_HTML: &str = r#"<p>Reference (built in, unless <code>reference_from_inputs</code>):</p>
+<pre>theta_d(t) = reference_amplitude sin(reference_omega t + reference_phase) + reference_offset</pre>
+<p>Premise and memberships (vertex 0: <code>z_min</code>, vertex 1: <code>z_max</code>; clamped to [0, 1] with a
+warning, once, when z leaves the sector):</p>
+<pre>z = sin(theta)/theta,   w0 = (z_max - z)/(z_max - z_min),   w1 = 1 - w0</pre>
+<p>Computed-torque law with PDC feedback (eq. 24 of Ibarra, Moussa, Lauber, ACC 2024):</p>
+<pre>e = theta_d - theta,   e' = theta_d' - theta_dot
+u = w0 (F0[1] e + F0[2] e') + w1 (F1[1] e + F1[2] e')
+tau_robot = m l^2 theta_d'' - u + m g l sin(theta_d) - tau_human_hat</pre>
+<p>Takagi-Sugeno observer of x = (theta, theta', tau_h, tau_h', tau_h''), measured y = (theta, theta_dot):</p>
+<pre>x_hat' = sum_i w_i (A_i x_hat + B tau_robot + L_i (y - C x_hat))
+A_i = [[0, 1, 0, 0, 0], [-(g/l) z_i, 0, 1/(m l^2), 0, 0], [0, 0, 0, 1, 0], [0, 0, 0, 0, 1], [0, 0, 0, 0, 0]]
+B = (0, 1/(m l^2), 0, 0, 0),   C = [I_2 0],   z_0 = z_min,   z_1 = z_max</pre>
+<p>(The paper prints g/l for the entry 1/(m l^2); the published gains meet the decay rate 15 only with 1/(m l^2).)</p>
+<p>Integration over a communication step [t, t + h]: the measurement y(t), the premise and tau_robot(t) are held,
+the observer is then linear over the step and is advanced exactly,
+x_hat(t + h) = Phi x_hat(t) + Gamma with [[Phi, Gamma], [0, 1]] = exp(h [[M, v], [0, 0]]),
+M = sum_i w_i (A_i - L_i C), v = B tau_robot + sum_i w_i L_i y: stable for any step.</p>
+<p>Outputs at a communication point: tau_robot depends directly on theta, theta_dot (and the reference inputs);
+tau_human_hat, theta_hat, theta_dot_hat are the observer estimate.</p>
+"#;
+
 fmi2_slave::variables! {
     /// Variables of the controller FMU.
     pub struct ControllerVars {
@@ -49,31 +72,39 @@ fmi2_slave::variables! {
             vr: 10, name: "tau_robot", causality: Output, variability: Continuous,
             unit: "N.m",
             description: "Robot torque at the elbow, computed-torque law (24) with PDC feedback",
-            depends_on: [theta, theta_dot, theta_d_in, theta_d_dot_in, theta_d_ddot_in],
+            depends_on: [
+                theta, theta_dot, theta_d_in, theta_d_dot_in, theta_d_ddot_in,
+                m, l, g, z_min, z_max, reference_amplitude, reference_omega,
+                reference_phase, reference_offset, reference_from_inputs,
+                tau_human_hat_start, f0_1, f0_2, f1_1, f1_2,
+            ],
         },
         tau_human_hat: f64 {
             vr: 11, name: "tau_human_hat", causality: Output, variability: Continuous,
             unit: "N.m",
             description: "Human torque estimated by the Takagi-Sugeno observer",
-            depends_on: [],
+            depends_on: [tau_human_hat_start],
         },
         theta_d: f64 {
             vr: 12, name: "theta_d", causality: Output, variability: Continuous,
             unit: "rad",
             description: "Desired elbow angle in use",
-            depends_on: [theta_d_in],
+            depends_on: [
+                theta_d_in, reference_amplitude, reference_omega, reference_phase,
+                reference_offset, reference_from_inputs,
+            ],
         },
         theta_hat: f64 {
             vr: 13, name: "theta_hat", causality: Output, variability: Continuous,
             unit: "rad",
             description: "Elbow angle estimated by the observer",
-            depends_on: [],
+            depends_on: [theta_hat_start],
         },
         theta_dot_hat: f64 {
             vr: 14, name: "theta_dot_hat", causality: Output, variability: Continuous,
             unit: "rad/s",
             description: "Elbow angular velocity estimated by the observer",
-            depends_on: [],
+            depends_on: [theta_dot_hat_start],
         },
         m: f64 {
             vr: 20, name: "m", causality: Parameter, variability: Fixed,
@@ -518,5 +549,57 @@ mod tests {
         // Truncated data is an error, not a panic.
         let mut r = StateReader::new(&bytes[..bytes.len() - 3]);
         assert!(ControllerFmu::new(&vars).restore_state(&mut r).is_err());
+    }
+
+    #[test]
+    fn declared_input_dependencies_cover_the_observed_ones() {
+        // Perturb each input at a communication point and see which outputs move; each
+        // move must be declared in ModelStructure (depends_on), and the estimates must
+        // not move at all (no direct feedthrough).
+        let logger = Logger::silent("test");
+        let base = ControllerVars {
+            theta: 0.2,
+            theta_dot: -0.1,
+            reference_from_inputs: true,
+            theta_d_in: 0.5,
+            ..Default::default()
+        };
+        let mut vars = base.clone();
+        let mut m = init(&mut vars, &logger);
+        let ctx = Context::new(0.0, Mode::Step, &logger);
+        let outputs = |v: &mut ControllerVars, m: &mut ControllerFmu| {
+            m.calculate_values(v, &ctx).unwrap();
+            [
+                ("tau_robot", v.tau_robot),
+                ("tau_human_hat", v.tau_human_hat),
+                ("theta_d", v.theta_d),
+                ("theta_hat", v.theta_hat),
+                ("theta_dot_hat", v.theta_dot_hat),
+            ]
+        };
+        let reference = outputs(&mut vars, &mut m);
+        let table = ControllerVars::table();
+        for input in table
+            .variables()
+            .iter()
+            .filter(|v| v.causality == fmi2_slave::Causality::Input)
+        {
+            let mut v = base.clone();
+            let old = match input.get(&v) {
+                fmi2_slave::Value::Real(x) => x,
+                other => panic!("{other:?}"),
+            };
+            assert!(input.set(&mut v, fmi2_slave::Value::Real(old + 0.01)));
+            for ((name, before), (_, after)) in reference.iter().zip(outputs(&mut v, &mut m)) {
+                if after != *before {
+                    let declared = table.by_name(name).unwrap().depends_on.unwrap();
+                    assert!(
+                        declared.contains(&input.field),
+                        "{name} depends on {} but does not declare it",
+                        input.name
+                    );
+                }
+            }
+        }
     }
 }
