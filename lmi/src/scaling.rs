@@ -95,7 +95,7 @@ impl Scaling {
             }
         }
         for k in 0..n + m {
-            jtj[(k, k)] += 1e-3;
+            jtj[(k, k)] += 1e-6;
         }
         jtj[(n + m, n + m)] += 1e-9;
         let Some(y) = jtj.cholesky().map(|c| c.solve(&jtr)) else {
