@@ -20,13 +20,17 @@
 //!
 //! # Default controller decay rate
 //!
-//! [`ElbowDesign::default`] asks the controller for a decay rate of 20 rad/s: it is the
-//! rate the paper's own gains certify (our checker proves about 20 rad/s for F0, F1, with
-//! vertex poles near -32 and -166 rad/s), i.e. it reproduces the paper's tracking
-//! bandwidth (the reference `1.57 sin(t)` is at 1 rad/s, so a 20 rad/s loop follows it
-//! with a lag of a few hundredths of a radian), while keeping the gains moderate (higher
-//! rates grow the gains roughly with the square of the rate and make the loop more
-//! sensitive to the communication step). The observer default is the paper's 15 rad/s.
+//! [`ElbowDesign::default`] asks the controller for a decay rate of 30 rad/s. The
+//! paper's own gains F0, F1 certify 31.7 rad/s (our checker; their vertex poles are near
+//! -32 and -166 rad/s), so 30 rad/s gives the same guaranteed convergence of the
+//! tracking error (time constant 33 ms, thirty times faster than the 1 rad/s reference
+//! `1.57 sin(t + 1.5 pi) + 1.5`, hence a tracking lag of a few hundredths of a radian)
+//! with gains about four times smaller than the paper's (about `[-96, -4.1]`), because
+//! the feasibility problem does not push the fast pole out to -166 rad/s. Asking more
+//! grows the gains roughly with the square of the rate and amplifies the measurement
+//! noise and the sampling effects; asking much less (say 5 rad/s) lets the model
+//! mismatch with arm26 show up as visible tracking error. The observer default is the
+//! paper's 15 rad/s.
 
 use nalgebra::{DMatrix, SMatrix};
 
@@ -66,7 +70,7 @@ pub struct ElbowDesign {
 }
 
 impl Default for ElbowDesign {
-    /// The paper's patient model and premise bounds, controller decay 20 rad/s (see the
+    /// The paper's patient model and premise bounds, controller decay 30 rad/s (see the
     /// module documentation), observer decay 15 rad/s.
     fn default() -> Self {
         ElbowDesign {
@@ -75,7 +79,7 @@ impl Default for ElbowDesign {
             g: 9.81,
             z_min: -0.217,
             z_max: 1.0,
-            controller_decay: 20.0,
+            controller_decay: 30.0,
             observer_decay: 15.0,
         }
     }

@@ -1,1 +1,395 @@
-//! placeholder
+//! Problem and gain files of the `lmi` CLI (TOML or JSON, chosen by file extension).
+//!
+//! Matrices are written row by row (`[[a11, a12], [a21, a22]]`); per-vertex lists are
+//! indexed like [`crate::ts`] vertices (premise 1 is the least significant bit).
+//!
+//! Design problems (`lmi design FILE`), by `kind`:
+//! * `"elbow"`: the paper's problem, fields of [`ElbowDesign`] plus `observer_output`;
+//! * `"controller"`: `premises`, `a`, `b` (vertices), `decay`, optional `gain_bound`,
+//!   `disk`, `objective` (`"feasibility"`, `"min_gain_norm"`, `{ max_decay = { max_decay = 100 } }`);
+//! * `"observer"`: `a` (vertices), `c`, `decay`.
+//!
+//! Check inputs (`lmi check FILE`), by `kind`:
+//! * `"controller"`: `a`, `b`, `F` (gains per vertex);
+//! * `"observer"`: `a`, `c`, `L`;
+//! * `"elbow"`: [`ElbowDesign`] fields, `F`, `L` and optionally `observer_coupling`
+//!   (row 2, column 3 of the observer matrix; default `1/(m l^2)`). Here
+//!   `controller_decay` and `observer_decay` are *requirements*: a certified rate below
+//!   them is reported as a failure.
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::check::{certify, controller_conditions, observer_conditions, Certificate};
+use crate::controller::{ControllerProblem, Objective};
+use crate::elbow::{ElbowDesign, ObserverOutput};
+use crate::error::LmiError;
+use crate::observer::ObserverProblem;
+use crate::pdc::{Disk, Pairing};
+use crate::ts::{Premise, TsModel};
+
+/// A row-major matrix as written in files.
+pub type Rows = Vec<Vec<f64>>;
+
+/// A premise as written in files.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PremiseSpec {
+    /// Name.
+    pub name: String,
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+}
+
+/// A design problem file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum DesignFile {
+    /// The paper's elbow problem.
+    Elbow {
+        /// Model and decay rates.
+        #[serde(flatten)]
+        design: ElbowDesign,
+        /// Measured outputs of the observer (default angle and velocity).
+        #[serde(default = "default_output")]
+        observer_output: ObserverOutput,
+    },
+    /// A generic PDC controller problem.
+    Controller {
+        /// Premises.
+        premises: Vec<PremiseSpec>,
+        /// `A_i`.
+        a: Vec<Rows>,
+        /// `B_i`.
+        b: Vec<Rows>,
+        /// Decay rate.
+        decay: f64,
+        /// Optional gain bound.
+        #[serde(default)]
+        gain_bound: Option<f64>,
+        /// Optional disk region.
+        #[serde(default)]
+        disk: Option<Disk>,
+        /// Objective (default feasibility).
+        #[serde(default = "default_objective")]
+        objective: Objective,
+    },
+    /// A generic TS observer problem.
+    Observer {
+        /// `A_oi`.
+        a: Vec<Rows>,
+        /// `C`.
+        c: Rows,
+        /// Decay rate.
+        decay: f64,
+    },
+}
+
+fn default_output() -> ObserverOutput {
+    ObserverOutput::AngleAndVelocity
+}
+
+fn default_objective() -> Objective {
+    Objective::Feasibility
+}
+
+/// A gains file to check.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum CheckFile {
+    /// PDC controller gains.
+    Controller {
+        /// `A_i`.
+        a: Vec<Rows>,
+        /// `B_i`.
+        b: Vec<Rows>,
+        /// `F_i` (key `F`).
+        #[serde(rename = "F")]
+        f: Vec<Rows>,
+    },
+    /// TS observer gains.
+    Observer {
+        /// `A_oi`.
+        a: Vec<Rows>,
+        /// `C`.
+        c: Rows,
+        /// `L_i` (key `L`).
+        #[serde(rename = "L")]
+        l: Vec<Rows>,
+    },
+    /// Elbow controller and observer gains.
+    Elbow {
+        /// Model parameters; the decay rates are the rates the gains must certify.
+        #[serde(flatten)]
+        design: ElbowDesign,
+        /// `F_0`, `F_1` (1 x 2 each; key `F`, since `l` is the forearm length).
+        #[serde(rename = "F")]
+        f: Vec<Rows>,
+        /// `L_0`, `L_1` (5 x p each; key `L`).
+        #[serde(rename = "L")]
+        l: Vec<Rows>,
+        /// Row 2, column 3 of the observer matrix (default `1/(m l^2)`).
+        #[serde(default)]
+        observer_coupling: Option<f64>,
+    },
+}
+
+/// Convert file rows to a matrix, checking they are rectangular.
+pub fn to_matrix(name: &str, rows: &Rows) -> Result<DMatrix<f64>, LmiError> {
+    let r = rows.len();
+    let c = rows.first().map_or(0, |x| x.len());
+    if r == 0 || c == 0 || rows.iter().any(|x| x.len() != c) {
+        return Err(LmiError::InvalidInput(format!(
+            "{name}: not a non-empty rectangular matrix"
+        )));
+    }
+    Ok(DMatrix::from_fn(r, c, |i, j| rows[i][j]))
+}
+
+fn to_matrices(name: &str, v: &[Rows]) -> Result<Vec<DMatrix<f64>>, LmiError> {
+    v.iter()
+        .enumerate()
+        .map(|(i, m)| to_matrix(&format!("{name}[{i}]"), m))
+        .collect()
+}
+
+/// Matrix to file rows.
+pub fn to_rows(m: &DMatrix<f64>) -> Rows {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+/// Parse TOML or JSON by extension (`.toml`, `.json`).
+pub fn parse<T: serde::de::DeserializeOwned>(path: &str, text: &str) -> Result<T, LmiError> {
+    if path.ends_with(".toml") {
+        toml::from_str(text).map_err(|e| LmiError::InvalidInput(format!("{path}: {e}")))
+    } else if path.ends_with(".json") {
+        serde_json::from_str(text).map_err(|e| LmiError::InvalidInput(format!("{path}: {e}")))
+    } else {
+        Err(LmiError::InvalidInput(format!(
+            "{path}: expected a .toml or .json file"
+        )))
+    }
+}
+
+/// Result of `lmi design`: gains and certificates, serialised to JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignOutput {
+    /// Controller gains `F_i` (if a controller was designed; key `F`).
+    #[serde(rename = "F")]
+    pub f: Option<Vec<Rows>>,
+    /// Observer gains `L_i` (if an observer was designed; key `L`).
+    #[serde(rename = "L")]
+    pub l: Option<Vec<Rows>>,
+    /// Certified controller decay rate.
+    pub controller_decay: Option<f64>,
+    /// Certified observer decay rate.
+    pub observer_decay: Option<f64>,
+    /// Largest stable communication step (elbow only).
+    pub max_certified_step: Option<f64>,
+    /// Proven gain norm bound (gain-bounded controller problems).
+    pub gain_norm_bound: Option<f64>,
+    /// Eigenvalues per vertex closed loop, `[re, im]`, for the report.
+    #[serde(skip)]
+    pub eigenvalues: Vec<(String, Vec<[f64; 2]>)>,
+}
+
+fn eig_list(label: &str, e: &[Vec<nalgebra::Complex<f64>>]) -> Vec<(String, Vec<[f64; 2]>)> {
+    e.iter()
+        .enumerate()
+        .map(|(i, v)| {
+            (
+                format!("{label}{i}"),
+                v.iter().map(|z| [z.re, z.im]).collect(),
+            )
+        })
+        .collect()
+}
+
+/// Run a design file.
+pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
+    match file {
+        DesignFile::Elbow {
+            design,
+            observer_output,
+        } => {
+            let ctrl = design.controller_problem()?.solve()?;
+            let obs = design.observer_problem(*observer_output)?.solve()?;
+            let g = design.synthesize_with(*observer_output)?;
+            let lp = design.sampled_loop(&g.f, &g.l, *observer_output)?;
+            let mut eigenvalues = eig_list("A_i + B F_i, i = ", &ctrl.vertex_eigenvalues);
+            eigenvalues.extend(eig_list("A_oi - L_i C, i = ", &obs.vertex_eigenvalues));
+            Ok(DesignOutput {
+                f: Some(ctrl.gains.iter().map(to_rows).collect()),
+                l: Some(obs.gains.iter().map(to_rows).collect()),
+                controller_decay: Some(ctrl.certified_decay),
+                observer_decay: Some(obs.certified_decay),
+                max_certified_step: crate::sampled::max_stable_step(&lp, 1e-5, 1.0),
+                gain_norm_bound: None,
+                eigenvalues,
+            })
+        }
+        DesignFile::Controller {
+            premises,
+            a,
+            b,
+            decay,
+            gain_bound,
+            disk,
+            objective,
+        } => {
+            let model = TsModel::from_vertices(
+                premises
+                    .iter()
+                    .map(|p| Premise::new(p.name.clone(), p.min, p.max))
+                    .collect(),
+                to_matrices("a", a)?,
+                to_matrices("b", b)?,
+            )?;
+            let d = ControllerProblem {
+                model,
+                decay: *decay,
+                gain_bound: *gain_bound,
+                disk: *disk,
+                objective: *objective,
+            }
+            .solve()?;
+            Ok(DesignOutput {
+                f: Some(d.gains.iter().map(to_rows).collect()),
+                l: None,
+                controller_decay: Some(d.certified_decay),
+                observer_decay: None,
+                max_certified_step: None,
+                gain_norm_bound: d.gain_norm_bound,
+                eigenvalues: eig_list("A_i + B_i F_i, i = ", &d.vertex_eigenvalues),
+            })
+        }
+        DesignFile::Observer { a, c, decay } => {
+            let d = ObserverProblem {
+                a: to_matrices("a", a)?,
+                c: to_matrix("c", c)?,
+                decay: *decay,
+            }
+            .solve()?;
+            Ok(DesignOutput {
+                f: None,
+                l: Some(d.gains.iter().map(to_rows).collect()),
+                controller_decay: None,
+                observer_decay: Some(d.certified_decay),
+                max_certified_step: None,
+                gain_norm_bound: None,
+                eigenvalues: eig_list("A_oi - L_i C, i = ", &d.vertex_eigenvalues),
+            })
+        }
+    }
+}
+
+/// One certificate as written by `lmi check`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CertificateOutput {
+    /// What was certified.
+    pub what: String,
+    /// Largest certified decay rate.
+    pub decay: f64,
+    /// Necessary upper bound (slowest vertex eigenvalue).
+    pub decay_upper_bound: f64,
+    /// The common Lyapunov matrix.
+    pub lyapunov: Rows,
+    /// Per condition: label, spectral abscissa, decay certified by this `P`.
+    pub conditions: Vec<(String, f64, f64)>,
+}
+
+fn cert_out(what: &str, c: Certificate) -> CertificateOutput {
+    CertificateOutput {
+        what: what.into(),
+        decay: c.decay,
+        decay_upper_bound: c.decay_upper_bound,
+        lyapunov: to_rows(&c.lyapunov),
+        conditions: c.per_condition,
+    }
+}
+
+/// Run a check file: one certificate per design in it (or the error that explains
+/// which condition fails).
+pub fn run_check(file: &CheckFile) -> Vec<(String, Result<CertificateOutput, LmiError>)> {
+    let ctrl = |a: &[Rows], b: &[Rows], f: &[Rows]| -> Result<CertificateOutput, LmiError> {
+        let (a, b, f) = (
+            to_matrices("a", a)?,
+            to_matrices("b", b)?,
+            to_matrices("f", f)?,
+        );
+        if a.len() != b.len() || a.len() != f.len() {
+            return Err(LmiError::InvalidInput(
+                "a, b, f need one entry per vertex".into(),
+            ));
+        }
+        certify(&controller_conditions(&a, &b, &f, Pairing::Tanaka))
+            .map(|c| cert_out("controller", c))
+    };
+    let obs = |a: Vec<DMatrix<f64>>, c: &Rows, l: &[Rows]| -> Result<CertificateOutput, LmiError> {
+        let (c, l) = (to_matrix("c", c)?, to_matrices("l", l)?);
+        if a.len() != l.len() {
+            return Err(LmiError::InvalidInput(
+                "a and l need one entry per vertex".into(),
+            ));
+        }
+        certify(&observer_conditions(&a, &c, &l)).map(|x| cert_out("observer", x))
+    };
+    match file {
+        CheckFile::Controller { a, b, f } => vec![("controller".into(), ctrl(a, b, f))],
+        CheckFile::Observer { a, c, l } => {
+            vec![(
+                "observer".into(),
+                to_matrices("a", a).and_then(|a| obs(a, c, l)),
+            )]
+        }
+        CheckFile::Elbow {
+            design,
+            f,
+            l,
+            observer_coupling,
+        } => {
+            let controller = design.controller_model().and_then(|m| {
+                let a: Vec<Rows> = m.a.iter().map(to_rows).collect();
+                let b: Vec<Rows> = m.b.iter().map(to_rows).collect();
+                ctrl(&a, &b, f)
+            });
+            let coupling = observer_coupling.unwrap_or(design.inv_inertia());
+            let p = l.first().and_then(|x| x.first()).map_or(0, |r| r.len());
+            let output = if p == 1 {
+                ObserverOutput::AngleOnly
+            } else {
+                ObserverOutput::AngleAndVelocity
+            };
+            let c = to_rows(&ElbowDesign::output_matrix(output));
+            let observer = obs(design.observer_vertices_with(coupling), &c, l);
+            let require = |what: &str, r: Result<CertificateOutput, LmiError>, need: f64| {
+                r.and_then(|c| {
+                    if c.decay >= need {
+                        Ok(c)
+                    } else {
+                        Err(LmiError::Infeasible {
+                            asked: format!("{what} decay rate {need} rad/s"),
+                            achievable: Some(format!(
+                                "these gains certify {:.4} rad/s (necessary bound {:.4})",
+                                c.decay, c.decay_upper_bound
+                            )),
+                        })
+                    }
+                })
+            };
+            vec![
+                (
+                    "controller".into(),
+                    require("controller", controller, design.controller_decay),
+                ),
+                (
+                    "observer".into(),
+                    require("observer", observer, design.observer_decay),
+                ),
+            ]
+        }
+    }
+}
