@@ -516,7 +516,7 @@ pub fn closest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Vec
             // A candidate that contains the name (or the reverse) is a strong hint too.
             let contains = c.to_lowercase().contains(&name.to_lowercase())
                 || name.to_lowercase().contains(&c.to_lowercase());
-            (if contains { sim.max(0.5) } else { sim }, c)
+            (if contains { sim + 0.25 } else { sim }, c)
         })
         .filter(|(s, _)| *s >= 0.3)
         .collect();

@@ -1,0 +1,106 @@
+//! Shared helpers of the integration tests: building the C test FMU and running
+//! scenarios written inline.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The fixture folder of the C test FMU.
+pub fn fixture() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/testfmu")
+}
+
+/// Builds the C test FMU as an unpacked FMU folder `dir/<name>` and returns it.
+/// `cflags` are passed to the C compiler (e.g. `-DOMIT_GET_STRING_STATUS`).
+pub fn build_test_fmu(dir: &Path, name: &str, cflags: &[&str]) -> PathBuf {
+    let root = dir.join(name);
+    let bin = root.join("binaries/linux64");
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::copy(
+        fixture().join("modelDescription.xml"),
+        root.join("modelDescription.xml"),
+    )
+    .unwrap();
+    let cc = std::env::var("CC").unwrap_or_else(|_| "gcc".into());
+    let out = Command::new(cc)
+        .args(["-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o"])
+        .arg(bin.join("testfmu.so"))
+        .arg(fixture().join("testfmu.c"))
+        .args(cflags)
+        .arg("-lm")
+        .output()
+        .expect("a C compiler (gcc) is needed to build the test FMU");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    root
+}
+
+/// Zips an unpacked FMU folder into `dest` (an .fmu archive).
+pub fn zip_fmu(folder: &Path, dest: &Path) {
+    use std::io::Write;
+    let f = std::fs::File::create(dest).unwrap();
+    let mut z = zip::ZipWriter::new(f);
+    let opts = zip::write::SimpleFileOptions::default();
+    fn walk(
+        base: &Path,
+        dir: &Path,
+        z: &mut zip::ZipWriter<std::fs::File>,
+        opts: zip::write::SimpleFileOptions,
+    ) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            let rel = p.strip_prefix(base).unwrap().to_string_lossy().into_owned();
+            if p.is_dir() {
+                z.add_directory(rel + "/", opts).unwrap();
+                walk(base, &p, z, opts);
+            } else {
+                z.start_file(rel, opts).unwrap();
+                z.write_all(&std::fs::read(&p).unwrap()).unwrap();
+            }
+        }
+    }
+    walk(folder, folder, &mut z, opts);
+    z.finish().unwrap();
+}
+
+/// Writes `text` as `dir/scenario.toml` and returns the path.
+pub fn write_scenario(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("scenario.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Runs the scenario at `path` into `dir/out` with the library; returns the result.
+pub fn run(path: &Path, dir: &Path) -> orchestrator::Result<orchestrator::runner::ScenarioReport> {
+    let s = orchestrator::scenario::Scenario::load(path)?;
+    orchestrator::runner::run_scenario(
+        &s,
+        &orchestrator::runner::Options {
+            out: dir.join("out"),
+            quiet: true,
+        },
+    )
+}
+
+/// Reads a CSV written by the orchestrator: header and rows of f64.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
