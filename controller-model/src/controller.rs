@@ -143,11 +143,13 @@ impl Controller {
         }
     }
 
-    /// Advances from `t` to `t + h` (`h > 0`) with the inputs of `t` held.
-    pub fn step(&mut self, t: f64, h: f64, inputs: &ControllerInputs) {
-        let tau_r = self.outputs(t, inputs).tau_robot;
+    /// Advances from `t` to `t + h` (`h > 0`) with the inputs of `t` held; returns the
+    /// outputs at `t` that were held (the robot torque the observer integrated with).
+    pub fn step(&mut self, t: f64, h: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+        let out = self.outputs(t, inputs);
         self.observer
-            .step([inputs.theta, inputs.theta_dot], tau_r, h);
+            .step([inputs.theta, inputs.theta_dot], out.tau_robot, h);
+        out
     }
 }
 

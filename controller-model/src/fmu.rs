@@ -347,7 +347,8 @@ impl Model for ControllerFmu {
             .as_mut()
             .ok_or_else(|| ModelError::error("controller: do_step before initialization"))?;
         let inputs = vars.inputs();
-        if !self.premise_warned && controller.outputs(ctx.time(), &inputs).premise_clamped {
+        let held = controller.step(ctx.time(), step, &inputs);
+        if held.premise_clamped && !self.premise_warned {
             self.premise_warned = true;
             ctx.warn(&format!(
                 "t = {}: premise sin(theta)/theta = {} with theta = {} rad is outside \
@@ -360,7 +361,6 @@ impl Model for ControllerFmu {
                 vars.z_max
             ));
         }
-        controller.step(ctx.time(), step, &inputs);
         Ok(())
     }
 
@@ -601,5 +601,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn out_of_sector_premise_is_warned_once() {
+        let logger = Logger::silent("test");
+        let mut vars = ControllerVars::default();
+        let mut m = init(&mut vars, &logger);
+        let ctx = Context::new(0.0, Mode::Step, &logger);
+        m.do_step(&mut vars, &ctx, 1e-3).unwrap();
+        assert!(!m.premise_warned);
+        // sin(x)/x = -0.21723 at x = 4.4934, below z_min = -0.217.
+        vars.theta = 4.4934;
+        let ctx = Context::new(1e-3, Mode::Step, &logger);
+        m.do_step(&mut vars, &ctx, 1e-3).unwrap();
+        assert!(m.premise_warned);
     }
 }

@@ -18,9 +18,10 @@ def test_fmpy_validate_api_reports_no_problem(which, request):
 def test_fmpy_validate_cli_reports_no_problem(which, request):
     path = request.getfixturevalue(f"{which}_fmu")
     run = subprocess.run(
-        [sys.executable, "-m", "fmpy.command_line", "validate", str(path)],
+        [sys.executable, "-m", "fmpy.cli", "validate", str(path)],
         capture_output=True,
         text=True,
     )
+    # `fmpy validate` exits with the number of problems and says so.
     assert run.returncode == 0, run.stdout + run.stderr
-    assert "problem" not in run.stdout.lower() or "no problems" in run.stdout.lower(), run.stdout
+    assert "No problems found." in run.stdout, run.stdout
