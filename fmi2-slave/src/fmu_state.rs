@@ -28,7 +28,7 @@ use std::collections::HashMap;
 use crate::model::Model;
 use crate::state::State;
 use crate::state_io::{StateError, StateReader, StateWriter};
-use crate::variables::{Value, VarType, Variables};
+use crate::variables::{Table, Value, VarType};
 
 /// Magic bytes at the start of every serialized state.
 pub const MAGIC: &[u8; 8] = b"EXOFMU2S";
@@ -133,7 +133,7 @@ fn read_opt_f64(r: &mut StateReader<'_>) -> Result<Option<f64>, StateError> {
 }
 
 /// Serializes a saved state of model `M`.
-pub fn serialize<M: Model>(s: &Saved<M>, guid: &str) -> Vec<u8> {
+pub fn serialize<M: Model>(s: &Saved<M>, guid: &str, table: &Table<M::Variables>) -> Vec<u8> {
     let mut w = StateWriter::new();
     w.bytes(MAGIC);
     w.u32(FORMAT_VERSION);
@@ -145,7 +145,6 @@ pub fn serialize<M: Model>(s: &Saved<M>, guid: &str) -> Vec<u8> {
     w.f64(s.last_successful_time);
     w.u32(u32::from(s.state.bits()));
     w.bool(s.dirty);
-    let table = M::Variables::table();
     w.u64(table.variables().len() as u64);
     for v in table.variables() {
         w.u32(v.vr);
@@ -170,7 +169,11 @@ pub fn serialize<M: Model>(s: &Saved<M>, guid: &str) -> Vec<u8> {
 
 /// Reads a serialized state of model `M`, checking magic, version, checksum, GUID, the
 /// variable table and every value; any mismatch is an error that says what is wrong.
-pub fn deserialize<M: Model>(bytes: &[u8], guid: &str) -> Result<Saved<M>, StateError> {
+pub fn deserialize<M: Model>(
+    bytes: &[u8],
+    guid: &str,
+    table: &Table<M::Variables>,
+) -> Result<Saved<M>, StateError> {
     if bytes.len() < MAGIC.len() + 4 + 8 {
         return Err(StateError(format!(
             "{} bytes are too few for a serialized FMU state",
@@ -215,7 +218,6 @@ pub fn deserialize<M: Model>(bytes: &[u8], guid: &str) -> Result<Saved<M>, State
         .filter(|s| *s != State::STEP_IN_PROGRESS && *s != State::FATAL)
         .ok_or_else(|| StateError(format!("invalid state-machine state {bits:#x}")))?;
     let dirty = r.bool()?;
-    let table = M::Variables::table();
     let n = r.u64()?;
     if n != table.variables().len() as u64 {
         return Err(StateError(format!(

@@ -3,7 +3,7 @@
 //! initial, start value or unit changes, and never otherwise.
 
 use crate::model::Model;
-use crate::variables::Variables;
+use crate::variables::{Table, Variables};
 
 /// 64-bit FNV-1a over `bytes`, starting from `seed`.
 fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
@@ -14,10 +14,14 @@ fn fnv1a(seed: u64, bytes: &[u8]) -> u64 {
 
 /// The text the GUID is a hash of: one line per variable, plus the model's identity.
 pub fn fingerprint<M: Model>() -> String {
+    fingerprint_of::<M>(&M::Variables::table())
+}
+
+fn fingerprint_of<M: Model>(table: &Table<M::Variables>) -> String {
     let info = M::info();
     let defaults = M::Variables::default();
     let mut s = format!("{}\n{}\n", info.model_name, info.model_identifier);
-    for v in M::Variables::table().variables() {
+    for v in table.variables() {
         let start = if v.has_start {
             v.get(&defaults).to_string()
         } else {
@@ -41,7 +45,12 @@ pub fn fingerprint<M: Model>() -> String {
 
 /// The GUID of model `M`, formatted as `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
 pub fn guid<M: Model>() -> String {
-    let text = fingerprint::<M>();
+    guid_of::<M>(&M::Variables::table())
+}
+
+/// The GUID of model `M` from a table already built.
+pub fn guid_of<M: Model>(table: &Table<M::Variables>) -> String {
+    let text = fingerprint_of::<M>(table);
     // Two independent 64-bit FNV-1a hashes (different offset bases) make 128 bits.
     let a = fnv1a(0xcbf2_9ce4_8422_2325, text.as_bytes());
     let b = fnv1a(0x6c62_272e_07bb_0142, text.as_bytes());

@@ -7,6 +7,7 @@
 //! the fatal state.
 
 use std::ffi::CString;
+use std::sync::Arc;
 
 use fmi2_sys::{fmi2Status, fmi2StatusKind, fmi2Type};
 
@@ -14,7 +15,7 @@ use crate::fmu_state::{self, Handle, Saved, SavedStates};
 use crate::logging::{to_cstring, LogCategory, Logger};
 use crate::model::{Context, Mode, Model, ModelError, Severity};
 use crate::state::{Function, State};
-use crate::variables::{Causality, Value, VarType, Variability, Variable, Variables};
+use crate::variables::{Causality, Table, Value, VarType, Variability, Variable, Variables};
 
 /// Relative tolerance on `currentCommunicationPoint` against the instance's time.
 pub const TIME_TOLERANCE: f64 = 1e-9;
@@ -23,6 +24,7 @@ pub const TIME_TOLERANCE: f64 = 1e-9;
 pub struct Instance<M: Model> {
     name: String,
     guid: String,
+    table: Arc<Table<M::Variables>>,
     logger: Logger,
     state: State,
     time: f64,
@@ -46,7 +48,8 @@ impl<M: Model> Instance<M> {
             logger.log(fmi2Status::Error, LogCategory::StatusError, &msg);
             Err(msg)
         };
-        if let Err(problems) = M::Variables::table().check() {
+        let table = M::Variables::table();
+        if let Err(problems) = table.check() {
             return refuse(format!(
                 "the model's variable table is invalid: {}",
                 problems.join("; ")
@@ -62,7 +65,7 @@ impl<M: Model> Instance<M> {
                 "fmuType {kind} is not supported: this FMU is fmi2CoSimulation only"
             ));
         }
-        let expected = crate::guid::guid::<M>();
+        let expected = crate::guid::guid_of::<M>(&table);
         if guid != expected {
             return refuse(format!(
                 "GUID {guid:?} does not match this FMU's GUID {expected:?} (the \
@@ -77,6 +80,7 @@ impl<M: Model> Instance<M> {
         let inst = Instance {
             name: name.to_string(),
             guid: expected,
+            table: Arc::new(table),
             logger,
             state: State::INSTANTIATED,
             time: 0.0,
@@ -329,15 +333,16 @@ impl<M: Model> Instance<M> {
         fmi2Status::OK
     }
 
-    /// Looks up every value reference and checks its type; the error names the first
-    /// bad one.
-    fn lookup(
+    /// Looks up every value reference in `table` (the instance's, cloned by the caller
+    /// so that errors can be logged while the result is borrowed) and checks its type;
+    /// the error names the first bad one.
+    fn lookup<'t>(
         &mut self,
+        table: &'t Table<M::Variables>,
         f: Function,
         vrs: &[u32],
         ty: VarType,
-    ) -> Result<Vec<&'static Variable<M::Variables>>, fmi2Status> {
-        let table = M::Variables::table();
+    ) -> Result<Vec<&'t Variable<M::Variables>>, fmi2Status> {
         let mut out = Vec::with_capacity(vrs.len());
         for &vr in vrs {
             match table.by_vr(vr) {
@@ -383,7 +388,8 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         ty: VarType,
     ) -> Result<Vec<Value>, fmi2Status> {
-        let vars = self.lookup(f, vrs, ty)?;
+        let table = Arc::clone(&self.table);
+        let vars = self.lookup(&table, f, vrs, ty)?;
         self.refresh(f)?;
         Ok(vars.iter().map(|v| v.get(&self.vars)).collect())
     }
@@ -483,7 +489,8 @@ impl<M: Model> Instance<M> {
         ty: VarType,
         values: Vec<Value>,
     ) -> fmi2Status {
-        let vars = match self.lookup(f, vrs, ty) {
+        let table = Arc::clone(&self.table);
+        let vars = match self.lookup(&table, f, vrs, ty) {
             Ok(v) => v,
             Err(s) => return s,
         };
@@ -710,7 +717,7 @@ impl<M: Model> Instance<M> {
     /// The serialized bytes of a state.
     pub fn serialize_fmu_state(&mut self, f: Function, h: Handle) -> Result<Vec<u8>, fmi2Status> {
         match self.saved.get(h) {
-            Some(s) => Ok(fmu_state::serialize(s, &self.guid)),
+            Some(s) => Ok(fmu_state::serialize(s, &self.guid, &self.table)),
             None => Err(self.unknown_state(f, h)),
         }
     }
@@ -722,7 +729,7 @@ impl<M: Model> Instance<M> {
         existing: Option<Handle>,
     ) -> Result<Handle, fmi2Status> {
         let f = Function::DeSerializeFMUstate;
-        let saved = match fmu_state::deserialize::<M>(bytes, &self.guid) {
+        let saved = match fmu_state::deserialize::<M>(bytes, &self.guid, &self.table) {
             Ok(s) => s,
             Err(e) => return Err(self.fail(f, &format!("invalid serialized state: {e}"))),
         };

@@ -547,8 +547,11 @@ impl<V: Variables> Table<V> {
 
 /// A struct of model variables, declared with [`variables!`](crate::variables).
 pub trait Variables: Default + Clone + Send + 'static {
-    /// The table, built once per process.
-    fn table() -> &'static Table<Self>;
+    /// A new table (built on every call, in microseconds: keep it where it is used
+    /// repeatedly; each FMU instance holds its own). It is deliberately not cached in a
+    /// `static`: a heap-allocated static in a shared library is leaked every time a master
+    /// unloads the library.
+    fn table() -> Table<Self>;
 }
 
 /// `Default::default()` or the declared start expression (used by the macro).
@@ -690,10 +693,8 @@ macro_rules! variables {
         }
 
         impl $crate::Variables for $sname {
-            fn table() -> &'static $crate::variables::Table<Self> {
-                static TABLE: ::std::sync::OnceLock<$crate::variables::Table<$sname>> =
-                    ::std::sync::OnceLock::new();
-                TABLE.get_or_init(|| {
+            fn table() -> $crate::variables::Table<Self> {
+                {
                     $crate::variables::Table::from_fields(::std::vec![
                         $(
                             $crate::variables::FieldDecl {
@@ -728,7 +729,7 @@ macro_rules! variables {
                             },
                         )*
                     ])
-                })
+                }
             }
         }
     };

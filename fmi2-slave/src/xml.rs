@@ -37,6 +37,7 @@ fn type_name<V>(v: &Variable<V>) -> Option<String> {
 pub fn model_description<M: Model>() -> Result<s::Fmi2ModelDescription, Vec<String>> {
     let table = M::Variables::table();
     table.check()?;
+    let table = &table;
     let info = M::info();
     let defaults = M::Variables::default();
     let vars = table.variables();
@@ -166,7 +167,7 @@ pub fn model_description<M: Model>() -> Result<s::Fmi2ModelDescription, Vec<Stri
     Ok(s::Fmi2ModelDescription {
         fmi_version: "2.0".into(),
         model_name: info.model_name.into(),
-        guid: crate::guid::guid::<M>(),
+        guid: crate::guid::guid_of::<M>(table),
         description: Some(info.description.into()),
         author: info.author.map(Into::into),
         version: Some(info.version.into()),

@@ -2,6 +2,7 @@
 //! `libloading` exactly as a master does, and capturing what they log.
 //!
 //! - [`binaries`]: where `cargo fmu` / `cargo build --release` put the shared libraries;
+//! - [`coupled`]: a minimal fixed-step loop coupling controller and arm;
 //! - [`loaded`]: the 34 functions of one binary, resolved by name;
 //! - [`log`]: a logger callback that records every message in memory;
 //! - [`slave`]: one instance of a loaded FMU with typed helpers for the tests;
@@ -9,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod binaries;
+pub mod coupled;
 pub mod loaded;
 pub mod log;
 pub mod slave;
