@@ -2,14 +2,14 @@
 
 import pytest
 
-from fmu_paths import fmu_path
+from fmu_paths import fmu_dir
 
 
 def _fmu(name):
-    try:
-        return fmu_path(name)
-    except FileNotFoundError as e:
-        pytest.fail(str(e))
+    path = fmu_dir() / f"{name}.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: run `cargo fmu` first", pytrace=False)
+    return path
 
 
 @pytest.fixture(scope="session")

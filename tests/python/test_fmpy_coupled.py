@@ -28,12 +28,10 @@ def test_nominal_loop_at_1_ms_meets_the_issue_figures(nominal_loop_1ms):
     assert abs(r.tau_human[0] - r.tau_human_hat[0]) > 0.4
 
 
-def test_loop_at_10_ms_stays_stable():
+def test_loop_at_10_ms_stays_stable(controller_fmu, arm_fmu):
     """10 ms is past the step where explicit Euler makes the observer diverge: the exact
     discretisation must keep the loop stable, and still tracking."""
-    from fmu_paths import fmu_path
-
-    r = run_coupled(fmu_path("controller"), fmu_path("arm"), step=1e-2, stop_time=20.0,
+    r = run_coupled(controller_fmu, arm_fmu, step=1e-2, stop_time=20.0,
                     arm_parameters=nominal_arm_parameters())
     for name, column in r.columns().items():
         assert np.all(np.isfinite(column)), name
