@@ -234,6 +234,9 @@ impl ControllerVars {
                 offset: self.reference_offset,
             },
             reference_from_inputs: self.reference_from_inputs,
+            // The seam for the LMI issue: today the gains are parameters (start values:
+            // the paper's); synthesising them from m, l, g and the bounds at
+            // initialization replaces this one expression.
             gains: Gains::from_arrays(
                 [[self.f0_1, self.f0_2], [self.f1_1, self.f1_2]],
                 [self.l0, self.l1],

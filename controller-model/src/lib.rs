@@ -1,7 +1,7 @@
 //! The paper's elbow controller and human-torque observer (Ibarra, Moussa, Lauber,
 //! ACC 2024, section IV), as plain Rust physics.
 //!
-//! - [`reference`]: the desired trajectory `th_d(t)` and its derivatives;
+//! - [`mod@reference`]: the desired trajectory `th_d(t)` and its derivatives;
 //! - [`premise`]: `z = sin(x)/x` and the convex memberships of the sector `[z_min, z_max]`;
 //! - [`law`]: the computed-torque law (eq. 24) with PDC feedback;
 //! - [`observer`]: the Takagi-Sugeno observer estimating `tau_h`, discretised exactly
