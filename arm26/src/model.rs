@@ -50,6 +50,34 @@ pub struct State {
     pub step_hint: f64,
     /// Cumulative integrator statistics (diagnostics only).
     pub stats: Stats,
+    /// Path geometry at `theta` from the last evaluation, reused by the next
+    /// [`Arm26Model::advance`] (the geometry depends on theta only, the inputs change
+    /// between calls). Ignored unless its angle equals `theta` exactly.
+    pub geometry: GeometryCache,
+}
+
+/// Musculotendon lengths, moment arms and gravity torque at one angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeometryCache {
+    /// The angle they were computed at (NaN: none).
+    pub theta: f64,
+    /// l_MT per muscle (m).
+    pub length: [f64; N_MUSCLES],
+    /// Moment arm per muscle (m).
+    pub moment_arm: [f64; N_MUSCLES],
+    /// Gravity torque (N m).
+    pub tau_gravity: f64,
+}
+
+impl Default for GeometryCache {
+    fn default() -> Self {
+        GeometryCache {
+            theta: f64::NAN,
+            length: [0.0; N_MUSCLES],
+            moment_arm: [0.0; N_MUSCLES],
+            tau_gravity: 0.0,
+        }
+    }
 }
 
 /// Integrator counters, cumulative over the life of a [`State`].
@@ -153,6 +181,7 @@ impl Default for Arm26Model {
 struct Eval {
     ydot: StateVec,
     out: Outputs,
+    geometry: GeometryCache,
 }
 
 impl Arm26Model {
@@ -257,6 +286,7 @@ impl Arm26Model {
             fiber_length,
             step_hint: 1e-4,
             stats: Stats::default(),
+            geometry: GeometryCache::default(),
         })
     }
 
@@ -280,9 +310,28 @@ impl Arm26Model {
         }
     }
 
-    fn eval(&self, y: &StateVec, u: &Inputs) -> Eval {
-        let theta = y[0];
+    fn geometry_at(&self, theta: f64) -> GeometryCache {
         let x = self.forearm.transform(theta);
+        let mut g = GeometryCache {
+            theta,
+            tau_gravity: self.forearm.gravity_torque(&x),
+            ..Default::default()
+        };
+        for i in 0..N_MUSCLES {
+            let p = self.paths[i].eval(theta, &x, &self.forearm, &self.wraps);
+            g.length[i] = p.length;
+            g.moment_arm[i] = p.moment_arm;
+        }
+        g
+    }
+
+    fn eval(&self, y: &StateVec, u: &Inputs) -> Eval {
+        let g = self.geometry_at(y[0]);
+        self.eval_with(y, u, &g)
+    }
+
+    fn eval_with(&self, y: &StateVec, u: &Inputs, g: &GeometryCache) -> Eval {
+        let theta = y[0];
         let mut ydot = StateVec::zeros();
         let mut out = Outputs {
             theta,
@@ -292,31 +341,35 @@ impl Arm26Model {
         };
         let mut tau_h = 0.0;
         for i in 0..N_MUSCLES {
-            let g = self.paths[i].eval(theta, &x, &self.forearm, &self.wraps);
             let (a, l) = (y[2 + i], y[2 + N_MUSCLES + i]);
-            let r = self.muscles[i].rates(a, l, u.excitation[i], g.length);
+            let r = self.muscles[i].rates(a, l, u.excitation[i], g.length[i]);
             ydot[2 + i] = r.activation_rate;
             ydot[2 + N_MUSCLES + i] = r.fiber_velocity;
-            tau_h += g.moment_arm * r.tendon_force;
+            tau_h += g.moment_arm[i] * r.tendon_force;
             out.activation[i] = a;
             out.fiber_length[i] = l;
             out.tendon_force[i] = r.tendon_force;
-            out.moment_arm[i] = g.moment_arm;
-            out.mt_length[i] = g.length;
+            out.moment_arm[i] = g.moment_arm[i];
+            out.mt_length[i] = g.length[i];
         }
-        let tau_g = self.forearm.gravity_torque(&x);
+        let tau_g = g.tau_gravity;
         let acc = (u.tau_robot + tau_h + tau_g) / self.forearm.inertia_axis;
         ydot[0] = y[1];
         ydot[1] = acc;
         out.theta_ddot = acc;
         out.tau_human = tau_h;
         out.tau_gravity = tau_g;
-        Eval { ydot, out }
+        Eval { ydot, out, geometry: *g }
     }
 
     /// Outputs at `state` under `inputs` (one evaluation of the model).
     pub fn outputs(&self, state: &State, inputs: &Inputs) -> Outputs {
-        self.eval(&Self::to_vec(state), inputs).out
+        let y = Self::to_vec(state);
+        if state.geometry.theta == state.theta {
+            self.eval_with(&y, inputs, &state.geometry).out
+        } else {
+            self.eval(&y, inputs).out
+        }
     }
 
     /// Structured Jacobian at y (see [`Jac`]), from one geometry evaluation at a
@@ -339,7 +392,11 @@ impl Arm26Model {
             let lmt = f0.out.mt_length[i];
             let r = f0.out.moment_arm[i];
             let ue = u.excitation[i];
-            let base = m.rates(a, l, ue, lmt);
+            let base = crate::muscle::MuscleRates {
+                activation_rate: f0.ydot[2 + i],
+                fiber_velocity: f0.ydot[2 + N_MUSCLES + i],
+                tendon_force: f0.out.tendon_force[i],
+            };
             let ha = 1e-7;
             let ra = m.rates(a + ha, l, ue, lmt);
             j.a_a[i] = (ra.activation_rate - base.activation_rate) / ha;
@@ -422,7 +479,11 @@ impl Arm26Model {
         let mut hs = state.step_hint.clamp(tol.h_min, tol.h_max).min(h);
         let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
         let e32 = 6.0 + std::f64::consts::SQRT_2;
-        let mut f0 = self.eval(&y, inputs);
+        let mut f0 = if state.geometry.theta == state.theta {
+            self.eval_with(&y, inputs, &state.geometry)
+        } else {
+            self.eval(&y, inputs)
+        };
         let mut jac = self.jacobian(&y, inputs, &f0);
         let mut steps = 0;
         let mut hint = hs;
@@ -471,6 +532,7 @@ impl Arm26Model {
             }
         }
         Self::from_vec(&y, state);
+        state.geometry = f0.geometry;
         state.time = t_end;
         state.step_hint = hint;
         Ok(f0.out)
@@ -491,4 +553,200 @@ struct Jac {
     l_a: [f64; N_MUSCLES],
     l_l: [f64; N_MUSCLES],
     l_t: [f64; N_MUSCLES],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pd_inputs(t: f64, s: &State) -> Inputs {
+        let w = t + 1.5 * std::f64::consts::PI;
+        let (thd, thd_dot) = (1.57 * w.sin() + 1.5, 1.57 * w.cos());
+        Inputs {
+            tau_robot: 60.0 * (thd - s.theta) + 6.0 * (thd_dot - s.theta_dot),
+            excitation: [0.02, 0.02, 0.02, 0.1, 0.1, 0.1],
+        }
+    }
+
+    #[test]
+    fn equilibrium_at_rest_has_still_fibres() {
+        let m = Arm26Model::default();
+        for theta in [0.3, 1.2, 2.2] {
+            let s = m.equilibrate(theta, 0.0, &[0.05, 0.1, 0.2, 0.3, 0.4, 0.5]).unwrap();
+            let g = m.path_geometry(theta);
+            for i in 0..N_MUSCLES {
+                let r = m.muscles[i].rates(s.activation[i], s.fiber_length[i], 0.1, g[i].length);
+                assert!(r.fiber_velocity.abs() < 1e-6, "{} at {theta}: {}", m.muscles[i].name, r.fiber_velocity);
+            }
+        }
+    }
+
+    #[test]
+    fn lands_on_communication_points_for_any_step() {
+        let m = Arm26Model::default();
+        let s0 = m.equilibrate(1.6, 0.0, &[0.05; 6]).unwrap();
+        let u = Inputs {
+            tau_robot: 1.0,
+            excitation: [0.05, 0.05, 0.05, 0.2, 0.2, 0.2],
+        };
+        let mut finals = Vec::new();
+        for (n, h) in [(1usize, 0.2), (20, 0.01), (200, 0.001), (7, 0.2 / 7.0)] {
+            let mut s = s0;
+            for _ in 0..n {
+                m.advance(&mut s, h, &u).unwrap();
+            }
+            assert!((s.time - 0.2).abs() < 1e-15, "{}", s.time);
+            finals.push(s);
+        }
+        for s in &finals[1..] {
+            assert!((s.theta - finals[0].theta).abs() < 1e-5, "{} {}", s.theta, finals[0].theta);
+            for i in 0..N_MUSCLES {
+                assert!((s.fiber_length[i] - finals[0].fiber_length[i]).abs() < 1e-6);
+            }
+        }
+    }
+
+    /// Fixed steps (tolerance never binding): the error against a tight-tolerance
+    /// reference falls like h^2 (the W-method's order).
+    #[test]
+    fn second_order_convergence() {
+        let mut reference = Arm26Model::default();
+        reference.tolerances.rtol = 1e-10;
+        reference.tolerances.atol = [1e-12; 4];
+        let s0 = reference.equilibrate(1.6, 0.0, &[0.1; 6]).unwrap();
+        let u = Inputs {
+            tau_robot: 0.5,
+            excitation: [0.1, 0.1, 0.1, 0.25, 0.25, 0.25],
+        };
+        let t_end = 0.05;
+        let mut r = s0;
+        reference.advance(&mut r, t_end, &u).unwrap();
+        let mut errs = Vec::new();
+        for h in [2e-3, 1e-3, 5e-4] {
+            let mut m = Arm26Model::default();
+            m.tolerances.rtol = 1e9;
+            m.tolerances.atol = [1e9; 4];
+            m.tolerances.h_max = h;
+            let mut s = s0;
+            s.step_hint = h;
+            m.advance(&mut s, t_end, &u).unwrap();
+            errs.push((s.theta - r.theta).abs());
+        }
+        let o1 = (errs[0] / errs[1]).log2();
+        let o2 = (errs[1] / errs[2]).log2();
+        assert!(errs[2] < 5e-6, "{errs:?}");
+        assert!(o1 > 1.6 && o2 > 1.6, "observed orders {o1} {o2} ({errs:?})");
+    }
+
+    /// With the muscles made negligible (F_iso = 1e-9 N) the forearm is a pendulum
+    /// about the elbow: E = I theta'^2 / 2 - m g . c_G(theta) is conserved.
+    #[test]
+    fn pendulum_conserves_energy() {
+        let text = ARM26_OSIM
+            .split("<max_isometric_force>")
+            .enumerate()
+            .map(|(i, part)| {
+                if i == 0 {
+                    part.to_string()
+                } else {
+                    let end = part.find('<').unwrap();
+                    format!("<max_isometric_force>1e-9{}", &part[end..])
+                }
+            })
+            .collect::<String>();
+        let mut m = Arm26Model::from_osim_str(&text).unwrap();
+        m.tolerances.rtol = 1e-9;
+        m.tolerances.atol = [1e-10; 4];
+        let f = m.forearm.clone();
+        let energy = |s: &State| {
+            let x = f.transform(s.theta);
+            let c = x.r * f.com_rel_b;
+            0.5 * f.inertia_axis * s.theta_dot * s.theta_dot - f.mass * f.gravity.dot(&c)
+        };
+        let mut s = m.equilibrate(1.2, 0.0, &[0.01; 6]).unwrap();
+        let e0 = energy(&s);
+        let u = Inputs {
+            tau_robot: 0.0,
+            excitation: [0.01; 6],
+        };
+        let mut min_theta = s.theta;
+        for _ in 0..200 {
+            m.advance(&mut s, 0.01, &u).unwrap();
+            min_theta = min_theta.min(s.theta);
+            assert!((energy(&s) - e0).abs() < 1e-6 * e0.abs().max(1.0), "{} vs {e0}", energy(&s));
+        }
+        // It swung through the bottom to the other side (no joint clamp).
+        assert!(min_theta < -1.0, "{min_theta}");
+    }
+
+    #[test]
+    fn range_flag_and_bad_inputs() {
+        let m = Arm26Model::default();
+        let u = Inputs {
+            tau_robot: 0.0,
+            excitation: [0.01; 6],
+        };
+        let s = m.equilibrate(2.4, 0.0, &[0.01; 6]).unwrap();
+        assert!(m.outputs(&s, &u).out_of_range);
+        let s = m.equilibrate(1.0, 0.0, &[0.01; 6]).unwrap();
+        assert!(!m.outputs(&s, &u).out_of_range);
+        let mut s2 = s;
+        assert!(matches!(m.advance(&mut s2, 0.0, &u), Err(Error::Input(_))));
+        assert!(matches!(m.advance(&mut s2, f64::NAN, &u), Err(Error::Input(_))));
+        let bad = Inputs {
+            tau_robot: f64::INFINITY,
+            ..u
+        };
+        assert!(matches!(m.advance(&mut s2, 1e-3, &bad), Err(Error::Input(_))));
+        // (Debug text: the unset geometry cache holds NaN, which is != itself.)
+        assert_eq!(format!("{s2:?}"), format!("{s:?}"), "a rejected call leaves the state untouched");
+        assert!(m.equilibrate(f64::NAN, 0.0, &[0.01; 6]).is_err());
+    }
+
+    /// OpenSim's moment arm is the force-based one; it equals -dL/dtheta where the
+    /// path is a true taut string: straight paths (BIClong, BICshort: their only wrap
+    /// is fixed on the upper arm) and TRIlong, whose tangent points OpenSim refines to
+    /// 0.1 degree (several wraps). Single-wrap paths (TRIlat, TRImed, BRA on the TRI
+    /// cylinder) keep OpenSim's unrefined tangent points, so the two differ there by up
+    /// to 1e-4 m (this is OpenSim's behaviour, reproduced; see the fidelity test).
+    #[test]
+    fn moment_arm_is_minus_dl_dtheta_away_from_jumps() {
+        let m = Arm26Model::default();
+        let mut worst = [0.0f64; N_MUSCLES];
+        for th in [0.3, 0.9, 1.4, 1.9, 2.3] {
+            let h = 1e-6;
+            let g = m.path_geometry(th);
+            let gp = m.path_geometry(th + h);
+            let gm = m.path_geometry(th - h);
+            for i in 0..N_MUSCLES {
+                let d = -(gp[i].length - gm[i].length) / (2.0 * h);
+                worst[i] = worst[i].max((g[i].moment_arm - d).abs());
+            }
+        }
+        assert!(worst[3] < 1e-8 && worst[4] < 1e-8, "{worst:?}");
+        assert!(worst[0] < 2e-5, "{worst:?}");
+        assert!(worst.iter().all(|w| *w < 1e-4), "{worst:?}");
+        // Flexors have positive moment arms, extensors negative (OpenSim's sign).
+        let g = m.path_geometry(1.0);
+        assert!(g[0].moment_arm < 0.0 && g[3].moment_arm > 0.0 && g[5].moment_arm > 0.0);
+    }
+
+    #[test]
+    fn robot_pd_tracks_and_human_torque_is_reported() {
+        let m = Arm26Model::default();
+        let mut s = m.equilibrate(0.2, 0.0, &[0.02, 0.02, 0.02, 0.1, 0.1, 0.1]).unwrap();
+        let mut worst: f64 = 0.0;
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let u = pd_inputs(t, &s);
+            let o = m.advance(&mut s, 1e-3, &u).unwrap();
+            let tau: f64 = (0..N_MUSCLES).map(|i| o.moment_arm[i] * o.tendon_force[i]).sum();
+            assert!((tau - o.tau_human).abs() < 1e-12);
+            if t > 1.0 {
+                let w = s.time + 1.5 * std::f64::consts::PI;
+                worst = worst.max((1.57 * w.sin() + 1.5 - s.theta).abs());
+            }
+        }
+        assert!(worst < 0.2, "{worst}");
+    }
 }

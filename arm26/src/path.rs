@@ -31,6 +31,8 @@ use crate::wrap::{PlacedWrap, WrapAction, WrapResult};
 pub const MAX_PATH: usize = 32;
 /// Most wraps per path.
 pub const MAX_WRAPS: usize = 4;
+/// Most path points (before wrapping) per path.
+pub const MAX_POINTS: usize = 16;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Entry {
@@ -75,6 +77,8 @@ pub struct MusclePath {
     /// Memo of wraps of segments joining two fixed path points, which do not depend
     /// on theta: index [wrap][i][j] for points i, j.
     fixed_memo: Vec<Option<(WrapAction, Option<WrapResult>)>>,
+    /// Distances between fixed path points i, j (index i * np + j).
+    fixed_len: Vec<f64>,
 }
 
 /// Length and moment arm of one path at one angle.
@@ -123,9 +127,12 @@ impl MusclePath {
         held: &dyn Fn(&str) -> Option<f64>,
     ) -> Result<Self, Error> {
         let fore = &kin.forearm;
-        if muscle.points.len() + 2 * muscle.wraps.len() > MAX_PATH || muscle.wraps.len() > MAX_WRAPS {
+        if muscle.points.len() > MAX_POINTS
+            || muscle.points.len() + 2 * muscle.wraps.len() > MAX_PATH
+            || muscle.wraps.len() > MAX_WRAPS
+        {
             return Err(Error::Unsupported(format!(
-                "muscle `{}`: more than {MAX_PATH} path entries or {MAX_WRAPS} wraps",
+                "muscle `{}`: more than {MAX_POINTS} points, {MAX_PATH} path entries or {MAX_WRAPS} wraps",
                 muscle.name
             )));
         }
@@ -185,8 +192,17 @@ impl MusclePath {
                 }
             }
         }
+        let mut fixed_len = vec![f64::NAN; np * np];
+        for i in 0..np {
+            for j in 0..np {
+                if !points[i].moving && !points[j].moving {
+                    fixed_len[i * np + j] = (points[i].loc - points[j].loc).norm();
+                }
+            }
+        }
         Ok(MusclePath {
             name: muscle.name.clone(),
+            fixed_len,
             points,
             wraps: wdefs,
             fixed_memo,
@@ -197,8 +213,8 @@ impl MusclePath {
     pub fn eval(&self, theta: f64, x_gb: &Transform, fore: &Forearm, objects: &[PlacedWrap]) -> PathState {
         let np = self.points.len();
         let nw = self.wraps.len();
-        let mut loc = [Vec3::zeros(); MAX_PATH];
-        let mut active = [false; MAX_PATH];
+        let mut loc = [Vec3::zeros(); MAX_POINTS];
+        let mut active = [false; MAX_POINTS];
         for (i, p) in self.points.iter().enumerate() {
             loc[i] = if p.moving { x_gb.apply(&p.loc) } else { p.loc };
             active[i] = match p.activity {
@@ -245,6 +261,11 @@ impl MusclePath {
                             l += ws[k as usize].wrap_length;
                         }
                     }
+                    (None, None, _) => {
+                        let (Entry::Point(x), Entry::Point(y)) = (a, b) else { unreachable!() };
+                        let d = self.fixed_len[x as usize * np + y as usize];
+                        l += if d.is_nan() { (pos(a, ws) - pos(b, ws)).norm() } else { d };
+                    }
                     _ => l += (pos(a, ws) - pos(b, ws)).norm(),
                 }
             }
@@ -253,9 +274,16 @@ impl MusclePath {
 
         // Passes after the first recompute identical segments (the other wraps did not
         // move the points): remember each wrap's results for this evaluation.
-        const MEMO: usize = 8;
+        const MEMO: usize = 6;
         type Memo = (Vec3, Vec3, WrapAction, Option<WrapResult>);
-        let mut memo: [[Option<Memo>; MEMO]; MAX_WRAPS] = [[None; MEMO]; MAX_WRAPS];
+        // Initialized only for paths with several wraps (a single wrap makes one pass).
+        let mut memo_store: [[Option<Memo>; MEMO]; MAX_WRAPS];
+        let mut memo = if nw > 1 {
+            memo_store = [[None; MEMO]; MAX_WRAPS];
+            Some(&mut memo_store)
+        } else {
+            None
+        };
         let mut memo_n = [0usize; MAX_WRAPS];
         if nw > 0 {
             let mut order = [0usize; MAX_WRAPS];
@@ -304,22 +332,25 @@ impl MusclePath {
                             {
                                 self.fixed_memo[(k * np + x as usize) * np + y as usize].unwrap()
                             }
-                            _ => {
-                                let hit = memo[k][..memo_n[k].min(MEMO)]
-                                    .iter()
-                                    .flatten()
-                                    .find(|m| m.0 == a1 && m.1 == a2)
-                                    .map(|m| (m.2, m.3));
-                                match hit {
-                                    Some(h) => h,
-                                    None => {
-                                        let r = obj.wrap_segment(&a1, &a2, wd.method, nw == 1);
-                                        memo[k][memo_n[k] % MEMO] = Some((a1, a2, r.0, r.1));
-                                        memo_n[k] += 1;
-                                        r
+                            _ => match memo.as_deref_mut() {
+                                None => obj.wrap_segment(&a1, &a2, wd.method, true),
+                                Some(memo) => {
+                                    let hit = memo[k][..memo_n[k].min(MEMO)]
+                                        .iter()
+                                        .flatten()
+                                        .find(|m| m.0 == a1 && m.1 == a2)
+                                        .map(|m| (m.2, m.3));
+                                    match hit {
+                                        Some(h) => h,
+                                        None => {
+                                            let r = obj.wrap_segment(&a1, &a2, wd.method, nw == 1);
+                                            memo[k][memo_n[k] % MEMO] = Some((a1, a2, r.0, r.1));
+                                            memo_n[k] += 1;
+                                            r
+                                        }
                                     }
                                 }
-                            }
+                            },
                         };
                         result[i] = action;
                         match (action, res) {
@@ -388,3 +419,4 @@ impl MusclePath {
         }
     }
 }
+

@@ -229,17 +229,14 @@ fn spiral_path(
     r2: &mut Vec3,
     radius: f64,
 ) -> f64 {
-    let p0 = Vec3::new(0.0, 0.0, -1.0);
-    let dn = Vec3::new(0.0, 0.0, 1.0);
     let sense = if long_wrap { -1.0 } else { 1.0 };
     let mut iterations = 0;
     loop {
-        let (r1a, _) = closest_point_on_line(r1, &p0, &dn);
-        let (r2a, _) = closest_point_on_line(r2, &p0, &dn);
-        let axial = (r2a - r1a).dot(&dn);
-        let uu = *r1 - r1a;
-        let vv = *r2 - r2a;
-        let mut theta = uu.cross(&vv).dot(&dn).atan2(uu.dot(&vv));
+        // The axis is the z axis: the closest axis points are (0, 0, z), the radial
+        // vectors have no z component.
+        let axial = r2.z - r1.z;
+        let (ux, uy, vx, vy) = (r1.x, r1.y, r2.x, r2.y);
+        let mut theta = (ux * vy - uy * vx).atan2(ux * vx + uy * vy);
         if long_wrap {
             theta = 2.0 * std::f64::consts::PI - theta;
         }
@@ -259,10 +256,10 @@ fn spiral_path(
         };
         let t = 1.0 / n as f64;
         let w1 = spiral(t, r1);
-        let adj1 = adjust_tangent_point(p1, &dn, r1, &w1);
+        let adj1 = adjust_tangent_point(p1, r1, &w1);
         // As in OpenSim, the second sample uses r1 as just adjusted.
         let w2 = spiral(1.0 - t, r1);
-        let adj2 = adjust_tangent_point(p2, &dn, r2, &w2);
+        let adj2 = adjust_tangent_point(p2, r2, &w2);
         if adj1 || adj2 {
             iterations += 1;
             continue;
@@ -273,14 +270,16 @@ fn spiral_path(
 
 /// `WrapCylinder::_adjust_tangent_point`: slides r1 along the axis when the line
 /// pt1-r1 and the helix start differ in slope by more than the threshold.
-fn adjust_tangent_point(pt1: &Vec3, dn: &Vec3, r1: &mut Vec3, w1: &Vec3) -> bool {
+fn adjust_tangent_point(pt1: &Vec3, r1: &mut Vec3, w1: &Vec3) -> bool {
+    // Angles of p1 -> r1 and r1 -> w1 with the axis (z).
     let (pr, _) = normalize_or_zero(&(*r1 - pt1));
     let (rw, _) = normalize_or_zero(&(w1 - *r1));
-    let alpha = pr.dot(dn).acos();
-    let omega = rw.dot(dn).acos();
+    let alpha = pr.z.acos();
+    let omega = rw.z.acos();
     if (alpha - omega).abs() > TANGENCY_THRESHOLD {
-        let (p1a, _) = closest_point_on_line(pt1, r1, dn);
-        let (w1a, _) = closest_point_on_line(w1, r1, dn);
+        // Intersect the line p1-w1 with the surface line through r1 along the axis.
+        let p1a = Vec3::new(r1.x, r1.y, pt1.z);
+        let w1a = Vec3::new(r1.x, r1.y, w1.z);
         if let Some((_, _, p1aw1a_int, _)) = intersect_lines(pt1, w1, &p1a, &w1a) {
             *r1 += (p1aw1a_int - *r1) * 1.5;
         } else {
