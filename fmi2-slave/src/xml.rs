@@ -1,7 +1,12 @@
 //! `modelDescription.xml` generated from the model's variable table and [`ModelInfo`],
 //! written with the `fmi-schema` crate.
 //!
-//! Two things fmi-schema 0.8 cannot express, and what is done instead:
+//! Four things fmi-schema 0.8 cannot express, and what is done instead:
+//! - it always writes `<Derivatives>` (and the other ModelStructure lists), also when
+//!   empty, which the schema forbids: empty lists are removed from the text;
+//! - it writes the children of `fmiModelDescription` out of the schema's order
+//!   (UnitDefinitions and TypeDefinitions after LogCategories and DefaultExperiment):
+//!   those four elements are serialized separately and inserted in the standard's order;
 //! - a `ScalarVariable`'s `<Real>` has no `unit` attribute there: every Real variable
 //!   with a unit refers to a `SimpleType` (its `declared_type`, or one generated per unit
 //!   and named after the unit's quantity, e.g. `Torque`) that carries the unit, which
@@ -249,8 +254,40 @@ pub fn model_description<M: Model>() -> Result<s::Fmi2ModelDescription, Vec<Stri
 /// `modelDescription.xml` of model `M` as text (UTF-8, indented, newline-terminated),
 /// or every problem that prevents writing it.
 pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
-    let md = model_description::<M>()?;
-    let flat = fmi_schema::serialize(&md, false).map_err(|e| vec![e.to_string()])?;
+    let mut md = model_description::<M>()?;
+    // fmi-schema 0.8 writes UnitDefinitions and TypeDefinitions after LogCategories and
+    // DefaultExperiment, but the FMI 2.0 schema wants UnitDefinitions, TypeDefinitions,
+    // LogCategories, DefaultExperiment in that order (fmpy's validation rejects the
+    // other). So those four are serialized on their own and put back, in the standard's
+    // order, just before ModelVariables.
+    let err = |e: fmi_schema::Error| vec![e.to_string()];
+    let mut middle = String::new();
+    if let Some(u) = md.unit_definitions.take() {
+        middle += &fmi_schema::serialize(&u, true).map_err(err)?;
+    }
+    if let Some(t) = md.type_definitions.take() {
+        middle += &fmi_schema::serialize(&t, true).map_err(err)?;
+    }
+    if let Some(l) = md.log_categories.take() {
+        middle += &fmi_schema::serialize(&l, true).map_err(err)?;
+    }
+    if let Some(d) = md.default_experiment.take() {
+        middle += &fmi_schema::serialize(&d, true).map_err(err)?;
+    }
+    let mut flat = fmi_schema::serialize(&md, false).map_err(err)?;
+    // Attribute values are escaped, so the first "<ModelVariables" is the element.
+    let at = flat
+        .find("<ModelVariables")
+        .ok_or_else(|| vec!["fmi-schema wrote no ModelVariables".to_string()])?;
+    flat.insert_str(at, &middle);
+    // ModelStructure's lists are always written, but the schema requires at least one
+    // Unknown in each list that is present: drop the empty ones (a co-simulation FMU
+    // without continuous states has no Derivatives).
+    for list in ["Outputs", "Derivatives", "InitialUnknowns"] {
+        flat = flat
+            .replace(&format!("<{list}/>"), "")
+            .replace(&format!("<{list}></{list}>"), "");
+    }
     let flat = flat.replace(
         &format!(" dependencies=\"{NO_DEPENDENCIES}\""),
         " dependencies=\"\"",

@@ -193,3 +193,32 @@ fn generation_is_deterministic() {
 fn print() {
     print!("{}", model_description_xml::<Oscillator>().unwrap());
 }
+
+#[test]
+fn top_level_elements_follow_the_fmi2_schema_order() {
+    let (xml, _) = parsed();
+    let order = [
+        "<CoSimulation",
+        "<UnitDefinitions>",
+        "<TypeDefinitions>",
+        "<LogCategories>",
+        "<DefaultExperiment",
+        "<ModelVariables>",
+        "<ModelStructure>",
+    ];
+    let pos: Vec<usize> = order
+        .iter()
+        .map(|tag| xml.find(tag).unwrap_or_else(|| panic!("{tag} missing")))
+        .collect();
+    assert!(pos.windows(2).all(|w| w[0] < w[1]), "{order:?} at {pos:?}");
+}
+
+#[test]
+fn no_empty_model_structure_lists() {
+    let (xml, md) = parsed();
+    assert!(md.model_structure.derivatives.unknowns.is_empty());
+    assert!(
+        !xml.contains("<Derivatives"),
+        "empty Derivatives must not be written"
+    );
+}
