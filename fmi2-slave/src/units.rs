@@ -1,6 +1,7 @@
 //! Units the framework can declare in `UnitDefinitions`, with their SI base-unit
 //! exponents. A variable's `unit` must be one of these names (the table check says so
-//! otherwise); only the units a model uses are written to its XML.
+//! otherwise). Every XML declares the project's base set [`ALWAYS_DECLARED`] plus any
+//! other unit its variables use.
 
 /// SI base-unit exponents of one unit (FMI 2.0 `BaseUnit`), plus a quantity name used for
 /// the generated `SimpleType` of variables that give a unit but no declared type.
@@ -61,6 +62,10 @@ pub const UNITS: &[UnitDef] = &[
     u("rad/s2", 0, 0, -2, 1, "AngularAcceleration"),
 ];
 
+/// Units declared in every model description, used or not: the quantities of the
+/// elbow models (issue 2 asks for these in both FMUs).
+pub const ALWAYS_DECLARED: &[&str] = &["rad", "rad/s", "rad/s2", "N.m", "kg", "m", "kg.m2", "s"];
+
 /// The definition of a unit by name.
 pub fn lookup(name: &str) -> Option<&'static UnitDef> {
     UNITS.iter().find(|d| d.name == name)
@@ -77,6 +82,9 @@ mod tests {
             assert_eq!(lookup(d.name), Some(d));
         }
         assert_eq!(lookup("furlong"), None);
+        for u in ALWAYS_DECLARED {
+            assert!(lookup(u).is_some(), "{u}");
+        }
     }
 
     #[test]

@@ -49,7 +49,11 @@ pub fn model_description<M: Model>() -> Result<s::Fmi2ModelDescription, Vec<Stri
     let mut problems = Vec::new();
 
     // Units used, in a stable order, and simple types (name -> unit).
-    let mut used_units: BTreeMap<&str, &units::UnitDef> = BTreeMap::new();
+    let mut used_units: BTreeMap<&str, &units::UnitDef> = units::ALWAYS_DECLARED
+        .iter()
+        .filter_map(|u| units::lookup(u))
+        .map(|d| (d.name, d))
+        .collect();
     let mut simple_types: BTreeMap<String, (Option<&str>, Option<&str>)> = BTreeMap::new();
     for v in vars {
         if let Some(u) = v.unit {

@@ -113,10 +113,13 @@ fn units_and_types_carry_the_units() {
         .iter()
         .map(|u| u.name.as_str())
         .collect();
-    for u in ["kg", "m", "m/s", "m/s2", "N", "N/m", "N.s/m", "rad/s"] {
-        assert!(units.contains(&u), "{u} missing from {units:?}");
+    // The units used, plus the project's base set declared in every FMU.
+    let used = ["kg", "m", "m/s", "m/s2", "N", "N/m", "N.s/m", "rad/s"];
+    let base = ["rad", "rad/s", "rad/s2", "N.m", "kg", "m", "kg.m2", "s"];
+    for u in used.iter().chain(&base) {
+        assert!(units.contains(u), "{u} missing from {units:?}");
     }
-    assert_eq!(units.len(), 8, "only the units used: {units:?}");
+    assert_eq!(units.len(), 13, "nothing else: {units:?}");
     let types = &md.type_definitions.as_ref().unwrap().types;
     let position = types.iter().find(|t| t.name == "Position").unwrap();
     match &position.elem {
