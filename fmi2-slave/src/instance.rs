@@ -366,6 +366,15 @@ impl<M: Model> Instance<M> {
         Ok(out)
     }
 
+    /// The C API passes one count for both arrays; the safe API checks they agree.
+    fn same_length(&mut self, f: Function, nvr: usize, nvalues: usize) -> Result<(), fmi2Status> {
+        if nvr == nvalues {
+            Ok(())
+        } else {
+            Err(self.fail(f, &format!("{nvr} value references but {nvalues} values")))
+        }
+    }
+
     /// Recomputes outputs if anything changed since the last computation.
     fn refresh(&mut self, f: Function) -> Result<(), fmi2Status> {
         if !self.dirty || self.state == State::ERROR {
@@ -396,6 +405,9 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
+        if let Err(s) = self.same_length(Function::GetReal, vrs.len(), out.len()) {
+            return s;
+        }
         match self.get_values(Function::GetReal, vrs, VarType::Real) {
             Ok(vals) => {
                 for (o, v) in out.iter_mut().zip(vals) {
@@ -411,6 +423,9 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetInteger.
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+        if let Err(s) = self.same_length(Function::GetInteger, vrs.len(), out.len()) {
+            return s;
+        }
         match self.get_values(Function::GetInteger, vrs, VarType::Integer) {
             Ok(vals) => {
                 for (o, v) in out.iter_mut().zip(vals) {
@@ -426,6 +441,9 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetBoolean (fmi2True/fmi2False).
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+        if let Err(s) = self.same_length(Function::GetBoolean, vrs.len(), out.len()) {
+            return s;
+        }
         match self.get_values(Function::GetBoolean, vrs, VarType::Boolean) {
             Ok(vals) => {
                 for (o, v) in out.iter_mut().zip(vals) {
@@ -518,24 +536,36 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+        if let Err(s) = self.same_length(Function::SetReal, vrs.len(), values.len()) {
+            return s;
+        }
         let vals = values.iter().map(|&x| Value::Real(x)).collect();
         self.set_values(Function::SetReal, vrs, VarType::Real, vals)
     }
 
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        if let Err(s) = self.same_length(Function::SetInteger, vrs.len(), values.len()) {
+            return s;
+        }
         let vals = values.iter().map(|&x| Value::Integer(x)).collect();
         self.set_values(Function::SetInteger, vrs, VarType::Integer, vals)
     }
 
     /// fmi2SetBoolean (any non-zero value is true).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        if let Err(s) = self.same_length(Function::SetBoolean, vrs.len(), values.len()) {
+            return s;
+        }
         let vals = values.iter().map(|&x| Value::Boolean(x != 0)).collect();
         self.set_values(Function::SetBoolean, vrs, VarType::Boolean, vals)
     }
 
     /// fmi2SetString; `None` stands for a null `fmi2String` (refused).
     pub fn set_string(&mut self, vrs: &[u32], values: &[Option<String>]) -> fmi2Status {
+        if let Err(s) = self.same_length(Function::SetString, vrs.len(), values.len()) {
+            return s;
+        }
         let f = Function::SetString;
         let mut vals = Vec::with_capacity(values.len());
         for (k, v) in values.iter().enumerate() {

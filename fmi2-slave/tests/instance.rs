@@ -257,3 +257,16 @@ fn model_failures_map_to_status_and_state() {
         }
     }
 }
+
+#[test]
+fn safe_api_refuses_mismatched_lengths() {
+    let r = Records::default();
+    let mut i = osc(&r);
+    init(&mut i);
+    let mut out = [0.0; 1];
+    assert_eq!(i.get_real(&[vr("body.x"), vr("body.v")], &mut out), E);
+    assert!(has(&r, E, "fmi2GetReal: 2 value references but 1 values"));
+    i.reset();
+    assert_eq!(i.set_real(&[vr("force")], &[1.0, 2.0]), E);
+    assert!(has(&r, E, "fmi2SetReal: 1 value references but 2 values"));
+}
