@@ -370,10 +370,13 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
             context: c.clone(),
             message: m,
         })?;
+        let is_table = matches!(kind, crate::scenario::SignalKind::Table { .. });
         let signal = Signal::build(&kind, tv.var_type, &scenario.base_dir).map_err(|m| {
-            Error::WrongType {
-                context: c.clone(),
-                message: format!("{}: {m}", full(to)),
+            if is_table && tv.var_type.exchange_type() == VarType::Real {
+                // The table itself could not be read.
+                Error::Invalid { context: c.clone(), message: m }
+            } else {
+                Error::WrongType { context: c.clone(), message: format!("{}: {m}", full(to)) }
             }
         })?;
         if let Some(prev) = driven.insert(to, format!("source {target:?}")) {
