@@ -42,7 +42,10 @@ fn excitation(t: f64) -> [f64; 6] {
 }
 
 fn main() {
-    let secs: f64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(10.0);
+    let secs: f64 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(10.0);
     let model = Arm26Model::default();
     let mut s = model.equilibrate(0.2, 0.0, &excitation(0.0)).unwrap();
     let dt = 1e-3;
@@ -68,9 +71,17 @@ fn main() {
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let med = times[n / 2];
     let p90 = times[n * 9 / 10];
-    println!("arm26 rust: {n} steps of 1 ms: median {:.2} us, mean {:.2} us, p90 {:.2} us", med * 1e6, mean * 1e6, p90 * 1e6);
+    println!(
+        "arm26 rust: {n} steps of 1 ms: median {:.2} us, mean {:.2} us, p90 {:.2} us",
+        med * 1e6,
+        mean * 1e6,
+        p90 * 1e6
+    );
     println!("arm26 rust: heap allocations during the steps: {allocs}");
-    println!("arm26 rust: integrator steps accepted {} rejected {}", s.stats.accepted, s.stats.rejected);
+    println!(
+        "arm26 rust: integrator steps accepted {} rejected {}",
+        s.stats.accepted, s.stats.rejected
+    );
     println!("arm26 rust: final theta {:.6} rad", s.theta);
     println!("RUST_MEDIAN_US={:.4}", med * 1e6);
     println!("RUST_ALLOCS={allocs}");

@@ -42,7 +42,8 @@ fn run() -> Result<(), String> {
         return Err("usage: replay geometry|sim IN.csv OUT.csv [--theta0 X] [--pd KP KD]".into());
     }
     let model = Arm26Model::default();
-    let mut out = std::io::BufWriter::new(std::fs::File::create(&args[3]).map_err(|e| e.to_string())?);
+    let mut out =
+        std::io::BufWriter::new(std::fs::File::create(&args[3]).map_err(|e| e.to_string())?);
     let names = model.muscle_names();
     match args[1].as_str() {
         "geometry" => {
@@ -92,7 +93,9 @@ fn run() -> Result<(), String> {
                 return Err("inputs: need >= 2 rows of t, tau_robot, 6 excitations".into());
             }
             let a0: [f64; N_MUSCLES] = std::array::from_fn(|k| rows[0][2 + k]);
-            let mut s = model.equilibrate(theta0, 0.0, &a0).map_err(|e| e.to_string())?;
+            let mut s = model
+                .equilibrate(theta0, 0.0, &a0)
+                .map_err(|e| e.to_string())?;
             s.time = rows[0][0];
             write!(out, "t,theta,theta_dot,tau_human,tau_robot").unwrap();
             for q in ["a", "lm", "ft", "r", "lmt"] {
@@ -101,10 +104,23 @@ fn run() -> Result<(), String> {
                 }
             }
             writeln!(out).unwrap();
-            let write_row = |out: &mut std::io::BufWriter<std::fs::File>, t: f64, o: &arm26::Outputs, tr: f64| {
-                write!(out, "{t:.10},{:.17e},{:.17e},{:.17e},{:.17e}", o.theta, o.theta_dot, o.tau_human, tr)
-                    .unwrap();
-                for arr in [&o.activation, &o.fiber_length, &o.tendon_force, &o.moment_arm, &o.mt_length] {
+            let write_row = |out: &mut std::io::BufWriter<std::fs::File>,
+                             t: f64,
+                             o: &arm26::Outputs,
+                             tr: f64| {
+                write!(
+                    out,
+                    "{t:.10},{:.17e},{:.17e},{:.17e},{:.17e}",
+                    o.theta, o.theta_dot, o.tau_human, tr
+                )
+                .unwrap();
+                for arr in [
+                    &o.activation,
+                    &o.fiber_length,
+                    &o.tendon_force,
+                    &o.moment_arm,
+                    &o.mt_length,
+                ] {
                     for v in arr.iter() {
                         write!(out, ",{v:.17e}").unwrap();
                     }
@@ -128,7 +144,9 @@ fn run() -> Result<(), String> {
                     let o = model.outputs(&s, &u);
                     write_row(&mut out, t, &o, tau);
                 }
-                let o = model.advance(&mut s, t1 - t, &u).map_err(|e| e.to_string())?;
+                let o = model
+                    .advance(&mut s, t1 - t, &u)
+                    .map_err(|e| e.to_string())?;
                 write_row(&mut out, t1, &o, tau);
             }
         }

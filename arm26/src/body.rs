@@ -68,7 +68,11 @@ fn frame_transform(f: &FrameData) -> Transform {
 /// The transform X_PC of a held joint at coordinate values `q` (by name), for the
 /// function-based spatial transform of a `CustomJoint`. Rotations are composed
 /// body-fixed in file order; translations are along their axes in the parent frame.
-fn held_joint_transform(kind: &JointKind, q: &dyn Fn(&str) -> f64, jname: &str) -> Result<Transform, Error> {
+fn held_joint_transform(
+    kind: &JointKind,
+    q: &dyn Fn(&str) -> f64,
+    jname: &str,
+) -> Result<Transform, Error> {
     match kind {
         JointKind::Weld => Ok(Transform::identity()),
         JointKind::Custom(axes) => {
@@ -84,12 +88,12 @@ fn held_joint_transform(kind: &JointKind, q: &dyn Fn(&str) -> f64, jname: &str) 
                 )));
             }
             let mut r = Mat3::identity();
-            for i in 0..3 {
-                r *= rot_axis(&axes[i].axis.normalize(), val(i));
+            for (i, ax) in axes.iter().enumerate().take(3) {
+                r *= rot_axis(&ax.axis.normalize(), val(i));
             }
             let mut t = Vec3::zeros();
-            for i in 3..6 {
-                t += axes[i].axis.normalize() * val(i);
+            for (i, ax) in axes.iter().enumerate().skip(3) {
+                t += ax.axis.normalize() * val(i);
             }
             Ok(Transform { r, t })
         }
@@ -123,7 +127,11 @@ impl Kinematics {
             .iter()
             .find(|j| j.coordinates.iter().any(|c| c.name == coordinate))
             .ok_or_else(|| Error::Model(format!("no joint has coordinate `{coordinate}`")))?;
-        let coord = elbow.coordinates.iter().find(|c| c.name == coordinate).unwrap();
+        let coord = elbow
+            .coordinates
+            .iter()
+            .find(|c| c.name == coordinate)
+            .unwrap();
         let axes = match &elbow.kind {
             JointKind::Custom(a) => a,
             JointKind::Weld => {
@@ -136,7 +144,14 @@ impl Kinematics {
         let mut intercept = 0.0;
         for (i, ax) in axes.iter().enumerate() {
             match (&ax.coordinate, &ax.function, i) {
-                (Some(c), AxisFunction::Linear { slope: s, intercept: b }, 0) if c == coordinate => {
+                (
+                    Some(c),
+                    AxisFunction::Linear {
+                        slope: s,
+                        intercept: b,
+                    },
+                    0,
+                ) if c == coordinate => {
                     slope = *s;
                     intercept = *b;
                 }
@@ -154,7 +169,8 @@ impl Kinematics {
             return Err(Error::Model(format!("joint `{}`: zero slope", elbow.name)));
         }
         // Walk the tree from ground, holding every joint but the elbow.
-        let mut fixed: Vec<(String, Transform)> = vec![("ground".to_string(), Transform::identity())];
+        let mut fixed: Vec<(String, Transform)> =
+            vec![("ground".to_string(), Transform::identity())];
         let mut progressed = true;
         while progressed {
             progressed = false;
@@ -177,9 +193,16 @@ impl Kinematics {
             .iter()
             .find(|(n, _)| *n == elbow.parent.body)
             .ok_or_else(|| {
-                Error::Model(format!("elbow parent body `{}` not connected to ground", elbow.parent.body))
+                Error::Model(format!(
+                    "elbow parent body `{}` not connected to ground",
+                    elbow.parent.body
+                ))
             })?;
-        if model.joints.iter().any(|j| j.parent.body == elbow.child.body) {
+        if model
+            .joints
+            .iter()
+            .any(|j| j.parent.body == elbow.child.body)
+        {
             return Err(Error::Unsupported(format!(
                 "bodies attached below `{}` (only one moving body)",
                 elbow.child.body
@@ -199,8 +222,9 @@ impl Kinematics {
         let com_rel_b = body.mass_center - x_bc.t;
         let i = &body.inertia;
         let icm = Mat3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]);
-        let inertia_axis =
-            slope * slope * (axis_b.dot(&(icm * axis_b)) + body.mass * axis_b.cross(&com_rel_b).norm_squared());
+        let inertia_axis = slope
+            * slope
+            * (axis_b.dot(&(icm * axis_b)) + body.mass * axis_b.cross(&com_rel_b).norm_squared());
         Ok(Kinematics {
             fixed,
             forearm: Forearm {
@@ -277,7 +301,10 @@ mod tests {
         assert!(f.gravity_torque(&x0).abs() < 0.1);
         let x90 = f.transform(std::f64::consts::FRAC_PI_2);
         let tg = f.gravity_torque(&x90);
-        assert!((tg + f.mass * 9.8066 * d).abs() < 0.05 * f.mass * 9.8066 * d, "{tg}");
+        assert!(
+            (tg + f.mass * 9.8066 * d).abs() < 0.05 * f.mass * 9.8066 * d,
+            "{tg}"
+        );
         // The axis point stays fixed under rotation.
         let o_b = k.forearm.x_cb.inverse().t;
         let _ = o_b;
@@ -287,6 +314,9 @@ mod tests {
     #[test]
     fn unknown_coordinate_is_an_error() {
         let m = OsimModel::parse(ARM26_OSIM).unwrap();
-        assert!(Kinematics::new(&m, "knee").unwrap_err().to_string().contains("knee"));
+        assert!(Kinematics::new(&m, "knee")
+            .unwrap_err()
+            .to_string()
+            .contains("knee"));
     }
 }

@@ -63,7 +63,10 @@ impl Transform {
     /// X_BA.
     pub fn inverse(&self) -> Transform {
         let rt = self.r.transpose();
-        Transform { r: rt, t: -(rt * self.t) }
+        Transform {
+            r: rt,
+            t: -(rt * self.t),
+        }
     }
 }
 
@@ -78,7 +81,8 @@ mod tests {
         assert!((r.determinant() - 1.0).abs() < 1e-14);
         let rz = rot_axis(&Vec3::z(), std::f64::consts::FRAC_PI_2);
         assert!((rz * Vec3::x() - Vec3::y()).norm() < 1e-15);
-        let x = Transform::from_xyz_translation(&Vec3::new(0.1, 0.2, 0.3), &Vec3::new(1.0, 2.0, 3.0));
+        let x =
+            Transform::from_xyz_translation(&Vec3::new(0.1, 0.2, 0.3), &Vec3::new(1.0, 2.0, 3.0));
         let p = Vec3::new(-0.5, 0.7, 0.2);
         assert!((x.apply_inv(&x.apply(&p)) - p).norm() < 1e-15);
         assert!((x.compose(&x.inverse()).t).norm() < 1e-15);

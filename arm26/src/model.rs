@@ -20,7 +20,7 @@ use crate::body::{Forearm, Kinematics};
 use crate::error::Error;
 use crate::muscle::Thelen;
 use crate::osim::{OsimModel, ARM26_OSIM};
-use crate::path::{MusclePath, PathState};
+use crate::path::{MusclePath, PathState, WrapCache};
 use crate::wrap::PlacedWrap;
 use nalgebra::SVector;
 
@@ -54,6 +54,21 @@ pub struct State {
     /// [`Arm26Model::advance`] (the geometry depends on theta only, the inputs change
     /// between calls). Ignored unless its angle equals `theta` exactly.
     pub geometry: GeometryCache,
+    /// The integrator's Jacobian, reused over a few steps (see [`JacobianCache`]).
+    pub jacobian: JacobianCache,
+}
+
+/// How many steps a Jacobian is reused before it is rebuilt.
+pub const JACOBIAN_REUSE: u32 = 4;
+
+/// The Rosenbrock-W integrator's Jacobian approximation, kept between calls: being a
+/// W-method, the scheme keeps its order with a Jacobian a few steps old, so it is
+/// rebuilt every [`JACOBIAN_REUSE`] steps, or at once after a rejected step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JacobianCache {
+    jac: Jac,
+    age: u32,
+    valid: bool,
 }
 
 /// Musculotendon lengths, moment arms and gravity torque at one angle.
@@ -211,8 +226,12 @@ impl Arm26Model {
             let x = if w.body == kin.forearm.body {
                 kin.forearm.transform(0.0)
             } else {
-                *kin.fixed_transform(&w.body)
-                    .ok_or_else(|| Error::Model(format!("wrap object `{}`: unknown body `{}`", w.name, w.body)))?
+                *kin.fixed_transform(&w.body).ok_or_else(|| {
+                    Error::Model(format!(
+                        "wrap object `{}`: unknown body `{}`",
+                        w.name, w.body
+                    ))
+                })?
             };
             wraps.push(PlacedWrap::new(w, &x));
             wrap_bodies.push(w.body.clone());
@@ -256,7 +275,10 @@ impl Arm26Model {
     /// Musculotendon length and moment arm of every muscle at elbow angle `theta`.
     pub fn path_geometry(&self, theta: f64) -> [PathState; N_MUSCLES] {
         let x = self.forearm.transform(theta);
-        std::array::from_fn(|i| self.paths[i].eval(theta, &x, &self.forearm, &self.wraps))
+        let mut cache = WrapCache::default();
+        std::array::from_fn(|i| {
+            self.paths[i].eval(theta, &x, &self.forearm, &self.wraps, &mut cache)
+        })
     }
 
     /// A state at rest at (`theta`, `theta_dot`) with the given activations and the
@@ -269,13 +291,20 @@ impl Arm26Model {
         theta_dot: f64,
         activation: &[f64; N_MUSCLES],
     ) -> Result<State, Error> {
-        if !theta.is_finite() || !theta_dot.is_finite() || activation.iter().any(|a| !a.is_finite()) {
-            return Err(Error::Input("equilibrate: non-finite theta, theta_dot or activation".into()));
+        if !theta.is_finite() || !theta_dot.is_finite() || activation.iter().any(|a| !a.is_finite())
+        {
+            return Err(Error::Input(
+                "equilibrate: non-finite theta, theta_dot or activation".into(),
+            ));
         }
         let g = self.path_geometry(theta);
         let mut fiber_length = [0.0; N_MUSCLES];
         for i in 0..N_MUSCLES {
-            let (l, _) = self.muscles[i].equilibrium(activation[i], g[i].length, -g[i].moment_arm * theta_dot)?;
+            let (l, _) = self.muscles[i].equilibrium(
+                activation[i],
+                g[i].length,
+                -g[i].moment_arm * theta_dot,
+            )?;
             fiber_length[i] = l;
         }
         Ok(State {
@@ -287,6 +316,7 @@ impl Arm26Model {
             step_hint: 1e-4,
             stats: Stats::default(),
             geometry: GeometryCache::default(),
+            jacobian: JacobianCache::default(),
         })
     }
 
@@ -317,8 +347,9 @@ impl Arm26Model {
             tau_gravity: self.forearm.gravity_torque(&x),
             ..Default::default()
         };
+        let mut cache = WrapCache::default();
         for i in 0..N_MUSCLES {
-            let p = self.paths[i].eval(theta, &x, &self.forearm, &self.wraps);
+            let p = self.paths[i].eval(theta, &x, &self.forearm, &self.wraps, &mut cache);
             g.length[i] = p.length;
             g.moment_arm[i] = p.moment_arm;
         }
@@ -359,7 +390,11 @@ impl Arm26Model {
         out.theta_ddot = acc;
         out.tau_human = tau_h;
         out.tau_gravity = tau_g;
-        Eval { ydot, out, geometry: *g }
+        Eval {
+            ydot,
+            out,
+            geometry: *g,
+        }
     }
 
     /// Outputs at `state` under `inputs` (one evaluation of the model).
@@ -384,7 +419,9 @@ impl Arm26Model {
         let fa = &self.forearm;
         // d tau_g / d theta = s a . ((s a x c_G) x m g).
         let c_g = x.r * fa.com_rel_b;
-        let dtg = fa.slope * fa.axis_g.dot(&(fa.axis_g.cross(&c_g) * fa.slope).cross(&(fa.gravity * fa.mass)));
+        let dtg = fa.slope
+            * fa.axis_g
+                .dot(&(fa.axis_g.cross(&c_g) * fa.slope).cross(&(fa.gravity * fa.mass)));
         j.w_t = dtg / ia;
         for i in 0..N_MUSCLES {
             let m = &self.muscles[i];
@@ -467,10 +504,14 @@ impl Arm26Model {
     /// landing exactly on `state.time + h`, and returns the outputs there.
     pub fn advance(&self, state: &mut State, h: f64, inputs: &Inputs) -> Result<Outputs, Error> {
         if !(h > 0.0 && h.is_finite()) {
-            return Err(Error::Input(format!("advance: step {h} must be positive and finite")));
+            return Err(Error::Input(format!(
+                "advance: step {h} must be positive and finite"
+            )));
         }
         if !inputs.tau_robot.is_finite() || inputs.excitation.iter().any(|u| !u.is_finite()) {
-            return Err(Error::Input("advance: non-finite robot torque or excitation".into()));
+            return Err(Error::Input(
+                "advance: non-finite robot torque or excitation".into(),
+            ));
         }
         let tol = self.tolerances;
         let t_end = state.time + h;
@@ -484,23 +525,38 @@ impl Arm26Model {
         } else {
             self.eval(&y, inputs)
         };
-        let mut jac = self.jacobian(&y, inputs, &f0);
+        let mut cache = state.jacobian;
+        if !cache.valid || cache.age >= JACOBIAN_REUSE {
+            cache = JacobianCache {
+                jac: self.jacobian(&y, inputs, &f0),
+                age: 0,
+                valid: true,
+            };
+        }
         let mut steps = 0;
         let mut hint = hs;
         while t < t_end {
             steps += 1;
             if steps > tol.max_steps {
-                return Err(Error::Integration(format!("more than {} steps at t = {t}", tol.max_steps)));
+                return Err(Error::Integration(format!(
+                    "more than {} steps at t = {t}",
+                    tol.max_steps
+                )));
             }
             let last = t + hs >= t_end - 1e-12 * t_end.abs().max(1.0);
             let hh = if last { t_end - t } else { hs };
             let g = hh * d;
+            let jac = cache.jac;
             let k1 = Self::solve(&jac, g, &f0.ydot);
             let f1 = self.eval(&(y + k1 * (0.5 * hh)), inputs);
             let k2 = Self::solve(&jac, g, &(f1.ydot - k1)) + k1;
             let y1 = y + k2 * hh;
             let f2 = self.eval(&y1, inputs);
-            let k3 = Self::solve(&jac, g, &(f2.ydot - (k2 - f1.ydot) * e32 - (k1 - f0.ydot) * 2.0));
+            let k3 = Self::solve(
+                &jac,
+                g,
+                &(f2.ydot - (k2 - f1.ydot) * e32 - (k1 - f0.ydot) * 2.0),
+            );
             let err = (k1 - k2 * 2.0 + k3) * (hh / 6.0);
             let en = self.err_norm(&err, &y, &y1);
             let finite = y1.iter().all(|v| v.is_finite()) && en.is_finite();
@@ -509,7 +565,11 @@ impl Arm26Model {
                 t = if last { t_end } else { t + hh };
                 y = y1;
                 f0 = f2;
-                let fac = if en > 0.0 { (0.8 * en.powf(-1.0 / 3.0)).clamp(0.2, 5.0) } else { 5.0 };
+                let fac = if en > 0.0 {
+                    (0.8 * en.powf(-1.0 / 3.0)).clamp(0.2, 5.0)
+                } else {
+                    5.0
+                };
                 if !last {
                     hint = hh;
                 }
@@ -517,12 +577,22 @@ impl Arm26Model {
                 if last {
                     hint = hint.max(hs.min(hint * 5.0));
                 }
-                if t < t_end {
-                    jac = self.jacobian(&y, inputs, &f0);
+                cache.age += 1;
+                if t < t_end && cache.age >= JACOBIAN_REUSE {
+                    cache.jac = self.jacobian(&y, inputs, &f0);
+                    cache.age = 0;
                 }
             } else {
                 state.stats.rejected += 1;
-                let fac = if finite { (0.8 * en.powf(-1.0 / 3.0)).clamp(0.1, 0.5) } else { 0.25 };
+                if cache.age > 0 {
+                    cache.jac = self.jacobian(&y, inputs, &f0);
+                    cache.age = 0;
+                }
+                let fac = if finite {
+                    (0.8 * en.powf(-1.0 / 3.0)).clamp(0.1, 0.5)
+                } else {
+                    0.25
+                };
                 hs = hh * fac;
                 if hs < tol.h_min {
                     return Err(Error::Integration(format!(
@@ -533,6 +603,7 @@ impl Arm26Model {
         }
         Self::from_vec(&y, state);
         state.geometry = f0.geometry;
+        state.jacobian = cache;
         state.time = t_end;
         state.step_hint = hint;
         Ok(f0.out)
@@ -544,7 +615,7 @@ impl Arm26Model {
 /// d theta''/d l_i = `w_l`, d a_i'/d a_i = `a_a`, d l_i'/d a_i = `l_a`,
 /// d l_i'/d l_i = `l_l`, d l_i'/d theta = `l_t`. (Thelen's fibre velocity does not
 /// depend on theta', nor activation on anything but itself and the excitation.)
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Jac {
     w_t: f64,
     w_a: [f64; N_MUSCLES],
@@ -572,18 +643,29 @@ mod tests {
     fn equilibrium_at_rest_has_still_fibres() {
         let m = Arm26Model::default();
         for theta in [0.3, 1.2, 2.2] {
-            let s = m.equilibrate(theta, 0.0, &[0.05, 0.1, 0.2, 0.3, 0.4, 0.5]).unwrap();
+            let s = m
+                .equilibrate(theta, 0.0, &[0.05, 0.1, 0.2, 0.3, 0.4, 0.5])
+                .unwrap();
             let g = m.path_geometry(theta);
-            for i in 0..N_MUSCLES {
-                let r = m.muscles[i].rates(s.activation[i], s.fiber_length[i], 0.1, g[i].length);
-                assert!(r.fiber_velocity.abs() < 1e-6, "{} at {theta}: {}", m.muscles[i].name, r.fiber_velocity);
+            for (i, gi) in g.iter().enumerate() {
+                let r = m.muscles[i].rates(s.activation[i], s.fiber_length[i], 0.1, gi.length);
+                assert!(
+                    r.fiber_velocity.abs() < 1e-6,
+                    "{} at {theta}: {}",
+                    m.muscles[i].name,
+                    r.fiber_velocity
+                );
             }
         }
     }
 
     #[test]
     fn lands_on_communication_points_for_any_step() {
-        let m = Arm26Model::default();
+        // Tight tolerances, so that differences between communication steps reflect
+        // the landing logic and not the (tolerance-sized) integration error.
+        let mut m = Arm26Model::default();
+        m.tolerances.rtol = 1e-8;
+        m.tolerances.atol = [1e-9; 4];
         let s0 = m.equilibrate(1.6, 0.0, &[0.05; 6]).unwrap();
         let u = Inputs {
             tau_robot: 1.0,
@@ -599,9 +681,14 @@ mod tests {
             finals.push(s);
         }
         for s in &finals[1..] {
-            assert!((s.theta - finals[0].theta).abs() < 1e-5, "{} {}", s.theta, finals[0].theta);
+            assert!(
+                (s.theta - finals[0].theta).abs() < 1e-7,
+                "{} {}",
+                s.theta,
+                finals[0].theta
+            );
             for i in 0..N_MUSCLES {
-                assert!((s.fiber_length[i] - finals[0].fiber_length[i]).abs() < 1e-6);
+                assert!((s.fiber_length[i] - finals[0].fiber_length[i]).abs() < 1e-8);
             }
         }
     }
@@ -673,7 +760,11 @@ mod tests {
         for _ in 0..200 {
             m.advance(&mut s, 0.01, &u).unwrap();
             min_theta = min_theta.min(s.theta);
-            assert!((energy(&s) - e0).abs() < 1e-6 * e0.abs().max(1.0), "{} vs {e0}", energy(&s));
+            assert!(
+                (energy(&s) - e0).abs() < 1e-6 * e0.abs().max(1.0),
+                "{} vs {e0}",
+                energy(&s)
+            );
         }
         // It swung through the bottom to the other side (no joint clamp).
         assert!(min_theta < -1.0, "{min_theta}");
@@ -692,14 +783,24 @@ mod tests {
         assert!(!m.outputs(&s, &u).out_of_range);
         let mut s2 = s;
         assert!(matches!(m.advance(&mut s2, 0.0, &u), Err(Error::Input(_))));
-        assert!(matches!(m.advance(&mut s2, f64::NAN, &u), Err(Error::Input(_))));
+        assert!(matches!(
+            m.advance(&mut s2, f64::NAN, &u),
+            Err(Error::Input(_))
+        ));
         let bad = Inputs {
             tau_robot: f64::INFINITY,
             ..u
         };
-        assert!(matches!(m.advance(&mut s2, 1e-3, &bad), Err(Error::Input(_))));
+        assert!(matches!(
+            m.advance(&mut s2, 1e-3, &bad),
+            Err(Error::Input(_))
+        ));
         // (Debug text: the unset geometry cache holds NaN, which is != itself.)
-        assert_eq!(format!("{s2:?}"), format!("{s:?}"), "a rejected call leaves the state untouched");
+        assert_eq!(
+            format!("{s2:?}"),
+            format!("{s:?}"),
+            "a rejected call leaves the state untouched"
+        );
         assert!(m.equilibrate(f64::NAN, 0.0, &[0.01; 6]).is_err());
     }
 
@@ -734,13 +835,17 @@ mod tests {
     #[test]
     fn robot_pd_tracks_and_human_torque_is_reported() {
         let m = Arm26Model::default();
-        let mut s = m.equilibrate(0.2, 0.0, &[0.02, 0.02, 0.02, 0.1, 0.1, 0.1]).unwrap();
+        let mut s = m
+            .equilibrate(0.2, 0.0, &[0.02, 0.02, 0.02, 0.1, 0.1, 0.1])
+            .unwrap();
         let mut worst: f64 = 0.0;
         for k in 0..3000 {
             let t = k as f64 * 1e-3;
             let u = pd_inputs(t, &s);
             let o = m.advance(&mut s, 1e-3, &u).unwrap();
-            let tau: f64 = (0..N_MUSCLES).map(|i| o.moment_arm[i] * o.tendon_force[i]).sum();
+            let tau: f64 = (0..N_MUSCLES)
+                .map(|i| o.moment_arm[i] * o.tendon_force[i])
+                .sum();
             assert!((tau - o.tau_human).abs() < 1e-12);
             if t > 1.0 {
                 let w = s.time + 1.5 * std::f64::consts::PI;

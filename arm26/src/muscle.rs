@@ -60,31 +60,33 @@ impl Thelen {
     /// Checks the parameters as OpenSim does and precomputes constants.
     pub fn new(name: &str, p: &ThelenParams) -> Result<Self, Error> {
         let bad = |what: &str| Err(Error::Model(format!("muscle `{name}`: {what}")));
-        if !(p.max_isometric_force > 0.0) {
+        // `holds(x > 0.0)` is false for NaN too, so non-numbers are rejected.
+        let holds = |c: bool| c;
+        if !holds(p.max_isometric_force > 0.0) {
             return bad("max_isometric_force must be > 0");
         }
-        if !(p.optimal_fiber_length > 0.0) {
+        if !holds(p.optimal_fiber_length > 0.0) {
             return bad("optimal_fiber_length must be > 0");
         }
-        if !(p.tendon_slack_length > 0.0) {
+        if !holds(p.tendon_slack_length > 0.0) {
             return bad("tendon_slack_length must be > 0");
         }
-        if !(p.fmax_tendon_strain > 0.0 && p.fmax_muscle_strain > 0.0) {
+        if !holds(p.fmax_tendon_strain > 0.0 && p.fmax_muscle_strain > 0.0) {
             return bad("FmaxTendonStrain and FmaxMuscleStrain must be > 0");
         }
-        if !(p.kshape_active > 0.0 && p.kshape_passive > 0.0 && p.af > 0.0) {
+        if !holds(p.kshape_active > 0.0 && p.kshape_passive > 0.0 && p.af > 0.0) {
             return bad("KshapeActive, KshapePassive and Af must be > 0");
         }
-        if !(p.flen > 1.0) {
+        if !holds(p.flen > 1.0) {
             return bad("Flen must be > 1");
         }
-        if !(p.fv_linear_extrap_threshold > 1.0 / p.flen) {
+        if !holds(p.fv_linear_extrap_threshold > 1.0 / p.flen) {
             return bad("fv_linear_extrap_threshold must be > 1/Flen");
         }
-        if !(p.minimum_activation >= 0.01 && p.minimum_activation < 1.0) {
+        if !holds(p.minimum_activation >= 0.01 && p.minimum_activation < 1.0) {
             return bad("minimum_activation must be in [0.01, 1)");
         }
-        if !(p.activation_time_constant > 0.0 && p.deactivation_time_constant > 0.0) {
+        if !holds(p.activation_time_constant > 0.0 && p.deactivation_time_constant > 0.0) {
             return bad("time constants must be > 0");
         }
         if !(0.0..std::f64::consts::FRAC_PI_2).contains(&p.pennation_angle_at_optimal) {
@@ -179,7 +181,10 @@ impl Thelen {
         if fm <= afl {
             (afl + fm / af, 1.0 / af)
         } else {
-            (((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0), ((2.0 + 2.0 / af) * -1.0) / (flen - 1.0))
+            (
+                ((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0),
+                -(2.0 + 2.0 / af) / (flen - 1.0),
+            )
         }
     }
 
@@ -205,7 +210,14 @@ impl Thelen {
 
     /// Inverse force-velocity (`calcfvInv`): f_V such that the fibre velocity is
     /// `dlce_n`, by Newton's method on the active force (tolerance `tol`).
-    pub fn fv_inv(&self, a: f64, fal: f64, dlce_n: f64, tol: f64, max_iter: usize) -> Result<f64, Error> {
+    pub fn fv_inv(
+        &self,
+        a: f64,
+        fal: f64,
+        dlce_n: f64,
+        tol: f64,
+        max_iter: usize,
+    ) -> Result<f64, Error> {
         let mut ferr: f64 = 1.0;
         let mut fm = a * fal;
         let mut iter = 0;
@@ -303,7 +315,11 @@ impl Thelen {
         let fiso = p.max_isometric_force;
         let tol = (1e-8 * fiso).max(SIGNIFICANT_REAL * 10.0);
         let max_iter = 20;
-        let (tsl, ofl, vmax) = (p.tendon_slack_length, p.optimal_fiber_length, p.max_contraction_velocity);
+        let (tsl, ofl, vmax) = (
+            p.tendon_slack_length,
+            p.optimal_fiber_length,
+            p.max_contraction_velocity,
+        );
         let vol = ofl * p.pennation_angle_at_optimal.sin();
         let ma = a;
         let mut lce = self.fiber_length_from(lmt, tsl * 1.01);
@@ -450,7 +466,10 @@ mod tests {
         for x in [0.7, 1.0, 1.2, 1.5] {
             let h = 1e-6;
             assert!((m.dfal(x) - (m.fal(x + h) - m.fal(x - h)) / (2.0 * h)).abs() < 1e-6);
-            assert!((m.dfpe(x + 0.01) - (m.fpe(x + 0.01 + h) - m.fpe(x + 0.01 - h)) / (2.0 * h)).abs() < 1e-5);
+            assert!(
+                (m.dfpe(x + 0.01) - (m.fpe(x + 0.01 + h) - m.fpe(x + 0.01 - h)) / (2.0 * h)).abs()
+                    < 1e-5
+            );
         }
         for x in [1.005, 1.02, 1.03, 1.05] {
             let h = 1e-7;

@@ -272,7 +272,8 @@ pub struct OsimModel {
 }
 
 fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
-    n.children().find(|c| c.is_element() && c.tag_name().name() == tag)
+    n.children()
+        .find(|c| c.is_element() && c.tag_name().name() == tag)
 }
 
 fn text_of(n: Node, tag: &str, what: &str) -> Result<String, Error> {
@@ -293,7 +294,9 @@ fn parse_floats(s: &str, what: &str) -> Result<Vec<f64>, Error> {
 fn f64_of(n: Node, tag: &str, what: &str) -> Result<f64, Error> {
     let v = parse_floats(&text_of(n, tag, what)?, &format!("{what} <{tag}>"))?;
     if v.len() != 1 || !v[0].is_finite() {
-        return Err(Error::Model(format!("{what} <{tag}>: expected one finite number")));
+        return Err(Error::Model(format!(
+            "{what} <{tag}>: expected one finite number"
+        )));
     }
     Ok(v[0])
 }
@@ -328,7 +331,9 @@ fn bool_or(n: Node, tag: &str, what: &str, default: bool) -> Result<bool, Error>
         Some(c) => match c.text().unwrap_or("").trim() {
             "true" => Ok(true),
             "false" => Ok(false),
-            t => Err(Error::Model(format!("{what} <{tag}>: `{t}` is not true/false"))),
+            t => Err(Error::Model(format!(
+                "{what} <{tag}>: `{t}` is not true/false"
+            ))),
         },
     }
 }
@@ -473,7 +478,10 @@ fn parse_joint(n: Node) -> Result<JointData, Error> {
                     .and_then(|c| c.text())
                     .map(|t| t.trim().to_string())
                     .filter(|t| !t.is_empty());
-                if coord.as_deref().is_some_and(|c| c.contains(char::is_whitespace)) {
+                if coord
+                    .as_deref()
+                    .is_some_and(|c| c.contains(char::is_whitespace))
+                {
                     return Err(Error::Unsupported(format!("{tw}: several coordinates")));
                 }
                 let axis = vec3_of(ta, "axis", &tw)?;
@@ -676,9 +684,16 @@ mod tests {
         let m = OsimModel::parse(ARM26_OSIM).unwrap();
         assert_eq!(m.name, "arm26");
         let names: Vec<_> = m.muscles.iter().map(|m| m.name.as_str()).collect();
-        assert_eq!(names, ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"]);
+        assert_eq!(
+            names,
+            ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"]
+        );
         assert_eq!(m.gravity, Vec3::new(0.0, -9.8066, 0.0));
-        let fore = m.bodies.iter().find(|b| b.name == "r_ulna_radius_hand").unwrap();
+        let fore = m
+            .bodies
+            .iter()
+            .find(|b| b.name == "r_ulna_radius_hand")
+            .unwrap();
         assert_eq!(fore.mass, 1.534315);
         assert_eq!(m.wrap_objects.len(), 4);
         let bic = &m.muscles[3];

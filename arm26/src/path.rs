@@ -90,6 +90,53 @@ pub struct PathState {
     pub moment_arm: f64,
 }
 
+/// Wrap results shared between the paths of one evaluation: muscles with the same
+/// end points on the same wrap object (TRIlat and TRImed over TRI) compute it once.
+#[derive(Debug, Clone, Copy)]
+pub struct WrapCache {
+    n: usize,
+    e: [(usize, bool, Vec3, Vec3, WrapAction, Option<WrapResult>); 8],
+}
+
+impl Default for WrapCache {
+    fn default() -> Self {
+        WrapCache {
+            n: 0,
+            e: [(
+                usize::MAX,
+                false,
+                Vec3::zeros(),
+                Vec3::zeros(),
+                WrapAction::NoWrap,
+                None,
+            ); 8],
+        }
+    }
+}
+
+impl WrapCache {
+    fn get(
+        &mut self,
+        object: usize,
+        single: bool,
+        a1: &Vec3,
+        a2: &Vec3,
+        f: impl FnOnce() -> (WrapAction, Option<WrapResult>),
+    ) -> (WrapAction, Option<WrapResult>) {
+        let n = self.n.min(self.e.len());
+        if let Some(x) = self.e[..n]
+            .iter()
+            .find(|x| x.0 == object && x.1 == single && x.2 == *a1 && x.3 == *a2)
+        {
+            return (x.4, x.5);
+        }
+        let r = f();
+        self.e[self.n % 8] = (object, single, *a1, *a2, r.0, r.1);
+        self.n += 1;
+        r
+    }
+}
+
 struct Buf {
     n: usize,
     e: [Entry; MAX_PATH],
@@ -142,7 +189,10 @@ impl MusclePath {
                 (p.location, true)
             } else {
                 let x = kin.fixed_transform(&p.body).ok_or_else(|| {
-                    Error::Model(format!("muscle `{}` point `{}`: unknown body `{}`", muscle.name, p.name, p.body))
+                    Error::Model(format!(
+                        "muscle `{}` point `{}`: unknown body `{}`",
+                        muscle.name, p.name, p.body
+                    ))
                 })?;
                 (x.apply(&p.location), false)
             };
@@ -151,7 +201,10 @@ impl MusclePath {
                 Some((c, [lo, hi])) if *c == fore.coordinate => Activity::Elbow(*lo, *hi),
                 Some((c, [lo, hi])) => {
                     let v = held(c).ok_or_else(|| {
-                        Error::Model(format!("muscle `{}` point `{}`: unknown coordinate `{c}`", muscle.name, p.name))
+                        Error::Model(format!(
+                            "muscle `{}` point `{}`: unknown coordinate `{c}`",
+                            muscle.name, p.name
+                        ))
                     })?;
                     if v >= *lo && v <= *hi {
                         Activity::Always
@@ -160,13 +213,23 @@ impl MusclePath {
                     }
                 }
             };
-            points.push(PointDef { loc, moving, activity });
+            points.push(PointDef {
+                loc,
+                moving,
+                activity,
+            });
         }
         let mut wdefs = Vec::new();
         for w in &muscle.wraps {
-            let object = wraps.iter().position(|o| o.name == w.wrap_object).ok_or_else(|| {
-                Error::Model(format!("muscle `{}`: unknown wrap object `{}`", muscle.name, w.wrap_object))
-            })?;
+            let object = wraps
+                .iter()
+                .position(|o| o.name == w.wrap_object)
+                .ok_or_else(|| {
+                    Error::Model(format!(
+                        "muscle `{}`: unknown wrap object `{}`",
+                        muscle.name, w.wrap_object
+                    ))
+                })?;
             if wrap_bodies[object] == fore.body {
                 return Err(Error::Unsupported(format!(
                     "wrap object `{}` on the moving body",
@@ -186,8 +249,12 @@ impl MusclePath {
             for i in 0..np {
                 for j in 0..np {
                     if i != j && !points[i].moving && !points[j].moving {
-                        fixed_memo[(k * np + i) * np + j] =
-                            Some(wraps[w.object].wrap_segment(&points[i].loc, &points[j].loc, w.method, single));
+                        fixed_memo[(k * np + i) * np + j] = Some(wraps[w.object].wrap_segment(
+                            &points[i].loc,
+                            &points[j].loc,
+                            w.method,
+                            single,
+                        ));
                     }
                 }
             }
@@ -209,8 +276,16 @@ impl MusclePath {
         })
     }
 
-    /// Length and moment arm at elbow angle `theta`, given X_GB(theta) of the forearm.
-    pub fn eval(&self, theta: f64, x_gb: &Transform, fore: &Forearm, objects: &[PlacedWrap]) -> PathState {
+    /// Length and moment arm at elbow angle `theta`, given X_GB(theta) of the forearm;
+    /// `shared` carries single-wrap results between the muscles of one evaluation.
+    pub fn eval(
+        &self,
+        theta: f64,
+        x_gb: &Transform,
+        fore: &Forearm,
+        objects: &[PlacedWrap],
+        shared: &mut WrapCache,
+    ) -> PathState {
         let np = self.points.len();
         let nw = self.wraps.len();
         let mut loc = [Vec3::zeros(); MAX_POINTS];
@@ -262,9 +337,15 @@ impl MusclePath {
                         }
                     }
                     (None, None, _) => {
-                        let (Entry::Point(x), Entry::Point(y)) = (a, b) else { unreachable!() };
+                        let (Entry::Point(x), Entry::Point(y)) = (a, b) else {
+                            unreachable!()
+                        };
                         let d = self.fixed_len[x as usize * np + y as usize];
-                        l += if d.is_nan() { (pos(a, ws) - pos(b, ws)).norm() } else { d };
+                        l += if d.is_nan() {
+                            (pos(a, ws) - pos(b, ws)).norm()
+                        } else {
+                            d
+                        };
                     }
                     _ => l += (pos(a, ws) - pos(b, ws)).norm(),
                 }
@@ -303,8 +384,16 @@ impl MusclePath {
                     if !obj.active {
                         continue;
                     }
-                    let ws = if wd.range[0] < 1 { 0 } else { (wd.range[0] - 1) as usize };
-                    let we = if wd.range[1] < 1 { np - 1 } else { (wd.range[1] - 1) as usize };
+                    let ws = if wd.range[0] < 1 {
+                        0
+                    } else {
+                        (wd.range[0] - 1) as usize
+                    };
+                    let we = if wd.range[1] < 1 {
+                        np - 1
+                    } else {
+                        (wd.range[1] - 1) as usize
+                    };
                     let Some(jf) = (ws..=we.min(np - 1)).find(|&j| active[j]) else {
                         break 'passes;
                     };
@@ -328,12 +417,15 @@ impl MusclePath {
                         let (a1, a2) = (pos(e1, &wstate), pos(e2, &wstate));
                         let (action, res) = match (e1, e2) {
                             (Entry::Point(x), Entry::Point(y))
-                                if !self.points[x as usize].moving && !self.points[y as usize].moving =>
+                                if !self.points[x as usize].moving
+                                    && !self.points[y as usize].moving =>
                             {
                                 self.fixed_memo[(k * np + x as usize) * np + y as usize].unwrap()
                             }
                             _ => match memo.as_deref_mut() {
-                                None => obj.wrap_segment(&a1, &a2, wd.method, true),
+                                None => shared.get(wd.object, true, &a1, &a2, || {
+                                    obj.wrap_segment(&a1, &a2, wd.method, true)
+                                }),
                                 Some(memo) => {
                                     let hit = memo[k][..memo_n[k].min(MEMO)]
                                         .iter()
@@ -359,8 +451,9 @@ impl MusclePath {
                                 break;
                             }
                             (WrapAction::Wrapped, Some(r)) => {
-                                let change = (a1 - r.r1).norm() + r.wrap_length + (a2 - r.r2).norm()
-                                    - (a1 - a2).norm();
+                                let change =
+                                    (a1 - r.r1).norm() + r.wrap_length + (a2 - r.r2).norm()
+                                        - (a1 - a2).norm();
                                 if change < min_change {
                                     best = Some((pt2, r));
                                     min_change = change;
@@ -380,7 +473,11 @@ impl MusclePath {
                     break;
                 }
                 last_length = length;
-                if kk == 0 && nw > 1 && result[0] == WrapAction::NoWrap && result[1] == WrapAction::InsideRadius {
+                if kk == 0
+                    && nw > 1
+                    && result[0] == WrapAction::NoWrap
+                    && result[1] == WrapAction::InsideRadius
+                {
                     order[0] = 1;
                     order[1] = 0;
                     buf.remove_wrap(0);
@@ -419,4 +516,3 @@ impl MusclePath {
         }
     }
 }
-

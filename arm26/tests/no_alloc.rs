@@ -44,7 +44,14 @@ fn stepping_does_not_allocate() {
         let c = 0.5 - 0.5 * t.cos();
         let u = Inputs {
             tau_robot: 60.0 * (thd - s.theta) + 6.0 * (thd_dot - s.theta_dot),
-            excitation: [0.01 + 0.02 * (1.0 - c), 0.02, 0.02, 0.02 + 0.12 * c, 0.02 + 0.12 * c, 0.05],
+            excitation: [
+                0.01 + 0.02 * (1.0 - c),
+                0.02,
+                0.02,
+                0.02 + 0.12 * c,
+                0.02 + 0.12 * c,
+                0.05,
+            ],
         };
         let out = model.advance(&mut s, 1e-3, &u).unwrap();
         let again = model.outputs(&s, &u);
@@ -55,6 +62,9 @@ fn stepping_does_not_allocate() {
     let n = ALLOCS.load(Ordering::SeqCst) - before;
     // The run must have crossed the lower path jump (-0.034) and the upper one (2.534)
     // for the check to cover the wrap switching code.
-    assert!(theta_min < -0.04 && theta_max > 2.6, "{theta_min} {theta_max}");
+    assert!(
+        theta_min < -0.04 && theta_max > 2.6,
+        "{theta_min} {theta_max}"
+    );
     assert_eq!(n, 0, "{n} heap allocations during 3000 steps");
 }

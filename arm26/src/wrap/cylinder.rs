@@ -8,8 +8,8 @@
 //! degree; that is reproduced too (the display-only sample points are not generated).
 
 use super::math::{
-    closest_point_on_line, dist_sq_point_to_line, dsign, intersect_lines,
-    intersect_segment_plane, normalize_or_zero,
+    closest_point_on_line, dist_sq_point_to_line, dsign, intersect_lines, intersect_segment_plane,
+    normalize_or_zero,
 };
 use super::{WrapAction, WrapResult};
 use crate::geom::Vec3;
@@ -21,6 +21,7 @@ const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 /// Wraps the segment `p1`-`p2` (in the cylinder frame) over a cylinder of `radius`
 /// and `length`; see the module docs. `single_wrap` is true when the path has only
 /// this wrap object (OpenSim then skips the tangency refinement).
+#[allow(clippy::if_same_then_else)] // the candidate choice mirrors OpenSim's branches
 pub fn wrap_line(
     p1: &Vec3,
     p2: &Vec3,
@@ -215,7 +216,14 @@ pub fn wrap_line(
         return (WrapAction::NoWrap, None);
     }
     let wrap_length = spiral_path(p1, p2, long_wrap, single_wrap, &mut r1, &mut r2, radius);
-    (return_code, Some(WrapResult { r1, r2, wrap_length }))
+    (
+        return_code,
+        Some(WrapResult {
+            r1,
+            r2,
+            wrap_length,
+        }),
+    )
 }
 
 /// `WrapCylinder::_make_spiral_path`: helix length from r1 to r2, with the tangency
@@ -308,7 +316,11 @@ mod tests {
         let res = res.unwrap();
         let expect = r * (std::f64::consts::PI - 2.0 * (r / d).acos());
         // p1/p2 slightly off the axis plane: tangent angle changes at O(1e-2).
-        assert!((res.wrap_length - expect).abs() < 0.05, "{} vs {expect}", res.wrap_length);
+        assert!(
+            (res.wrap_length - expect).abs() < 0.05,
+            "{} vs {expect}",
+            res.wrap_length
+        );
         // Tangent points are on the surface.
         assert!((res.r1.xy().norm() - r).abs() < 1e-12);
         let total = (res.r1 - p1).norm() + res.wrap_length + (p2 - res.r2).norm();
@@ -319,7 +331,10 @@ mod tests {
     fn misses_and_inside() {
         let p1 = Vec3::new(-3.0, 2.0, 0.0);
         let p2 = Vec3::new(3.0, 2.0, 0.0);
-        assert_eq!(wrap_line(&p1, &p2, 1.0, 1.0, Quadrant::All, true).0, WrapAction::NoWrap);
+        assert_eq!(
+            wrap_line(&p1, &p2, 1.0, 1.0, Quadrant::All, true).0,
+            WrapAction::NoWrap
+        );
         let p1 = Vec3::new(0.5, 0.0, 0.0);
         assert_eq!(
             wrap_line(&p1, &p2, 1.0, 1.0, Quadrant::All, true).0,

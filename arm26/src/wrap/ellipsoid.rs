@@ -74,7 +74,7 @@ pub fn wrap_line(
     }
     let l1 = (-bb + disc.sqrt()) / (2.0 * aa);
     let l2 = (-bb - disc.sqrt()) / (2.0 * aa);
-    if !(0.0 < l1 && l1 < 1.0) || !(0.0 < l2 && l2 < 1.0) {
+    if !(0.0 < l1 && l1 < 1.0 && 0.0 < l2 && l2 < 1.0) {
         return (WrapAction::NoWrap, None);
     }
     let mut r1 = p2 + p1p2 * l1;
@@ -255,7 +255,11 @@ fn calc_tangent_point(p1e: f64, r1: &mut Vec3, p1: &Vec3, m: &Vec3, a: &Vec3, vs
         let (p1r1, _) = normalize_or_zero(&(p1 - *r1));
         let (p1m, _) = normalize_or_zero(&(p1 - m));
         let pcos = p1r1.dot(&p1m);
-        let dd = if pcos > 0.1 { 1.0 - pcos.powi(100) } else { 1.0 };
+        let dd = if pcos > 0.1 {
+            1.0 - pcos.powi(100)
+        } else {
+            1.0
+        };
         let mut v = [0.0; 4];
         for (i, vi) in v.iter_mut().enumerate() {
             for (j, e) in ee.iter().enumerate() {
@@ -263,14 +267,21 @@ fn calc_tangent_point(p1e: f64, r1: &mut Vec3, p1: &Vec3, m: &Vec3, a: &Vec3, vs
             }
         }
         let mut dedth2 = dedth * dedth.transpose();
-        let diag = [dedth2[(0, 0)], dedth2[(1, 1)], dedth2[(2, 2)], dedth2[(3, 3)]];
+        let diag = [
+            dedth2[(0, 0)],
+            dedth2[(1, 1)],
+            dedth2[(2, 2)],
+            dedth2[(3, 3)],
+        ];
         let mut vt = [0.0; 4];
         let mut nit2 = 0;
         while ssq >= ssqo && nit2 < maxit2 {
             for (i, d) in diag.iter().enumerate() {
                 dedth2[(i, i)] = d * (1.0 + alpha);
             }
-            let inv = dedth2.try_inverse().unwrap_or(nalgebra::Matrix4::repeat(f64::NAN));
+            let inv = dedth2
+                .try_inverse()
+                .unwrap_or(nalgebra::Matrix4::repeat(f64::NAN));
             for (i, vti) in vt.iter_mut().enumerate() {
                 *vti = 0.0;
                 for (j, vj) in v.iter().enumerate() {
@@ -515,7 +526,11 @@ mod tests {
         let res = res.unwrap();
         assert!((res.r1.norm() - r).abs() < 1e-3, "{}", res.r1.norm());
         let arc = r * (res.r1.normalize().dot(&res.r2.normalize())).acos();
-        assert!((res.wrap_length - arc).abs() < 2e-3 * arc, "{} {arc}", res.wrap_length);
+        assert!(
+            (res.wrap_length - arc).abs() < 2e-3 * arc,
+            "{} {arc}",
+            res.wrap_length
+        );
         // Tangency: the radius at r1 is orthogonal to p1 - r1.
         assert!(res.r1.normalize().dot(&(p1 - res.r1).normalize()).abs() < 1e-2);
     }

@@ -45,7 +45,12 @@ pub fn dist_sq_point_to_line(point: &Vec3, line_pt: &Vec3, line: &Vec3) -> f64 {
 
 /// Closest points of two lines p1p2 and p3p4: returns (on first, s, on second, t) with s and
 /// t parameters along p1->p2 and p3->p4; `None` when the lines are parallel.
-pub fn intersect_lines(p1: &Vec3, p2: &Vec3, p3: &Vec3, p4: &Vec3) -> Option<(Vec3, f64, Vec3, f64)> {
+pub fn intersect_lines(
+    p1: &Vec3,
+    p2: &Vec3,
+    p3: &Vec3,
+    p4: &Vec3,
+) -> Option<(Vec3, f64, Vec3, f64)> {
     let (vec1, mag1) = normalize_or_zero(&(p2 - p1));
     let (vec2, mag2) = normalize_or_zero(&(p4 - p3));
     let cross = vec1.cross(&vec2);
