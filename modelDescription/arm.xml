@@ -1,19 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow arm" guid="{a6c78030-efaf-d816-17d4-a1b087e3829f}" description="Forearm about the elbow as a point mass (eq. 23 of Ibarra, Moussa, Lauber, ACC 2024) driven by the robot torque and a parametric human torque" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="arm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <LogCategories>
-    <Category name="logEvents" description="Log events and state changes"/>
-    <Category name="logSingularLinearSystems" description="Log singular linear systems"/>
-    <Category name="logNonlinearSystems" description="Log nonlinear systems"/>
-    <Category name="logDynamicStateSelection" description="Log dynamic state selection"/>
-    <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
-    <Category name="logStatusDiscard" description="Log messages with status fmi2Discard"/>
-    <Category name="logStatusError" description="Log messages with status fmi2Error"/>
-    <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
-    <Category name="logStatusPending" description="Log messages with status fmi2Pending"/>
-    <Category name="logAll" description="Log everything"/>
-  </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>
   <UnitDefinitions>
     <Unit name="1/s">
       <BaseUnit s="-1"/>
@@ -21,14 +8,26 @@
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
     <Unit name="kg.m2">
       <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -48,6 +47,19 @@
       <Real quantity="Torque" unit="N.m"/>
     </SimpleType>
   </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Log events and state changes"/>
+    <Category name="logSingularLinearSystems" description="Log singular linear systems"/>
+    <Category name="logNonlinearSystems" description="Log nonlinear systems"/>
+    <Category name="logDynamicStateSelection" description="Log dynamic state selection"/>
+    <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Log messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Log messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
+    <Category name="logStatusPending" description="Log messages with status fmi2Pending"/>
+    <Category name="logAll" description="Log everything"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>
   <ModelVariables>
     <ScalarVariable name="tau_robot" valueReference="0" description="Robot (exoskeleton) torque at the elbow, held over each step" causality="input" variability="continuous">
       <Real declaredType="Torque" start="0"/>
@@ -98,7 +110,6 @@
       <Unknown index="3" dependencies=""/>
       <Unknown index="4" dependencies=""/>
     </Outputs>
-    <Derivatives/>
     <InitialUnknowns>
       <Unknown index="2" dependencies="7"/>
       <Unknown index="3" dependencies="8"/>

@@ -1,19 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow controller" guid="{cfd286c8-659c-c525-b9ad-d8317a03720a}" description="LMI-based computed-torque controller with PDC feedback and a Takagi-Sugeno observer of the human torque for an elbow exoskeleton (Ibarra, Moussa, Lauber, ACC 2024, section IV)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <LogCategories>
-    <Category name="logEvents" description="Log events and state changes"/>
-    <Category name="logSingularLinearSystems" description="Log singular linear systems"/>
-    <Category name="logNonlinearSystems" description="Log nonlinear systems"/>
-    <Category name="logDynamicStateSelection" description="Log dynamic state selection"/>
-    <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
-    <Category name="logStatusDiscard" description="Log messages with status fmi2Discard"/>
-    <Category name="logStatusError" description="Log messages with status fmi2Error"/>
-    <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
-    <Category name="logStatusPending" description="Log messages with status fmi2Pending"/>
-    <Category name="logAll" description="Log everything"/>
-  </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>
   <UnitDefinitions>
     <Unit name="1/s">
       <BaseUnit s="-1"/>
@@ -36,6 +23,9 @@
     <Unit name="kg">
       <BaseUnit kg="1"/>
     </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
     </Unit>
@@ -50,6 +40,9 @@
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -90,6 +83,19 @@
       <Real quantity="TorqueRate" unit="N.m/s"/>
     </SimpleType>
   </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Log events and state changes"/>
+    <Category name="logSingularLinearSystems" description="Log singular linear systems"/>
+    <Category name="logNonlinearSystems" description="Log nonlinear systems"/>
+    <Category name="logDynamicStateSelection" description="Log dynamic state selection"/>
+    <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Log messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Log messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
+    <Category name="logStatusPending" description="Log messages with status fmi2Pending"/>
+    <Category name="logAll" description="Log everything"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>
   <ModelVariables>
     <ScalarVariable name="theta" valueReference="0" description="Measured elbow angle" causality="input" variability="continuous">
       <Real declaredType="Angle" start="0"/>
@@ -247,7 +253,6 @@
       <Unknown index="9" dependencies=""/>
       <Unknown index="10" dependencies=""/>
     </Outputs>
-    <Derivatives/>
     <InitialUnknowns>
       <Unknown index="6" dependencies="1 2 3 4 5 11 12 13 14 15 16 17 18 19 20 23 26 27 28 29"/>
       <Unknown index="7" dependencies="23"/>
