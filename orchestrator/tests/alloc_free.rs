@@ -1,0 +1,106 @@
+//! The step loop does not allocate: counted with a global allocator around
+//! `Simulation::step`, on two test FMUs exchanging every FMI type.
+
+mod common;
+use common::*;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
+
+struct Counting;
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn the_step_loop_does_not_allocate() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_test_fmu(dir.path(), "t", &[]);
+    let text = format!(
+        r#"
+[experiment]
+stop = 10.0
+step = 0.001
+[fmu.a]
+path = "{p}"
+[fmu.b]
+path = "{p}"
+[[run]]
+name = "r"
+connections = ["a.y -> b.u", "a.iy -> b.iu", "a.by -> b.bu", "a.sy -> b.su"]
+record = ["a.y", "b.y", "b.x", "b.iy", "b.by", "b.sy", "a.u", "ref"]
+[[run.source]]
+target = "a.u"
+kind = "sine"
+amplitude = 1.0
+frequency = 0.5
+derivative = 1
+[[run.source]]
+target = "a.su"
+kind = "constant"
+value = "text"
+[[run.signal]]
+name = "ref"
+kind = "sine"
+amplitude = 2.0
+angular_frequency = 1.0
+"#,
+        p = fmu.display()
+    );
+    let path = write_scenario(dir.path(), &text);
+    let scenario = orchestrator::scenario::Scenario::load(&path).unwrap();
+    let run = &scenario.run[0];
+    let mut fmus = orchestrator::runner::open_fmus(&scenario, run).unwrap();
+    let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
+    let plan = orchestrator::plan::plan_run(&scenario, run, &mds).unwrap();
+    let log = Arc::new(orchestrator::log::LogSink::new(None, true).unwrap());
+    let mut sim = orchestrator::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv")).unwrap();
+    sim.initialize().unwrap();
+    // Warm-up: buffers reach their steady capacity.
+    for _ in 0..10 {
+        assert!(sim.step().unwrap());
+    }
+    // The counter sees allocations (so a zero below means something).
+    COUNTING.store(true, Ordering::SeqCst);
+    drop(std::hint::black_box(Box::new(1u64)));
+    COUNTING.store(false, Ordering::SeqCst);
+    assert_eq!(ALLOCATIONS.swap(0, Ordering::SeqCst), 1);
+
+    COUNTING.store(true, Ordering::SeqCst);
+    let mut steps = 0;
+    for _ in 0..5000 {
+        assert!(sim.step().unwrap());
+        steps += 1;
+    }
+    COUNTING.store(false, Ordering::SeqCst);
+    let n = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(steps, 5000);
+    assert_eq!(n, 0, "{n} allocations in {steps} steps");
+    let stats = sim.finish().unwrap();
+    assert_eq!(stats.steps, 5010);
+}
