@@ -9,11 +9,12 @@
 //!   OpenSim's inverse dynamics attributes to the muscles);
 //! * a_i' and l_Mi' from [`crate::muscle::Thelen::rates`] at l_MT,i(theta).
 //!
-//! The fibre dynamics are stiff (the tendon is ~30 times stiffer than the fibre's
-//! force-velocity damping allows an explicit step to follow: eigenvalues to about
-//! -2e4 1/s), so [`Arm26Model::advance`] uses a linearly implicit Rosenbrock method
-//! (Shampine and Reichelt's second-order W-method with third-order error estimate, the
-//! one of MATLAB's `ode23s`), with a Jacobian built from the model's structure, step
+//! The fibre dynamics are stiff: d l_M' / d l_M, the tendon stiffness over the
+//! force-velocity slope, reaches about -2.5e3 1/s in arm26 (TRIlong at low activation,
+//! elbow flexed), so a fixed 10 ms explicit step diverges. [`Arm26Model::advance`]
+//! uses a linearly implicit Rosenbrock method (Shampine and Reichelt's second-order
+//! W-method with a third-order error estimate, the one of MATLAB's `ode23s`), with a
+//! Jacobian built from the model's structure and reused over a few steps, step
 //! size control, and the last step shortened to land exactly on t + h.
 
 use crate::body::{Forearm, Kinematics};
