@@ -40,11 +40,14 @@ fn target_dir() -> Result<PathBuf, String> {
         .ok_or_else(|| format!("cannot find the target directory above {}", exe.display()))
 }
 
-fn build_fmus(specs: &[FmuSpec]) -> Result<(), String> {
+fn build_fmus(specs: &[FmuSpec], target: &Path) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
+    // The target directory is passed explicitly so that the libraries are built where
+    // they are then packaged from, however xtask was started.
     cmd.current_dir(workspace_root())
-        .args(["build", "--release"]);
+        .args(["build", "--release", "--target-dir"])
+        .arg(target);
     for s in specs {
         cmd.args(["-p", s.package]);
     }
@@ -60,8 +63,8 @@ fn build_fmus(specs: &[FmuSpec]) -> Result<(), String> {
 
 fn fmu() -> Result<(), String> {
     let specs = fmu_specs()?;
-    build_fmus(&specs)?;
     let target = target_dir()?;
+    build_fmus(&specs, &target)?;
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(&out_dir)
         .map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
