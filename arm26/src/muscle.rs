@@ -38,6 +38,10 @@ pub struct Thelen {
     min_fiber_length_at: f64,
     e_toe: f64,
     k_lin: f64,
+    /// F_toe / (exp(k_toe) - 1).
+    toe_scale: f64,
+    /// exp(k_PE) - 1.
+    pe_den: f64,
 }
 
 const K_TOE: f64 = 3.0;
@@ -115,6 +119,8 @@ impl Thelen {
             min_fiber_length_at: min_fiber_length * p.maximum_pennation_angle.cos(),
             e_toe,
             k_lin,
+            toe_scale: F_TOE / (K_TOE.exp() - 1.0),
+            pe_den: p.kshape_passive.exp() - 1.0,
         })
     }
 
@@ -124,7 +130,7 @@ impl Thelen {
         if x > self.e_toe {
             self.k_lin * (x - self.e_toe) + F_TOE
         } else if x > 0.0 {
-            (F_TOE / (K_TOE.exp() - 1.0)) * ((K_TOE * x / self.e_toe).exp() - 1.0)
+            self.toe_scale * ((K_TOE * x / self.e_toe).exp() - 1.0)
         } else {
             0.0
         }
@@ -136,7 +142,7 @@ impl Thelen {
         if x > self.e_toe {
             self.k_lin
         } else if x > 0.0 {
-            (F_TOE / (K_TOE.exp() - 1.0)) * (K_TOE / self.e_toe) * (K_TOE * x / self.e_toe).exp()
+            self.toe_scale * (K_TOE / self.e_toe) * (K_TOE * x / self.e_toe).exp()
         } else {
             0.0
         }
@@ -157,7 +163,7 @@ impl Thelen {
     pub fn fpe(&self, lce_n: f64) -> f64 {
         if lce_n > 1.0 {
             let kpe = self.p.kshape_passive;
-            ((kpe * (lce_n - 1.0) / self.p.fmax_muscle_strain).exp() - 1.0) / (kpe.exp() - 1.0)
+            ((kpe * (lce_n - 1.0) / self.p.fmax_muscle_strain).exp() - 1.0) / self.pe_den
         } else {
             0.0
         }
@@ -168,7 +174,7 @@ impl Thelen {
         if lce_n > 1.0 {
             let kpe = self.p.kshape_passive;
             let t1 = 1.0 / self.p.fmax_muscle_strain;
-            kpe * t1 * (kpe * (lce_n - 1.0) * t1).exp() / (kpe.exp() - 1.0)
+            kpe * t1 * (kpe * (lce_n - 1.0) * t1).exp() / self.pe_den
         } else {
             0.0
         }

@@ -16,7 +16,9 @@ use crate::geom::Vec3;
 use crate::osim::Quadrant;
 
 const MAX_ITERATIONS: usize = 100;
-const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+/// cos(0.1 degree): OpenSim's tangency threshold (its comment says "1 degree", the
+/// value is 0.1 degree).
+const COS_TANGENCY_THRESHOLD: f64 = 0.999_998_476_913_287_7;
 
 /// Wraps the segment `p1`-`p2` (in the cylinder frame) over a cylinder of `radius`
 /// and `length`; see the module docs. `single_wrap` is true when the path has only
@@ -282,9 +284,11 @@ fn adjust_tangent_point(pt1: &Vec3, r1: &mut Vec3, w1: &Vec3) -> bool {
     // Angles of p1 -> r1 and r1 -> w1 with the axis (z).
     let (pr, _) = normalize_or_zero(&(*r1 - pt1));
     let (rw, _) = normalize_or_zero(&(w1 - *r1));
-    let alpha = pr.z.acos();
-    let omega = rw.z.acos();
-    if (alpha - omega).abs() > TANGENCY_THRESHOLD {
+    // OpenSim tests |acos(pr.z) - acos(rw.z)| > threshold; with both angles in
+    // [0, pi] that is cos(alpha - omega) < cos(threshold), computed without acos.
+    let cos_diff =
+        pr.z * rw.z + ((1.0 - pr.z * pr.z).max(0.0) * (1.0 - rw.z * rw.z).max(0.0)).sqrt();
+    if cos_diff < COS_TANGENCY_THRESHOLD {
         // Intersect the line p1-w1 with the surface line through r1 along the axis.
         let p1a = Vec3::new(r1.x, r1.y, pt1.z);
         let w1a = Vec3::new(r1.x, r1.y, w1.z);
