@@ -65,6 +65,8 @@ pub const JACOBIAN_REUSE: u32 = 4;
 /// The Rosenbrock-W integrator's Jacobian approximation, kept between calls: being a
 /// W-method, the scheme keeps its order with a Jacobian a few steps old, so it is
 /// rebuilt every [`JACOBIAN_REUSE`] steps, or at once after a rejected step.
+/// `JacobianCache::default()` is always valid (it forces a rebuild): a caller that
+/// restores a [`State`] from storage (e.g. `fmi2DeSerializeFMUstate`) may reset it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct JacobianCache {
     jac: Jac,
