@@ -53,7 +53,7 @@ unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>
 /// panics caught. A null component answers fmi2Error (there is no logger to tell).
 ///
 /// # Safety
-/// As [`instance`].
+/// As `instance` above.
 unsafe fn with_instance<M: Model>(
     c: fmi2Component,
     f: Function,
@@ -216,7 +216,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 /// `fmi2SetDebugLogging`.
 ///
 /// # Safety
-/// As [`with_instance`]; `categories` points to `n` strings.
+/// The caller guarantees of the [module docs](self); `categories` points to `n` strings.
 pub unsafe fn set_debug_logging<M: Model>(
     c: fmi2Component,
     logging_on: fmi2Boolean,
@@ -249,7 +249,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 /// `fmi2SetupExperiment`.
 ///
 /// # Safety
-/// As [`with_instance`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
     tolerance_defined: fmi2Boolean,
@@ -275,7 +275,7 @@ macro_rules! component_fns {
         $(#[$m])*
         ///
         /// # Safety
-        /// As [`with_instance`].
+        /// The caller guarantees of the [module docs](self).
         pub unsafe fn $name<M: Model>(c: fmi2Component) -> fmi2Status {
             // SAFETY: forwarded.
             unsafe { with_instance::<M>(c, Function::$f, $call) }
@@ -301,7 +301,7 @@ component_fns! {
 /// Checks the `vr`/`value` pair of a get or set and hands the slices to `body`.
 ///
 /// # Safety
-/// As [`with_instance`]; `vr` and `value` point to `nvr` elements each.
+/// The caller guarantees of the [module docs](self); `vr` and `value` point to `nvr` elements each.
 unsafe fn with_arrays<M: Model, T>(
     c: fmi2Component,
     f: Function,
@@ -328,7 +328,7 @@ unsafe fn with_arrays<M: Model, T>(
 /// `fmi2GetReal`.
 ///
 /// # Safety
-/// As [`with_arrays`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -346,7 +346,7 @@ pub unsafe fn get_real<M: Model>(
 /// `fmi2GetInteger`.
 ///
 /// # Safety
-/// As [`with_arrays`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -364,7 +364,7 @@ pub unsafe fn get_integer<M: Model>(
 /// `fmi2GetBoolean`.
 ///
 /// # Safety
-/// As [`with_arrays`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -382,7 +382,7 @@ pub unsafe fn get_boolean<M: Model>(
 /// `fmi2GetString`: pointers valid until the next fmi2GetString on this instance.
 ///
 /// # Safety
-/// As [`with_arrays`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -409,7 +409,7 @@ pub unsafe fn get_string<M: Model>(
 /// `fmi2SetReal`.
 ///
 /// # Safety
-/// As [`with_arrays`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn set_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -427,7 +427,7 @@ pub unsafe fn set_real<M: Model>(
 /// `fmi2SetInteger`.
 ///
 /// # Safety
-/// As [`with_arrays`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn set_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -445,7 +445,7 @@ pub unsafe fn set_integer<M: Model>(
 /// `fmi2SetBoolean`.
 ///
 /// # Safety
-/// As [`with_arrays`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn set_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -463,7 +463,7 @@ pub unsafe fn set_boolean<M: Model>(
 /// `fmi2SetString`.
 ///
 /// # Safety
-/// As [`with_arrays`]; each string is null (refused) or NUL-terminated.
+/// The caller guarantees of the [module docs](self); each string is null (refused) or NUL-terminated.
 pub unsafe fn set_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -494,7 +494,7 @@ fn to_pointer(h: Handle) -> fmi2FMUstate {
 /// overwrite.
 ///
 /// # Safety
-/// As [`with_instance`]; `state` points to one `fmi2FMUstate`.
+/// The caller guarantees of the [module docs](self); `state` points to one `fmi2FMUstate`.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::GetFMUstate;
     // SAFETY: forwarded; `state` is checked before it is read or written.
@@ -517,7 +517,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// `fmi2SetFMUstate`.
 ///
 /// # Safety
-/// As [`with_instance`] (the state is a handle, never dereferenced).
+/// The caller guarantees of the [module docs](self) (the state is a handle, never dereferenced).
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     let f = Function::SetFMUstate;
     // SAFETY: forwarded.
@@ -534,7 +534,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 /// through a copy is recognised and refused with fmi2Error.
 ///
 /// # Safety
-/// As [`with_instance`]; `state` is null or points to one `fmi2FMUstate`.
+/// The caller guarantees of the [module docs](self); `state` is null or points to one `fmi2FMUstate`.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::FreeFMUstate;
     // SAFETY: forwarded; `state` is checked before it is read or written.
@@ -561,7 +561,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 /// `fmi2SerializedFMUstateSize`.
 ///
 /// # Safety
-/// As [`with_instance`]; `size` points to one `usize`.
+/// The caller guarantees of the [module docs](self); `size` points to one `usize`.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -591,7 +591,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 /// `fmi2SerializeFMUstate`: `size` must be at least fmi2SerializedFMUstateSize.
 ///
 /// # Safety
-/// As [`with_instance`]; `bytes` points to `size` writable bytes.
+/// The caller guarantees of the [module docs](self); `bytes` points to `size` writable bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -632,7 +632,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 /// `fmi2DeSerializeFMUstate`: every byte is checked; garbage is an fmi2Error.
 ///
 /// # Safety
-/// As [`with_instance`]; `bytes` points to `size` bytes, `state` to one `fmi2FMUstate`.
+/// The caller guarantees of the [module docs](self); `bytes` points to `size` bytes, `state` to one `fmi2FMUstate`.
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi2Component,
     bytes: *const fmi2Byte,
@@ -667,7 +667,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 /// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative=false).
 ///
 /// # Safety
-/// As [`with_instance`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
     let f = Function::GetDirectionalDerivative;
     // SAFETY: forwarded.
@@ -681,7 +681,7 @@ pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Stat
 /// `fmi2SetRealInputDerivatives`: not provided (canInterpolateInputs=false).
 ///
 /// # Safety
-/// As [`with_instance`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     let f = Function::SetRealInputDerivatives;
     // SAFETY: forwarded.
@@ -691,7 +691,7 @@ pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Stat
 /// `fmi2GetRealOutputDerivatives`: not provided (maxOutputDerivativeOrder=0).
 ///
 /// # Safety
-/// As [`with_instance`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     let f = Function::GetRealOutputDerivatives;
     // SAFETY: forwarded.
@@ -701,7 +701,7 @@ pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Sta
 /// `fmi2DoStep`.
 ///
 /// # Safety
-/// As [`with_instance`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     current_communication_point: fmi2Real,
@@ -719,7 +719,7 @@ pub unsafe fn do_step<M: Model>(
 /// Runs a `fmi2Get*Status` query and writes its value.
 ///
 /// # Safety
-/// As [`with_instance`]; `value` points to one `T`.
+/// The caller guarantees of the [module docs](self); `value` points to one `T`.
 unsafe fn status_query<M: Model, T, R>(
     c: fmi2Component,
     f: Function,
@@ -747,7 +747,7 @@ unsafe fn status_query<M: Model, T, R>(
 /// `fmi2GetStatus`.
 ///
 /// # Safety
-/// As [`status_query`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -760,7 +760,7 @@ pub unsafe fn get_status<M: Model>(
 /// `fmi2GetRealStatus`.
 ///
 /// # Safety
-/// As [`status_query`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_real_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -781,7 +781,7 @@ pub unsafe fn get_real_status<M: Model>(
 /// `fmi2GetIntegerStatus`.
 ///
 /// # Safety
-/// As [`status_query`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_integer_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -802,7 +802,7 @@ pub unsafe fn get_integer_status<M: Model>(
 /// `fmi2GetBooleanStatus`.
 ///
 /// # Safety
-/// As [`status_query`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_boolean_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -823,7 +823,7 @@ pub unsafe fn get_boolean_status<M: Model>(
 /// `fmi2GetStringStatus`.
 ///
 /// # Safety
-/// As [`status_query`].
+/// The caller guarantees of the [module docs](self).
 pub unsafe fn get_string_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,

@@ -17,10 +17,10 @@
 //! with the standard categories, FMU state get/set/free and a versioned, checked
 //! serialization. See `notes/fmi2-slave-API.md` in the repository for a guide.
 //!
-//! Module map: [`variables`] (the table and its macro), [`model`] (the trait), [`state`]
+//! Module map: [`variables`](mod@variables) (the table and its macro), [`model`] (the trait), [`state`]
 //! (state machine masks), [`instance`] (one FMU instance, safe Rust), [`ffi`] (the only
 //! module with `unsafe` pointer handling), [`fmu_state`] (saved and serialized states),
-//! [`xml`], [`guid`], [`units`], [`logging`], [`state_io`] (the byte format).
+//! [`xml`], [`guid`](mod@guid), [`units`], [`logging`], [`state_io`] (the byte format).
 #![warn(missing_docs)]
 
 pub mod example;

@@ -165,7 +165,7 @@ impl std::fmt::Display for ModelError {
 
 impl std::error::Error for ModelError {}
 
-/// A co-simulation model: its variables (declared with [`variables!`](crate::variables))
+/// A co-simulation model: its variables (declared with [`variables!`](macro@crate::variables))
 /// plus whatever internal state it keeps (`Self`), and the hooks the framework calls.
 ///
 /// The framework owns both the variables struct and the model value; it does every

@@ -1,7 +1,7 @@
 //! Variable tables: one declaration per FMU gives the Rust struct of its variables, the
 //! get/set dispatch by value reference and the `ModelVariables` of `modelDescription.xml`.
 //!
-//! A model declares its variables with [`variables!`](crate::variables); the macro writes a
+//! A model declares its variables with [`variables!`](macro@crate::variables); the macro writes a
 //! plain struct (one public field per declared variable or array of variables) and
 //! implements [`Variables`] for it, whose [`Table`] lists every scalar variable with its
 //! attributes and two accessor functions. Nothing else in the project names a value
@@ -305,7 +305,7 @@ impl<V> fmt::Debug for Variable<V> {
     }
 }
 
-/// One field of a declaration, as the [`variables!`](crate::variables) macro hands it to
+/// One field of a declaration, as the [`variables!`](macro@crate::variables) macro hands it to
 /// [`Table::from_fields`]. Not meant to be written by hand.
 #[doc(hidden)]
 pub struct FieldDecl<V> {
@@ -545,7 +545,7 @@ impl<V: Variables> Table<V> {
     }
 }
 
-/// A struct of model variables, declared with [`variables!`](crate::variables).
+/// A struct of model variables, declared with [`variables!`](macro@crate::variables).
 pub trait Variables: Default + Clone + Send + 'static {
     /// A new table (built on every call, in microseconds: keep it where it is used
     /// repeatedly; each FMU instance holds its own). It is deliberately not cached in a

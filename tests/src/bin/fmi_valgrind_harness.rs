@@ -64,6 +64,27 @@ fn round(ctrl_lib: &Lib, arm_lib: &Lib, guids: (&str, &str), k: usize) -> Result
         ctrl.do_step(0.0, -1.0) == fmi2Status::Error,
         "bad step refused",
     )?;
+    check(
+        ctrl.set_debug_logging(true, &["logBogus"]) == fmi2Status::Error,
+        "bad category",
+    )?;
+    check(ctrl.reset() == fmi2Status::OK, "reset after error")?;
+    check(
+        ctrl.set_debug_logging(true, &["logEvents", "logAll"]) == fmi2Status::OK,
+        "categories",
+    )?;
+    // SAFETY: live instance; null arrays with a count must be refused without a read.
+    let st = unsafe { (ctrl_lib.get_real)(ctrl.c, std::ptr::null(), 3, std::ptr::null_mut()) };
+    check(st == fmi2Status::Error, "null arrays refused")?;
+    // Refused instantiations (their messages are allocated and freed too).
+    check(
+        Slave::new(ctrl_lib, "wrong", "{not-the-guid}").is_none(),
+        "wrong GUID refused",
+    )?;
+    check(
+        Slave::new(arm_lib, "wrong", guids.0).is_none(),
+        "other FMU's GUID refused",
+    )?;
     // Reset both, run a little again, then leave one state held at free time.
     check(
         ctrl.reset() == fmi2Status::OK && arm.reset() == fmi2Status::OK,
