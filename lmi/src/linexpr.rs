@@ -45,6 +45,25 @@ impl Affine {
         }
     }
 
+    /// The affine function `c + sum coef * x_var`.
+    pub fn new(constant: f64, terms: &[(usize, f64)]) -> Self {
+        let mut a = Affine {
+            constant,
+            terms: Vec::with_capacity(terms.len()),
+        };
+        for &(v, c) in terms {
+            a.add_term(v, c);
+        }
+        a
+    }
+
+    /// `self + s * other`.
+    pub fn plus(&self, other: &Affine, s: f64) -> Affine {
+        let mut a = self.clone();
+        a.add_scaled(other, s);
+        a
+    }
+
     /// Value at the point `x`.
     pub fn eval(&self, x: &[f64]) -> f64 {
         self.constant + self.terms.iter().map(|&(v, c)| c * x[v]).sum::<f64>()

@@ -25,13 +25,13 @@
 //!
 //! Strict inequalities become margins `<= -eps I` in the scaled problem, whose entries
 //! are of order one. Without an explicit objective the solution is regularised: the
-//! problem minimises `trace(X~)/n + t` with `[[X~, M~_k^T], [M~_k, t I]] >= 0`, which
-//! bounds the scaled gains (`F~^T F~ <= t I`) and keeps the answer away from the
-//! numerically useless corners of the feasible set.
+//! problem minimises `trace(X~)/n + t` with `|M~_k[r, c]| <= t` (linear rows, far
+//! cheaper than PSD blocks), which bounds `X~` and the scaled gains and keeps the answer
+//! away from the numerically useless corners of the feasible set.
 
 use nalgebra::DMatrix;
 
-use crate::linexpr::LinMat;
+use crate::linexpr::{Affine, LinMat};
 use crate::scaling::Scaling;
 use crate::sdp::{Sdp, SdpOutcome};
 
@@ -170,12 +170,18 @@ pub(crate) fn synthesize(
             sdp.psd(LinMat::constant(&cap).add_scaled(&LinMat::scalar_identity(1, s, 1.0), -1.0));
         }
     } else {
+        // regulariser: min trace(X~)/n + t with |M~_k[r, c]| <= t (linear rows: cheap)
         let t = sdp.vars(1);
         sdp.cost(t, 1.0);
         sdp.cost_trace(&x.scale(1.0 / n as f64));
-        let ti = LinMat::scalar_identity(m, t, 1.0);
+        let tt = Affine::new(0.0, &[(t, 1.0)]);
         for mkk in &mk {
-            sdp.psd(LinMat::block2(&x, &mkk.t(), mkk, &ti));
+            for c in 0..n {
+                for r in 0..m {
+                    sdp.nonneg(tt.plus(mkk.at(r, c), -1.0));
+                    sdp.nonneg(tt.plus(mkk.at(r, c), 1.0));
+                }
+            }
         }
     }
 

@@ -30,6 +30,7 @@ pub struct Sdp {
     nvars: usize,
     cost: Vec<f64>,
     blocks: Vec<LinMat>,
+    nonneg: Vec<crate::linexpr::Affine>,
 }
 
 /// What Clarabel concluded.
@@ -96,6 +97,12 @@ impl Sdp {
         self.blocks.push(e);
     }
 
+    /// Require the scalar affine expression `e(x) >= 0` (a non-negative-orthant row:
+    /// far cheaper than a PSD cone, used for bounds on entries).
+    pub fn nonneg(&mut self, e: crate::linexpr::Affine) {
+        self.nonneg.push(e);
+    }
+
     /// Number of scalar variables.
     pub fn nvars(&self) -> usize {
         self.nvars
@@ -106,7 +113,21 @@ impl Sdp {
         let sqrt2 = std::f64::consts::SQRT_2;
         let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::new();
-        let mut cones = Vec::with_capacity(self.blocks.len());
+        let mut cones = Vec::with_capacity(self.blocks.len() + 1);
+        for a in &self.nonneg {
+            let row = b.len();
+            b.push(a.constant);
+            for &(v, coef) in &a.terms {
+                if coef != 0.0 {
+                    ri.push(row);
+                    ci.push(v);
+                    vals.push(-coef);
+                }
+            }
+        }
+        if !self.nonneg.is_empty() {
+            cones.push(SupportedConeT::NonnegativeConeT(self.nonneg.len()));
+        }
         for e in &self.blocks {
             let n = e.nrows();
             for c in 0..n {
@@ -131,6 +152,10 @@ impl Sdp {
         let settings = match DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(200)
+            // every result is re-verified with a margin, so 1e-7 is plenty
+            .tol_gap_abs(1e-7)
+            .tol_gap_rel(1e-7)
+            .tol_feas(1e-7)
             .build()
         {
             Ok(s) => s,
