@@ -23,7 +23,6 @@ const COS_TANGENCY_THRESHOLD: f64 = 0.999_998_476_913_287_7;
 /// Wraps the segment `p1`-`p2` (in the cylinder frame) over a cylinder of `radius`
 /// and `length`; see the module docs. `single_wrap` is true when the path has only
 /// this wrap object (OpenSim then skips the tangency refinement).
-#[allow(clippy::if_same_then_else)] // the candidate choice mirrors OpenSim's branches
 pub fn wrap_line(
     p1: &Vec3,
     p2: &Vec3,
@@ -31,6 +30,19 @@ pub fn wrap_line(
     length: f64,
     quadrant: Quadrant,
     single_wrap: bool,
+) -> (WrapAction, Option<WrapResult>) {
+    wrap_line_impl(p1, p2, radius, length, quadrant, single_wrap, true)
+}
+
+#[allow(clippy::if_same_then_else)] // the candidate choice mirrors OpenSim's branches
+fn wrap_line_impl(
+    p1: &Vec3,
+    p2: &Vec3,
+    radius: f64,
+    length: f64,
+    quadrant: Quadrant,
+    single_wrap: bool,
+    shortcut: bool,
 ) -> (WrapAction, Option<WrapResult>) {
     let p0 = Vec3::new(0.0, 0.0, -1.0);
     let dn = Vec3::new(0.0, 0.0, 1.0);
@@ -45,6 +57,17 @@ pub fn wrap_line(
 
     if dist_sq_point_to_line(p1, &p0, &dn) < r_sq || dist_sq_point_to_line(p2, &p0, &dn) < r_sq {
         return (WrapAction::InsideRadius, None);
+    }
+    // Shortcut, exact: the tangent points OpenSim ends with lie at the axial height of
+    // their own end point, or (after sliding) within d = |z1 - z2| of the other end's
+    // height. When all those heights are beyond the same end of the cylinder, the final
+    // length test below answers NoWrap whatever happens in between.
+    if shortcut {
+        let half = 0.5 * length;
+        let d = (p1.z - p2.z).abs();
+        if p1.z.min(p2.z) - d > half || p1.z.max(p2.z) + d < -half {
+            return (WrapAction::NoWrap, None);
+        }
     }
     let cyl_start = Vec3::new(0.0, 0.0, -0.5 * length);
     let cyl_end = Vec3::new(0.0, 0.0, 0.5 * length);
@@ -329,6 +352,44 @@ mod tests {
         assert!((res.r1.xy().norm() - r).abs() < 1e-12);
         let total = (res.r1 - p1).norm() + res.wrap_length + (p2 - res.r2).norm();
         assert!(total > (p2 - p1).norm());
+    }
+
+    /// The early NoWrap shortcut never changes the outcome of the full algorithm.
+    #[test]
+    fn shortcut_is_exact() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut hits = 0;
+        let mut shortcut_taken = 0;
+        for k in 0..20000 {
+            let p1 = Vec3::new(rnd() * 0.1, rnd() * 0.1, rnd() * 0.2);
+            let p2 = Vec3::new(rnd() * 0.1, rnd() * 0.1, rnd() * 0.2);
+            let q = match k % 3 {
+                0 => Quadrant::All,
+                1 => Quadrant::Half { axis: 0, sign: 1 },
+                _ => Quadrant::Half { axis: 1, sign: -1 },
+            };
+            let a = wrap_line_impl(&p1, &p2, 0.02, 0.05, q, k % 2 == 0, true);
+            let b = wrap_line_impl(&p1, &p2, 0.02, 0.05, q, k % 2 == 0, false);
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{p1:?} {p2:?}");
+            let short = {
+                let d = (p1.z - p2.z).abs();
+                p1.z.min(p2.z) - d > 0.025 || p1.z.max(p2.z) + d < -0.025
+            };
+            if short && a.0 == WrapAction::NoWrap {
+                shortcut_taken += 1;
+            }
+            if b.1.is_some() {
+                hits += 1;
+            }
+        }
+        assert!(shortcut_taken > 1000, "{shortcut_taken}");
+        assert!(hits > 100, "{hits}");
     }
 
     #[test]
