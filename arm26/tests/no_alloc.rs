@@ -9,10 +9,21 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Only the test's own thread is counted (the harness's threads allocate too).
+    static COUNT_HERE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if COUNT_HERE.try_with(|c| c.get()).unwrap_or(false) {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 // SAFETY: forwards every call to the system allocator unchanged; only counts them.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller upholds GlobalAlloc::alloc's contract, passed on as is.
         unsafe { System.alloc(l) }
     }
@@ -21,7 +32,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: as above for realloc.
         unsafe { System.realloc(p, l, n) }
     }
@@ -36,6 +47,15 @@ fn stepping_does_not_allocate() {
     let mut s = model.equilibrate(-0.1, 0.0, &[0.03; 6]).unwrap();
     let mut theta_min = s.theta;
     let mut theta_max = f64::NEG_INFINITY;
+    COUNT_HERE.with(|c| c.set(true));
+    // The counter itself must see an allocation made on this thread.
+    let probe = ALLOCS.load(Ordering::SeqCst);
+    drop(std::hint::black_box(vec![1u8; 16]));
+    assert_eq!(
+        ALLOCS.load(Ordering::SeqCst),
+        probe + 1,
+        "counting allocator not active"
+    );
     let before = ALLOCS.load(Ordering::SeqCst);
     for k in 0..3000 {
         let t = k as f64 * 1e-3;
@@ -60,6 +80,7 @@ fn stepping_does_not_allocate() {
         theta_max = theta_max.max(s.theta);
     }
     let n = ALLOCS.load(Ordering::SeqCst) - before;
+    COUNT_HERE.with(|c| c.set(false));
     // The run must have crossed the lower path jump (-0.034) and the upper one (2.534)
     // for the check to cover the wrap switching code.
     assert!(
