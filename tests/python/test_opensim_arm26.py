@@ -23,7 +23,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
 
-opensim = pytest.importorskip("opensim")
+# A hard import: the pinned venv has opensim 4.6, and a missing reference must fail CI
+# rather than skip it.
+import opensim  # noqa: E402,F401
 
 from opensim_ref import arm26_ref as ref  # noqa: E402
 
