@@ -1,7 +1,8 @@
 //! `modelDescription.xml` generated from the model's variable table and [`ModelInfo`],
 //! written with the `fmi-schema` crate.
 //!
-//! Four things fmi-schema 0.8 cannot express, and what is done instead:
+//! Four things fmi-schema 0.8 cannot express, and what is done instead (all in
+//! [`model_description_xml`]; the text still parses with fmi-schema):
 //! - it always writes `<Derivatives>` (and the other ModelStructure lists), also when
 //!   empty, which the schema forbids: empty lists are removed from the text;
 //! - it writes the children of `fmiModelDescription` out of the schema's order
@@ -10,7 +11,8 @@
 //! - a `ScalarVariable`'s `<Real>` has no `unit` attribute there: every Real variable
 //!   with a unit refers to a `SimpleType` (its `declared_type`, or one generated per unit
 //!   and named after the unit's quantity, e.g. `Torque`) that carries the unit, which
-//!   the standard makes equivalent;
+//!   the standard makes equivalent; the `unit` attribute is also written on the variable
+//!   itself, in the text, for tools that only look there;
 //! - an `<Unknown>` with an empty `dependencies` list would be written without the
 //!   attribute (meaning "depends on everything"); such unknowns are written with a
 //!   sentinel index that is then replaced by `dependencies=""` in the text.
@@ -269,8 +271,9 @@ pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
     if let Some(u) = md.unit_definitions.take() {
         middle += &fmi_schema::serialize(&u, true).map_err(err)?;
     }
-    if let Some(t) = md.type_definitions.take() {
-        middle += &fmi_schema::serialize(&t, true).map_err(err)?;
+    let md_types = md.type_definitions.take();
+    if let Some(t) = &md_types {
+        middle += &fmi_schema::serialize(t, true).map_err(err)?;
     }
     if let Some(l) = md.log_categories.take() {
         middle += &fmi_schema::serialize(&l, true).map_err(err)?;
@@ -279,6 +282,23 @@ pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
         middle += &fmi_schema::serialize(&d, true).map_err(err)?;
     }
     let mut flat = fmi_schema::serialize(&md, false).map_err(err)?;
+    // fmi-schema's <Real> of a ScalarVariable has no `unit` attribute: the unit comes
+    // through the declared type, which is enough for the standard. Tools that only read a
+    // variable's own attribute (fmpy's ModelVariable.unit) want it there as well, so it is
+    // repeated on each variable (same value as its type's; `flat` holds no
+    // TypeDefinitions at this point, so only variables match).
+    if let Some(t) = &md_types {
+        for st in &t.types {
+            if let s::SimpleTypeElement::Real(r) = &st.elem {
+                if let Some(unit) = &r.unit {
+                    flat = flat.replace(
+                        &format!("<Real declaredType=\"{}\"", st.name),
+                        &format!("<Real declaredType=\"{}\" unit=\"{unit}\"", st.name),
+                    );
+                }
+            }
+        }
+    }
     // Attribute values are escaped, so the first "<ModelVariables" is the element.
     let at = flat
         .find("<ModelVariables")

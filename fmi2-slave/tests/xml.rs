@@ -225,3 +225,17 @@ fn no_empty_model_structure_lists() {
         "empty Derivatives must not be written"
     );
 }
+
+#[test]
+fn variables_carry_their_unit_as_well_as_their_type() {
+    let (xml, _) = parsed();
+    assert!(
+        xml.contains(
+            "<Real declaredType=\"TranslationalSpringConstant\" unit=\"N/m\" start=\"4\"/>"
+        ),
+        "{xml}"
+    );
+    assert!(xml.contains("<Real declaredType=\"Position\" unit=\"m\"/>"));
+    // Types themselves are untouched.
+    assert!(xml.contains("<Real quantity=\"Position\" unit=\"m\"/>"));
+}
