@@ -6,7 +6,7 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 pub type Mat3 = nalgebra::Matrix3<f64>;
 
 /// Rotation about unit `axis` by `angle` (Rodrigues):
-/// R = I + sin(angle) [a]x + (1 - cos(angle)) [a]x^2.
+/// R = I + sin(angle) K + (1 - cos(angle)) K^2, K the cross-product matrix of `axis`.
 pub fn rot_axis(axis: &Vec3, angle: f64) -> Mat3 {
     let (s, c) = angle.sin_cos();
     let k = axis.cross_matrix();
