@@ -161,6 +161,10 @@ pub struct Tolerances {
 }
 
 impl Default for Tolerances {
+    /// rtol 1e-4; atol 1e-5 rad, 1e-4 rad/s, 1e-4, 1e-4 optimal fibre lengths; steps in
+    /// [1e-10, 0.01] s. With these, 1 ms communication steps take about one integrator
+    /// step each and the fidelity tests measure an RMS difference of about 5e-7 rad in
+    /// theta from OpenSim 4.6 (RK-Merson at accuracy 1e-5).
     fn default() -> Self {
         Tolerances {
             rtol: 1e-4,

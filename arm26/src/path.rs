@@ -15,7 +15,9 @@
 //! r = s sum_{i on forearm} f_i . (a_G x (p_i - O)),  f_i = sum of unit vectors from p_i
 //! to its neighbours on other bodies,
 //!
-//! which equals -dL/dtheta wherever the wrap geometry is smooth. The lengthening speed
+//! which equals -dL/dtheta for straight paths and where OpenSim refines the tangent
+//! points (paths with several wraps); over a single wrap OpenSim keeps approximate
+//! tangent points and the two differ by up to 1e-4 m (reproduced). The lengthening speed
 //! is L' = -r theta' (OpenSim sums the relative point speeds along each segment; the
 //! wrap points are fixed on the humerus).
 //!
