@@ -809,6 +809,12 @@ mod tests {
             "a rejected call leaves the state untouched"
         );
         assert!(m.equilibrate(f64::NAN, 0.0, &[0.01; 6]).is_err());
+        // Degenerate but finite requests answer (Ok or a named Err), never panic.
+        for a in [0.0, 1.0, 2.0] {
+            if let Err(e) = m.equilibrate(1.0, 5.0, &[a; 6]) {
+                assert!(e.to_string().contains("muscle"), "{e}");
+            }
+        }
     }
 
     /// OpenSim's moment arm is the force-based one; it equals -dL/dtheta where the
