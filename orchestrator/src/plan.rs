@@ -374,9 +374,15 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
         let signal = Signal::build(&kind, tv.var_type, &scenario.base_dir).map_err(|m| {
             if is_table && tv.var_type.exchange_type() == VarType::Real {
                 // The table itself could not be read.
-                Error::Invalid { context: c.clone(), message: m }
+                Error::Invalid {
+                    context: c.clone(),
+                    message: m,
+                }
             } else {
-                Error::WrongType { context: c.clone(), message: format!("{}: {m}", full(to)) }
+                Error::WrongType {
+                    context: c.clone(),
+                    message: format!("{}: {m}", full(to)),
+                }
             }
         })?;
         if let Some(prev) = driven.insert(to, format!("source {target:?}")) {

@@ -11,6 +11,8 @@ use crate::error::{Error, Result};
 /// A CSV file being written row by row.
 pub struct Recorder {
     out: BufWriter<File>,
+    /// The row being built; written with one call at its end (capacity reused).
+    row: Vec<u8>,
     path: PathBuf,
     rows: u64,
     first_in_row: bool,
@@ -23,6 +25,7 @@ impl Recorder {
         let f = File::create(path).map_err(|e| Error::io(path, e))?;
         let mut r = Self {
             out: BufWriter::with_capacity(1 << 16, f),
+            row: Vec::with_capacity(256),
             path: path.to_owned(),
             rows: 0,
             first_in_row: true,
@@ -39,7 +42,7 @@ impl Recorder {
 
     fn sep(&mut self) -> std::io::Result<()> {
         if !self.first_in_row {
-            self.out.write_all(b",")?;
+            self.row.push(b',');
         }
         self.first_in_row = false;
         Ok(())
@@ -54,7 +57,8 @@ impl Recorder {
     pub fn real(&mut self, x: f64) -> Result<()> {
         let r = self.sep().and_then(|_| {
             let s = self.ryu.format(x);
-            self.out.write_all(s.as_bytes())
+            self.row.extend_from_slice(s.as_bytes());
+            Ok(())
         });
         self.wrap(r)
     }
@@ -62,7 +66,7 @@ impl Recorder {
     /// Appends an Integer field.
     #[inline]
     pub fn integer(&mut self, i: i32) -> Result<()> {
-        let r = self.sep().and_then(|_| write!(self.out, "{i}"));
+        let r = self.sep().and_then(|_| write!(self.row, "{i}"));
         self.wrap(r)
     }
 
@@ -71,7 +75,7 @@ impl Recorder {
     pub fn boolean(&mut self, b: bool) -> Result<()> {
         let r = self
             .sep()
-            .and_then(|_| self.out.write_all(if b { b"1" } else { b"0" }));
+            .and_then(|_| self.row.write_all(if b { b"1" } else { b"0" }));
         self.wrap(r)
     }
 
@@ -79,25 +83,28 @@ impl Recorder {
     pub fn string(&mut self, s: &[u8]) -> Result<()> {
         let r = self.sep().and_then(|_| {
             if s.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
-                self.out.write_all(b"\"")?;
+                self.row.push(b'"');
                 for &b in s {
                     if b == b'"' {
-                        self.out.write_all(b"\"\"")?;
+                        self.row.extend_from_slice(b"\"\"");
                     } else {
-                        self.out.write_all(&[b])?;
+                        self.row.push(b);
                     }
                 }
-                self.out.write_all(b"\"")
+                self.row.push(b'"');
             } else {
-                self.out.write_all(s)
+                self.row.extend_from_slice(s);
             }
+            Ok(())
         });
         self.wrap(r)
     }
 
     /// Ends the current row.
     pub fn end_row(&mut self) -> Result<()> {
-        let r = self.out.write_all(b"\n");
+        self.row.push(b'\n');
+        let r = self.out.write_all(&self.row);
+        self.row.clear();
         self.first_in_row = true;
         self.rows += 1;
         self.wrap(r)

@@ -79,7 +79,9 @@ angular_frequency = 1.0
     let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
     let plan = orchestrator::plan::plan_run(&scenario, run, &mds).unwrap();
     let log = Arc::new(orchestrator::log::LogSink::new(None, true).unwrap());
-    let mut sim = orchestrator::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv")).unwrap();
+    let mut sim =
+        orchestrator::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv"))
+            .unwrap();
     sim.initialize().unwrap();
     // Warm-up: buffers reach their steady capacity.
     for _ in 0..10 {

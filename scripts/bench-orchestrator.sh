@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Master overhead per communication step per FMU: the Rust orchestrator against an
+# fmpy (FMU2Slave) Python master with the same algorithm, over the same FMUs and
+# scenario, measured side by side in one run; then the paper scenario's wall time.
+# Prints medians and the ratio. Usage: scripts/bench-orchestrator.sh [repetitions]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+cargo build --quiet --release -p orchestrator
+py="${EXO_COSIM_PYTHON:-$(scripts/python-env.sh)/bin/python}"
+exec "$py" scripts/bench-orchestrator.py "$@"
