@@ -135,6 +135,30 @@ unsafe fn string(s: fmi2String) -> Option<String> {
     }
 }
 
+/// Calls the master's logger as `logger(env, name, status, category, "%s", message)`.
+pub(crate) fn call_logger(
+    logger: fmi2_sys::fmi2CallbackLogger,
+    env: fmi2_sys::fmi2ComponentEnvironment,
+    instance_name: &CStr,
+    status: fmi2Status,
+    category: &CStr,
+    message: &CStr,
+) {
+    // SAFETY: `logger` is the master's fmi2CallbackLogger given at instantiation, `env`
+    // its own componentEnvironment; every string is NUL-terminated and outlives the call,
+    // and the message goes through "%s" so a '%' in it is never read as a directive.
+    unsafe {
+        logger(
+            env,
+            instance_name.as_ptr(),
+            status,
+            category.as_ptr(),
+            c"%s".as_ptr(),
+            message.as_ptr(),
+        )
+    }
+}
+
 /// `fmi2GetTypesPlatform`: `"default"`.
 pub fn get_types_platform() -> *const c_char {
     c"default".as_ptr()

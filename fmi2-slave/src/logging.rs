@@ -1,6 +1,6 @@
 //! The standard log categories and the instance's logger (the master's callback).
 
-use std::ffi::{c_char, CString};
+use std::ffi::CString;
 
 use fmi2_sys::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 
@@ -106,14 +106,13 @@ impl LogCategory {
 #[derive(Debug)]
 pub struct Logger {
     callback: Option<fmi2CallbackLogger>,
-    env: fmi2ComponentEnvironment,
+    /// The master's `componentEnvironment`, kept as an address: it is opaque to us and
+    /// only handed back to the master's callback (which makes the logger `Send`, as an
+    /// instance may be used from any thread, one call at a time).
+    env: usize,
     instance_name: CString,
     enabled: u32,
 }
-
-// SAFETY: the environment pointer is opaque to us and only handed back to the master's own
-// callback; the standard lets instances be used from any thread (one call at a time).
-unsafe impl Send for Logger {}
 
 impl Logger {
     /// A logger calling `callback(env, instance_name, ...)`; with `logging_on` every
@@ -126,7 +125,7 @@ impl Logger {
     ) -> Self {
         Logger {
             callback,
-            env,
+            env: env as usize,
             instance_name: to_cstring(instance_name),
             enabled: if logging_on { all_bits() } else { 0 },
         }
@@ -164,22 +163,14 @@ impl Logger {
             return;
         }
         let Some(cb) = self.callback else { return };
-        let msg = to_cstring(message);
-        let cat = to_cstring(category.name());
-        let fmt: &[u8] = b"%s\0";
-        // SAFETY: the callback is the master's fmi2CallbackLogger given at instantiation;
-        // every string passed is a valid NUL-terminated string that outlives the call, and
-        // the message goes through "%s" so a '%' in it is never read as a format directive.
-        unsafe {
-            cb(
-                self.env,
-                self.instance_name.as_ptr(),
-                status,
-                cat.as_ptr(),
-                fmt.as_ptr() as *const c_char,
-                msg.as_ptr(),
-            )
-        }
+        crate::ffi::call_logger(
+            cb,
+            self.env as fmi2ComponentEnvironment,
+            &self.instance_name,
+            status,
+            &to_cstring(category.name()),
+            &to_cstring(message),
+        );
     }
 }
 
