@@ -368,6 +368,7 @@ impl MusclePath {
             None
         };
         let mut memo_n = [0usize; MAX_WRAPS];
+        let mut known_length: Option<f64> = None;
         if nw > 0 {
             let mut order = [0usize; MAX_WRAPS];
             for (i, o) in order.iter_mut().enumerate() {
@@ -379,6 +380,7 @@ impl MusclePath {
             'passes: for kk in 0..max_iter {
                 for i in 0..nw {
                     result[i] = WrapAction::NoWrap;
+                    known_length = None;
                     let k = order[i];
                     let wd = &self.wraps[k];
                     buf.remove_wrap(k as u8);
@@ -471,6 +473,7 @@ impl MusclePath {
                     }
                 }
                 let length = length_of(&buf, &wstate);
+                known_length = Some(length);
                 if (length - last_length).abs() < 0.0005 {
                     break;
                 }
@@ -483,11 +486,13 @@ impl MusclePath {
                     order[0] = 1;
                     order[1] = 0;
                     buf.remove_wrap(0);
+                    known_length = None;
                 }
             }
         }
 
-        let length = length_of(&buf, &wstate);
+        // The last pass's length stands unless the path changed after it.
+        let length = known_length.unwrap_or_else(|| length_of(&buf, &wstate));
         // Moment arm from a unit tension: forces on forearm entries.
         let body_moving = |e: Entry| -> bool {
             match e {
