@@ -3,7 +3,7 @@
 //! With no argument it runs the paper's experiment (`scenarios/paper.toml`) into
 //! `results/paper/`, building the project's FMUs first if needed.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -48,7 +48,7 @@ enum Cmd {
     },
 }
 
-fn run_scenario(path: &PathBuf, out: PathBuf, quiet: bool, build: bool) -> Result<()> {
+fn run_scenario(path: &Path, out: PathBuf, quiet: bool, build: bool) -> Result<()> {
     let scenario = Scenario::load(path)?;
     if build {
         paper::ensure_fmus(&scenario, quiet)?;

@@ -68,7 +68,7 @@ pub fn percentile(values: &mut [f64], p: f64) -> Option<f64> {
 /// Settling time: earliest t such that |e| <= band from there to the end.
 pub fn settle_time(
     time: &[f64],
-    err: impl Iterator<Item = f64> + DoubleEndedIterator + ExactSizeIterator,
+    err: impl DoubleEndedIterator<Item = f64> + ExactSizeIterator,
     band: f64,
 ) -> Option<f64> {
     let n = err.len();

@@ -178,11 +178,9 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
         context: ctx("experiment"),
         message: "no communication step (set experiment.step)".into(),
     })?;
-    if !(step > 0.0 && step.is_finite())
-        || !(stop > start)
-        || !start.is_finite()
-        || !stop.is_finite()
-    {
+    let valid =
+        step > 0.0 && step.is_finite() && stop > start && start.is_finite() && stop.is_finite();
+    if !valid {
         return Err(Error::Invalid {
             context: ctx("experiment"),
             message: format!("need finite start < stop and step > 0; got start {start}, stop {stop}, step {step}"),
@@ -423,31 +421,25 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
 
     // Recorded columns (default: every output and every signal).
     let mut columns: Vec<(String, Column)> = Vec::new();
-    let mut push = |name: String, col: Column, columns: &mut Vec<(String, Column)>| {
+    fn push(name: String, col: Column, columns: &mut Vec<(String, Column)>) {
         if !columns.iter().any(|(n, _)| *n == name) {
             columns.push((name, col));
         }
-    };
-    let all_outputs =
-        |i: usize,
-         columns: &mut Vec<(String, Column)>,
-         push: &mut dyn FnMut(String, Column, &mut Vec<(String, Column)>)| {
-            for (v, sv) in mds[i].variables.iter().enumerate() {
-                if sv.causality == Causality::Output {
-                    push(
-                        format!("{}.{}", names[i], sv.name),
-                        Column::Var(VarRef {
-                            instance: i,
-                            var: v,
-                        }),
-                        columns,
-                    );
-                }
+    }
+    let all_outputs = |i: usize, columns: &mut Vec<(String, Column)>| {
+        for (v, sv) in mds[i].variables.iter().enumerate() {
+            if sv.causality == Causality::Output {
+                let col = Column::Var(VarRef {
+                    instance: i,
+                    var: v,
+                });
+                push(format!("{}.{}", names[i], sv.name), col, columns);
             }
-        };
+        }
+    };
     if run.record.is_empty() {
         for i in 0..names.len() {
-            all_outputs(i, &mut columns, &mut push);
+            all_outputs(i, &mut columns);
         }
         for (k, (n, _)) in signals.iter().enumerate() {
             push(n.clone(), Column::Signal(k), &mut columns);
@@ -463,7 +455,7 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
                     name: inst.to_owned(),
                     suggestions: closest(inst, names.iter().map(String::as_str)),
                 })?;
-                all_outputs(i, &mut columns, &mut push);
+                all_outputs(i, &mut columns);
             } else if !r.contains('.') {
                 return Err(Error::Invalid {
                     context: c,

@@ -40,64 +40,60 @@ impl Recorder {
         Ok(r)
     }
 
-    fn sep(&mut self) -> std::io::Result<()> {
+    fn sep(&mut self) {
         if !self.first_in_row {
             self.row.push(b',');
         }
         self.first_in_row = false;
-        Ok(())
-    }
-
-    fn wrap<T>(&self, r: std::io::Result<T>) -> Result<T> {
-        r.map_err(|e| Error::io(&self.path, e))
     }
 
     /// Appends a Real field.
     #[inline]
     pub fn real(&mut self, x: f64) -> Result<()> {
-        let r = self.sep().and_then(|_| {
-            let s = self.ryu.format(x);
-            self.row.extend_from_slice(s.as_bytes());
-            Ok(())
-        });
-        self.wrap(r)
+        self.sep();
+        let s = self.ryu.format(x);
+        self.row.extend_from_slice(s.as_bytes());
+        Ok(())
     }
 
     /// Appends an Integer field.
     #[inline]
     pub fn integer(&mut self, i: i32) -> Result<()> {
-        let r = self.sep().and_then(|_| write!(self.row, "{i}"));
-        self.wrap(r)
+        self.sep();
+        // Writing into a Vec cannot fail.
+        let _ = write!(self.row, "{i}");
+        Ok(())
     }
 
     /// Appends a Boolean field as 0 or 1.
     #[inline]
     pub fn boolean(&mut self, b: bool) -> Result<()> {
-        let r = self
-            .sep()
-            .and_then(|_| self.row.write_all(if b { b"1" } else { b"0" }));
-        self.wrap(r)
+        self.sep();
+        self.row.push(if b { b'1' } else { b'0' });
+        Ok(())
     }
 
     /// Appends a String field, quoted when it holds a comma, quote or line break.
     pub fn string(&mut self, s: &[u8]) -> Result<()> {
-        let r = self.sep().and_then(|_| {
-            if s.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
-                self.row.push(b'"');
-                for &b in s {
-                    if b == b'"' {
-                        self.row.extend_from_slice(b"\"\"");
-                    } else {
-                        self.row.push(b);
-                    }
+        self.sep();
+        if s.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
+            self.row.push(b'"');
+            for &b in s {
+                if b == b'"' {
+                    self.row.extend_from_slice(b"\"\"");
+                } else {
+                    self.row.push(b);
                 }
-                self.row.push(b'"');
-            } else {
-                self.row.extend_from_slice(s);
             }
-            Ok(())
-        });
-        self.wrap(r)
+            self.row.push(b'"');
+        } else {
+            self.row.extend_from_slice(s);
+        }
+        Ok(())
+    }
+
+    fn wrap<T>(&self, r: std::io::Result<T>) -> Result<T> {
+        r.map_err(|e| Error::io(&self.path, e))
     }
 
     /// Ends the current row.
