@@ -25,13 +25,14 @@
 //!
 //! Strict inequalities become margins `<= -eps I` in the scaled problem, whose entries
 //! are of order one. Without an explicit objective the solution is regularised: the
-//! problem minimises `trace(X~)/n + t` with `|M~_k[r, c]| <= t` (linear rows, far
-//! cheaper than PSD blocks), which bounds `X~` and the scaled gains and keeps the answer
-//! away from the numerically useless corners of the feasible set.
+//! problem minimises `trace(X~)/n + t` with `[[X~, M~_k^T], [M~_k, t I]] >= 0`, which
+//! bounds the scaled gains (`F~^T F~ <= t I`) and keeps the answer away from the
+//! numerically useless corners of the feasible set (and the observer free of needlessly
+//! fast poles).
 
 use nalgebra::DMatrix;
 
-use crate::linexpr::{Affine, LinMat};
+use crate::linexpr::LinMat;
 use crate::scaling::Scaling;
 use crate::sdp::{Sdp, SdpOutcome};
 
@@ -170,18 +171,16 @@ pub(crate) fn synthesize(
             sdp.psd(LinMat::constant(&cap).add_scaled(&LinMat::scalar_identity(1, s, 1.0), -1.0));
         }
     } else {
-        // regulariser: min trace(X~)/n + t with |M~_k[r, c]| <= t (linear rows: cheap)
+        // regulariser: min trace(X~)/n + t with [[X~, M~_k^T], [M~_k, t I]] >= 0, i.e.
+        // M~_k^T M~_k <= t X~, hence F~_k^T F~_k <= t X~^-1 <= t I. (A cheaper bound on
+        // the entries of M~_k was tried: it leaves F~ = M~ X~^-1 free and produced an
+        // observer pole at -5800 rad/s.)
         let t = sdp.vars(1);
         sdp.cost(t, 1.0);
         sdp.cost_trace(&x.scale(1.0 / n as f64));
-        let tt = Affine::new(0.0, &[(t, 1.0)]);
+        let ti = LinMat::scalar_identity(m, t, 1.0);
         for mkk in &mk {
-            for c in 0..n {
-                for r in 0..m {
-                    sdp.nonneg(tt.plus(mkk.at(r, c), -1.0));
-                    sdp.nonneg(tt.plus(mkk.at(r, c), 1.0));
-                }
-            }
+            sdp.psd(LinMat::block2(&x, &mkk.t(), mkk, &ti));
         }
     }
 

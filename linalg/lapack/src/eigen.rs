@@ -1,7 +1,8 @@
 //! `?syevr`: eigenvalues and optionally eigenvectors of a real symmetric matrix.
 //!
-//! The symmetric matrix is assembled from the `uplo` triangle of `A` and decomposed with
-//! `nalgebra::SymmetricEigen` (Householder tridiagonalization and implicit symmetric QR),
+//! The symmetric matrix is assembled from the `uplo` triangle of `A` and decomposed by
+//! cyclic Jacobi rotations up to 16 x 16 ([`crate::jacobi`]), or with
+//! `nalgebra::SymmetricEigen` (Householder tridiagonalization and implicit QR) beyond,
 //! `A = Z diag(w) Z^T` with orthonormal `Z`. Eigenvalues are returned in ascending order,
 //! eigenvector `k` in column `k` of `Z`, as LAPACK does. `range` selects all eigenvalues
 //! (`'A'`), those in the half-open interval `(vl, vu]` (`'V'`), or those with ascending
@@ -12,7 +13,7 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
-use crate::{fits, parse_uplo, Real};
+use crate::{fits, jacobi, parse_uplo, Real};
 
 #[allow(clippy::too_many_arguments)]
 fn syevr<T: Real>(
@@ -101,38 +102,61 @@ fn syevr<T: Real>(
         return;
     }
     let lda = lda as usize;
-    let sym = DMatrix::from_fn(nu, nu, |i, j| {
-        let (r, c) = if (i <= j) == up { (i, j) } else { (j, i) };
-        a[r + c * lda]
-    });
-    if sym.iter().any(|x| !x.is_finite()) {
+    let mut full: Vec<T> = (0..nu * nu)
+        .map(|k| {
+            let (i, j) = (k % nu, k / nu);
+            let (r, c) = if (i <= j) == up { (i, j) } else { (j, i) };
+            a[r + c * lda]
+        })
+        .collect();
+    if full.iter().any(|x| !x.is_finite()) {
         *info = 1;
         return;
     }
-    let Some(eig) = SymmetricEigen::try_new(sym, T::default_epsilon(), 1000 * nu) else {
-        *info = 1;
-        return;
+    // eigenvalues and (column-major, n x n) eigenvectors
+    let (values, vecs): (Vec<T>, Vec<T>) = if nu <= jacobi::MAX_N {
+        let mut v = vec![T::zero(); if vectors { nu * nu } else { 0 }];
+        let vref = if vectors {
+            Some(v.as_mut_slice())
+        } else {
+            None
+        };
+        if jacobi::sym_eigen(nu, &mut full, vref).is_none() {
+            *info = 1;
+            return;
+        }
+        ((0..nu).map(|i| full[i + i * nu]).collect(), v)
+    } else {
+        let sym = DMatrix::from_column_slice(nu, nu, &full);
+        let Some(eig) = SymmetricEigen::try_new(sym, T::default_epsilon(), 1000 * nu) else {
+            *info = 1;
+            return;
+        };
+        (
+            eig.eigenvalues.iter().copied().collect(),
+            eig.eigenvectors.as_slice().to_vec(),
+        )
     };
     let mut order: Vec<usize> = (0..nu).collect();
     order.sort_by(|&p, &q| {
-        eig.eigenvalues[p]
-            .partial_cmp(&eig.eigenvalues[q])
+        values[p]
+            .partial_cmp(&values[q])
             .unwrap_or(core::cmp::Ordering::Equal)
     });
     let selected: Vec<usize> = match range {
         b'A' => order,
         b'V' => order
             .into_iter()
-            .filter(|&k| eig.eigenvalues[k] > vl && eig.eigenvalues[k] <= vu)
+            .filter(|&k| values[k] > vl && values[k] <= vu)
             .collect(),
         _ => order[(il - 1) as usize..iu as usize].to_vec(),
     };
     let ldz = ldz as usize;
     for (out, &k) in selected.iter().enumerate() {
-        w[out] = eig.eigenvalues[k];
+        w[out] = values[k];
         if vectors {
             for i in 0..nu {
-                z[i + out * ldz] = eig.eigenvectors[(i, k)];
+                z[i + out * ldz] = vecs[i + k * nu];
             }
         }
         if isuppz.len() >= 2 * (out + 1) {

@@ -11,8 +11,8 @@
 //! | [`dpotrf`] | Cholesky factor `A = L L^T` or `U^T U` | column Cholesky (own loop: LAPACK's `info` says which minor fails) |
 //! | [`dpotrs`] | solve `A X = B` from that factor | two triangular solves |
 //! | [`dgesv`] | LU with partial pivoting and solve | own loop (LAPACK's `ipiv` and factor layout) |
-//! | [`dsyevr`] | all (or selected) eigenvalues, ascending, and eigenvectors of a symmetric matrix | `nalgebra::SymmetricEigen` |
-//! | [`dgesdd`], [`dgesvd`] | singular value decomposition, values descending | `nalgebra::SVD` |
+//! | [`dsyevr`] | all (or selected) eigenvalues, ascending, and eigenvectors of a symmetric matrix | cyclic Jacobi up to 16 x 16, `nalgebra::SymmetricEigen` beyond |
+//! | [`dgesdd`], [`dgesvd`] | singular value decomposition, values descending | one-sided Jacobi up to 16 columns, `nalgebra::SVD` beyond |
 //!
 //! `s`-prefixed `f32` versions exist for each (Clarabel's trait bounds require them).
 //!
@@ -32,6 +32,7 @@
 
 mod cholesky;
 mod eigen;
+mod jacobi;
 mod lu;
 mod svd;
 

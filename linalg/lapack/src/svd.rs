@@ -1,6 +1,7 @@
 //! `?gesdd` and `?gesvd`: singular value decomposition `A = U diag(s) V^T`.
 //!
-//! Both are computed with `nalgebra::SVD` (bidiagonalization and implicit QR); the two
+//! Both are computed by one-sided Jacobi up to 16 columns ([`crate::jacobi`]) or with
+//! `nalgebra::SVD` (bidiagonalization and implicit QR) beyond; the two
 //! LAPACK drivers differ only in their algorithm, not in their result, so they share one
 //! implementation. Singular values are returned in descending order with the matching
 //! columns of `U` and rows of `V^T`, as LAPACK does.
@@ -13,7 +14,7 @@
 
 use nalgebra::{DMatrix, SVD};
 
-use crate::{fits, Real};
+use crate::{fits, jacobi, Real};
 
 /// Which factors a job flag asks for: `Some(true)` = thin/full factor, `Some(false)` =
 /// none, `None` = unsupported for this shape.
@@ -47,31 +48,73 @@ fn svd<T: Real>(
     if k == 0 {
         return;
     }
-    let mat = DMatrix::from_fn(m, n, |i, j| a[i + j * lda]);
-    if mat.iter().any(|x| !x.is_finite()) {
+    if (0..n).any(|j| (0..m).any(|i| !a[i + j * lda].is_finite())) {
         *info = 1;
         return;
     }
-    let Some(dec) = SVD::try_new(mat, want_u, want_vt, T::default_epsilon(), 1000 * k) else {
-        *info = 1;
-        return;
+    // (values, U m x k, V^T k x n), column-major, unsorted
+    let (sv, uu, vt_full): (Vec<T>, Vec<T>, Vec<T>) = if k <= jacobi::MAX_N {
+        // Jacobi on the tall orientation: A (m >= n) or A^T
+        let tall = m >= n;
+        let (r, c) = if tall { (m, n) } else { (n, m) };
+        let mut w: Vec<T> = (0..r * c)
+            .map(|idx| {
+                let (i, j) = (idx % r, idx / r);
+                if tall {
+                    a[i + j * lda]
+                } else {
+                    a[j + i * lda]
+                }
+            })
+            .collect();
+        let mut v = vec![T::zero(); c * c];
+        let mut s = vec![T::zero(); c];
+        if jacobi::svd_tall(r, c, &mut w, &mut v, &mut s).is_none() {
+            *info = 1;
+            return;
+        }
+        // tall: A = W S V^T.  wide: A^T = W S V^T, so A = V S W^T
+        let (uu, vv) = if tall { (w, v) } else { (v, w) };
+        // vv holds V (n x k, column-major); store V^T (k x n)
+        let vt: Vec<T> = (0..k * n)
+            .map(|idx| {
+                let (i, j) = (idx % k, idx / k);
+                vv[j + i * n]
+            })
+            .collect();
+        (s, uu, vt)
+    } else {
+        let mat = DMatrix::from_fn(m, n, |i, j| a[i + j * lda]);
+        let Some(dec) = SVD::try_new(mat, true, true, T::default_epsilon(), 1000 * k) else {
+            *info = 1;
+            return;
+        };
+        let (Some(uu), Some(vt)) = (dec.u, dec.v_t) else {
+            *info = 1;
+            return;
+        };
+        (
+            dec.singular_values.iter().copied().collect(),
+            uu.as_slice().to_vec(),
+            vt.as_slice().to_vec(),
+        )
     };
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&p, &q| {
-        dec.singular_values[q]
-            .partial_cmp(&dec.singular_values[p])
+        sv[q]
+            .partial_cmp(&sv[p])
             .unwrap_or(core::cmp::Ordering::Equal)
     });
     for (out, &p) in order.iter().enumerate() {
-        s[out] = dec.singular_values[p];
-        if let Some(uu) = &dec.u {
+        s[out] = sv[p];
+        if want_u {
             for i in 0..m {
-                u[i + out * ldu] = uu[(i, p)];
+                u[i + out * ldu] = uu[i + p * m];
             }
         }
-        if let Some(v) = &dec.v_t {
+        if want_vt {
             for j in 0..n {
-                vt[out + j * ldvt] = v[(p, j)];
+                vt[out + j * ldvt] = vt_full[p + j * k];
             }
         }
     }

@@ -347,3 +347,43 @@ fn single_precision_routines() {
     // [4 2; 2 3] x = [6; 5] -> x = [1, 1]
     assert!((b[0] - 1.0).abs() < 1e-5 && (b[1] - 1.0).abs() < 1e-5);
 }
+
+#[test]
+fn large_matrices_take_the_nalgebra_path_and_agree() {
+    let n = 20;
+    let r = rand_mat(n, n, 21);
+    let a = &r + r.transpose();
+    let (w, z) = syevr_like_clarabel(&a, b'V');
+    let rebuilt =
+        &z * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(w.clone())) * z.transpose();
+    assert!((rebuilt - &a).abs().max() < 1e-11);
+    assert!(w.windows(2).all(|p| p[0] <= p[1]));
+    let b = rand_mat(18, 17, 22);
+    let (s, u, vt) = svd_like_clarabel(&b, true);
+    let rebuilt = &u * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s.clone())) * &vt;
+    assert!((rebuilt - &b).abs().max() < 1e-11);
+}
+
+#[test]
+fn rank_deficient_svd_keeps_orthonormal_factors() {
+    // rank 2 matrix, 4 x 4
+    let x = rand_mat(4, 2, 23);
+    let y = rand_mat(2, 4, 24);
+    let a = &x * &y;
+    let (s, u, vt) = svd_like_clarabel(&a, true);
+    assert!(s[2].abs() < 1e-12 && s[3].abs() < 1e-12);
+    assert!(
+        (u.transpose() * &u - DMatrix::<f64>::identity(4, 4))
+            .abs()
+            .max()
+            < 1e-12
+    );
+    assert!(
+        (&vt * vt.transpose() - DMatrix::<f64>::identity(4, 4))
+            .abs()
+            .max()
+            < 1e-12
+    );
+    let rebuilt = &u * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s.clone())) * &vt;
+    assert!((rebuilt - &a).abs().max() < 1e-12);
+}
