@@ -1,0 +1,197 @@
+//! Objectives, constraints and error messages of the generic syntheses, on the elbow
+//! models (small, with known behaviour).
+
+use lmi::check::{certify, controller_conditions};
+use lmi::controller::{ControllerProblem, Objective};
+use lmi::elbow::{ElbowDesign, ObserverOutput};
+use lmi::pdc::{Disk, Pairing};
+use lmi::problem::{parse, run_check, run_design, CheckFile, DesignFile};
+use lmi::LmiError;
+
+fn problem(decay: f64) -> ControllerProblem {
+    ControllerProblem {
+        decay,
+        ..ElbowDesign::default().controller_problem().unwrap()
+    }
+}
+
+#[test]
+fn max_decay_objective_reaches_its_cap_for_the_fully_actuated_elbow() {
+    // (A_i, B) is controllable with one common B: any decay is feasible; the bisection
+    // must stop at the cap and the certificate must meet it
+    let p = ControllerProblem {
+        objective: Objective::MaxDecay { max_decay: 80.0 },
+        ..problem(10.0)
+    };
+    let d = p.solve().unwrap();
+    assert!(
+        d.design_decay >= 79.9 && d.certified_decay >= d.design_decay * 0.999,
+        "{d:?}"
+    );
+}
+
+#[test]
+fn gain_bound_limits_the_decay_and_the_error_says_what_is_achievable() {
+    let bounded = |decay| ControllerProblem {
+        gain_bound: Some(60.0),
+        ..problem(decay)
+    };
+    let ok = bounded(5.0).solve().unwrap();
+    for f in &ok.gains {
+        assert!(f.norm() <= 60.0 * (1.0 + 1e-6), "{f}");
+    }
+    match bounded(200.0).solve() {
+        Err(LmiError::Infeasible {
+            asked,
+            achievable: Some(a),
+        }) => {
+            assert!(
+                asked.contains("decay rate 200") && asked.contains("gain norm <= 60"),
+                "{asked}"
+            );
+            assert!(a.contains("largest feasible decay rate"), "{a}");
+            // the achievable rate it names is indeed feasible
+            let rate: f64 = a.split_whitespace().find_map(|w| w.parse().ok()).unwrap();
+            assert!(rate > 5.0 && rate < 200.0);
+            assert!(bounded(rate * 0.99).solve().is_ok());
+        }
+        other => panic!("expected infeasible, got {other:?}"),
+    }
+}
+
+#[test]
+fn min_gain_norm_is_smaller_than_the_feasibility_gains_and_bounds_them() {
+    let feas = problem(10.0).solve().unwrap();
+    let min = ControllerProblem {
+        objective: Objective::MinGainNorm,
+        ..problem(10.0)
+    }
+    .solve()
+    .unwrap();
+    let bound = min.gain_norm_bound.unwrap();
+    let largest = |d: &lmi::controller::ControllerDesign| {
+        d.gains.iter().map(|f| f.norm()).fold(0.0, f64::max)
+    };
+    assert!(largest(&min) <= bound * (1.0 + 1e-6));
+    assert!(
+        largest(&min) <= largest(&feas) * (1.0 + 1e-6),
+        "{} vs {}",
+        largest(&min),
+        largest(&feas)
+    );
+    assert!(min.certified_decay >= 10.0);
+}
+
+#[test]
+fn disk_region_places_every_vertex_pole_inside() {
+    let disk = Disk {
+        center: -40.0,
+        radius: 25.0,
+    };
+    let d = ControllerProblem {
+        disk: Some(disk),
+        ..problem(5.0)
+    }
+    .solve()
+    .unwrap();
+    for eig in &d.vertex_eigenvalues {
+        for z in eig {
+            assert!(
+                (z - nalgebra::Complex::new(disk.center, 0.0)).norm() < disk.radius,
+                "{z}"
+            );
+        }
+    }
+    // a disk in the right half plane is rejected with a message
+    let bad = ControllerProblem {
+        disk: Some(Disk {
+            center: 1.0,
+            radius: 0.5,
+        }),
+        ..problem(5.0)
+    };
+    assert!(matches!(bad.solve(), Err(LmiError::InvalidInput(m)) if m.contains("left half plane")));
+}
+
+#[test]
+fn angle_only_observer_is_feasible_with_larger_gains() {
+    let d = ElbowDesign::default();
+    let both = d
+        .observer_problem(ObserverOutput::AngleAndVelocity)
+        .unwrap()
+        .solve()
+        .unwrap();
+    let angle = d
+        .observer_problem(ObserverOutput::AngleOnly)
+        .unwrap()
+        .solve()
+        .unwrap();
+    assert!(angle.certified_decay >= 15.0);
+    assert_eq!(angle.gains[0].ncols(), 1);
+    let big = |g: &[nalgebra::DMatrix<f64>]| g.iter().map(|x| x.amax()).fold(0.0, f64::max);
+    assert!(
+        big(&angle.gains) > big(&both.gains),
+        "{} vs {}",
+        big(&angle.gains),
+        big(&both.gains)
+    );
+}
+
+#[test]
+fn unstabilizable_model_is_reported_not_solved() {
+    // B = 0: nothing can move the unstable vertex (z = -0.217 gives +10 on the diagonal
+    // block), so even decay 0 is infeasible
+    let mut p = problem(1.0);
+    for b in p.model.b.iter_mut() {
+        b.fill(0.0);
+    }
+    match p.solve() {
+        Err(LmiError::Infeasible {
+            achievable: Some(a),
+            ..
+        }) => assert!(a.contains("not even plain stability"), "{a}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn checker_names_the_failing_condition() {
+    let m = ElbowDesign::default().controller_model().unwrap();
+    // F_0 stabilizes, F_1 = 0 leaves vertex 1 (z = 1) marginally stable: A_1 + B F_1
+    // has eigenvalues +-6.8i
+    let f = vec![
+        nalgebra::DMatrix::from_row_slice(1, 2, &[-358.19, -13.40]),
+        nalgebra::DMatrix::zeros(1, 2),
+    ];
+    match certify(&controller_conditions(&m.a, &m.b, &f, Pairing::Tanaka)) {
+        Err(LmiError::Infeasible {
+            achievable: Some(a),
+            ..
+        }) => assert!(
+            a.contains("A_1 + B_1 F_1") && a.contains("not Hurwitz"),
+            "{a}"
+        ),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn example_files_run_through_the_cli_layer() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/");
+    for name in ["elbow.toml", "elbow-angle-only.toml", "controller.json"] {
+        let path = format!("{dir}{name}");
+        let file: DesignFile = parse(&path, &std::fs::read_to_string(&path).unwrap()).unwrap();
+        let out = run_design(&file).unwrap();
+        assert!(out.f.is_some() || out.l.is_some());
+    }
+    let load = |name: &str| -> CheckFile {
+        let path = format!("{dir}{name}");
+        parse(&path, &std::fs::read_to_string(&path).unwrap()).unwrap()
+    };
+    let ok = run_check(&load("paper-gains.toml"));
+    assert!(ok.iter().all(|(_, r)| r.is_ok()));
+    let typo = run_check(&load("paper-gains-typo.toml"));
+    assert!(typo[0].1.is_ok());
+    assert!(matches!(&typo[1].1, Err(LmiError::Infeasible { .. })));
+    assert!(parse::<DesignFile>("x.yaml", "").is_err());
+}
