@@ -79,7 +79,9 @@ fn load_curves(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Res
         let stride = time.len().div_ceil(MAX_POINTS).max(1);
         let mut segments = vec![Vec::new()];
         for i in (0..time.len()).step_by(stride) {
-            match values[i].filter(|v| v.is_finite() && time[i] >= after) {
+            // Outside a fixed y range a point is left out (a gap), not clamped to the frame.
+            let in_range = |v: f64| spec.y_range.is_none_or(|[a, b]| (a..=b).contains(&v));
+            match values[i].filter(|&v| v.is_finite() && time[i] >= after && in_range(v)) {
                 Some(v) => segments.last_mut().expect("non-empty").push((time[i], v)),
                 None => {
                     if !segments.last().expect("non-empty").is_empty() {

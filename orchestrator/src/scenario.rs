@@ -403,7 +403,7 @@ pub struct FigureSpec {
     pub y_label: String,
     /// Label of the x axis (default "time (s)").
     pub x_label: Option<String>,
-    /// Fixed y range; default: fitted to the data.
+    /// Fixed y range (points outside it are left out); default: fitted to the data.
     pub y_range: Option<[f64; 2]>,
     /// The curves.
     pub series: Vec<SeriesSpec>,
