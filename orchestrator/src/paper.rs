@@ -115,7 +115,7 @@ pub fn ensure_fmus(scenario: &Scenario, quiet: bool) -> Result<bool> {
     if !status.success() {
         return Err(Error::BuildFmus {
             command,
-            message: format!("exit status {status}"),
+            message: format!("{status}"),
         });
     }
     for p in &stale {
