@@ -23,6 +23,13 @@
 //!   instant, so every value recorded at t is consistent.
 //! - Jacobi: read every instance's outputs, then set every input.
 //!
+//! A call answering fmi2Discard, fmi2Error or fmi2Fatal stops the run with an error
+//! naming the instance, the function, the time and what the FMU logged; the CSV keeps
+//! every completed row. Then `fmi2Terminate` is called on every instance still in a
+//! state that allows it (not after fmi2Error or fmi2Fatal, which the standard forbids)
+//! and `fmi2FreeInstance` on every instance except one that answered fmi2Fatal (after
+//! which the standard allows no call at all).
+//!
 //! All value buffers are built before the first step; the step loop does not allocate
 //! (strings reuse their buffers' capacity). Each exchanged Real is checked for NaN.
 
