@@ -413,13 +413,13 @@ def project_fmus_present():
 
 
 @pytest.mark.parametrize("run_name", ["human_alone", "assisted"])
-def test_paper_scenario_matches_the_python_master(tmp_path, run_name):
+def test_paper_scenario_matches_the_python_master(tmp_path, monkeypatch, run_name):
     if not project_fmus_present():
         subprocess.run(["cargo", "fmu"], cwd=ROOT, check=True)
     scenario = ROOT / "scenarios" / "paper.toml"
     out = tmp_path / "rust"
     run_orchestrator(scenario, out, env={"CARGO_TARGET_DIR": str(target_dir())})
-    os.environ["CARGO_TARGET_DIR"] = str(target_dir())
+    monkeypatch.setenv("CARGO_TARGET_DIR", str(target_dir()))
     py = tmp_path / f"{run_name}.py.csv"
     PythonMaster(scenario, run_name, tmp_path).simulate(py)
     worst = assert_same_csv(out / f"{run_name}.csv", py)
@@ -449,12 +449,12 @@ def om_fmus(tmp_cache: Path) -> Path:
 
 
 @pytest.mark.parametrize("run_name", ["coupled", "coupled_jacobi"])
-def test_openmodelica_coupled_fmus_match_the_python_master(tmp_path, run_name):
+def test_openmodelica_coupled_fmus_match_the_python_master(tmp_path, monkeypatch, run_name):
     linux = om_fmus(tmp_path)
     scenario = ROOT / "orchestrator" / "tests" / "scenarios" / "om_mass_spring.toml"
     out = tmp_path / "rust"
     run_orchestrator(scenario, out, env={"EXO_OM_FMUS": str(linux)})
-    os.environ["EXO_OM_FMUS"] = str(linux)
+    monkeypatch.setenv("EXO_OM_FMUS", str(linux))
     py = tmp_path / f"{run_name}.py.csv"
     PythonMaster(scenario, run_name, tmp_path).simulate(py)
     assert_same_csv(out / f"{run_name}.csv", py)
