@@ -140,7 +140,7 @@ impl ControllerProblem {
         let conds = controller_conditions(&m.a, &m.b, &sol.gains, Pairing::Tanaka);
         let certified = decay_with(&conds, &p);
         // the LMIs were solved with a margin: the certificate must meet the request
-        if !(certified >= decay * (1.0 - 1e-6) - 1e-9) {
+        if certified.is_nan() || certified < decay * (1.0 - 1e-6) - 1e-9 {
             return Err(Some(LmiError::Numerical {
                 asked: self.what(decay),
                 detail: format!(

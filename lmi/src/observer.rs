@@ -110,7 +110,7 @@ impl ObserverProblem {
         let p = (&sol.x + sol.x.transpose()) * 0.5;
         let conds = observer_conditions(&self.a, &self.c, &gains);
         let certified = decay_with(&conds, &p);
-        if !(certified >= decay * (1.0 - 1e-6) - 1e-9) {
+        if certified.is_nan() || certified < decay * (1.0 - 1e-6) - 1e-9 {
             return Err(Some(LmiError::Numerical {
                 asked: self.what(decay),
                 detail: format!(

@@ -104,15 +104,16 @@ fn two_joint_tracking_model_is_exact_and_pdc_gains_are_certified() {
     assert_eq!(model.nvertices(), 16);
     assert_eq!((model.nx(), model.nu()), (4, 2));
     // the TS blend reproduces A(x) exactly at states inside the region
-    for (q1, q2, qd1, qd2) in [
+    let points: [(f64, f64, f64, f64); 3] = [
         (0.3, 1.0, 0.5, 1.2),
         (-0.4, 2.0, 0.1, 1.7),
         (1.0, 0.5, 0.9, 0.8),
-    ] {
+    ];
+    for (q1, q2, qd1, qd2) in points {
         let m = arm.minv(q2);
-        let s1 = ((qd1 as f64).sin() - (q1 as f64).sin()) / (qd1 - q1);
-        let s12 = ((qd1 + qd2 as f64).sin() - (q1 + q2 as f64).sin()) / (qd1 + qd2 - q1 - q2);
-        let c = (q2 as f64).cos();
+        let s1 = (qd1.sin() - q1.sin()) / (qd1 - q1);
+        let s12 = ((qd1 + qd2).sin() - (q1 + q2).sin()) / (qd1 + qd2 - q1 - q2);
+        let c = q2.cos();
         let z = [
             c,
             1.0 / (arm.a1 * arm.a3 - arm.a3 * arm.a3 - arm.a2 * arm.a2 * c * c),
