@@ -230,8 +230,11 @@ mod tests {
     /// master would run it: outputs at t, plant input set, both stepped. The plant is
     /// RK4 with 0.1 ms substeps and tau_r held. Returns (tracking RMS, relative torque
     /// estimate RMS) after 2 s.
-    fn coupled(h: f64, t_end: f64) -> (f64, f64) {
-        let p = paper_params();
+    fn coupled(h: f64, t_end: f64, gains: Gains) -> (f64, f64) {
+        let p = ControllerParams {
+            gains,
+            ..paper_params()
+        };
         let mut c = Controller::new(p).unwrap();
         let (inertia, gt) = (p.model.inertia(), p.model.gravity_torque());
         let tau_h = |t: f64| 1.2 * (0.9 * t + 0.4).sin() + 0.6 * (2.3 * t).sin();
@@ -279,7 +282,7 @@ mod tests {
 
     #[test]
     fn coupled_nominal_loop_meets_the_issue_figures_at_1_ms() {
-        let (tracking, torque) = coupled(1e-3, 20.0);
+        let (tracking, torque) = coupled(1e-3, 20.0, Gains::published());
         eprintln!("1 ms: tracking RMS {tracking:.3e} rad, torque relative RMS {torque:.3e}");
         assert!(tracking < 1e-3, "tracking RMS {tracking}");
         assert!(torque < 0.01, "torque relative RMS {torque}");
@@ -287,8 +290,41 @@ mod tests {
 
     #[test]
     fn coupled_nominal_loop_stays_stable_at_10_ms() {
-        let (tracking, torque) = coupled(1e-2, 20.0);
+        let (tracking, torque) = coupled(1e-2, 20.0, Gains::published());
         eprintln!("10 ms: tracking RMS {tracking:.3e} rad, torque relative RMS {torque:.3e}");
+        assert!(tracking < 1e-3, "tracking RMS {tracking}");
+        assert!(torque < 0.1, "torque relative RMS {torque}");
+    }
+
+    fn synthesized() -> Gains {
+        let p = paper_params();
+        crate::design::DesignRequest {
+            model: p.model,
+            bounds: p.bounds,
+            controller_decay: 30.0,
+            observer_decay: 15.0,
+        }
+        .synthesize()
+        .unwrap()
+        .gains
+    }
+
+    #[test]
+    fn synthesized_gains_meet_the_issue_figures_at_1_ms() {
+        let (tracking, torque) = coupled(1e-3, 20.0, synthesized());
+        eprintln!(
+            "synthesized, 1 ms: tracking RMS {tracking:.3e} rad, torque relative RMS {torque:.3e}"
+        );
+        assert!(tracking < 1e-3, "tracking RMS {tracking}");
+        assert!(torque < 0.01, "torque relative RMS {torque}");
+    }
+
+    #[test]
+    fn synthesized_gains_stay_stable_at_10_ms() {
+        let (tracking, torque) = coupled(1e-2, 20.0, synthesized());
+        eprintln!(
+            "synthesized, 10 ms: tracking RMS {tracking:.3e} rad, torque relative RMS {torque:.3e}"
+        );
         assert!(tracking < 1e-3, "tracking RMS {tracking}");
         assert!(torque < 0.1, "torque relative RMS {torque}");
     }

@@ -8,13 +8,14 @@
 //! the state only. `fmi2DoStep` advances the observer with the inputs held.
 
 use crate::controller::{Controller, ControllerInputs, ControllerParams};
-use crate::gains::{Gains, PUBLISHED_F, PUBLISHED_L};
+use crate::design::{CertifiedGains, DesignRequest, GainSource};
+use crate::gains::Gains;
 use crate::nominal::NominalModel;
 use crate::premise::PremiseBounds;
 use crate::reference::{ReferenceSample, SineReference};
 use fmi2_slave::{
-    Context, DefaultExperiment, Mode, Model, ModelError, ModelInfo, StateError, StateReader,
-    StateWriter,
+    Context, DefaultExperiment, LogCategory, Mode, Model, ModelError, ModelInfo, StateError,
+    StateReader, StateWriter,
 };
 
 /// The model's equations, for the FMU's `documentation/index.html`.
@@ -32,6 +33,16 @@ tau_robot = m l^2 theta_d'' - u + m g l sin(theta_d) - tau_human_hat</pre>
 A_i = [[0, 1, 0, 0, 0], [-(g/l) z_i, 0, 1/(m l^2), 0, 0], [0, 0, 0, 1, 0], [0, 0, 0, 0, 1], [0, 0, 0, 0, 0]]
 B = (0, 1/(m l^2), 0, 0, 0),   C = [I_2 0],   z_0 = z_min,   z_1 = z_max</pre>
 <p>(The paper prints g/l for the entry 1/(m l^2); the published gains meet the decay rate 15 only with 1/(m l^2).)</p>
+<p>Gains (parameter <code>synthesize_gains</code>, default true): at fmi2ExitInitializationMode the FMU solves,
+with Clarabel, the PDC controller LMIs (6)-(7) (Tanaka relaxation, decay rate <code>controller_decay_rate</code>) on the
+vertices A_i = [[0, 1], [-(g/l) z_i, 0]], B = (0, 1/(m l^2)), and the observer LMI (19) (decay rate
+<code>observer_decay_rate</code>, default 15) on the A_i above; every gain is re-verified by an independent certificate.
+An infeasible request fails fmi2ExitInitializationMode with fmi2Error and the solver's message (what was asked, what
+is achievable). With <code>synthesize_gains = false</code> the gains are the parameters <code>F0_user[1]</code> ...
+<code>L1_user[5,2]</code>, certified by the same checker (a warning says what cannot be proven). The gains in use are the
+calculated parameters <code>F0[1]</code> ... <code>L1[5,2]</code>, with <code>controller_decay_certified</code>,
+<code>observer_decay_certified</code> and <code>max_certified_step</code>, the largest communication step for which the
+sampled-data loop (inputs held over the step, every vertex pair) is stable; a longer step is warned once.</p>
 <p>Integration over a communication step [t, t + h]: the measurement y(t), the premise and tau_robot(t) are held,
 the observer is then linear over the step and is advanced exactly,
 x_hat(t + h) = Phi x_hat(t) + Gamma with [[Phi, Gamma], [0, 1]] = exp(h [[M, v], [0, 0]]),
@@ -76,7 +87,8 @@ fmi2_slave::variables! {
                 theta, theta_dot, theta_d_in, theta_d_dot_in, theta_d_ddot_in,
                 m, l, g, z_min, z_max, reference_amplitude, reference_omega,
                 reference_phase, reference_offset, reference_from_inputs,
-                tau_human_hat_start, f0_1, f0_2, f1_1, f1_2,
+                tau_human_hat_start, controller_decay_rate, observer_decay_rate, synthesize_gains,
+                f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user,
             ],
         },
         tau_human_hat: f64 {
@@ -181,35 +193,102 @@ fmi2_slave::variables! {
             start: 0.0, unit: "N.m/s2",
             description: "Initial observer estimate of the human torque's second derivative",
         },
+        synthesize_gains: bool {
+            vr: 70, name: "synthesize_gains", causality: Parameter, variability: Fixed,
+            start: true,
+            description: "Synthesize F0, F1, L0, L1 at initialization from m, l, g, z_min, z_max and the decay rates (LMIs (6)-(7) and (19)); false: use F0_user ... L1_user, checked by the same certificates",
+        },
+        controller_decay_rate: f64 {
+            vr: 71, name: "controller_decay_rate", causality: Parameter, variability: Fixed,
+            start: 30.0, unit: "1/s",
+            description: "Decay rate requested from the controller synthesis (tracking error)",
+        },
+        observer_decay_rate: f64 {
+            vr: 72, name: "observer_decay_rate", causality: Parameter, variability: Fixed,
+            start: 15.0, unit: "1/s",
+            description: "Decay rate requested from the observer synthesis (estimation error)",
+        },
+        controller_decay_certified: f64 {
+            vr: 73, name: "controller_decay_certified", causality: CalculatedParameter,
+            variability: Fixed, unit: "1/s",
+            description: "Largest tracking-error decay rate certified for F0, F1 by a common Lyapunov matrix (all vertex pairs, Tanaka relaxation); 0 if stability is not certified",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
+        },
+        observer_decay_certified: f64 {
+            vr: 74, name: "observer_decay_certified", causality: CalculatedParameter,
+            variability: Fixed, unit: "1/s",
+            description: "Largest estimation-error decay rate certified for L0, L1 by a common Lyapunov matrix; 0 if stability is not certified",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
+        },
+        max_certified_step: f64 {
+            vr: 75, name: "max_certified_step", causality: CalculatedParameter,
+            variability: Fixed, unit: "s",
+            description: "Largest communication step for which the sampled-data loop (inputs held over the step) is stable at every vertex pair, searched in [1e-5, 1] s; 0 if none; a longer step is warned",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
+        },
         f0_1: f64 {
-            vr: 40, name: "F0[1]", causality: Parameter, variability: Fixed,
-            start: PUBLISHED_F[0][0], unit: "N.m/rad",
-            description: "PDC gain F0 on the tracking error e (vertex z_min); start: the paper's published gain",
+            vr: 40, name: "F0[1]", causality: CalculatedParameter, variability: Fixed,
+            unit: "N.m/rad",
+            description: "PDC gain F0 in use on the tracking error e (vertex z_min): synthesized, or F0_user[1] when synthesize_gains is false",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
         },
         f0_2: f64 {
-            vr: 41, name: "F0[2]", causality: Parameter, variability: Fixed,
-            start: PUBLISHED_F[0][1], unit: "N.m.s/rad",
-            description: "PDC gain F0 on the tracking error rate e' (vertex z_min); start: the paper's published gain",
+            vr: 41, name: "F0[2]", causality: CalculatedParameter, variability: Fixed,
+            unit: "N.m.s/rad",
+            description: "PDC gain F0 in use on the tracking error rate e' (vertex z_min): synthesized, or F0_user[2] when synthesize_gains is false",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
         },
         f1_1: f64 {
-            vr: 42, name: "F1[1]", causality: Parameter, variability: Fixed,
-            start: PUBLISHED_F[1][0], unit: "N.m/rad",
-            description: "PDC gain F1 on the tracking error e (vertex z_max); start: the paper's published gain",
+            vr: 42, name: "F1[1]", causality: CalculatedParameter, variability: Fixed,
+            unit: "N.m/rad",
+            description: "PDC gain F1 in use on the tracking error e (vertex z_max): synthesized, or F1_user[1] when synthesize_gains is false",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
         },
         f1_2: f64 {
-            vr: 43, name: "F1[2]", causality: Parameter, variability: Fixed,
-            start: PUBLISHED_F[1][1], unit: "N.m.s/rad",
-            description: "PDC gain F1 on the tracking error rate e' (vertex z_max); start: the paper's published gain",
+            vr: 43, name: "F1[2]", causality: CalculatedParameter, variability: Fixed,
+            unit: "N.m.s/rad",
+            description: "PDC gain F1 in use on the tracking error rate e' (vertex z_max): synthesized, or F1_user[2] when synthesize_gains is false",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
         },
         l0: [[f64; 2]; 5] {
-            vr: 50, name: "L0", causality: Parameter, variability: Fixed,
-            start: PUBLISHED_L[0],
-            description: "Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units; start: the paper's published gain",
+            vr: 50, name: "L0", causality: CalculatedParameter, variability: Fixed,
+            description: "Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
         },
         l1: [[f64; 2]; 5] {
-            vr: 60, name: "L1", causality: Parameter, variability: Fixed,
-            start: PUBLISHED_L[1],
-            description: "Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units; start: the paper's published gain",
+            vr: 60, name: "L1", causality: CalculatedParameter, variability: Fixed,
+            description: "Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units",
+            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user],
+        },
+        f0_user_1: f64 {
+            vr: 80, name: "F0_user[1]", causality: Parameter, variability: Fixed,
+            start: 0.0, unit: "N.m/rad",
+            description: "User PDC gain F0 on the tracking error e (vertex z_min), used only when synthesize_gains is false",
+        },
+        f0_user_2: f64 {
+            vr: 81, name: "F0_user[2]", causality: Parameter, variability: Fixed,
+            start: 0.0, unit: "N.m.s/rad",
+            description: "User PDC gain F0 on the tracking error rate e' (vertex z_min), used only when synthesize_gains is false",
+        },
+        f1_user_1: f64 {
+            vr: 82, name: "F1_user[1]", causality: Parameter, variability: Fixed,
+            start: 0.0, unit: "N.m/rad",
+            description: "User PDC gain F1 on the tracking error e (vertex z_max), used only when synthesize_gains is false",
+        },
+        f1_user_2: f64 {
+            vr: 83, name: "F1_user[2]", causality: Parameter, variability: Fixed,
+            start: 0.0, unit: "N.m.s/rad",
+            description: "User PDC gain F1 on the tracking error rate e' (vertex z_max), used only when synthesize_gains is false",
+        },
+        l0_user: [[f64; 2]; 5] {
+            vr: 90, name: "L0_user", causality: Parameter, variability: Fixed,
+            start: [[0.0; 2]; 5],
+            description: "User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units",
+        },
+        l1_user: [[f64; 2]; 5] {
+            vr: 100, name: "L1_user", causality: Parameter, variability: Fixed,
+            start: [[0.0; 2]; 5],
+            description: "User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units",
         },
     }
 }
@@ -234,13 +313,9 @@ impl ControllerVars {
                 offset: self.reference_offset,
             },
             reference_from_inputs: self.reference_from_inputs,
-            // The seam for the LMI issue: today the gains are parameters (start values:
-            // the paper's); synthesising them from m, l, g and the bounds at
-            // initialization replaces this one expression.
-            gains: Gains::from_arrays(
-                [[self.f0_1, self.f0_2], [self.f1_1, self.f1_2]],
-                [self.l0, self.l1],
-            ),
+            // The gains in use: the calculated parameters F0 ... L1, written by
+            // `ControllerVars::use_design` from a synthesis or from the user's gains.
+            gains: self.gains_in_use(),
             observer_start: [
                 self.theta_hat_start,
                 self.theta_dot_hat_start,
@@ -249,6 +324,104 @@ impl ControllerVars {
                 self.tau_human_ddot_hat_start,
             ],
         }
+    }
+
+    /// The gains in use (the calculated parameters `F0[1]` ... `L1[5,2]`).
+    pub fn gains_in_use(&self) -> Gains {
+        Gains::from_arrays(
+            [[self.f0_1, self.f0_2], [self.f1_1, self.f1_2]],
+            [self.l0, self.l1],
+        )
+    }
+
+    /// The user's gains (`F0_user[1]` ... `L1_user[5,2]`).
+    pub fn user_gains(&self) -> Gains {
+        Gains::from_arrays(
+            [
+                [self.f0_user_1, self.f0_user_2],
+                [self.f1_user_1, self.f1_user_2],
+            ],
+            [self.l0_user, self.l1_user],
+        )
+    }
+
+    /// What the synthesis (or the check of the user's gains) is asked for.
+    pub fn design_request(&self) -> DesignRequest {
+        DesignRequest {
+            model: NominalModel {
+                mass: self.m,
+                length: self.l,
+                gravity: self.g,
+            },
+            bounds: PremiseBounds {
+                z_min: self.z_min,
+                z_max: self.z_max,
+            },
+            controller_decay: self.controller_decay_rate,
+            observer_decay: self.observer_decay_rate,
+        }
+    }
+
+    /// Writes a design into the calculated parameters: the gains in use and their
+    /// certificates.
+    pub fn use_design(&mut self, d: &CertifiedGains) {
+        let g = &d.gains;
+        [self.f0_1, self.f0_2] = g.f[0];
+        [self.f1_1, self.f1_2] = g.f[1];
+        for (out, l) in [&mut self.l0, &mut self.l1].into_iter().zip(&g.l) {
+            for (i, row) in out.iter_mut().enumerate() {
+                *row = [l[(i, 0)], l[(i, 1)]];
+            }
+        }
+        self.controller_decay_certified = d.controller_decay;
+        self.observer_decay_certified = d.observer_decay;
+        self.max_certified_step = d.max_certified_step.unwrap_or(0.0);
+    }
+
+    /// The inputs that decide the design: everything [`Self::design_request`] and the
+    /// gain source read, compared bit for bit to reuse a design.
+    fn design_key(&self) -> DesignKey {
+        let mut key = vec![
+            self.m,
+            self.l,
+            self.g,
+            self.z_min,
+            self.z_max,
+            self.controller_decay_rate,
+            self.observer_decay_rate,
+        ];
+        if !self.synthesize_gains {
+            let u = self.user_gains();
+            key.extend(u.f.iter().flatten());
+            key.extend(u.l.iter().flat_map(|l| l.iter().copied()));
+        }
+        DesignKey {
+            synthesize: self.synthesize_gains,
+            values: key.into_iter().map(f64::to_bits).collect(),
+        }
+    }
+
+    /// The user gain parameters that are not zero (ignored while synthesizing), by name.
+    fn nonzero_user_gains(&self) -> Vec<String> {
+        let u = self.user_gains();
+        let mut names = Vec::new();
+        for (k, f) in u.f.iter().enumerate() {
+            for (j, v) in f.iter().enumerate() {
+                if *v != 0.0 {
+                    names.push(format!("F{k}_user[{}]", j + 1));
+                }
+            }
+        }
+        for (k, l) in u.l.iter().enumerate() {
+            for i in 0..5 {
+                for j in 0..2 {
+                    if l[(i, j)] != 0.0 {
+                        names.push(format!("L{k}_user[{},{}]", i + 1, j + 1));
+                    }
+                }
+            }
+        }
+        names
     }
 
     /// The inputs currently set.
@@ -265,16 +438,52 @@ impl ControllerVars {
     }
 }
 
-/// The controller FMU's model: the [`Controller`] once initialized, plus whether the
-/// out-of-sector premise warning was already given.
+/// Bit patterns of the parameters a design was computed from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct DesignKey {
+    synthesize: bool,
+    values: Vec<u64>,
+}
+
+/// The controller FMU's model: the [`Controller`] once initialized, the certified step of
+/// its gains, and which warnings were already given.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerFmu {
     controller: Option<Controller>,
     premise_warned: bool,
+    /// `max_certified_step` of the gains in use (0: none), fixed at initialization.
+    max_certified_step: f64,
+    step_warned: bool,
+    /// The design computed in initialization mode (a get of `F0[1]` or `tau_robot`
+    /// there needs the gains) for the parameters of its key, reused by
+    /// fmi2ExitInitializationMode and dropped there: the synthesis runs once per set of
+    /// design parameters.
+    pending: Option<(DesignKey, Result<CertifiedGains, String>)>,
 }
 
 fn invalid(message: String) -> ModelError {
     ModelError::error(format!("controller parameters refused: {message}"))
+}
+
+impl ControllerFmu {
+    /// The design for the current parameters: synthesized or the user's gains checked,
+    /// computed once per set of design parameters.
+    fn design(&mut self, vars: &ControllerVars) -> Result<CertifiedGains, String> {
+        let key = vars.design_key();
+        if let Some((k, r)) = &self.pending {
+            if *k == key {
+                return r.clone();
+            }
+        }
+        let request = vars.design_request();
+        let r = if vars.synthesize_gains {
+            request.synthesize()
+        } else {
+            request.certify_user(vars.user_gains())
+        };
+        self.pending = Some((key, r.clone()));
+        r
+    }
 }
 
 impl Model for ControllerFmu {
@@ -302,15 +511,53 @@ impl Model for ControllerFmu {
         ControllerFmu {
             controller: None,
             premise_warned: false,
+            max_certified_step: 0.0,
+            step_warned: false,
+            pending: None,
         }
     }
 
     fn exit_initialization(
         &mut self,
         vars: &mut ControllerVars,
-        _ctx: &Context<'_>,
+        ctx: &Context<'_>,
     ) -> Result<(), ModelError> {
+        // Cheap checks first: a bad reference or start value is refused before any solve.
+        vars.params().validate().map_err(invalid)?;
+        let design = self.design(vars).map_err(invalid)?;
+        self.pending = None;
+        vars.use_design(&design);
+        for w in &design.warnings {
+            ctx.warn(w);
+        }
+        if design.source == GainSource::Synthesized {
+            let ignored = vars.nonzero_user_gains();
+            if !ignored.is_empty() {
+                ctx.warn(&format!(
+                    "{} set but synthesize_gains is true: the user gains are ignored \
+                     (set synthesize_gains = false to use them)",
+                    ignored.join(", ")
+                ));
+            }
+        }
+        ctx.log(
+            LogCategory::Events,
+            &format!(
+                "gains {} in {:.3} ms: certified decay rates {:.4} 1/s (controller), \
+                 {:.4} 1/s (observer); largest stable communication step {} s",
+                match design.source {
+                    GainSource::Synthesized => "synthesized",
+                    GainSource::User => "from the user, checked",
+                },
+                design.elapsed.as_secs_f64() * 1e3,
+                design.controller_decay,
+                design.observer_decay,
+                vars.max_certified_step,
+            ),
+        );
         self.controller = Some(Controller::new(vars.params()).map_err(invalid)?);
+        self.max_certified_step = vars.max_certified_step;
+        self.step_warned = false;
         Ok(())
     }
 
@@ -320,12 +567,15 @@ impl Model for ControllerFmu {
         ctx: &Context<'_>,
     ) -> Result<(), ModelError> {
         // Before initialization is over the parameters may still change: compute the
-        // outputs from a controller built from their current values (observer at its
-        // start estimate), which is what the first step will start from.
+        // calculated parameters (the gains, synthesized once per set of design
+        // parameters) and the outputs from a controller built from their current values
+        // (observer at its start estimate), which is what the first step will start from.
         let fresh;
         let controller = match (&self.controller, ctx.mode()) {
             (Some(c), Mode::Step | Mode::Terminated) => c,
             _ => {
+                let design = self.design(vars).map_err(invalid)?;
+                vars.use_design(&design);
                 fresh = Controller::new(vars.params()).map_err(invalid)?;
                 &fresh
             }
@@ -349,6 +599,28 @@ impl Model for ControllerFmu {
             .controller
             .as_mut()
             .ok_or_else(|| ModelError::error("controller: do_step before initialization"))?;
+        if step > self.max_certified_step && !self.step_warned {
+            self.step_warned = true;
+            let p = controller.params();
+            let request = DesignRequest {
+                model: p.model,
+                bounds: p.bounds,
+                controller_decay: vars.controller_decay_rate,
+                observer_decay: vars.observer_decay_rate,
+            };
+            let rho = match request.spectral_radius(&p.gains, step) {
+                Ok(r) => format!("{r:.6}"),
+                Err(e) => format!("not computed: {e}"),
+            };
+            ctx.warn(&format!(
+                "t = {}: communication step h = {step} s exceeds max_certified_step = {} s, \
+                 the largest step for which the sampled-data loop of the gains in use \
+                 (inputs held over the step, every vertex pair) is certified stable; \
+                 spectral radius at this h: {rho} (1 or more: unstable) (warned once)",
+                ctx.time(),
+                self.max_certified_step
+            ));
+        }
         let inputs = vars.inputs();
         let held = controller.step(ctx.time(), step, &inputs);
         if held.premise_clamped && !self.premise_warned {
@@ -369,6 +641,8 @@ impl Model for ControllerFmu {
 
     fn save_state(&self, out: &mut StateWriter) {
         out.bool(self.premise_warned);
+        out.bool(self.step_warned);
+        out.f64(self.max_certified_step);
         match &self.controller {
             None => out.bool(false),
             Some(c) => {
@@ -383,6 +657,8 @@ impl Model for ControllerFmu {
 
     fn restore_state(&mut self, input: &mut StateReader<'_>) -> Result<(), StateError> {
         self.premise_warned = input.bool()?;
+        self.step_warned = input.bool()?;
+        self.max_certified_step = input.f64()?;
         self.controller = if input.bool()? {
             let params = read_params(input)?;
             let mut c = Controller::new(params)
@@ -462,24 +738,155 @@ mod tests {
         for name in [
             "F0[1]", "F0[2]", "F1[1]", "F1[2]", "L0[1,1]", "L0[5,2]", "L1[3,2]",
         ] {
-            assert!(table.by_name(name).is_some(), "{name} missing");
+            let v = table.by_name(name).unwrap();
+            assert_eq!(v.causality, fmi2_slave::Causality::CalculatedParameter);
+            let user = name.replacen('[', "_user[", 1);
+            let u = table
+                .by_name(&user)
+                .unwrap_or_else(|| panic!("{user} missing"));
+            assert_eq!(u.causality, fmi2_slave::Causality::Parameter);
+            assert_eq!(
+                u.get(&ControllerVars::default()),
+                fmi2_slave::Value::Real(0.0)
+            );
         }
-        // L1[5,1] is the paper's 203100.27, in row-major order.
-        let v = table.by_name("L1[5,1]").unwrap();
-        assert_eq!(
-            v.get(&ControllerVars::default()),
-            fmi2_slave::Value::Real(203100.27)
-        );
+        for name in [
+            "controller_decay_certified",
+            "observer_decay_certified",
+            "max_certified_step",
+        ] {
+            let v = table.by_name(name).unwrap();
+            assert_eq!(v.causality, fmi2_slave::Causality::CalculatedParameter);
+        }
     }
 
     #[test]
-    fn start_values_are_the_paper_scenario() {
-        let p = ControllerVars::default().params();
-        assert_eq!(p.gains, Gains::published());
+    fn start_values_ask_for_a_synthesis_for_the_paper_scenario() {
+        let v = ControllerVars::default();
+        assert!(v.synthesize_gains);
+        // The design defaults are the lmi crate's (paper patient, 30 and 15 1/s).
+        let d = lmi::elbow::ElbowDesign::default();
+        assert_eq!(v.design_request().elbow(), d);
+        assert_eq!(v.observer_decay_rate, 15.0);
+        // The paper's gains are not a default anywhere.
+        assert_eq!(
+            v.user_gains(),
+            Gains::from_arrays([[0.0; 2]; 2], [[[0.0; 2]; 5]; 2])
+        );
+        assert_ne!(v.gains_in_use(), Gains::published());
+        let p = v.params();
         assert_eq!(p.model.mass, 1.53);
         assert_eq!(p.bounds.z_min, -0.217);
         assert!(!p.reference_from_inputs);
-        assert!(p.validate().is_ok());
+    }
+
+    fn paper_user_gains(v: &mut ControllerVars) {
+        let g = Gains::published();
+        v.synthesize_gains = false;
+        [v.f0_user_1, v.f0_user_2] = g.f[0];
+        [v.f1_user_1, v.f1_user_2] = g.f[1];
+        v.l0_user = crate::gains::PUBLISHED_L[0];
+        v.l1_user = crate::gains::PUBLISHED_L[1];
+    }
+
+    #[test]
+    fn exit_initialization_synthesizes_certified_gains() {
+        let logger = Logger::silent("test");
+        let mut vars = ControllerVars::default();
+        let m = init(&mut vars, &logger);
+        let direct = vars.design_request().synthesize().unwrap();
+        assert_eq!(vars.gains_in_use(), direct.gains);
+        assert!(vars.controller_decay_certified >= 30.0 * 0.999);
+        assert!(vars.observer_decay_certified >= 15.0 * 0.999);
+        assert!(vars.max_certified_step > 1e-3);
+        assert_eq!(m.max_certified_step, vars.max_certified_step);
+        assert!(m.pending.is_none());
+        assert_eq!(m.controller.unwrap().params().gains, direct.gains);
+    }
+
+    #[test]
+    fn initialization_mode_gets_see_the_gains_and_exit_reuses_them() {
+        let logger = Logger::silent("test");
+        let mut vars = ControllerVars::default();
+        let mut m = ControllerFmu::new(&vars);
+        let ctx = Context::new(0.0, Mode::Initialization, &logger);
+        m.calculate_values(&mut vars, &ctx).unwrap();
+        let seen = vars.gains_in_use();
+        assert_ne!(seen.f, [[0.0; 2]; 2]);
+        let first = m.pending.clone().unwrap();
+        // Another get with nothing changed reuses the design (same elapsed time).
+        m.calculate_values(&mut vars, &ctx).unwrap();
+        assert_eq!(m.pending.as_ref().unwrap(), &first);
+        // A changed design parameter redesigns.
+        vars.observer_decay_rate = 20.0;
+        m.calculate_values(&mut vars, &ctx).unwrap();
+        assert!(vars.observer_decay_certified >= 20.0 * 0.999);
+        assert_ne!(vars.gains_in_use(), seen);
+        m.exit_initialization(&mut vars, &ctx).unwrap();
+        assert!(vars.observer_decay_certified >= 20.0 * 0.999);
+    }
+
+    #[test]
+    fn infeasible_design_fails_exit_initialization_with_the_solvers_message() {
+        let logger = Logger::silent("test");
+        let mut vars = ControllerVars {
+            observer_decay_rate: 1e5,
+            ..Default::default()
+        };
+        let mut m = ControllerFmu::new(&vars);
+        let ctx = Context::new(0.0, Mode::Initialization, &logger);
+        let err = m.exit_initialization(&mut vars, &ctx).unwrap_err();
+        assert_eq!(err.severity, fmi2_slave::Severity::Error);
+        assert!(err.message.contains("100000"), "{}", err.message);
+        assert!(
+            err.message.contains("largest feasible decay rate"),
+            "{}",
+            err.message
+        );
+        assert!(m.controller.is_none());
+    }
+
+    #[test]
+    fn the_papers_gains_set_by_the_user_are_used_and_certified() {
+        let logger = Logger::silent("test");
+        let mut vars = ControllerVars::default();
+        paper_user_gains(&mut vars);
+        let m = init(&mut vars, &logger);
+        assert_eq!(vars.gains_in_use(), Gains::published());
+        assert_eq!(m.controller.unwrap().params().gains, Gains::published());
+        assert!(vars.controller_decay_certified > 30.0);
+        assert!(vars.observer_decay_certified >= 15.0 * 0.99);
+        assert!(vars.max_certified_step > 1e-3);
+    }
+
+    #[test]
+    fn a_step_beyond_the_certified_one_is_warned_once() {
+        let logger = Logger::silent("test");
+        // Default design: certified up to about 25 ms.
+        let mut vars = ControllerVars::default();
+        let mut m = init(&mut vars, &logger);
+        let h_max = vars.max_certified_step;
+        let ctx = Context::new(0.0, Mode::Step, &logger);
+        m.do_step(&mut vars, &ctx, 1e-3).unwrap();
+        assert!(!m.step_warned);
+        let ctx = Context::new(1e-3, Mode::Step, &logger);
+        m.do_step(&mut vars, &ctx, h_max * 1.2).unwrap();
+        assert!(m.step_warned);
+        // Wide premise bounds: certified below 1 ms only, warned at the first 1 ms step.
+        let mut vars = ControllerVars {
+            z_min: -1e4,
+            z_max: 1e4,
+            ..Default::default()
+        };
+        let mut m = init(&mut vars, &logger);
+        assert!(
+            vars.max_certified_step < 1e-3,
+            "{}",
+            vars.max_certified_step
+        );
+        let ctx = Context::new(0.0, Mode::Step, &logger);
+        m.do_step(&mut vars, &ctx, 1e-3).unwrap();
+        assert!(m.step_warned);
     }
 
     fn init(vars: &mut ControllerVars, logger: &Logger) -> ControllerFmu {
@@ -533,10 +940,12 @@ mod tests {
         let logger = Logger::silent("test");
         let mut vars = ControllerVars {
             theta: 0.3,
-            f1_1: -401.0,
             ..Default::default()
         };
+        paper_user_gains(&mut vars);
+        vars.f1_user_1 = -401.0;
         let mut m = init(&mut vars, &logger);
+        assert_eq!(vars.f1_1, -401.0);
         let ctx = Context::new(0.0, Mode::Step, &logger);
         for _ in 0..10 {
             m.do_step(&mut vars, &ctx, 1e-3).unwrap();

@@ -1,10 +1,9 @@
 //! Controller gains `F_k` (PDC, eq. 5) and observer gains `L_i` (eq. 17), one per vertex
 //! of the premise sector.
 //!
-//! Where they come from is deliberately outside this module: today the FMU's parameter
-//! start values are the paper's published gains ([`Gains::published`]); the LMI crate will
-//! later synthesize them from the nominal model at initialization and hand a [`Gains`] to
-//! the controller through the same constructor.
+//! Where they come from is deliberately outside this module: the FMU synthesizes them at
+//! initialization ([`crate::design`]) or takes the user's. The paper's published gains
+//! ([`Gains::published`]) are test fixtures only, never a default.
 
 use nalgebra::SMatrix;
 
@@ -43,8 +42,8 @@ pub struct Gains {
 impl Gains {
     /// The gains published in the paper (section IV), computed by its authors with
     /// MATLAB's LMI toolbox for m = 1.53 kg, l = 0.21 m, g = 9.81, premise bounds
-    /// [-0.217, 1] and observer decay rate 15. They are the FMU's parameter start values
-    /// until the LMI synthesis lands; they are not valid for other nominal models.
+    /// [-0.217, 1] and observer decay rate 15: a test fixture (and what a user may set as
+    /// `F0_user` ... `L1_user` to reproduce the paper); not valid for other nominal models.
     pub fn published() -> Self {
         Gains::from_arrays(PUBLISHED_F, PUBLISHED_L)
     }

@@ -7,12 +7,15 @@
 //! - [`observer`]: the Takagi-Sugeno observer estimating `tau_h`, discretised exactly
 //!   over each communication step;
 //! - [`gains`]: the `F_k` and `L_i` gains;
+//! - [`design`]: their synthesis (LMIs, with the `lmi` crate) or the check of user gains,
+//!   with certified decay rates and the largest stable communication step;
 //! - [`controller`]: the whole controller as one FMU sees it (inputs, outputs, step);
 //! - [`fmu`]: its FMI 2.0 variable table and model hooks ([`ControllerFmu`]), exported by
 //!   the `fmu-controller` cdylib.
 #![warn(missing_docs)]
 
 pub mod controller;
+pub mod design;
 pub mod fmu;
 pub mod gains;
 pub mod law;

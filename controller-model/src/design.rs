@@ -1,0 +1,291 @@
+//! Where the gains come from: synthesized by the `lmi` crate from the nominal model, the
+//! premise bounds and the requested decay rates, or given by the user and then proven by
+//! the same crate's checker. Either way the result carries its certificates (decay rates
+//! of the controller and of the observer error, largest stable communication step), so
+//! the FMU can expose them and warn when the master's step exceeds what is certified.
+
+use std::time::{Duration, Instant};
+
+use lmi::check::{certify, controller_conditions, observer_conditions, Condition};
+use lmi::elbow::{ElbowDesign, ObserverOutput};
+use lmi::pdc::Pairing;
+use lmi::sampled::max_stable_step;
+use nalgebra::DMatrix;
+
+use crate::gains::Gains;
+use crate::nominal::NominalModel;
+use crate::premise::PremiseBounds;
+
+/// Range searched for the largest stable communication step, seconds (see
+/// [`lmi::sampled::max_stable_step`]).
+pub const STEP_SEARCH: (f64, f64) = (1e-5, 1.0);
+
+/// What a design is asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignRequest {
+    /// Nominal model `m`, `l`, `g` (the LMIs' vertex matrices).
+    pub model: NominalModel,
+    /// Premise sector `[z_min, z_max]`.
+    pub bounds: PremiseBounds,
+    /// Requested decay rate of the tracking error, 1/s.
+    pub controller_decay: f64,
+    /// Requested decay rate of the observer error, 1/s.
+    pub observer_decay: f64,
+}
+
+/// How the gains in use were obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GainSource {
+    /// Synthesized from the [`DesignRequest`] (LMIs (6)-(7) and (19)).
+    Synthesized,
+    /// Set by the user and checked.
+    User,
+}
+
+/// Gains with what is proven about them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifiedGains {
+    /// The gains.
+    pub gains: Gains,
+    /// Where they come from.
+    pub source: GainSource,
+    /// Largest decay rate (1/s) of the tracking error certified by a common Lyapunov
+    /// matrix over all vertex pairs (Tanaka's relaxation); 0 when the checker could not
+    /// certify stability (see [`CertifiedGains::warnings`]).
+    pub controller_decay: f64,
+    /// Largest decay rate (1/s) of the observer error certified by a common Lyapunov
+    /// matrix over both vertices; 0 when stability could not be certified.
+    pub observer_decay: f64,
+    /// Largest communication step (s) for which the sampled-data loop (inputs held over
+    /// the step) is stable at every frozen vertex pair, searched in [`STEP_SEARCH`];
+    /// `None` when even the smallest step of the search is unstable.
+    pub max_certified_step: Option<f64>,
+    /// What the checker could not prove (user gains only), one sentence each.
+    pub warnings: Vec<String>,
+    /// Wall-clock time of the synthesis or check.
+    pub elapsed: Duration,
+}
+
+impl DesignRequest {
+    /// Checks the request, naming the FMU parameter at fault.
+    pub fn validate(&self) -> Result<(), String> {
+        self.model.validate()?;
+        self.bounds.validate()?;
+        for (name, v) in [
+            ("controller_decay_rate", self.controller_decay),
+            ("observer_decay_rate", self.observer_decay),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} must be finite and >= 0 1/s, got {v}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The `lmi` crate's elbow problem for this request.
+    pub fn elbow(&self) -> ElbowDesign {
+        ElbowDesign {
+            m: self.model.mass,
+            l: self.model.length,
+            g: self.model.gravity,
+            z_min: self.bounds.z_min,
+            z_max: self.bounds.z_max,
+            controller_decay: self.controller_decay,
+            observer_decay: self.observer_decay,
+        }
+    }
+
+    /// Synthesizes controller and observer gains (every gain re-verified by the `lmi`
+    /// checker before it is returned) and the largest stable communication step. An
+    /// infeasible request gives the solver's message: what was asked and what is
+    /// achievable.
+    pub fn synthesize(&self) -> Result<CertifiedGains, String> {
+        self.validate()?;
+        let start = Instant::now();
+        let g = self
+            .elbow()
+            .design()
+            .map_err(|e| format!("gain synthesis failed: {e}"))?;
+        let gains = Gains { f: g.f, l: g.l };
+        gains
+            .validate()
+            .map_err(|e| format!("gain synthesis returned unusable gains: {e}"))?;
+        Ok(CertifiedGains {
+            gains,
+            source: GainSource::Synthesized,
+            controller_decay: g.controller_decay,
+            observer_decay: g.observer_decay,
+            max_certified_step: g.max_certified_step,
+            warnings: Vec::new(),
+            elapsed: start.elapsed(),
+        })
+    }
+
+    /// Proves what can be proven about user-given `gains` on this request's model: the
+    /// largest certified decay rates and the largest stable step. Gains the checker
+    /// cannot certify are still returned (the user asked for them), with a warning per
+    /// failed proof and a certified decay rate of 0; the requested decay rates are not
+    /// used.
+    pub fn certify_user(&self, gains: Gains) -> Result<CertifiedGains, String> {
+        self.validate()?;
+        gains.validate()?;
+        let start = Instant::now();
+        let elbow = self.elbow();
+        let model = elbow
+            .controller_model()
+            .map_err(|e| format!("gain check failed: {e}"))?;
+        let f: Vec<DMatrix<f64>> = gains
+            .f
+            .iter()
+            .map(|r| DMatrix::from_row_slice(1, 2, r))
+            .collect();
+        let l: Vec<DMatrix<f64>> = gains
+            .l
+            .iter()
+            .map(|li| DMatrix::from_fn(5, 2, |i, j| li[(i, j)]))
+            .collect();
+        let mut warnings = Vec::new();
+        let mut decay = |what: &str, conds: &[Condition]| match certify(conds) {
+            Ok(c) => c.decay,
+            Err(e) => {
+                warnings.push(format!(
+                    "the user's {what} gains are not certified stable on the nominal \
+                     model: {e}"
+                ));
+                0.0
+            }
+        };
+        let controller_decay = decay(
+            "controller",
+            &controller_conditions(&model.a, &model.b, &f, Pairing::Tanaka),
+        );
+        let observer_decay = decay(
+            "observer",
+            &observer_conditions(
+                &elbow.observer_vertices_with(elbow.inv_inertia()),
+                &ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity),
+                &l,
+            ),
+        );
+        let lp = elbow
+            .sampled_loop(&gains.f, &gains.l, ObserverOutput::AngleAndVelocity)
+            .map_err(|e| format!("gain check failed: {e}"))?;
+        Ok(CertifiedGains {
+            gains,
+            source: GainSource::User,
+            controller_decay,
+            observer_decay,
+            max_certified_step: max_stable_step(&lp, STEP_SEARCH.0, STEP_SEARCH.1),
+            warnings,
+            elapsed: start.elapsed(),
+        })
+    }
+
+    /// Spectral radius of the sampled-data loop of `gains` at communication step `h`
+    /// (largest over the frozen vertex pairs; above 1 means unstable), for messages.
+    pub fn spectral_radius(&self, gains: &Gains, h: f64) -> Result<f64, String> {
+        let lp = self
+            .elbow()
+            .sampled_loop(&gains.f, &gains.l, ObserverOutput::AngleAndVelocity)
+            .map_err(|e| e.to_string())?;
+        Ok(lp.spectral_radius(h))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_request() -> DesignRequest {
+        DesignRequest {
+            model: NominalModel {
+                mass: 1.53,
+                length: 0.21,
+                gravity: 9.81,
+            },
+            bounds: PremiseBounds {
+                z_min: -0.217,
+                z_max: 1.0,
+            },
+            controller_decay: 30.0,
+            observer_decay: 15.0,
+        }
+    }
+
+    #[test]
+    fn synthesized_gains_meet_the_requested_decay_rates() {
+        let d = paper_request().synthesize().unwrap();
+        assert_eq!(d.source, GainSource::Synthesized);
+        assert!(d.controller_decay >= 30.0 * 0.999, "{}", d.controller_decay);
+        assert!(d.observer_decay >= 15.0 * 0.999, "{}", d.observer_decay);
+        assert!(d.warnings.is_empty());
+        // Not the paper's gains: the design is ours.
+        assert_ne!(d.gains, Gains::published());
+        // Stable at the default 1 ms step.
+        let h = d.max_certified_step.unwrap();
+        assert!(h > 1e-3, "{h}");
+        let r = paper_request();
+        assert!(r.spectral_radius(&d.gains, 1e-3).unwrap() < 1.0);
+        assert!(r.spectral_radius(&d.gains, h * 1.05).unwrap() >= 1.0);
+        // An independent certificate of the synthesized gains agrees.
+        let again = r.certify_user(d.gains).unwrap();
+        assert!(again.controller_decay >= 30.0 * 0.99);
+        assert!(again.observer_decay >= 15.0 * 0.99);
+    }
+
+    #[test]
+    fn infeasible_request_says_what_was_asked_and_what_is_achievable() {
+        let r = DesignRequest {
+            observer_decay: 1e5,
+            ..paper_request()
+        };
+        let e = r.synthesize().unwrap_err();
+        assert!(e.contains("infeasible"), "{e}");
+        assert!(e.contains("100000"), "{e}");
+        assert!(e.contains("largest feasible decay rate"), "{e}");
+    }
+
+    #[test]
+    fn bad_request_names_the_parameter() {
+        let r = DesignRequest {
+            controller_decay: f64::NAN,
+            ..paper_request()
+        };
+        assert!(r
+            .synthesize()
+            .unwrap_err()
+            .contains("controller_decay_rate"));
+        let r = DesignRequest {
+            bounds: PremiseBounds {
+                z_min: 1.0,
+                z_max: 0.5,
+            },
+            ..paper_request()
+        };
+        assert!(r.synthesize().unwrap_err().contains("z_min < z_max"));
+    }
+
+    #[test]
+    fn the_papers_gains_are_certified_as_user_gains() {
+        let d = paper_request().certify_user(Gains::published()).unwrap();
+        assert_eq!(d.source, GainSource::User);
+        assert!(d.warnings.is_empty(), "{:?}", d.warnings);
+        // The paper's controller certifies about 31.7 1/s; its observer reaches 15
+        // with 1/(m l^2) in the model (the lmi crate's fixture tests).
+        assert!(d.controller_decay > 30.0, "{}", d.controller_decay);
+        assert!(d.observer_decay >= 15.0 * 0.99, "{}", d.observer_decay);
+        assert!(d.max_certified_step.unwrap() > 1e-3);
+    }
+
+    #[test]
+    fn unstable_user_gains_are_warned_not_certified() {
+        // Zero feedback: the z_min vertex (inverted pendulum) is unstable.
+        let mut g = Gains::published();
+        g.f = [[0.0; 2]; 2];
+        let d = paper_request().certify_user(g).unwrap();
+        assert_eq!(d.controller_decay, 0.0);
+        assert_eq!(d.warnings.len(), 1);
+        assert!(d.warnings[0].contains("controller"), "{}", d.warnings[0]);
+        assert!(d.warnings[0].contains("not Hurwitz"), "{}", d.warnings[0]);
+    }
+}
