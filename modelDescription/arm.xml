@@ -1,9 +1,12 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow arm" guid="{a6c78030-efaf-d816-17d4-a1b087e3829f}" description="Forearm about the elbow as a point mass (eq. 23 of Ibarra, Moussa, Lauber, ACC 2024) driven by the robot torque and a parametric human torque" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow arm" guid="{31f5b65e-f834-af96-9b41-cc9f05985a33}" description="Forearm about the elbow driven by the robot torque: OpenSim&apos;s arm26 with six Thelen 2003 muscles driven by excitations (default, the plant of Ibarra, Moussa, Lauber, ACC 2024), or the point mass of their eq. 23 with a parametric human torque (model = 2)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="arm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
       <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -37,8 +40,14 @@
     <SimpleType name="AngularVelocity">
       <Real quantity="AngularVelocity" unit="rad/s"/>
     </SimpleType>
+    <SimpleType name="Force">
+      <Real quantity="Force" unit="N"/>
+    </SimpleType>
     <SimpleType name="Frequency">
       <Real quantity="Frequency" unit="1/s"/>
+    </SimpleType>
+    <SimpleType name="Length">
+      <Real quantity="Length" unit="m"/>
     </SimpleType>
     <SimpleType name="MomentOfInertia">
       <Real quantity="MomentOfInertia" unit="kg.m2"/>
@@ -61,59 +70,200 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>
   <ModelVariables>
-    <ScalarVariable name="tau_robot" valueReference="0" description="Robot (exoskeleton) torque at the elbow, held over each step" causality="input" variability="continuous">
-      <Real declaredType="Torque" start="0"/>
+    <ScalarVariable name="tau_robot" valueReference="0" description="Robot (exoskeleton) torque at the elbow, positive flexes, held over each step" causality="input" variability="continuous">
+      <Real declaredType="Torque" unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="theta" valueReference="10" description="Elbow angle" causality="output" variability="continuous">
-      <Real declaredType="Angle"/>
+    <ScalarVariable name="excitation.TRIlong" valueReference="1" description="Neural excitation u of TRIlong in [0, 1], held over each step (arm26 only)" causality="input" variability="continuous">
+      <Real start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="excitation.TRIlat" valueReference="2" description="Neural excitation u of TRIlat in [0, 1], held over each step (arm26 only)" causality="input" variability="continuous">
+      <Real start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="excitation.TRImed" valueReference="3" description="Neural excitation u of TRImed in [0, 1], held over each step (arm26 only)" causality="input" variability="continuous">
+      <Real start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="excitation.BIClong" valueReference="4" description="Neural excitation u of BIClong in [0, 1], held over each step (arm26 only)" causality="input" variability="continuous">
+      <Real start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="excitation.BICshort" valueReference="5" description="Neural excitation u of BICshort in [0, 1], held over each step (arm26 only)" causality="input" variability="continuous">
+      <Real start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="excitation.BRA" valueReference="6" description="Neural excitation u of BRA in [0, 1], held over each step (arm26 only)" causality="input" variability="continuous">
+      <Real start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta" valueReference="10" description="Elbow angle (r_elbow_flex; not clamped to its nominal range 0..2.269 rad)" causality="output" variability="continuous">
+      <Real declaredType="Angle" unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="theta_dot" valueReference="11" description="Elbow angular velocity" causality="output" variability="continuous">
-      <Real declaredType="AngularVelocity"/>
+      <Real declaredType="AngularVelocity" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tau_human" valueReference="12" description="Torque the human applies at the elbow" causality="output" variability="continuous">
-      <Real declaredType="Torque"/>
+    <ScalarVariable name="tau_human" valueReference="12" description="Torque the human applies at the elbow (arm26: the net muscle moment sum r F_T)" causality="output" variability="continuous">
+      <Real declaredType="Torque" unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="inertia" valueReference="20" description="Forearm inertia about the elbow I (default: arm26&apos;s forearm)" causality="parameter" variability="fixed">
-      <Real declaredType="MomentOfInertia" start="0.0705"/>
+    <ScalarVariable name="inertia" valueReference="20" description="Point mass only (model = 2): forearm inertia about the elbow I (default: arm26&apos;s forearm)" causality="parameter" variability="fixed">
+      <Real declaredType="MomentOfInertia" unit="kg.m2" start="0.0705"/>
     </ScalarVariable>
-    <ScalarVariable name="gravity_torque" valueReference="21" description="Peak gravity torque G of I theta&apos;&apos; = tau_robot + tau_human - G sin(theta) (default: arm26&apos;s forearm)" causality="parameter" variability="fixed">
-      <Real declaredType="Torque" start="2.727"/>
+    <ScalarVariable name="gravity_torque" valueReference="21" description="Point mass only (model = 2): peak gravity torque G of I theta&apos;&apos; = tau_robot + tau_human - G sin(theta) (default: arm26&apos;s forearm)" causality="parameter" variability="fixed">
+      <Real declaredType="Torque" unit="N.m" start="2.727"/>
     </ScalarVariable>
     <ScalarVariable name="theta_start" valueReference="22" description="Elbow angle at the start time" causality="parameter" variability="fixed">
-      <Real declaredType="Angle" start="0"/>
+      <Real declaredType="Angle" unit="rad" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta_dot_start" valueReference="23" description="Elbow angular velocity at the start time" causality="parameter" variability="fixed">
-      <Real declaredType="AngularVelocity" start="0"/>
+      <Real declaredType="AngularVelocity" unit="rad/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="human_amplitude[1]" valueReference="30" description="Amplitudes a_k of tau_human = a_1 sin(w_1 t + p_1) + a_2 sin(w_2 t + p_2)" causality="parameter" variability="fixed">
-      <Real declaredType="Torque" start="1.2"/>
+    <ScalarVariable name="model" valueReference="24" description="Plant: 1 = arm26 muscle plant (the paper&apos;s, default), 2 = point-mass elbow of eq. 23 (theory tests)" causality="parameter" variability="fixed">
+      <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="human_amplitude[2]" valueReference="31" description="Amplitudes a_k of tau_human = a_1 sin(w_1 t + p_1) + a_2 sin(w_2 t + p_2)" causality="parameter" variability="fixed">
-      <Real declaredType="Torque" start="0.6"/>
+    <ScalarVariable name="human_amplitude[1]" valueReference="30" description="Point mass only (model = 2): amplitudes a_k of tau_human = a_1 sin(w_1 t + p_1) + a_2 sin(w_2 t + p_2)" causality="parameter" variability="fixed">
+      <Real declaredType="Torque" unit="N.m" start="1.2"/>
     </ScalarVariable>
-    <ScalarVariable name="human_omega[1]" valueReference="32" description="Angular frequencies w_k of the human torque terms (rad/s)" causality="parameter" variability="fixed">
-      <Real declaredType="Frequency" start="0.9"/>
+    <ScalarVariable name="human_amplitude[2]" valueReference="31" description="Point mass only (model = 2): amplitudes a_k of tau_human = a_1 sin(w_1 t + p_1) + a_2 sin(w_2 t + p_2)" causality="parameter" variability="fixed">
+      <Real declaredType="Torque" unit="N.m" start="0.6"/>
     </ScalarVariable>
-    <ScalarVariable name="human_omega[2]" valueReference="33" description="Angular frequencies w_k of the human torque terms (rad/s)" causality="parameter" variability="fixed">
-      <Real declaredType="Frequency" start="2.3"/>
+    <ScalarVariable name="human_omega[1]" valueReference="32" description="Point mass only (model = 2): angular frequencies w_k of the human torque terms (rad/s)" causality="parameter" variability="fixed">
+      <Real declaredType="Frequency" unit="1/s" start="0.9"/>
     </ScalarVariable>
-    <ScalarVariable name="human_phase[1]" valueReference="34" description="Phases p_k of the human torque terms" causality="parameter" variability="fixed">
-      <Real declaredType="Angle" start="0.4"/>
+    <ScalarVariable name="human_omega[2]" valueReference="33" description="Point mass only (model = 2): angular frequencies w_k of the human torque terms (rad/s)" causality="parameter" variability="fixed">
+      <Real declaredType="Frequency" unit="1/s" start="2.3"/>
     </ScalarVariable>
-    <ScalarVariable name="human_phase[2]" valueReference="35" description="Phases p_k of the human torque terms" causality="parameter" variability="fixed">
-      <Real declaredType="Angle" start="0"/>
+    <ScalarVariable name="human_phase[1]" valueReference="34" description="Point mass only (model = 2): phases p_k of the human torque terms" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" unit="rad" start="0.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="human_phase[2]" valueReference="35" description="Point mass only (model = 2): phases p_k of the human torque terms" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" unit="rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="activation.TRIlong" valueReference="40" description="Activation a of TRIlong (state of its first-order activation dynamics; arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="activation.TRIlat" valueReference="41" description="Activation a of TRIlat (state of its first-order activation dynamics; arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="activation.TRImed" valueReference="42" description="Activation a of TRImed (state of its first-order activation dynamics; arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="activation.BIClong" valueReference="43" description="Activation a of BIClong (state of its first-order activation dynamics; arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="activation.BICshort" valueReference="44" description="Activation a of BICshort (state of its first-order activation dynamics; arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="activation.BRA" valueReference="45" description="Activation a of BRA (state of its first-order activation dynamics; arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="fiber_length.TRIlong" valueReference="50" description="Fibre length l_M of TRIlong (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="fiber_length.TRIlat" valueReference="51" description="Fibre length l_M of TRIlat (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="fiber_length.TRImed" valueReference="52" description="Fibre length l_M of TRImed (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="fiber_length.BIClong" valueReference="53" description="Fibre length l_M of BIClong (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="fiber_length.BICshort" valueReference="54" description="Fibre length l_M of BICshort (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="fiber_length.BRA" valueReference="55" description="Fibre length l_M of BRA (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tendon_force.TRIlong" valueReference="60" description="Tendon force F_T of TRIlong (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Force" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tendon_force.TRIlat" valueReference="61" description="Tendon force F_T of TRIlat (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Force" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tendon_force.TRImed" valueReference="62" description="Tendon force F_T of TRImed (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Force" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tendon_force.BIClong" valueReference="63" description="Tendon force F_T of BIClong (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Force" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tendon_force.BICshort" valueReference="64" description="Tendon force F_T of BICshort (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Force" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="tendon_force.BRA" valueReference="65" description="Tendon force F_T of BRA (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Force" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="moment_arm.TRIlong" valueReference="70" description="Moment arm r of TRIlong about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="moment_arm.TRIlat" valueReference="71" description="Moment arm r of TRIlat about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="moment_arm.TRImed" valueReference="72" description="Moment arm r of TRImed about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="moment_arm.BIClong" valueReference="73" description="Moment arm r of BIClong about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="moment_arm.BICshort" valueReference="74" description="Moment arm r of BICshort about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="moment_arm.BRA" valueReference="75" description="Moment arm r of BRA about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)" causality="output" variability="continuous">
+      <Real declaredType="Length" unit="m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="2" dependencies=""/>
-      <Unknown index="3" dependencies=""/>
-      <Unknown index="4" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies="2 3 4 5 6 7"/>
+      <Unknown index="22" dependencies="2"/>
+      <Unknown index="23" dependencies="3"/>
+      <Unknown index="24" dependencies="4"/>
+      <Unknown index="25" dependencies="5"/>
+      <Unknown index="26" dependencies="6"/>
+      <Unknown index="27" dependencies="7"/>
+      <Unknown index="28" dependencies="2"/>
+      <Unknown index="29" dependencies="3"/>
+      <Unknown index="30" dependencies="4"/>
+      <Unknown index="31" dependencies="5"/>
+      <Unknown index="32" dependencies="6"/>
+      <Unknown index="33" dependencies="7"/>
+      <Unknown index="34" dependencies="2"/>
+      <Unknown index="35" dependencies="3"/>
+      <Unknown index="36" dependencies="4"/>
+      <Unknown index="37" dependencies="5"/>
+      <Unknown index="38" dependencies="6"/>
+      <Unknown index="39" dependencies="7"/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="2" dependencies="7"/>
-      <Unknown index="3" dependencies="8"/>
-      <Unknown index="4" dependencies="9 10 11 12 13 14"/>
+      <Unknown index="8" dependencies="13"/>
+      <Unknown index="9" dependencies="14"/>
+      <Unknown index="10" dependencies="2 3 4 5 6 7 13 14 15 16 17 18 19 20 21"/>
+      <Unknown index="22" dependencies="2 15"/>
+      <Unknown index="23" dependencies="3 15"/>
+      <Unknown index="24" dependencies="4 15"/>
+      <Unknown index="25" dependencies="5 15"/>
+      <Unknown index="26" dependencies="6 15"/>
+      <Unknown index="27" dependencies="7 15"/>
+      <Unknown index="28" dependencies="2 13 14 15"/>
+      <Unknown index="29" dependencies="3 13 14 15"/>
+      <Unknown index="30" dependencies="4 13 14 15"/>
+      <Unknown index="31" dependencies="5 13 14 15"/>
+      <Unknown index="32" dependencies="6 13 14 15"/>
+      <Unknown index="33" dependencies="7 13 14 15"/>
+      <Unknown index="34" dependencies="2 13 14 15"/>
+      <Unknown index="35" dependencies="3 13 14 15"/>
+      <Unknown index="36" dependencies="4 13 14 15"/>
+      <Unknown index="37" dependencies="5 13 14 15"/>
+      <Unknown index="38" dependencies="6 13 14 15"/>
+      <Unknown index="39" dependencies="7 13 14 15"/>
+      <Unknown index="40" dependencies="13 15"/>
+      <Unknown index="41" dependencies="13 15"/>
+      <Unknown index="42" dependencies="13 15"/>
+      <Unknown index="43" dependencies="13 15"/>
+      <Unknown index="44" dependencies="13 15"/>
+      <Unknown index="45" dependencies="13 15"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -2,28 +2,78 @@
 //! interface and `modelDescription.xml`) and the hooks of [`fmi2_slave::Model`]. The
 //! `fmu-arm` cdylib exports it with `fmi2_slave::export_fmu!`.
 //!
-//! The plant is the point-mass elbow of [`crate::point_mass`]; the outputs (`theta`,
-//! `theta_dot`, `tau_human` at the current communication point) depend on the state
-//! only, never directly on the input `tau_robot`, so a master can read them first and
-//! feed the controller. The muscle plant of arm26 will keep these names.
+//! The structural parameter `model` chooses the plant:
+//! - [`MODEL_ARM26`] (1, the default, the paper's plant): OpenSim's arm26 forearm moved
+//!   by six Thelen 2003 muscles driven by the inputs `excitation.<m>`, and by
+//!   `tau_robot` ([`crate::muscle_plant`], physics in the `arm26` crate);
+//! - [`MODEL_POINT_MASS`] (2): the point-mass elbow of eq. 23 driven by a parametric
+//!   human torque ([`crate::point_mass`]), kept for the theory tests (the controller's
+//!   nominal model). Only this plant reads `inertia`, `gravity_torque` and `human_*`.
+//!
+//! Outputs are the values at the current communication point. `theta`, `theta_dot`,
+//! `tau_human` and the muscle states depend on the plant's state only, never directly on
+//! `tau_robot`, so a master can read them first and feed the controller. (Their declared
+//! dependencies on the excitations are those of initialization: the start state's
+//! fibres are in equilibrium with the start excitations.)
+
+use std::sync::Arc;
 
 use crate::human_torque::{HumanTorqueProfile, SineTerm};
+use crate::muscle_plant::{self, MusclePlant, SAVED_LEN};
 use crate::point_mass::{PointMassArm, PointMassParams};
+use arm26::{Arm26Model, Inputs, Outputs, N_MUSCLES};
 use fmi2_slave::{
     Context, DefaultExperiment, Mode, Model, ModelError, ModelInfo, StateError, StateReader,
     StateWriter,
 };
 
+/// `model` value of the arm26 muscle plant (the default).
+pub const MODEL_ARM26: i32 = 1;
+/// `model` value of the point-mass plant of eq. 23.
+pub const MODEL_POINT_MASS: i32 = 2;
+
+/// Start value of every `excitation.<m>` input: a light, constant co-contraction (5 % of
+/// full excitation in each muscle) that holds the elbow near its start angle as a relaxed
+/// arm would, until a master drives the excitations.
+pub const DEFAULT_EXCITATION: [f64; N_MUSCLES] = [0.05; N_MUSCLES];
+
 /// The model's equations, for the FMU's `documentation/index.html`.
-pub const EQUATIONS_HTML: &str = r#"<p>Point-mass elbow (eq. 23 of Ibarra, Moussa, Lauber, ACC 2024):</p>
+pub const EQUATIONS_HTML: &str = r#"<p>The plant is chosen by the structural parameter <code>model</code>:
+<code>1</code> (default) the arm26 muscle plant, <code>2</code> the point-mass elbow.</p>
+<h3>model = 1: arm26 muscle plant (the paper's plant)</h3>
+<p>OpenSim's <code>arm26</code> model (read from its <code>.osim</code> file) with the shoulder held at 0: the forearm turns
+about the elbow coordinate <code>r_elbow_flex</code> = theta, moved by the robot torque (a coordinate actuator with
+optimal force 1, positive flexes) and by six Thelen 2003 muscles TRIlong, TRIlat, TRImed, BIClong, BICshort, BRA.</p>
+<pre>I_a theta'' = tau_robot + tau_human + tau_gravity(theta)
+tau_human   = sum_m r_m(theta) F_T,m          (net muscle moment about the elbow)
+a_m'        = (u_m - a_m) / tau(a_m, u_m)      (first-order activation, the file's time constants)
+l_M,m'      = Thelen 2003 fibre velocity from F_T(l_MT,m(theta) - l_M,m cos(phi)) = F_iso (a f_L f_V + f_PE) cos(phi)
+theta(t0) = theta_start, theta'(t0) = theta_dot_start, a_m(t0) = max(u_m(t0), a_min,m),
+l_M,m(t0): fibre in equilibrium with its tendon (OpenSim's equilibrateMuscles)</pre>
+<p>u_m are the inputs <code>excitation.&lt;m&gt;</code> (in [0, 1]; values outside are refused with fmi2Error), r_m the
+moment arms of the muscle paths (via points, conditional points and wrap cylinders as OpenSim computes them),
+l_MT the musculotendon lengths, I_a the forearm's inertia about the elbow axis. The muscle equilibrium is solved at
+fmi2ExitInitializationMode from theta_start, theta_dot_start and the start excitations.</p>
+<p>Integration over a communication step [t, t + h]: the inputs are held; a linearly implicit Rosenbrock W-method
+(second order, third-order error estimate, step-size control; the fibre dynamics are stiff) whose last step lands
+exactly on t + h. The Jacobian is rebuilt at the start of each communication step, so an FMU state (also serialized)
+continues exactly like the original. An integrator failure gives fmi2Discard with a message (the state is left at
+t).</p>
+<p>The elbow is <b>not clamped</b> (OpenSim does not clamp <code>r_elbow_flex</code> either): theta may leave its nominal
+range 0..2.269 rad. A warning is logged once each time theta leaves that range.</p>
+<p>Outputs per muscle: <code>activation.&lt;m&gt;</code>, <code>fiber_length.&lt;m&gt;</code> (l_M),
+<code>tendon_force.&lt;m&gt;</code> (F_T), <code>moment_arm.&lt;m&gt;</code> (r, positive for a flexor).
+<code>inertia</code>, <code>gravity_torque</code> and <code>human_*</code> are not used.</p>
+<h3>model = 2: point-mass elbow (eq. 23 of Ibarra, Moussa, Lauber, ACC 2024)</h3>
 <pre>inertia theta'' = tau_robot + tau_human(t) - gravity_torque sin(theta)
 theta(t0) = theta_start,   theta'(t0) = theta_dot_start
 tau_human(t) = human_amplitude[1] sin(human_omega[1] t + human_phase[1])
              + human_amplitude[2] sin(human_omega[2] t + human_phase[2])</pre>
 <p>Integration over a communication step [t, t + h]: classical Runge-Kutta 4 with ceil(h / 1 ms) equal substeps
-landing exactly on t + h; tau_robot is held over the step, tau_human is evaluated at every stage time.</p>
-<p>Outputs theta, theta_dot and tau_human at a communication point depend on the state and time only (no direct
-feedthrough from tau_robot).</p>
+landing exactly on t + h; tau_robot is held over the step, tau_human is evaluated at every stage time. The
+excitations are not used and the per-muscle outputs are 0.</p>
+<p>For both plants, the outputs theta, theta_dot and tau_human at a communication point depend on the state (and
+time) only: no direct feedthrough from tau_robot.</p>
 "#;
 
 fmi2_slave::variables! {
@@ -32,12 +82,43 @@ fmi2_slave::variables! {
         tau_robot: f64 {
             vr: 0, name: "tau_robot", causality: Input, variability: Continuous,
             start: 0.0, unit: "N.m",
-            description: "Robot (exoskeleton) torque at the elbow, held over each step",
+            description: "Robot (exoskeleton) torque at the elbow, positive flexes, held over each step",
         },
+        excitation_trilong: f64 {
+            vr: 1, name: "excitation.TRIlong", causality: Input, variability: Continuous,
+            start: DEFAULT_EXCITATION[0],
+            description: "Neural excitation u of TRIlong in [0, 1], held over each step (arm26 only)",
+        },
+        excitation_trilat: f64 {
+            vr: 2, name: "excitation.TRIlat", causality: Input, variability: Continuous,
+            start: DEFAULT_EXCITATION[1],
+            description: "Neural excitation u of TRIlat in [0, 1], held over each step (arm26 only)",
+        },
+        excitation_trimed: f64 {
+            vr: 3, name: "excitation.TRImed", causality: Input, variability: Continuous,
+            start: DEFAULT_EXCITATION[2],
+            description: "Neural excitation u of TRImed in [0, 1], held over each step (arm26 only)",
+        },
+        excitation_biclong: f64 {
+            vr: 4, name: "excitation.BIClong", causality: Input, variability: Continuous,
+            start: DEFAULT_EXCITATION[3],
+            description: "Neural excitation u of BIClong in [0, 1], held over each step (arm26 only)",
+        },
+        excitation_bicshort: f64 {
+            vr: 5, name: "excitation.BICshort", causality: Input, variability: Continuous,
+            start: DEFAULT_EXCITATION[4],
+            description: "Neural excitation u of BICshort in [0, 1], held over each step (arm26 only)",
+        },
+        excitation_bra: f64 {
+            vr: 6, name: "excitation.BRA", causality: Input, variability: Continuous,
+            start: DEFAULT_EXCITATION[5],
+            description: "Neural excitation u of BRA in [0, 1], held over each step (arm26 only)",
+        },
+
         theta: f64 {
             vr: 10, name: "theta", causality: Output, variability: Continuous,
             unit: "rad",
-            description: "Elbow angle",
+            description: "Elbow angle (r_elbow_flex; not clamped to its nominal range 0..2.269 rad)",
             depends_on: [theta_start],
         },
         theta_dot: f64 {
@@ -49,18 +130,20 @@ fmi2_slave::variables! {
         tau_human: f64 {
             vr: 12, name: "tau_human", causality: Output, variability: Continuous,
             unit: "N.m",
-            description: "Torque the human applies at the elbow",
-            depends_on: [human_amplitude, human_omega, human_phase],
+            description: "Torque the human applies at the elbow (arm26: the net muscle moment sum r F_T)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_trilong, excitation_trilat,
+                         excitation_trimed, excitation_biclong, excitation_bicshort, excitation_bra,
+                         human_amplitude, human_omega, human_phase],
         },
         inertia: f64 {
             vr: 20, name: "inertia", causality: Parameter, variability: Fixed,
             start: 0.0705, unit: "kg.m2",
-            description: "Forearm inertia about the elbow I (default: arm26's forearm)",
+            description: "Point mass only (model = 2): forearm inertia about the elbow I (default: arm26's forearm)",
         },
         gravity_torque: f64 {
             vr: 21, name: "gravity_torque", causality: Parameter, variability: Fixed,
             start: 2.727, unit: "N.m",
-            description: "Peak gravity torque G of I theta'' = tau_robot + tau_human - G sin(theta) (default: arm26's forearm)",
+            description: "Point mass only (model = 2): peak gravity torque G of I theta'' = tau_robot + tau_human - G sin(theta) (default: arm26's forearm)",
         },
         theta_start: f64 {
             vr: 22, name: "theta_start", causality: Parameter, variability: Fixed,
@@ -72,21 +155,165 @@ fmi2_slave::variables! {
             start: 0.0, unit: "rad/s",
             description: "Elbow angular velocity at the start time",
         },
+        model: i32 {
+            vr: 24, name: "model", causality: Parameter, variability: Fixed,
+            start: MODEL_ARM26,
+            description: "Plant: 1 = arm26 muscle plant (the paper's, default), 2 = point-mass elbow of eq. 23 (theory tests)",
+        },
         human_amplitude: [f64; 2] {
             vr: 30, name: "human_amplitude", causality: Parameter, variability: Fixed,
             start: [1.2, 0.6], unit: "N.m",
-            description: "Amplitudes a_k of tau_human = a_1 sin(w_1 t + p_1) + a_2 sin(w_2 t + p_2)",
+            description: "Point mass only (model = 2): amplitudes a_k of tau_human = a_1 sin(w_1 t + p_1) + a_2 sin(w_2 t + p_2)",
         },
         human_omega: [f64; 2] {
             vr: 32, name: "human_omega", causality: Parameter, variability: Fixed,
             start: [0.9, 2.3], unit: "1/s",
-            description: "Angular frequencies w_k of the human torque terms (rad/s)",
+            description: "Point mass only (model = 2): angular frequencies w_k of the human torque terms (rad/s)",
         },
         human_phase: [f64; 2] {
             vr: 34, name: "human_phase", causality: Parameter, variability: Fixed,
             start: [0.4, 0.0], unit: "rad",
-            description: "Phases p_k of the human torque terms",
+            description: "Point mass only (model = 2): phases p_k of the human torque terms",
         },
+        activation_trilong: f64 {
+            vr: 40, name: "activation.TRIlong", causality: Output, variability: Continuous,
+            description: "Activation a of TRIlong (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
+            depends_on: [model, excitation_trilong],
+        },
+        activation_trilat: f64 {
+            vr: 41, name: "activation.TRIlat", causality: Output, variability: Continuous,
+            description: "Activation a of TRIlat (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
+            depends_on: [model, excitation_trilat],
+        },
+        activation_trimed: f64 {
+            vr: 42, name: "activation.TRImed", causality: Output, variability: Continuous,
+            description: "Activation a of TRImed (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
+            depends_on: [model, excitation_trimed],
+        },
+        activation_biclong: f64 {
+            vr: 43, name: "activation.BIClong", causality: Output, variability: Continuous,
+            description: "Activation a of BIClong (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
+            depends_on: [model, excitation_biclong],
+        },
+        activation_bicshort: f64 {
+            vr: 44, name: "activation.BICshort", causality: Output, variability: Continuous,
+            description: "Activation a of BICshort (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
+            depends_on: [model, excitation_bicshort],
+        },
+        activation_bra: f64 {
+            vr: 45, name: "activation.BRA", causality: Output, variability: Continuous,
+            description: "Activation a of BRA (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
+            depends_on: [model, excitation_bra],
+        },
+        fiber_length_trilong: f64 {
+            vr: 50, name: "fiber_length.TRIlong", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Fibre length l_M of TRIlong (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_trilong],
+        },
+        fiber_length_trilat: f64 {
+            vr: 51, name: "fiber_length.TRIlat", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Fibre length l_M of TRIlat (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_trilat],
+        },
+        fiber_length_trimed: f64 {
+            vr: 52, name: "fiber_length.TRImed", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Fibre length l_M of TRImed (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_trimed],
+        },
+        fiber_length_biclong: f64 {
+            vr: 53, name: "fiber_length.BIClong", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Fibre length l_M of BIClong (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_biclong],
+        },
+        fiber_length_bicshort: f64 {
+            vr: 54, name: "fiber_length.BICshort", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Fibre length l_M of BICshort (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_bicshort],
+        },
+        fiber_length_bra: f64 {
+            vr: 55, name: "fiber_length.BRA", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Fibre length l_M of BRA (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_bra],
+        },
+        tendon_force_trilong: f64 {
+            vr: 60, name: "tendon_force.TRIlong", causality: Output, variability: Continuous,
+            unit: "N",
+            description: "Tendon force F_T of TRIlong (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_trilong],
+        },
+        tendon_force_trilat: f64 {
+            vr: 61, name: "tendon_force.TRIlat", causality: Output, variability: Continuous,
+            unit: "N",
+            description: "Tendon force F_T of TRIlat (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_trilat],
+        },
+        tendon_force_trimed: f64 {
+            vr: 62, name: "tendon_force.TRImed", causality: Output, variability: Continuous,
+            unit: "N",
+            description: "Tendon force F_T of TRImed (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_trimed],
+        },
+        tendon_force_biclong: f64 {
+            vr: 63, name: "tendon_force.BIClong", causality: Output, variability: Continuous,
+            unit: "N",
+            description: "Tendon force F_T of BIClong (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_biclong],
+        },
+        tendon_force_bicshort: f64 {
+            vr: 64, name: "tendon_force.BICshort", causality: Output, variability: Continuous,
+            unit: "N",
+            description: "Tendon force F_T of BICshort (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_bicshort],
+        },
+        tendon_force_bra: f64 {
+            vr: 65, name: "tendon_force.BRA", causality: Output, variability: Continuous,
+            unit: "N",
+            description: "Tendon force F_T of BRA (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation_bra],
+        },
+        moment_arm_trilong: f64 {
+            vr: 70, name: "moment_arm.TRIlong", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Moment arm r of TRIlong about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start],
+        },
+        moment_arm_trilat: f64 {
+            vr: 71, name: "moment_arm.TRIlat", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Moment arm r of TRIlat about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start],
+        },
+        moment_arm_trimed: f64 {
+            vr: 72, name: "moment_arm.TRImed", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Moment arm r of TRImed about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start],
+        },
+        moment_arm_biclong: f64 {
+            vr: 73, name: "moment_arm.BIClong", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Moment arm r of BIClong about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start],
+        },
+        moment_arm_bicshort: f64 {
+            vr: 74, name: "moment_arm.BICshort", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Moment arm r of BICshort about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start],
+        },
+        moment_arm_bra: f64 {
+            vr: 75, name: "moment_arm.BRA", causality: Output, variability: Continuous,
+            unit: "m",
+            description: "Moment arm r of BRA about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start],
+        },
+
     }
 }
 
@@ -108,16 +335,185 @@ impl ArmVars {
             },
         }
     }
+
+    /// The excitation inputs, in [`MUSCLES`](crate::muscle_plant::MUSCLES) order.
+    pub fn excitation(&self) -> [f64; N_MUSCLES] {
+        [
+            self.excitation_trilong,
+            self.excitation_trilat,
+            self.excitation_trimed,
+            self.excitation_biclong,
+            self.excitation_bicshort,
+            self.excitation_bra,
+        ]
+    }
+
+    /// Sets the excitation inputs from an array in [`MUSCLES`](crate::muscle_plant::MUSCLES) order.
+    pub fn set_excitation(&mut self, u: &[f64; N_MUSCLES]) {
+        [
+            self.excitation_trilong,
+            self.excitation_trilat,
+            self.excitation_trimed,
+            self.excitation_biclong,
+            self.excitation_bicshort,
+            self.excitation_bra,
+        ] = *u;
+    }
+
+    /// The arm26 inputs held over a step.
+    pub fn arm26_inputs(&self) -> Inputs {
+        Inputs {
+            tau_robot: self.tau_robot,
+            excitation: self.excitation(),
+        }
+    }
+
+    /// Writes the per-muscle outputs (`activation.<m>`, ... in [`MUSCLES`](crate::muscle_plant::MUSCLES) order).
+    fn set_muscle_outputs(
+        &mut self,
+        activation: &[f64; N_MUSCLES],
+        fiber_length: &[f64; N_MUSCLES],
+        tendon_force: &[f64; N_MUSCLES],
+        moment_arm: &[f64; N_MUSCLES],
+    ) {
+        [
+            self.activation_trilong,
+            self.activation_trilat,
+            self.activation_trimed,
+            self.activation_biclong,
+            self.activation_bicshort,
+            self.activation_bra,
+        ] = *activation;
+        [
+            self.fiber_length_trilong,
+            self.fiber_length_trilat,
+            self.fiber_length_trimed,
+            self.fiber_length_biclong,
+            self.fiber_length_bicshort,
+            self.fiber_length_bra,
+        ] = *fiber_length;
+        [
+            self.tendon_force_trilong,
+            self.tendon_force_trilat,
+            self.tendon_force_trimed,
+            self.tendon_force_biclong,
+            self.tendon_force_bicshort,
+            self.tendon_force_bra,
+        ] = *tendon_force;
+        [
+            self.moment_arm_trilong,
+            self.moment_arm_trilat,
+            self.moment_arm_trimed,
+            self.moment_arm_biclong,
+            self.moment_arm_bicshort,
+            self.moment_arm_bra,
+        ] = *moment_arm;
+    }
+
+    fn set_arm26_outputs(&mut self, o: &Outputs) {
+        self.theta = o.theta;
+        self.theta_dot = o.theta_dot;
+        self.tau_human = o.tau_human;
+        self.set_muscle_outputs(
+            &o.activation,
+            &o.fiber_length,
+            &o.tendon_force,
+            &o.moment_arm,
+        );
+    }
 }
 
-/// The arm FMU's model: the plant once initialized.
-#[derive(Debug, Clone, PartialEq)]
+/// The plant once initialized.
+// One plant per instance, never moved around: boxing the big variant would only add an
+// indirection to every step.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+enum Plant {
+    PointMass(PointMassArm),
+    Muscles(MusclePlant),
+}
+
+/// The arm FMU's model: the arm26 physics (built once per instance, when first needed)
+/// and the plant once initialized.
+#[derive(Debug, Clone)]
 pub struct ArmFmu {
-    plant: Option<PointMassArm>,
+    arm26: Option<Arc<Arm26Model>>,
+    plant: Option<Plant>,
+    /// Whether theta was outside its nominal range at the last communication point (the
+    /// warning is logged on the way out, once per excursion).
+    out_of_range: bool,
 }
 
 fn invalid(message: String) -> ModelError {
     ModelError::error(format!("arm parameters refused: {message}"))
+}
+
+impl ArmFmu {
+    /// The arm26 physics, built on first use.
+    fn arm26(&mut self) -> Result<Arc<Arm26Model>, ModelError> {
+        if self.arm26.is_none() {
+            let m = muscle_plant::build_model()
+                .map_err(|e| ModelError::error(format!("arm: cannot build arm26: {e}")))?;
+            self.arm26 = Some(Arc::new(m));
+        }
+        Ok(self.arm26.clone().expect("just built"))
+    }
+
+    /// The plant at its start state for the current variables.
+    fn start_plant(&mut self, vars: &ArmVars, ctx: &Context<'_>) -> Result<Plant, ModelError> {
+        match vars.model {
+            MODEL_ARM26 => {
+                let model = self.arm26()?;
+                if let Some((name, v)) = [
+                    ("theta_start", vars.theta_start),
+                    ("theta_dot_start", vars.theta_dot_start),
+                ]
+                .into_iter()
+                .find(|(_, v)| !v.is_finite())
+                {
+                    return Err(invalid(format!("{name} must be finite, got {v}")));
+                }
+                MusclePlant::new(
+                    model,
+                    ctx.time(),
+                    vars.theta_start,
+                    vars.theta_dot_start,
+                    &vars.excitation(),
+                )
+                .map(Plant::Muscles)
+                .map_err(invalid)
+            }
+            MODEL_POINT_MASS => PointMassArm::new(vars.point_mass_params())
+                .map(Plant::PointMass)
+                .map_err(invalid),
+            other => Err(invalid(format!(
+                "model = {other}; expected {MODEL_ARM26} (arm26 muscle plant) or \
+                 {MODEL_POINT_MASS} (point mass)"
+            ))),
+        }
+    }
+
+    /// The state of the point-mass plant, or the full arm26 state (tests, diagnostics).
+    pub fn arm26_state(&self) -> Option<&arm26::State> {
+        match &self.plant {
+            Some(Plant::Muscles(p)) => Some(p.state()),
+            _ => None,
+        }
+    }
+
+    fn write_outputs(plant: &Plant, vars: &mut ArmVars, t: f64) {
+        match plant {
+            Plant::PointMass(p) => {
+                let [theta, theta_dot] = p.state();
+                vars.theta = theta;
+                vars.theta_dot = theta_dot;
+                vars.tau_human = p.tau_human(t);
+                let z = [0.0; N_MUSCLES];
+                vars.set_muscle_outputs(&z, &z, &z, &z);
+            }
+            Plant::Muscles(p) => vars.set_arm26_outputs(&p.outputs(&vars.arm26_inputs())),
+        }
+    }
 }
 
 impl Model for ArmFmu {
@@ -127,9 +523,10 @@ impl Model for ArmFmu {
         ModelInfo {
             model_name: "exo-cosim elbow arm",
             model_identifier: "arm",
-            description: "Forearm about the elbow as a point mass (eq. 23 of Ibarra, \
-                          Moussa, Lauber, ACC 2024) driven by the robot torque and a \
-                          parametric human torque",
+            description: "Forearm about the elbow driven by the robot torque: OpenSim's arm26 \
+                          with six Thelen 2003 muscles driven by excitations (default, the \
+                          plant of Ibarra, Moussa, Lauber, ACC 2024), or the point mass of \
+                          their eq. 23 with a parametric human torque (model = 2)",
             author: Some("exo-cosim contributors"),
             version: env!("CARGO_PKG_VERSION"),
             default_experiment: DefaultExperiment {
@@ -142,15 +539,22 @@ impl Model for ArmFmu {
     }
 
     fn new(_vars: &ArmVars) -> Self {
-        ArmFmu { plant: None }
+        ArmFmu {
+            arm26: None,
+            plant: None,
+            out_of_range: false,
+        }
     }
 
     fn exit_initialization(
         &mut self,
         vars: &mut ArmVars,
-        _ctx: &Context<'_>,
+        ctx: &Context<'_>,
     ) -> Result<(), ModelError> {
-        self.plant = Some(PointMassArm::new(vars.point_mass_params()).map_err(invalid)?);
+        let plant = self.start_plant(vars, ctx)?;
+        self.out_of_range = false;
+        self.plant = Some(plant);
+        self.check_range(ctx, ctx.time());
         Ok(())
     }
 
@@ -159,20 +563,15 @@ impl Model for ArmFmu {
         vars: &mut ArmVars,
         ctx: &Context<'_>,
     ) -> Result<(), ModelError> {
-        // Before initialization is over the parameters may still change: the outputs are
-        // those of a plant at its start state with the current parameters.
-        let fresh;
-        let plant = match (&self.plant, ctx.mode()) {
-            (Some(p), Mode::Step | Mode::Terminated) => p,
+        match (&self.plant, ctx.mode()) {
+            (Some(p), Mode::Step | Mode::Terminated) => Self::write_outputs(p, vars, ctx.time()),
+            // Before initialization is over the parameters may still change: the
+            // outputs are those of a plant at its start state with the current values.
             _ => {
-                fresh = PointMassArm::new(vars.point_mass_params()).map_err(invalid)?;
-                &fresh
+                let fresh = self.start_plant(vars, ctx)?;
+                Self::write_outputs(&fresh, vars, ctx.time());
             }
-        };
-        let [theta, theta_dot] = plant.state();
-        vars.theta = theta;
-        vars.theta_dot = theta_dot;
-        vars.tau_human = plant.tau_human(ctx.time());
+        }
         Ok(())
     }
 
@@ -182,28 +581,45 @@ impl Model for ArmFmu {
         ctx: &Context<'_>,
         step: f64,
     ) -> Result<(), ModelError> {
-        let plant = self
-            .plant
-            .as_mut()
-            .ok_or_else(|| ModelError::error("arm: do_step before initialization"))?;
-        plant.step(ctx.time(), step, vars.tau_robot);
-        let [theta, theta_dot] = plant.state();
-        if !(theta.is_finite() && theta_dot.is_finite()) {
-            return Err(ModelError::error(format!(
-                "arm: the state is no longer finite after the step from t = {} \
-                 (tau_robot = {})",
-                ctx.time(),
-                vars.tau_robot
-            )));
+        let t = ctx.time();
+        match self.plant.as_mut() {
+            None => return Err(ModelError::error("arm: do_step before initialization")),
+            Some(Plant::PointMass(p)) => {
+                p.step(t, step, vars.tau_robot);
+                let [theta, theta_dot] = p.state();
+                if !(theta.is_finite() && theta_dot.is_finite()) {
+                    return Err(ModelError::error(format!(
+                        "arm: the state is no longer finite after the step from t = {t} \
+                         (tau_robot = {})",
+                        vars.tau_robot
+                    )));
+                }
+            }
+            Some(Plant::Muscles(p)) => {
+                let u = vars.arm26_inputs();
+                muscle_plant::check_excitations(&u.excitation)
+                    .map_err(|e| ModelError::error(format!("arm: at t = {t}: {e}")))?;
+                let out = p.step(t, step, &u).map_err(|e| {
+                    let msg = format!("arm: step from t = {t} by {step} s: {e}");
+                    match e {
+                        // The state is still at t: a master may retry (smaller step).
+                        arm26::Error::Integration(_) => ModelError::discard(msg),
+                        _ => ModelError::error(msg),
+                    }
+                })?;
+                vars.set_arm26_outputs(&out);
+            }
         }
+        self.check_range(ctx, t + step);
         Ok(())
     }
 
     fn save_state(&self, out: &mut StateWriter) {
+        out.bool(self.out_of_range);
         match &self.plant {
-            None => out.bool(false),
-            Some(p) => {
-                out.bool(true);
+            None => out.i32(0),
+            Some(Plant::PointMass(p)) => {
+                out.i32(MODEL_POINT_MASS);
                 let q = p.params();
                 out.f64s(&[
                     q.inertia,
@@ -216,46 +632,99 @@ impl Model for ArmFmu {
                 }
                 out.f64s(&p.state());
             }
+            Some(Plant::Muscles(p)) => {
+                out.i32(MODEL_ARM26);
+                out.f64s(&p.save());
+            }
         }
     }
 
     fn restore_state(&mut self, input: &mut StateReader<'_>) -> Result<(), StateError> {
-        self.plant = if input.bool()? {
-            let [inertia, gravity_torque, theta_start, theta_dot_start] = input.f64_array::<4>()?;
-            let mut term = || -> Result<SineTerm, StateError> {
-                let [amplitude, omega, phase] = input.f64_array::<3>()?;
-                Ok(SineTerm {
-                    amplitude,
-                    omega,
-                    phase,
+        let out_of_range = input.bool()?;
+        self.plant = match input.i32()? {
+            0 => None,
+            MODEL_POINT_MASS => {
+                let [inertia, gravity_torque, theta_start, theta_dot_start] =
+                    input.f64_array::<4>()?;
+                let mut term = || -> Result<SineTerm, StateError> {
+                    let [amplitude, omega, phase] = input.f64_array::<3>()?;
+                    Ok(SineTerm {
+                        amplitude,
+                        omega,
+                        phase,
+                    })
+                };
+                let terms = [term()?, term()?];
+                let mut plant = PointMassArm::new(PointMassParams {
+                    inertia,
+                    gravity_torque,
+                    theta_start,
+                    theta_dot_start,
+                    human: HumanTorqueProfile { terms },
                 })
-            };
-            let terms = [term()?, term()?];
-            let mut plant = PointMassArm::new(PointMassParams {
-                inertia,
-                gravity_torque,
-                theta_start,
-                theta_dot_start,
-                human: HumanTorqueProfile { terms },
-            })
-            .map_err(|e| StateError(format!("arm parameters: {e}")))?;
-            let x = input.f64_array::<2>()?;
-            if let Some(v) = x.iter().find(|v| !v.is_finite()) {
-                return Err(StateError(format!("arm state value {v} is not finite")));
+                .map_err(|e| StateError(format!("arm parameters: {e}")))?;
+                let x = input.f64_array::<2>()?;
+                if let Some(v) = x.iter().find(|v| !v.is_finite()) {
+                    return Err(StateError(format!("arm state value {v} is not finite")));
+                }
+                plant.set_state(x);
+                Some(Plant::PointMass(plant))
             }
-            plant.set_state(x);
-            Some(plant)
-        } else {
-            None
+            MODEL_ARM26 => {
+                let v = input.f64_array::<SAVED_LEN>()?;
+                let model = self.arm26().map_err(|e| StateError(e.message))?;
+                Some(Plant::Muscles(
+                    MusclePlant::restore(model, &v).map_err(StateError)?,
+                ))
+            }
+            other => return Err(StateError(format!("arm state: unknown plant tag {other}"))),
         };
+        self.out_of_range = out_of_range;
         Ok(())
+    }
+}
+
+impl ArmFmu {
+    /// Logs a warning when theta (arm26 plant) has just left its nominal range.
+    fn check_range(&mut self, ctx: &Context<'_>, time: f64) {
+        let Some(Plant::Muscles(p)) = &self.plant else {
+            return;
+        };
+        let theta = p.state().theta;
+        let range = p.model().forearm.range;
+        let outside = !p.model().forearm.in_range(theta);
+        if outside && !self.out_of_range {
+            // Allocates (the message), once per excursion only.
+            ctx.warn(&format!(
+                "arm: theta = {theta:.4} rad at t = {} s left the nominal range {}..{} rad of \
+                 r_elbow_flex; the elbow is not clamped (as in OpenSim), the simulation \
+                 continues",
+                time, range[0], range[1]
+            ));
+        }
+        self.out_of_range = outside;
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::muscle_plant::MUSCLES;
     use fmi2_slave::{Logger, Variables};
+
+    fn point_mass() -> ArmVars {
+        ArmVars {
+            model: MODEL_POINT_MASS,
+            ..Default::default()
+        }
+    }
+
+    fn initialized(vars: &mut ArmVars, logger: &Logger) -> ArmFmu {
+        let mut m = ArmFmu::new(vars);
+        m.exit_initialization(vars, &Context::new(0.0, Mode::Initialization, logger))
+            .unwrap();
+        m
+    }
 
     #[test]
     fn table_obeys_the_standard() {
@@ -263,6 +732,18 @@ mod tests {
         assert_eq!(table.check(), Ok(()));
         assert_eq!(table.by_vr(31).unwrap().name, "human_amplitude[2]");
         assert!(table.by_name("tau_robot").is_some());
+        for m in MUSCLES {
+            for q in [
+                "excitation",
+                "activation",
+                "fiber_length",
+                "tendon_force",
+                "moment_arm",
+            ] {
+                assert!(table.by_name(&format!("{q}.{m}")).is_some(), "{q}.{m}");
+            }
+        }
+        assert_eq!(ArmVars::default().model, MODEL_ARM26);
     }
 
     #[test]
@@ -273,6 +754,7 @@ mod tests {
             assert!((p.human.at(t) - expected).abs() < 1e-15);
         }
         assert_eq!((p.inertia, p.gravity_torque), (0.0705, 2.727));
+        assert_eq!(ArmVars::default().excitation(), DEFAULT_EXCITATION);
     }
 
     #[test]
@@ -280,11 +762,9 @@ mod tests {
         let logger = Logger::silent("test");
         let mut vars = ArmVars {
             theta_start: 0.4,
-            ..Default::default()
+            ..point_mass()
         };
-        let mut m = ArmFmu::new(&vars);
-        m.exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
-            .unwrap();
+        let mut m = initialized(&mut vars, &logger);
         vars.tau_robot = 1.0;
         m.do_step(&mut vars, &Context::new(0.0, Mode::Step, &logger), 0.01)
             .unwrap();
@@ -295,30 +775,100 @@ mod tests {
         assert_eq!([vars.theta, vars.theta_dot], direct.state());
         assert_eq!(vars.tau_human, direct.tau_human(0.01));
         assert_ne!(vars.theta, 0.4);
+        assert_eq!(vars.tendon_force_biclong, 0.0);
+    }
+
+    #[test]
+    fn arm26_hooks_match_the_physics_stepped_directly() {
+        let logger = Logger::silent("test");
+        let mut vars = ArmVars {
+            theta_start: 1.2,
+            theta_dot_start: 0.3,
+            ..Default::default()
+        };
+        vars.set_excitation(&[0.02, 0.03, 0.04, 0.2, 0.25, 0.3]);
+        // In initialization mode the outputs are those of the equilibrated start state.
+        let mut m = ArmFmu::new(&vars);
+        m.calculate_values(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
+            .unwrap();
+        let model = muscle_plant::build_model().unwrap();
+        let mut s = model
+            .equilibrate(1.2, 0.3, &[0.02, 0.03, 0.04, 0.2, 0.25, 0.3])
+            .unwrap();
+        let o = model.outputs(&s, &vars.arm26_inputs());
+        assert_eq!((vars.theta, vars.theta_dot), (1.2, 0.3));
+        assert_eq!(vars.tau_human, o.tau_human);
+        assert_eq!(vars.fiber_length_bra, o.fiber_length[5]);
+        assert_eq!(vars.activation_trimed, 0.04);
+        m.exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
+            .unwrap();
+        let h = 2e-3;
+        for k in 0..100 {
+            let t = k as f64 * h;
+            vars.tau_robot = (3.0 * t).sin();
+            let ctx = Context::new(t, Mode::Step, &logger);
+            m.do_step(&mut vars, &ctx, h).unwrap();
+            let mut u = vars.arm26_inputs();
+            u.excitation = [0.02, 0.03, 0.04, 0.2, 0.25, 0.3];
+            s.time = t;
+            s.jacobian = Default::default();
+            model.advance(&mut s, h, &u).unwrap();
+        }
+        m.calculate_values(&mut vars, &Context::new(0.2, Mode::Step, &logger))
+            .unwrap();
+        let o = model.outputs(&s, &vars.arm26_inputs());
+        assert_eq!((vars.theta, vars.theta_dot), (s.theta, s.theta_dot));
+        assert_eq!(vars.tau_human, o.tau_human);
+        let names_ok = o.tendon_force[3] == vars.tendon_force_biclong
+            && o.moment_arm[0] == vars.moment_arm_trilong
+            && o.activation[4] == vars.activation_bicshort;
+        assert!(names_ok, "per-muscle outputs go to their own variables");
+        assert!(
+            (vars.tau_human
+                - o.moment_arm
+                    .iter()
+                    .zip(o.tendon_force)
+                    .map(|(r, f)| r * f)
+                    .sum::<f64>())
+            .abs()
+                < 1e-12
+        );
+        assert!((vars.theta - 1.2).abs() > 1e-3, "the arm moved");
     }
 
     #[test]
     fn saved_state_round_trips_and_truncation_is_an_error() {
         let logger = Logger::silent("test");
-        let mut vars = ArmVars {
-            inertia: 0.05,
-            ..Default::default()
-        };
-        let mut m = ArmFmu::new(&vars);
-        m.exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
-            .unwrap();
-        m.do_step(&mut vars, &Context::new(0.0, Mode::Step, &logger), 0.1)
-            .unwrap();
-        let mut w = StateWriter::new();
-        m.save_state(&mut w);
-        let bytes = w.into_bytes();
-        let mut back = ArmFmu::new(&ArmVars::default());
-        let mut r = StateReader::new(&bytes);
-        back.restore_state(&mut r).unwrap();
-        r.finish().unwrap();
-        assert_eq!(back, m);
-        let mut r = StateReader::new(&bytes[..bytes.len() - 1]);
-        assert!(ArmFmu::new(&vars).restore_state(&mut r).is_err());
+        for base in [point_mass(), ArmVars::default()] {
+            let mut vars = ArmVars {
+                inertia: 0.05,
+                theta_start: 0.7,
+                ..base
+            };
+            let mut m = initialized(&mut vars, &logger);
+            m.do_step(&mut vars, &Context::new(0.0, Mode::Step, &logger), 0.1)
+                .unwrap();
+            let mut w = StateWriter::new();
+            m.save_state(&mut w);
+            let bytes = w.into_bytes();
+            let mut back = ArmFmu::new(&ArmVars::default());
+            let mut r = StateReader::new(&bytes);
+            back.restore_state(&mut r).unwrap();
+            r.finish().unwrap();
+            // Both continue identically.
+            let (mut v1, mut v2) = (vars.clone(), vars.clone());
+            for k in 1..20 {
+                let ctx = Context::new(0.1 + (k - 1) as f64 * 0.01, Mode::Step, &logger);
+                m.do_step(&mut v1, &ctx, 0.01).unwrap();
+                back.do_step(&mut v2, &ctx, 0.01).unwrap();
+                let c = Context::new(0.1 + k as f64 * 0.01, Mode::Step, &logger);
+                m.calculate_values(&mut v1, &c).unwrap();
+                back.calculate_values(&mut v2, &c).unwrap();
+                assert_eq!(v1, v2, "model {}", vars.model);
+            }
+            let mut r = StateReader::new(&bytes[..bytes.len() - 1]);
+            assert!(ArmFmu::new(&vars).restore_state(&mut r).is_err());
+        }
     }
 
     #[test]
@@ -326,11 +876,71 @@ mod tests {
         let logger = Logger::silent("test");
         let mut vars = ArmVars {
             inertia: -1.0,
-            ..Default::default()
+            ..point_mass()
         };
         let err = ArmFmu::new(&vars)
             .exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
             .unwrap_err();
         assert!(err.message.contains("inertia"), "{}", err.message);
+        let mut vars = ArmVars {
+            model: 7,
+            ..Default::default()
+        };
+        let err = ArmFmu::new(&vars)
+            .exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
+            .unwrap_err();
+        assert!(err.message.contains("model = 7"), "{}", err.message);
+        let mut vars = ArmVars {
+            excitation_bra: -0.1,
+            ..Default::default()
+        };
+        let err = ArmFmu::new(&vars)
+            .exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
+            .unwrap_err();
+        assert!(err.message.contains("excitation.BRA"), "{}", err.message);
+    }
+
+    #[test]
+    fn excitation_out_of_range_in_a_step_is_an_error() {
+        let logger = Logger::silent("test");
+        let mut vars = ArmVars::default();
+        let mut m = initialized(&mut vars, &logger);
+        vars.excitation_biclong = 1.01;
+        let err = m
+            .do_step(&mut vars, &Context::new(0.0, Mode::Step, &logger), 1e-3)
+            .unwrap_err();
+        assert_eq!(err.severity, fmi2_slave::Severity::Error);
+        assert!(
+            err.message.contains("excitation.BIClong = 1.01"),
+            "{}",
+            err.message
+        );
+    }
+
+    #[test]
+    fn leaving_the_nominal_range_is_flagged_once_per_excursion() {
+        let logger = Logger::silent("test");
+        // Released below 0 with the muscles relaxed: theta < 0 from the start.
+        let mut vars = ArmVars {
+            theta_start: -0.05,
+            ..Default::default()
+        };
+        let mut m = initialized(&mut vars, &logger);
+        assert!(m.out_of_range);
+        // Pushed back into range by the robot, then out again past full flexion.
+        let mut entered = 0;
+        let mut was = m.out_of_range;
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            vars.tau_robot = if t < 1.0 { 3.0 } else { 8.0 };
+            m.do_step(&mut vars, &Context::new(t, Mode::Step, &logger), 1e-3)
+                .unwrap();
+            if m.out_of_range && !was {
+                entered += 1;
+            }
+            was = m.out_of_range;
+        }
+        assert!(entered >= 1, "theta {}", m.arm26_state().unwrap().theta);
+        assert!(m.arm26_state().unwrap().theta > 2.269);
     }
 }

@@ -1,18 +1,18 @@
 //! Elbow plants for the arm FMU.
 //!
-//! - [`human_torque`]: the smooth parametric human torque that drives the first plant;
+//! - [`muscle_plant`]: the paper's plant, OpenSim's arm26 forearm moved by six Thelen 2003
+//!   muscles (physics in the `arm26` crate), stepped per communication step;
+//! - [`human_torque`]: the smooth parametric human torque that drives the point mass;
 //! - [`point_mass`]: the paper's eq. 23, `I th'' = tau_robot + tau_human - G sin(th)`,
-//!   integrated by RK4 inside each communication step;
+//!   integrated by RK4 inside each communication step (the controller's nominal model,
+//!   kept for theory tests);
 //! - [`fmu`]: the arm FMU's variable table and model hooks ([`ArmFmu`]), exported by the
-//!   `fmu-arm` cdylib.
-//!
-//! Every plant answers the same questions (state at a communication point, human torque
-//! there, step with the robot torque held); the arm26 muscle plant is added beside
-//! [`point_mass`] under the same output names.
+//!   `fmu-arm` cdylib; its structural parameter `model` chooses the plant.
 #![warn(missing_docs)]
 
 pub mod fmu;
 pub mod human_torque;
+pub mod muscle_plant;
 pub mod point_mass;
 
-pub use fmu::{ArmFmu, ArmVars};
+pub use fmu::{ArmFmu, ArmVars, MODEL_ARM26, MODEL_POINT_MASS};

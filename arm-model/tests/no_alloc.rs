@@ -1,20 +1,32 @@
-//! The arm's step loop allocates nothing. Checked with a counting global allocator (this
-//! test binary only).
+//! The arm's step loop allocates nothing, for both plants. Checked with a counting global
+//! allocator (this test binary only) that counts the test's own thread (the harness's
+//! threads allocate too), with a self-check that it does count.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
-use arm_model::{ArmFmu, ArmVars};
+use arm_model::{ArmFmu, ArmVars, MODEL_POINT_MASS};
 use fmi2_slave::{Context, Logger, Mode, Model};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Whether this thread's allocations are being counted.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+    /// This thread's count (per thread, so tests running in parallel do not mix).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    if COUNTED.try_with(|c| c.get()).unwrap_or(false) {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+    }
+}
 
 // SAFETY: forwards to the system allocator unchanged, only counting calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -23,7 +35,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -32,24 +44,74 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-#[test]
-fn calculate_values_and_do_step_do_not_allocate() {
+/// Allocations made by `f` on this thread.
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|n| n.get());
+    COUNTED.with(|c| c.set(true));
+    f();
+    COUNTED.with(|c| c.set(false));
+    ALLOCATIONS.with(|n| n.get()) - before
+}
+
+/// Initializes, then counts the allocations of 2000 steps of 1 ms (calculate_values and
+/// do_step each step); returns them with the range of theta seen.
+fn step_loop(mut vars: ArmVars, excite: bool) -> (usize, f64, f64) {
     let logger = Logger::silent("no_alloc");
-    let mut vars = ArmVars::default();
     let mut model = ArmFmu::new(&vars);
     model
         .exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
         .unwrap();
     let h = 1e-3;
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for k in 0..2000 {
-        let t = k as f64 * h;
-        let ctx = Context::new(t, Mode::Step, &logger);
-        vars.tau_robot = 2.0 * (t * 0.7).sin();
-        model.calculate_values(&mut vars, &ctx).unwrap();
-        model.do_step(&mut vars, &ctx, h).unwrap();
-    }
-    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let n = allocations_in(|| {
+        for k in 0..2000 {
+            let t = k as f64 * h;
+            let ctx = Context::new(t, Mode::Step, &logger);
+            model.calculate_values(&mut vars, &ctx).unwrap();
+            // A PD robot torque about a slow swing keeps the elbow moving within range.
+            let theta_d = 1.0 + 0.4 * (2.0 * t).sin();
+            vars.tau_robot = 30.0 * (theta_d - vars.theta) - 3.0 * vars.theta_dot;
+            if excite {
+                let u = 0.1 + 0.1 * (t * 2.0).sin();
+                vars.set_excitation(&[u, u, u, 0.2 - u, 0.2 - u, 0.2 - u]);
+            }
+            model.do_step(&mut vars, &ctx, h).unwrap();
+            lo = lo.min(vars.theta);
+            hi = hi.max(vars.theta);
+        }
+    });
     assert!(vars.theta.is_finite());
-    assert_eq!(allocations, 0, "{allocations} allocations in 2000 steps");
+    (n, lo, hi)
+}
+
+#[test]
+fn the_counter_counts() {
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
+}
+
+#[test]
+fn calculate_values_and_do_step_do_not_allocate() {
+    let point_mass = ArmVars {
+        model: MODEL_POINT_MASS,
+        theta_start: 1.0,
+        ..Default::default()
+    };
+    let (n, lo, hi) = step_loop(point_mass, false);
+    assert_eq!(n, 0, "point mass: {n} allocations in 2000 steps");
+    assert!(hi - lo > 0.01, "the point mass moved");
+    // arm26, excitations changing every step, the elbow inside its nominal range
+    // (leaving it logs a warning, whose message is formatted once per excursion).
+    let arm26 = ArmVars {
+        theta_start: 1.0,
+        ..Default::default()
+    };
+    let (n, lo, hi) = step_loop(arm26, true);
+    assert_eq!(
+        n, 0,
+        "arm26: {n} allocations in 2000 steps, theta in [{lo}, {hi}]"
+    );
+    assert!(
+        hi - lo > 0.01 && lo > 0.0 && hi < 2.269,
+        "theta in [{lo}, {hi}]"
+    );
 }

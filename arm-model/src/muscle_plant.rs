@@ -1,0 +1,230 @@
+//! The arm26 muscle plant behind the arm FMU: OpenSim's arm26 forearm driven by six
+//! Thelen 2003 muscles and the robot torque (the physics lives in the [`arm26`] crate;
+//! this module adapts it to communication steps).
+//!
+//! Two choices make an FMU state exactly the data [`MusclePlant::save`] writes:
+//! - the integrator's Jacobian is rebuilt at the start of every communication step
+//!   (arm26 otherwise reuses it over a few integrator steps, and that cache cannot be
+//!   serialized), so a state restored from bytes continues bit for bit like the
+//!   original;
+//! - the path-geometry cache is dropped on restore: it is recomputed from theta alone by
+//!   the same code, so the numbers do not change.
+
+use std::sync::Arc;
+
+use arm26::{Arm26Model, Inputs, JacobianCache, Outputs, State, Stats, N_MUSCLES};
+
+/// Muscle names in arm26's file order, which is the order of every per-muscle array here
+/// and of the FMU's `excitation.<m>`, `activation.<m>`, ... variables.
+pub const MUSCLES: [&str; N_MUSCLES] =
+    ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
+
+/// Number of `f64` values [`MusclePlant::save`] writes.
+pub const SAVED_LEN: usize = 7 + 2 * N_MUSCLES;
+
+/// The arm26 plant at a communication point.
+#[derive(Debug, Clone)]
+pub struct MusclePlant {
+    model: Arc<Arm26Model>,
+    state: State,
+}
+
+/// Builds arm26 from the `.osim` file embedded in the `arm26` crate and checks that its
+/// muscles are the six this FMU names, in the same order.
+pub fn build_model() -> Result<Arm26Model, String> {
+    let model = Arm26Model::from_osim_str(arm26::ARM26_OSIM).map_err(|e| e.to_string())?;
+    if model.muscle_names() != MUSCLES {
+        return Err(format!(
+            "arm26 muscles are {:?}, the FMU's variables name {MUSCLES:?}",
+            model.muscle_names()
+        ));
+    }
+    Ok(model)
+}
+
+/// Checks that every excitation is in [0, 1], naming the first bad one.
+pub fn check_excitations(excitation: &[f64; N_MUSCLES]) -> Result<(), String> {
+    match excitation
+        .iter()
+        .zip(MUSCLES)
+        .find(|(u, _)| !(0.0..=1.0).contains(*u))
+    {
+        Some((u, m)) => Err(format!("excitation.{m} = {u} is outside [0, 1]")),
+        None => Ok(()),
+    }
+}
+
+impl MusclePlant {
+    /// The plant at rest-or-moving start state (`theta_start`, `theta_dot_start`) at
+    /// time `t0`, with each activation equal to its start excitation (raised to the
+    /// muscle's minimum activation) and every fibre in equilibrium with its tendon
+    /// (OpenSim's `equilibrateMuscles`).
+    pub fn new(
+        model: Arc<Arm26Model>,
+        t0: f64,
+        theta_start: f64,
+        theta_dot_start: f64,
+        excitation: &[f64; N_MUSCLES],
+    ) -> Result<Self, String> {
+        check_excitations(excitation)?;
+        let activation: [f64; N_MUSCLES] = std::array::from_fn(|i| {
+            excitation[i].clamp(model.muscles[i].p.minimum_activation, 1.0)
+        });
+        let mut state = model
+            .equilibrate(theta_start, theta_dot_start, &activation)
+            .map_err(|e| e.to_string())?;
+        state.time = t0;
+        Ok(MusclePlant { model, state })
+    }
+
+    /// The physics.
+    pub fn model(&self) -> &Arm26Model {
+        &self.model
+    }
+
+    /// The full arm26 state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Outputs at the current state (`inputs` only affect the reported acceleration, not
+    /// the angle, velocity, muscle states, forces or moment arms).
+    pub fn outputs(&self, inputs: &Inputs) -> Outputs {
+        self.model.outputs(&self.state, inputs)
+    }
+
+    /// Advances from `t` to `t + h` under `inputs` held over the step, landing exactly on
+    /// `t + h`. On error the state is unchanged.
+    pub fn step(&mut self, t: f64, h: f64, inputs: &Inputs) -> Result<Outputs, arm26::Error> {
+        let mut next = self.state;
+        next.time = t;
+        next.jacobian = JacobianCache::default();
+        let out = self.model.advance(&mut next, h, inputs)?;
+        self.state = next;
+        Ok(out)
+    }
+
+    /// The state as [`SAVED_LEN`] numbers: time, theta, theta', activations, fibre
+    /// lengths, the integrator's next step size, and its two counters.
+    pub fn save(&self) -> [f64; SAVED_LEN] {
+        let s = &self.state;
+        let mut v = [0.0; SAVED_LEN];
+        v[0] = s.time;
+        v[1] = s.theta;
+        v[2] = s.theta_dot;
+        v[3..3 + N_MUSCLES].copy_from_slice(&s.activation);
+        v[3 + N_MUSCLES..3 + 2 * N_MUSCLES].copy_from_slice(&s.fiber_length);
+        v[3 + 2 * N_MUSCLES] = s.step_hint;
+        // Counters below 2^53 are exact in an f64.
+        v[4 + 2 * N_MUSCLES] = s.stats.accepted as f64;
+        v[5 + 2 * N_MUSCLES] = s.stats.rejected as f64;
+        v[6 + 2 * N_MUSCLES] = 1.0; // format tag, so a point-mass record is not taken for this
+        v
+    }
+
+    /// The plant with the state [`MusclePlant::save`] wrote; every value is checked.
+    pub fn restore(model: Arc<Arm26Model>, v: &[f64; SAVED_LEN]) -> Result<Self, String> {
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(format!("arm26 state value {x} is not finite"));
+        }
+        if v[6 + 2 * N_MUSCLES] != 1.0 {
+            return Err("not an arm26 state record".into());
+        }
+        let hint = v[3 + 2 * N_MUSCLES];
+        if hint <= 0.0 {
+            return Err(format!("arm26 integrator step {hint} must be > 0"));
+        }
+        let counter = |x: f64| -> Result<u64, String> {
+            if x >= 0.0 && x.fract() == 0.0 && x < 9.007_199_254_740_992e15 {
+                Ok(x as u64)
+            } else {
+                Err(format!("arm26 integrator counter {x} is not a count"))
+            }
+        };
+        let state = State {
+            time: v[0],
+            theta: v[1],
+            theta_dot: v[2],
+            activation: std::array::from_fn(|i| v[3 + i]),
+            fiber_length: std::array::from_fn(|i| v[3 + N_MUSCLES + i]),
+            step_hint: hint,
+            stats: Stats {
+                accepted: counter(v[4 + 2 * N_MUSCLES])?,
+                rejected: counter(v[5 + 2 * N_MUSCLES])?,
+            },
+            geometry: Default::default(),
+            jacobian: JacobianCache::default(),
+        };
+        Ok(MusclePlant { model, state })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inputs() -> Inputs {
+        Inputs {
+            tau_robot: 0.3,
+            excitation: [0.05, 0.05, 0.05, 0.3, 0.3, 0.3],
+        }
+    }
+
+    #[test]
+    fn saved_state_continues_bit_for_bit() {
+        let model = Arc::new(build_model().unwrap());
+        let mut a = MusclePlant::new(model.clone(), 0.0, 0.8, 0.1, &[0.1; 6]).unwrap();
+        for k in 0..50 {
+            a.step(k as f64 * 1e-3, 1e-3, &inputs()).unwrap();
+        }
+        let mut b = MusclePlant::restore(model, &a.save()).unwrap();
+        for k in 50..120 {
+            let t = k as f64 * 1e-3;
+            let oa = a.step(t, 1e-3, &inputs()).unwrap();
+            let ob = b.step(t, 1e-3, &inputs()).unwrap();
+            assert_eq!(oa, ob, "step {k}");
+        }
+        assert_eq!(a.save(), b.save());
+        assert_ne!(a.state().theta, 0.8, "it moved");
+    }
+
+    #[test]
+    fn start_state_is_in_equilibrium_with_the_start_excitations() {
+        let model = Arc::new(build_model().unwrap());
+        let u = [0.0, 0.2, 0.2, 0.4, 0.4, 1.0];
+        let p = MusclePlant::new(model.clone(), 2.0, 1.1, 0.0, &u).unwrap();
+        assert_eq!(p.state().time, 2.0);
+        // Activation = excitation, raised to the minimum activation (0.01 in arm26).
+        assert_eq!(
+            p.state().activation[0],
+            model.muscles[0].p.minimum_activation
+        );
+        assert_eq!(p.state().activation[1..], u[1..]);
+        let direct = model.equilibrate(1.1, 0.0, &p.state().activation).unwrap();
+        assert_eq!(p.state().fiber_length, direct.fiber_length);
+    }
+
+    #[test]
+    fn bad_excitations_and_records_are_refused() {
+        let model = Arc::new(build_model().unwrap());
+        let err = MusclePlant::new(
+            model.clone(),
+            0.0,
+            1.0,
+            0.0,
+            &[0.1, 0.1, 0.1, 1.5, 0.1, 0.1],
+        )
+        .unwrap_err();
+        assert_eq!(err, "excitation.BIClong = 1.5 is outside [0, 1]");
+        let p = MusclePlant::new(model.clone(), 0.0, 1.0, 0.0, &[0.1; 6]).unwrap();
+        let mut v = p.save();
+        v[6 + 2 * N_MUSCLES] = 0.0;
+        assert!(MusclePlant::restore(model.clone(), &v).is_err());
+        let mut v = p.save();
+        v[3 + 2 * N_MUSCLES] = -1.0;
+        assert!(MusclePlant::restore(model.clone(), &v).is_err());
+        let mut v = p.save();
+        v[1] = f64::NAN;
+        assert!(MusclePlant::restore(model, &v).is_err());
+    }
+}
