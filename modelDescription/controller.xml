@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow controller" guid="{cfd286c8-659c-c525-b9ad-d8317a03720a}" description="LMI-based computed-torque controller with PDC feedback and a Takagi-Sugeno observer of the human torque for an elbow exoskeleton (Ibarra, Moussa, Lauber, ACC 2024, section IV)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow controller" guid="{8bfeed4a-2b80-8a24-2545-b9c97ebf0049}" description="LMI-based computed-torque controller with PDC feedback and a Takagi-Sugeno observer of the human torque for an elbow exoskeleton (Ibarra, Moussa, Lauber, ACC 2024, section IV)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -73,6 +73,9 @@
     <SimpleType name="RotationalSpringConstant">
       <Real quantity="RotationalSpringConstant" unit="N.m/rad"/>
     </SimpleType>
+    <SimpleType name="Time">
+      <Real quantity="Time" unit="s"/>
+    </SimpleType>
     <SimpleType name="Torque">
       <Real quantity="Torque" unit="N.m"/>
     </SimpleType>
@@ -98,43 +101,43 @@
   <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>
   <ModelVariables>
     <ScalarVariable name="theta" valueReference="0" description="Measured elbow angle" causality="input" variability="continuous">
-      <Real declaredType="Angle" start="0"/>
+      <Real declaredType="Angle" unit="rad" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta_dot" valueReference="1" description="Measured elbow angular velocity" causality="input" variability="continuous">
-      <Real declaredType="AngularVelocity" start="0"/>
+      <Real declaredType="AngularVelocity" unit="rad/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta_d_in" valueReference="2" description="Desired elbow angle, used when reference_from_inputs is true" causality="input" variability="continuous">
-      <Real declaredType="Angle" start="0"/>
+      <Real declaredType="Angle" unit="rad" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta_d_dot_in" valueReference="3" description="Desired elbow angular velocity, used when reference_from_inputs is true" causality="input" variability="continuous">
-      <Real declaredType="AngularVelocity" start="0"/>
+      <Real declaredType="AngularVelocity" unit="rad/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta_d_ddot_in" valueReference="4" description="Desired elbow angular acceleration, used when reference_from_inputs is true" causality="input" variability="continuous">
-      <Real declaredType="AngularAcceleration" start="0"/>
+      <Real declaredType="AngularAcceleration" unit="rad/s2" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="tau_robot" valueReference="10" description="Robot torque at the elbow, computed-torque law (24) with PDC feedback" causality="output" variability="continuous">
-      <Real declaredType="Torque"/>
+      <Real declaredType="Torque" unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="tau_human_hat" valueReference="11" description="Human torque estimated by the Takagi-Sugeno observer" causality="output" variability="continuous">
-      <Real declaredType="Torque"/>
+      <Real declaredType="Torque" unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="theta_d" valueReference="12" description="Desired elbow angle in use" causality="output" variability="continuous">
-      <Real declaredType="Angle"/>
+      <Real declaredType="Angle" unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="theta_hat" valueReference="13" description="Elbow angle estimated by the observer" causality="output" variability="continuous">
-      <Real declaredType="Angle"/>
+      <Real declaredType="Angle" unit="rad"/>
     </ScalarVariable>
     <ScalarVariable name="theta_dot_hat" valueReference="14" description="Elbow angular velocity estimated by the observer" causality="output" variability="continuous">
-      <Real declaredType="AngularVelocity"/>
+      <Real declaredType="AngularVelocity" unit="rad/s"/>
     </ScalarVariable>
     <ScalarVariable name="m" valueReference="20" description="Nominal forearm mass of the controller model" causality="parameter" variability="fixed">
-      <Real declaredType="Mass" start="1.53"/>
+      <Real declaredType="Mass" unit="kg" start="1.53"/>
     </ScalarVariable>
     <ScalarVariable name="l" valueReference="21" description="Nominal distance from the elbow to the point mass" causality="parameter" variability="fixed">
-      <Real declaredType="Length" start="0.21"/>
+      <Real declaredType="Length" unit="m" start="0.21"/>
     </ScalarVariable>
     <ScalarVariable name="g" valueReference="22" description="Gravitational acceleration of the controller model" causality="parameter" variability="fixed">
-      <Real declaredType="Acceleration" start="9.81"/>
+      <Real declaredType="Acceleration" unit="m/s2" start="9.81"/>
     </ScalarVariable>
     <ScalarVariable name="z_min" valueReference="23" description="Lower sector bound of the premise sin(theta)/theta (vertex 0)" causality="parameter" variability="fixed">
       <Real start="-0.217"/>
@@ -143,106 +146,196 @@
       <Real start="1"/>
     </ScalarVariable>
     <ScalarVariable name="reference_amplitude" valueReference="25" description="Amplitude A of theta_d = A sin(w t + phi) + c" causality="parameter" variability="fixed">
-      <Real declaredType="Angle" start="1.57"/>
+      <Real declaredType="Angle" unit="rad" start="1.57"/>
     </ScalarVariable>
     <ScalarVariable name="reference_omega" valueReference="26" description="Angular frequency w of theta_d = A sin(w t + phi) + c (rad/s)" causality="parameter" variability="fixed">
-      <Real declaredType="Frequency" start="1"/>
+      <Real declaredType="Frequency" unit="1/s" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="reference_phase" valueReference="27" description="Phase phi of theta_d = A sin(w t + phi) + c" causality="parameter" variability="fixed">
-      <Real declaredType="Angle" start="4.71238898038469"/>
+      <Real declaredType="Angle" unit="rad" start="4.71238898038469"/>
     </ScalarVariable>
     <ScalarVariable name="reference_offset" valueReference="28" description="Offset c of theta_d = A sin(w t + phi) + c" causality="parameter" variability="fixed">
-      <Real declaredType="Angle" start="1.5"/>
+      <Real declaredType="Angle" unit="rad" start="1.5"/>
     </ScalarVariable>
     <ScalarVariable name="reference_from_inputs" valueReference="29" description="Take theta_d and its derivatives from the inputs theta_d_in, theta_d_dot_in, theta_d_ddot_in instead of the sine" causality="parameter" variability="fixed">
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="theta_hat_start" valueReference="30" description="Initial observer estimate of the elbow angle" causality="parameter" variability="fixed">
-      <Real declaredType="Angle" start="0"/>
+      <Real declaredType="Angle" unit="rad" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta_dot_hat_start" valueReference="31" description="Initial observer estimate of the elbow angular velocity" causality="parameter" variability="fixed">
-      <Real declaredType="AngularVelocity" start="0"/>
+      <Real declaredType="AngularVelocity" unit="rad/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="tau_human_hat_start" valueReference="32" description="Initial observer estimate of the human torque" causality="parameter" variability="fixed">
-      <Real declaredType="Torque" start="0"/>
+      <Real declaredType="Torque" unit="N.m" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="tau_human_dot_hat_start" valueReference="33" description="Initial observer estimate of the human torque&apos;s first derivative" causality="parameter" variability="fixed">
-      <Real declaredType="TorqueRate" start="0"/>
+      <Real declaredType="TorqueRate" unit="N.m/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="tau_human_ddot_hat_start" valueReference="34" description="Initial observer estimate of the human torque&apos;s second derivative" causality="parameter" variability="fixed">
-      <Real declaredType="TorqueAcceleration" start="0"/>
+      <Real declaredType="TorqueAcceleration" unit="N.m/s2" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="F0[1]" valueReference="40" description="PDC gain F0 on the tracking error e (vertex z_min); start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real declaredType="RotationalSpringConstant" start="-358.19"/>
+    <ScalarVariable name="F0[1]" valueReference="40" description="PDC gain F0 in use on the tracking error e (vertex z_min): synthesized, or F0_user[1] when synthesize_gains is false" causality="calculatedParameter" variability="fixed">
+      <Real declaredType="RotationalSpringConstant" unit="N.m/rad"/>
     </ScalarVariable>
-    <ScalarVariable name="F0[2]" valueReference="41" description="PDC gain F0 on the tracking error rate e&apos; (vertex z_min); start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real declaredType="RotationalDampingConstant" start="-13.4"/>
+    <ScalarVariable name="F0[2]" valueReference="41" description="PDC gain F0 in use on the tracking error rate e&apos; (vertex z_min): synthesized, or F0_user[2] when synthesize_gains is false" causality="calculatedParameter" variability="fixed">
+      <Real declaredType="RotationalDampingConstant" unit="N.m.s/rad"/>
     </ScalarVariable>
-    <ScalarVariable name="F1[1]" valueReference="42" description="PDC gain F1 on the tracking error e (vertex z_max); start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real declaredType="RotationalSpringConstant" start="-399.66"/>
+    <ScalarVariable name="F1[1]" valueReference="42" description="PDC gain F1 in use on the tracking error e (vertex z_max): synthesized, or F1_user[1] when synthesize_gains is false" causality="calculatedParameter" variability="fixed">
+      <Real declaredType="RotationalSpringConstant" unit="N.m/rad"/>
     </ScalarVariable>
-    <ScalarVariable name="F1[2]" valueReference="43" description="PDC gain F1 on the tracking error rate e&apos; (vertex z_max); start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real declaredType="RotationalDampingConstant" start="-13.87"/>
+    <ScalarVariable name="F1[2]" valueReference="43" description="PDC gain F1 in use on the tracking error rate e&apos; (vertex z_max): synthesized, or F1_user[2] when synthesize_gains is false" causality="calculatedParameter" variability="fixed">
+      <Real declaredType="RotationalDampingConstant" unit="N.m.s/rad"/>
     </ScalarVariable>
-    <ScalarVariable name="L0[1,1]" valueReference="50" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="15.5"/>
+    <ScalarVariable name="L0[1,1]" valueReference="50" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[1,2]" valueReference="51" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="14.52"/>
+    <ScalarVariable name="L0[1,2]" valueReference="51" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[2,1]" valueReference="52" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="-23.89"/>
+    <ScalarVariable name="L0[2,1]" valueReference="52" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[2,2]" valueReference="53" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="175.71"/>
+    <ScalarVariable name="L0[2,2]" valueReference="53" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[3,1]" valueReference="54" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="-165.98"/>
+    <ScalarVariable name="L0[3,1]" valueReference="54" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[3,2]" valueReference="55" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="942.79"/>
+    <ScalarVariable name="L0[3,2]" valueReference="55" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[4,1]" valueReference="56" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="-4540.56"/>
+    <ScalarVariable name="L0[4,1]" valueReference="56" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[4,2]" valueReference="57" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="25778.87"/>
+    <ScalarVariable name="L0[4,2]" valueReference="57" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[5,1]" valueReference="58" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="-41922.1"/>
+    <ScalarVariable name="L0[5,1]" valueReference="58" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L0[5,2]" valueReference="59" description="Observer gain L0 (vertex z_min), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="237940.5"/>
+    <ScalarVariable name="L0[5,2]" valueReference="59" description="Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[1,1]" valueReference="60" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="15.49"/>
+    <ScalarVariable name="L1[1,1]" valueReference="60" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[1,2]" valueReference="61" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="-64.53"/>
+    <ScalarVariable name="L1[1,2]" valueReference="61" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[2,1]" valueReference="62" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="117.67"/>
+    <ScalarVariable name="L1[2,1]" valueReference="62" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[2,2]" valueReference="63" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="175.71"/>
+    <ScalarVariable name="L1[2,2]" valueReference="63" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[3,1]" valueReference="64" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="804.13"/>
+    <ScalarVariable name="L1[3,1]" valueReference="64" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[3,2]" valueReference="65" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="942.79"/>
+    <ScalarVariable name="L1[3,2]" valueReference="65" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[4,1]" valueReference="66" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="21997.7"/>
+    <ScalarVariable name="L1[4,1]" valueReference="66" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[4,2]" valueReference="67" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="25778.87"/>
+    <ScalarVariable name="L1[4,2]" valueReference="67" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[5,1]" valueReference="68" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="203100.27"/>
+    <ScalarVariable name="L1[5,1]" valueReference="68" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
     </ScalarVariable>
-    <ScalarVariable name="L1[5,2]" valueReference="69" description="Observer gain L1 (vertex z_max), row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units; start: the paper&apos;s published gain" causality="parameter" variability="fixed">
-      <Real start="237940.5"/>
+    <ScalarVariable name="L1[5,2]" valueReference="69" description="Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="synthesize_gains" valueReference="70" description="Synthesize F0, F1, L0, L1 at initialization from m, l, g, z_min, z_max and the decay rates (LMIs (6)-(7) and (19)); false: use F0_user ... L1_user, checked by the same certificates" causality="parameter" variability="fixed">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="controller_decay_rate" valueReference="71" description="Decay rate requested from the controller synthesis (tracking error)" causality="parameter" variability="fixed">
+      <Real declaredType="Frequency" unit="1/s" start="30"/>
+    </ScalarVariable>
+    <ScalarVariable name="observer_decay_rate" valueReference="72" description="Decay rate requested from the observer synthesis (estimation error)" causality="parameter" variability="fixed">
+      <Real declaredType="Frequency" unit="1/s" start="15"/>
+    </ScalarVariable>
+    <ScalarVariable name="controller_decay_certified" valueReference="73" description="Largest tracking-error decay rate certified for F0, F1 by a common Lyapunov matrix (all vertex pairs, Tanaka relaxation); 0 if stability is not certified" causality="calculatedParameter" variability="fixed">
+      <Real declaredType="Frequency" unit="1/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="observer_decay_certified" valueReference="74" description="Largest estimation-error decay rate certified for L0, L1 by a common Lyapunov matrix; 0 if stability is not certified" causality="calculatedParameter" variability="fixed">
+      <Real declaredType="Frequency" unit="1/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_certified_step" valueReference="75" description="Largest communication step for which the sampled-data loop (inputs held over the step) is stable at every vertex pair, searched in [1e-5, 1] s; 0 if none; a longer step is warned" causality="calculatedParameter" variability="fixed">
+      <Real declaredType="Time" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="F0_user[1]" valueReference="80" description="User PDC gain F0 on the tracking error e (vertex z_min), used only when synthesize_gains is false" causality="parameter" variability="fixed">
+      <Real declaredType="RotationalSpringConstant" unit="N.m/rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F0_user[2]" valueReference="81" description="User PDC gain F0 on the tracking error rate e&apos; (vertex z_min), used only when synthesize_gains is false" causality="parameter" variability="fixed">
+      <Real declaredType="RotationalDampingConstant" unit="N.m.s/rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F1_user[1]" valueReference="82" description="User PDC gain F1 on the tracking error e (vertex z_max), used only when synthesize_gains is false" causality="parameter" variability="fixed">
+      <Real declaredType="RotationalSpringConstant" unit="N.m/rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F1_user[2]" valueReference="83" description="User PDC gain F1 on the tracking error rate e&apos; (vertex z_max), used only when synthesize_gains is false" causality="parameter" variability="fixed">
+      <Real declaredType="RotationalDampingConstant" unit="N.m.s/rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[1,1]" valueReference="90" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[1,2]" valueReference="91" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[2,1]" valueReference="92" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[2,2]" valueReference="93" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[3,1]" valueReference="94" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[3,2]" valueReference="95" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[4,1]" valueReference="96" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[4,2]" valueReference="97" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[5,1]" valueReference="98" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L0_user[5,2]" valueReference="99" description="User observer gain L0 (vertex z_min), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[1,1]" valueReference="100" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[1,2]" valueReference="101" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[2,1]" valueReference="102" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[2,2]" valueReference="103" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[3,1]" valueReference="104" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[3,2]" valueReference="105" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[4,1]" valueReference="106" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[4,2]" valueReference="107" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[5,1]" valueReference="108" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="L1_user[5,2]" valueReference="109" description="User observer gain L1 (vertex z_max), used only when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h&apos;, tau_h&apos;&apos;), column j = output error (theta, theta_dot), SI units" causality="parameter" variability="fixed">
+      <Real start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -254,11 +347,38 @@
       <Unknown index="10" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="6" dependencies="1 2 3 4 5 11 12 13 14 15 16 17 18 19 20 23 26 27 28 29"/>
+      <Unknown index="6" dependencies="1 2 3 4 5 11 12 13 14 15 16 17 18 19 20 23 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
       <Unknown index="7" dependencies="23"/>
       <Unknown index="8" dependencies="3 16 17 18 19 20"/>
       <Unknown index="9" dependencies="21"/>
       <Unknown index="10" dependencies="22"/>
+      <Unknown index="26" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="27" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="28" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="29" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="30" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="31" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="32" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="33" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="34" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="35" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="36" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="37" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="38" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="39" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="40" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="41" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="42" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="43" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="44" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="45" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="46" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="47" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="48" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="49" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="53" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="54" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
+      <Unknown index="55" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
