@@ -45,6 +45,8 @@ class Slave:
         for name, value in parameters.items():
             if self.types[name] == "Boolean":
                 self.fmu.setBoolean([self.vr[name]], [bool(value)])
+            elif self.types[name] == "Integer":
+                self.fmu.setInteger([self.vr[name]], [int(value)])
             else:
                 self.fmu.setReal([self.vr[name]], [float(value)])
         self.fmu.exitInitializationMode()
@@ -55,9 +57,20 @@ class Slave:
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
 
+# Values of the arm FMU's structural parameter `model`.
+ARM26, POINT_MASS = 1, 2
+
+
 def nominal_arm_parameters(m=1.53, l=0.21, g=9.81):
-    """Arm parameters equal to the controller's nominal model: I = m l^2, G = m g l."""
-    return {"inertia": m * l * l, "gravity_torque": m * g * l}
+    """Arm parameters equal to the controller's nominal model: the point-mass plant
+    (model = 2) with I = m l^2, G = m g l."""
+    return {"model": POINT_MASS, "inertia": m * l * l, "gravity_torque": m * g * l}
+
+
+def point_mass_forearm_parameters():
+    """The point-mass plant with its own defaults (arm26's forearm inertia and gravity
+    torque, not the controller's m l^2 and m g l)."""
+    return {"model": POINT_MASS}
 
 
 @dataclass
@@ -85,15 +98,25 @@ class Result:
 
 
 def run_coupled(controller_fmu, arm_fmu, step=1e-3, stop_time=20.0,
-                arm_parameters=None, controller_parameters=None):
-    """Runs the closed loop and returns a Result sampled at t = 0, h, ..., stop_time."""
+                arm_parameters=None, controller_parameters=None, arm_inputs=None,
+                arm_outputs=()):
+    """Runs the closed loop and returns a Result sampled at t = 0, h, ..., stop_time.
+
+    arm_inputs: optional function t -> {arm input name: value}, set at each
+    communication point before the step (and before initialization is left, with t = 0,
+    so the start state sees them), e.g. the muscle excitations of the arm26 plant.
+    arm_outputs: extra arm output names recorded at every point, in Result.extra.
+    """
     n = int(round(stop_time / step))
     ctrl = Slave(controller_fmu, "controller")
     arm = Slave(arm_fmu, "arm")
     try:
         ctrl.initialize(0.0, stop_time, controller_parameters or {})
-        arm.initialize(0.0, stop_time, arm_parameters or {})
+        arm.initialize(0.0, stop_time, {**(arm_parameters or {}),
+                                        **(arm_inputs(0.0) if arm_inputs else {})})
         arm_out = arm.refs(["theta", "theta_dot", "tau_human"])
+        extra_refs = arm.refs(list(arm_outputs))
+        extra = np.empty((n + 1, len(extra_refs)))
         ctrl_in = ctrl.refs(["theta", "theta_dot"])
         ctrl_out = ctrl.refs(["tau_robot", "tau_human_hat", "theta_d"])
         arm_in = arm.refs(["tau_robot"])
@@ -104,6 +127,11 @@ def run_coupled(controller_fmu, arm_fmu, step=1e-3, stop_time=20.0,
             ctrl.fmu.setReal(ctrl_in, [theta, theta_dot])
             tau_r, tau_h_hat, theta_d = ctrl.fmu.getReal(ctrl_out)
             arm.fmu.setReal(arm_in, [tau_r])
+            if arm_inputs:
+                u = arm_inputs(t)
+                arm.fmu.setReal(arm.refs(list(u)), list(u.values()))
+            if extra_refs:
+                extra[k] = arm.fmu.getReal(extra_refs)
             data[k] = (t, theta, theta_dot, theta_d, tau_r, tau_h, tau_h_hat)
             if k < n:
                 ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)
@@ -111,7 +139,9 @@ def run_coupled(controller_fmu, arm_fmu, step=1e-3, stop_time=20.0,
     finally:
         ctrl.close()
         arm.close()
-    return Result(*data.T)
+    result = Result(*data.T)
+    result.extra = {name: extra[:, j] for j, name in enumerate(arm_outputs)}
+    return result
 
 
 def metrics(result, after=2.0):

@@ -1,7 +1,7 @@
 """`fmpy simulate` (the command line tool) runs each FMU alone for 20 s at 1 ms.
 
-- The arm alone (no robot torque) is compared with scipy's solve_ivp on the same
-  equation, I theta'' = tau_h(t) - G sin(theta).
+- The arm alone (no robot torque), its point-mass plant (model = 2), is compared with
+  scipy's solve_ivp on the same equation, I theta'' = tau_h(t) - G sin(theta).
 - The controller alone is fed from an input CSV holding a plausible elbow trajectory:
   the one the closed loop produced (an open-loop trajectory would not do: the observer
   attributes to the human whatever torque its own output misses, and with no plant in
@@ -32,7 +32,7 @@ def fmpy_simulate(fmu, out_csv, *extra):
 def test_arm_alone_matches_scipy(arm_fmu, tmp_path):
     theta0, inertia, gravity_torque = 0.3, 0.0705, 2.727
     r = fmpy_simulate(arm_fmu, tmp_path / "arm.csv",
-                      "--start-values", "theta_start", str(theta0))
+                      "--start-values", "model", "2", "theta_start", str(theta0))
     assert len(r) == 20001
     for name in r.dtype.names:
         assert np.all(np.isfinite(r[name])), name
