@@ -114,6 +114,42 @@ enum Health {
     Terminated,
 }
 
+/// Sends a set batch (one call per non-empty type); returns the first failing status
+/// and the function that answered it.
+#[inline]
+fn send(
+    inst: &Instance,
+    b: &Batch,
+    scratch: &mut StringScratch,
+) -> Option<(fmi2Status, &'static str)> {
+    let bad = |st: fmi2Status| st != fmi2Status::OK && st != fmi2Status::Warning;
+    if !b.real.vr.is_empty() {
+        let st = inst.set_real(&b.real.vr, &b.real.val);
+        if bad(st) {
+            return Some((st, "fmi2SetReal"));
+        }
+    }
+    if !b.int.vr.is_empty() {
+        let st = inst.set_integer(&b.int.vr, &b.int.val);
+        if bad(st) {
+            return Some((st, "fmi2SetInteger"));
+        }
+    }
+    if !b.boolean.vr.is_empty() {
+        let st = inst.set_boolean(&b.boolean.vr, &b.boolean.val);
+        if bad(st) {
+            return Some((st, "fmi2SetBoolean"));
+        }
+    }
+    if !b.string.vr.is_empty() {
+        let st = inst.set_string(&b.string.vr, &b.string.val, scratch);
+        if bad(st) {
+            return Some((st, "fmi2SetString"));
+        }
+    }
+    None
+}
+
 /// Statistics of a finished run.
 #[derive(Clone, Debug)]
 pub struct RunStats {
@@ -372,34 +408,26 @@ impl Simulation {
     }
 
     fn set_batch(&mut self, i: usize, b: &Batch, t: f64) -> Result<()> {
-        let inst = &self.insts[i];
-        if !b.real.vr.is_empty() {
-            let st = inst.set_real(&b.real.vr, &b.real.val);
-            self.check(i, st, "fmi2SetReal", t)?;
+        match send(&self.insts[i], b, &mut self.scratch) {
+            None => Ok(()),
+            Some((st, f)) => Err(self.failure(i, st, f, t)),
         }
-        let inst = &self.insts[i];
-        if !b.int.vr.is_empty() {
-            let st = inst.set_integer(&b.int.vr, &b.int.val);
-            self.check(i, st, "fmi2SetInteger", t)?;
-        }
-        let inst = &self.insts[i];
-        if !b.boolean.vr.is_empty() {
-            let st = inst.set_boolean(&b.boolean.vr, &b.boolean.val);
-            self.check(i, st, "fmi2SetBoolean", t)?;
-        }
-        if !b.string.vr.is_empty() {
-            let st = self.insts[i].set_string(&b.string.vr, &b.string.val, &mut self.scratch);
-            self.check(i, st, "fmi2SetString", t)?;
-        }
-        Ok(())
     }
 
     /// Turns a non-OK status into an error naming instance, function and time, with
     /// what the FMU logged; records the instance's health.
+    #[inline(always)]
     fn check(&mut self, i: usize, st: fmi2Status, function: &'static str, time: f64) -> Result<()> {
         if st == fmi2Status::OK || st == fmi2Status::Warning {
-            return Ok(());
+            Ok(())
+        } else {
+            Err(self.failure(i, st, function, time))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn failure(&mut self, i: usize, st: fmi2Status, function: &'static str, time: f64) -> Error {
         if st == fmi2Status::Fatal {
             self.health[i] = Health::Fatal;
             self.insts[i].mark_fatal();
@@ -407,13 +435,13 @@ impl Simulation {
             // Error, Pending (never requested) or an out-of-range value.
             self.health[i] = Health::Failed;
         }
-        Err(Error::FmuStatus {
+        Error::FmuStatus {
             instance: self.plan.instances[i].name.clone(),
             function,
             time,
             status: st.name().into_owned(),
             log: self.log.recent(&self.plan.instances[i].name),
-        })
+        }
     }
 
     /// Reads the get batch of instance `s` (one call per type) and checks the
@@ -499,19 +527,10 @@ impl Simulation {
                 },
             }
         }
-        // Move the batch out for the call (no allocation: swapping Vec headers).
-        let b = std::mem::take(if late {
-            &mut self.back[s]
-        } else {
-            &mut self.fwd[s]
-        });
-        let r = self.set_batch(s, &b, t);
-        *(if late {
-            &mut self.back[s]
-        } else {
-            &mut self.fwd[s]
-        }) = b;
-        r
+        match send(&self.insts[s], batch, &mut self.scratch) {
+            None => Ok(()),
+            Some((st, f)) => Err(self.failure(s, st, f, t)),
+        }
     }
 
     /// One exchange at time `t` (see the module documentation).

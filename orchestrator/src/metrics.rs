@@ -88,6 +88,9 @@ pub fn settle_time(
 /// Computes a run's metrics from its CSV. Values are `None` when undefined (no
 /// settling, no samples in the window).
 pub fn compute(csv_path: &Path, specs: &[MetricSpec]) -> Result<BTreeMap<String, Option<f64>>> {
+    if specs.is_empty() {
+        return Ok(BTreeMap::new());
+    }
     let mut names: Vec<&str> = Vec::new();
     for m in specs {
         for s in std::iter::once(&m.signal).chain(m.reference.iter()) {
