@@ -6,7 +6,9 @@
 
 use std::time::{Duration, Instant};
 
-use lmi::check::{certify, controller_conditions, observer_conditions, Condition};
+use lmi::check::{
+    certify, controller_conditions, observer_conditions, spectral_abscissa, Condition,
+};
 use lmi::elbow::{ElbowDesign, ObserverOutput};
 use lmi::pdc::Pairing;
 use lmi::sampled::max_stable_step;
@@ -110,6 +112,13 @@ impl DesignRequest {
         gains
             .validate()
             .map_err(|e| format!("gain synthesis returned unusable gains: {e}"))?;
+        self.eigenvalue_guard(&gains, g.controller_decay, g.observer_decay)
+            .map_err(|e| {
+                format!(
+                    "gain synthesis returned gains whose certificate an eigenvalue check \
+                     contradicts ({e}); the solver is not trustworthy for these parameters"
+                )
+            })?;
         Ok(CertifiedGains {
             gains,
             source: GainSource::Synthesized,
@@ -167,6 +176,19 @@ impl DesignRequest {
                 &l,
             ),
         );
+        let (mut controller_decay, mut observer_decay) = (controller_decay, observer_decay);
+        let guard = if warnings.is_empty() {
+            self.eigenvalue_guard(&gains, controller_decay, observer_decay)
+        } else {
+            Ok(()) // a failed certificate already says why
+        };
+        if let Err(e) = guard {
+            warnings.push(format!(
+                "the certificate of the user's gains is contradicted by an eigenvalue \
+                 check ({e}); no decay rate is certified"
+            ));
+            (controller_decay, observer_decay) = (0.0, 0.0);
+        }
         let lp = elbow
             .sampled_loop(&gains.f, &gains.l, ObserverOutput::AngleAndVelocity)
             .map_err(|e| format!("gain check failed: {e}"))?;
@@ -179,6 +201,45 @@ impl DesignRequest {
             warnings,
             elapsed: start.elapsed(),
         })
+    }
+
+    /// A necessary condition of a certified decay rate `alpha`, checked independently of
+    /// the Lyapunov certificate: every vertex closed loop (`A_i + B F_i`,
+    /// `A_oi - L_i C`) has all its eigenvalues at real part `<= -alpha` (within 1e-3
+    /// relative, the certificates' own tolerance). Names the first violation.
+    pub fn eigenvalue_guard(
+        &self,
+        gains: &Gains,
+        controller_decay: f64,
+        observer_decay: f64,
+    ) -> Result<(), String> {
+        let elbow = self.elbow();
+        let model = elbow.controller_model().map_err(|e| e.to_string())?;
+        let c = ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity);
+        let ao = elbow.observer_vertices_with(elbow.inv_inertia());
+        for (i, (fi, li)) in gains.f.iter().zip(&gains.l).enumerate() {
+            let f = DMatrix::from_row_slice(1, 2, fi);
+            let l = DMatrix::from_fn(5, 2, |r, k| li[(r, k)]);
+            for (what, h, alpha) in [
+                (
+                    format!("A_{i} + B F_{i}"),
+                    &model.a[i] + &model.b[i] * f,
+                    controller_decay,
+                ),
+                (format!("A_o{i} - L_{i} C"), &ao[i] - l * &c, observer_decay),
+            ] {
+                let abscissa = spectral_abscissa(&h);
+                let limit = -alpha * (1.0 - 1e-3);
+                if abscissa.is_nan() || abscissa > limit {
+                    return Err(format!(
+                        "{what} has an eigenvalue with real part {abscissa:.6e}, but a \
+                         decay rate of {alpha:.6} 1/s needs at most {:.6}",
+                        -alpha
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Spectral radius of the sampled-data loop of `gains` at communication step `h`
@@ -243,6 +304,33 @@ mod tests {
         assert!(e.contains("infeasible"), "{e}");
         assert!(e.contains("100000"), "{e}");
         assert!(e.contains("largest feasible decay rate"), "{e}");
+    }
+
+    #[test]
+    fn gains_contradicting_their_certificate_are_refused() {
+        // Premise bounds of +-1e7: the lmi crate (at commit 1c7f356) returns observer
+        // gains with eigenvalues in the right half-plane while its certificate claims a
+        // decay of 15 1/s; the FMU must not use them.
+        let r = DesignRequest {
+            bounds: PremiseBounds {
+                z_min: -1e7,
+                z_max: 1e7,
+            },
+            ..paper_request()
+        };
+        match r.synthesize() {
+            Err(e) => assert!(e.contains("eigenvalue") || e.contains("infeasible"), "{e}"),
+            Ok(d) => r
+                .eigenvalue_guard(&d.gains, d.controller_decay, d.observer_decay)
+                .unwrap(),
+        }
+        // The guard itself: the paper's gains meet 15 1/s (observer) but not 100.
+        let g = Gains::published();
+        assert!(paper_request().eigenvalue_guard(&g, 30.0, 15.0).is_ok());
+        let e = paper_request()
+            .eigenvalue_guard(&g, 30.0, 100.0)
+            .unwrap_err();
+        assert!(e.contains("A_o0 - L_0 C"), "{e}");
     }
 
     #[test]

@@ -874,8 +874,8 @@ mod tests {
         assert!(m.step_warned);
         // Wide premise bounds: certified below 1 ms only, warned at the first 1 ms step.
         let mut vars = ControllerVars {
-            z_min: -1e4,
-            z_max: 1e4,
+            z_min: -1e5,
+            z_max: 1e5,
             ..Default::default()
         };
         let mut m = init(&mut vars, &logger);
