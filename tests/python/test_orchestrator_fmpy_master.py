@@ -8,6 +8,7 @@ Gauss-Seidel / Jacobi exchange with the order derived from the direct feedthroug
 modelDescription.xml, signal sources, the integer time grid and the recording.
 """
 
+import bisect
 import csv
 import math
 import os
@@ -115,7 +116,7 @@ class Signal:
             return vs[0]
         if t >= ts[-1]:
             return vs[-1]
-        i = max(j for j in range(len(ts) - 1) if ts[j] <= t)
+        i = bisect.bisect_right(ts, t) - 1  # ts[i] <= t < ts[i + 1]
         if self.step:
             return vs[i]
         w = (t - ts[i]) / (ts[i + 1] - ts[i])
