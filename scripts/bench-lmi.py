@@ -73,8 +73,8 @@ def pdc_problem(a_list, b_list, alpha, tanaka):
             for k in range(i + 1, len(at)):
                 cons.append(-(he(i, k) + he(k, i)) - EPS * I >> 0)
     for Mk in Ms:
-        cons += [Mk <= t, -Mk <= t]
-    return cp.Problem(cp.Minimize(cp.trace(X) / n + t), cons)
+        cons.append(cp.norm(cp.vec(Mk, order="F"), 2) <= t)
+    return cp.Problem(cp.Minimize(t + 1e-3 * cp.trace(X) / n), cons)
 
 
 def controller():

@@ -25,14 +25,14 @@
 //!
 //! Strict inequalities become margins `<= -eps I` in the scaled problem, whose entries
 //! are of order one. Without an explicit objective the solution is regularised: the
-//! problem minimises `trace(X~)/n + t` with `[[X~, M~_k^T], [M~_k, t I]] >= 0`, which
-//! bounds the scaled gains (`F~^T F~ <= t I`) and keeps the answer away from the
-//! numerically useless corners of the feasible set (and the observer free of needlessly
-//! fast poles).
+//! problem minimises `t + 1e-3 trace(X~)/n` with `||vec(M~_k)||_2 <= t` (second-order
+//! cones), which bounds the scaled gains (`||F~_k|| <= t` since `X~ >= I`) and keeps the
+//! answer away from the numerically useless corners of the feasible set (and the
+//! observer free of needlessly fast poles).
 
 use nalgebra::DMatrix;
 
-use crate::linexpr::LinMat;
+use crate::linexpr::{Affine, LinMat};
 use crate::scaling::Scaling;
 use crate::sdp::{Sdp, SdpOutcome};
 
@@ -171,16 +171,23 @@ pub(crate) fn synthesize(
             sdp.psd(LinMat::constant(&cap).add_scaled(&LinMat::scalar_identity(1, s, 1.0), -1.0));
         }
     } else {
-        // regulariser: min trace(X~)/n + t with [[X~, M~_k^T], [M~_k, t I]] >= 0, i.e.
-        // M~_k^T M~_k <= t X~, hence F~_k^T F~_k <= t X~^-1 <= t I. (A cheaper bound on
-        // the entries of M~_k was tried: it leaves F~ = M~ X~^-1 free and produced an
-        // observer pole at -5800 rad/s.)
+        // regulariser: min t + 1e-3 trace(X~)/n with ||vec(M~_k)||_2 <= t (second-order
+        // cones: much cheaper than PSD blocks). With X~ >= I this bounds the scaled gains,
+        // ||F~_k|| <= ||M~_k|| ||X~^-1|| <= t. The weight on t must dominate: with equal
+        // weights the optimum trades a small X~ for a large M~ and the observer got a
+        // pole at -3700 rad/s (PSD blocks [[X~, M~^T], [M~, t I]] avoid it too, at five
+        // times the cost).
         let t = sdp.vars(1);
         sdp.cost(t, 1.0);
-        sdp.cost_trace(&x.scale(1.0 / n as f64));
-        let ti = LinMat::scalar_identity(m, t, 1.0);
+        sdp.cost_trace(&x.scale(1e-3 / n as f64));
         for mkk in &mk {
-            sdp.psd(LinMat::block2(&x, &mkk.t(), mkk, &ti));
+            let mut cone = vec![Affine::new(0.0, &[(t, 1.0)])];
+            for c in 0..n {
+                for r in 0..m {
+                    cone.push(mkk.at(r, c).clone());
+                }
+            }
+            sdp.soc(cone);
         }
     }
 

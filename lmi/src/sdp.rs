@@ -5,6 +5,7 @@
 //! ```text
 //! minimize    c^T x
 //! subject to  E_j(x) >= 0   (positive semidefinite), j = 1..J
+//!             a_i(x) >= 0   (scalar affine rows),  s_l(x) in SOC (second-order cones)
 //! ```
 //!
 //! with each `E_j` a symmetric [`LinMat`]. Clarabel's standard form is
@@ -31,6 +32,7 @@ pub struct Sdp {
     cost: Vec<f64>,
     blocks: Vec<LinMat>,
     nonneg: Vec<crate::linexpr::Affine>,
+    soc: Vec<Vec<crate::linexpr::Affine>>,
 }
 
 /// What Clarabel concluded.
@@ -103,6 +105,15 @@ impl Sdp {
         self.nonneg.push(e);
     }
 
+    /// Require `e[0](x) >= ||(e[1](x), ..., e[k](x))||_2` (a second-order cone).
+    pub fn soc(&mut self, e: Vec<crate::linexpr::Affine>) {
+        assert!(
+            !e.is_empty(),
+            "a second-order cone needs at least one entry"
+        );
+        self.soc.push(e);
+    }
+
     /// Number of scalar variables.
     pub fn nvars(&self) -> usize {
         self.nvars
@@ -127,6 +138,20 @@ impl Sdp {
         }
         if !self.nonneg.is_empty() {
             cones.push(SupportedConeT::NonnegativeConeT(self.nonneg.len()));
+        }
+        for cone in &self.soc {
+            for a in cone {
+                let row = b.len();
+                b.push(a.constant);
+                for &(v, coef) in &a.terms {
+                    if coef != 0.0 {
+                        ri.push(row);
+                        ci.push(v);
+                        vals.push(-coef);
+                    }
+                }
+            }
+            cones.push(SupportedConeT::SecondOrderConeT(cone.len()));
         }
         for e in &self.blocks {
             let n = e.nrows();

@@ -1,7 +1,10 @@
 //! Rough per-call cost of the routines at the sizes Clarabel's PSD cones use.
 use std::time::Instant;
 fn main() {
-    let n = 5usize;
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     let a0: Vec<f64> = (0..n * n)
         .map(|k| {
             let (i, j) = (k % n, k / n);

@@ -102,7 +102,7 @@ fn syevr<T: Real>(
         return;
     }
     let lda = lda as usize;
-    let mut full: Vec<T> = (0..nu * nu)
+    let full: Vec<T> = (0..nu * nu)
         .map(|k| {
             let (i, j) = (k % nu, k / nu);
             let (r, c) = if (i <= j) == up { (i, j) } else { (j, i) };
@@ -114,28 +114,33 @@ fn syevr<T: Real>(
         return;
     }
     // eigenvalues and (column-major, n x n) eigenvectors
-    let (values, vecs): (Vec<T>, Vec<T>) = if nu <= jacobi::MAX_N {
-        let mut v = vec![T::zero(); if vectors { nu * nu } else { 0 }];
-        let vref = if vectors {
-            Some(v.as_mut_slice())
-        } else {
-            None
-        };
-        if jacobi::sym_eigen(nu, &mut full, vref).is_none() {
-            *info = 1;
-            return;
+    // Jacobi for small sizes; nalgebra beyond, or if Jacobi did not converge
+    let jac = (nu <= jacobi::MAX_N)
+        .then(|| {
+            let mut work = full.clone();
+            let mut v = vec![T::zero(); if vectors { nu * nu } else { 0 }];
+            let vref = if vectors {
+                Some(v.as_mut_slice())
+            } else {
+                None
+            };
+            jacobi::sym_eigen(nu, &mut work, vref)?;
+            Some(((0..nu).map(|i| work[i + i * nu]).collect::<Vec<T>>(), v))
+        })
+        .flatten();
+    let (values, vecs): (Vec<T>, Vec<T>) = match jac {
+        Some(r) => r,
+        None => {
+            let sym = DMatrix::from_column_slice(nu, nu, &full);
+            let Some(eig) = SymmetricEigen::try_new(sym, T::default_epsilon(), 1000 * nu) else {
+                *info = 1;
+                return;
+            };
+            (
+                eig.eigenvalues.iter().copied().collect(),
+                eig.eigenvectors.as_slice().to_vec(),
+            )
         }
-        ((0..nu).map(|i| full[i + i * nu]).collect(), v)
-    } else {
-        let sym = DMatrix::from_column_slice(nu, nu, &full);
-        let Some(eig) = SymmetricEigen::try_new(sym, T::default_epsilon(), 1000 * nu) else {
-            *info = 1;
-            return;
-        };
-        (
-            eig.eigenvalues.iter().copied().collect(),
-            eig.eigenvectors.as_slice().to_vec(),
-        )
     };
     let mut order: Vec<usize> = (0..nu).collect();
     order.sort_by(|&p, &q| {

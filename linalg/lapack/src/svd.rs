@@ -53,51 +53,19 @@ fn svd<T: Real>(
         return;
     }
     // (values, U m x k, V^T k x n), column-major, unsorted
-    let (sv, uu, vt_full): (Vec<T>, Vec<T>, Vec<T>) = if k <= jacobi::MAX_N {
-        // Jacobi on the tall orientation: A (m >= n) or A^T
-        let tall = m >= n;
-        let (r, c) = if tall { (m, n) } else { (n, m) };
-        let mut w: Vec<T> = (0..r * c)
-            .map(|idx| {
-                let (i, j) = (idx % r, idx / r);
-                if tall {
-                    a[i + j * lda]
-                } else {
-                    a[j + i * lda]
-                }
-            })
-            .collect();
-        let mut v = vec![T::zero(); c * c];
-        let mut s = vec![T::zero(); c];
-        if jacobi::svd_tall(r, c, &mut w, &mut v, &mut s).is_none() {
-            *info = 1;
-            return;
-        }
-        // tall: A = W S V^T.  wide: A^T = W S V^T, so A = V S W^T
-        let (uu, vv) = if tall { (w, v) } else { (v, w) };
-        // vv holds V (n x k, column-major); store V^T (k x n)
-        let vt: Vec<T> = (0..k * n)
-            .map(|idx| {
-                let (i, j) = (idx % k, idx / k);
-                vv[j + i * n]
-            })
-            .collect();
-        (s, uu, vt)
-    } else {
-        let mat = DMatrix::from_fn(m, n, |i, j| a[i + j * lda]);
-        let Some(dec) = SVD::try_new(mat, true, true, T::default_epsilon(), 1000 * k) else {
-            *info = 1;
-            return;
-        };
-        let (Some(uu), Some(vt)) = (dec.u, dec.v_t) else {
-            *info = 1;
-            return;
-        };
-        (
-            dec.singular_values.iter().copied().collect(),
-            uu.as_slice().to_vec(),
-            vt.as_slice().to_vec(),
-        )
+    // Jacobi for small sizes; nalgebra beyond, or if Jacobi did not converge
+    let (sv, uu, vt_full): (Vec<T>, Vec<T>, Vec<T>) = match (k <= jacobi::MAX_N)
+        .then(|| jacobi_svd(m, n, a, lda))
+        .flatten()
+    {
+        Some(r) => r,
+        None => match nalgebra_svd(m, n, a, lda) {
+            Some(r) => r,
+            None => {
+                *info = 1;
+                return;
+            }
+        },
     };
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&p, &q| {
@@ -118,6 +86,60 @@ fn svd<T: Real>(
             }
         }
     }
+}
+
+/// `(s, U (m x k), V^T (k x n))`, column-major and unsorted, by one-sided Jacobi.
+fn jacobi_svd<T: Real>(
+    m: usize,
+    n: usize,
+    a: &[T],
+    lda: usize,
+) -> Option<(Vec<T>, Vec<T>, Vec<T>)> {
+    let k = m.min(n);
+    // Jacobi on the tall orientation: A (m >= n) or A^T
+    let tall = m >= n;
+    let (r, c) = if tall { (m, n) } else { (n, m) };
+    let mut w: Vec<T> = (0..r * c)
+        .map(|idx| {
+            let (i, j) = (idx % r, idx / r);
+            if tall {
+                a[i + j * lda]
+            } else {
+                a[j + i * lda]
+            }
+        })
+        .collect();
+    let mut v = vec![T::zero(); c * c];
+    let mut s = vec![T::zero(); c];
+    jacobi::svd_tall(r, c, &mut w, &mut v, &mut s)?;
+    // tall: A = W S V^T.  wide: A^T = W S V^T, so A = V S W^T
+    let (uu, vv) = if tall { (w, v) } else { (v, w) };
+    // vv holds V (n x k, column-major); store V^T (k x n)
+    let vt: Vec<T> = (0..k * n)
+        .map(|idx| {
+            let (i, j) = (idx % k, idx / k);
+            vv[j + i * n]
+        })
+        .collect();
+    Some((s, uu, vt))
+}
+
+/// The same with `nalgebra::SVD`.
+fn nalgebra_svd<T: Real>(
+    m: usize,
+    n: usize,
+    a: &[T],
+    lda: usize,
+) -> Option<(Vec<T>, Vec<T>, Vec<T>)> {
+    let k = m.min(n);
+    let mat = DMatrix::from_fn(m, n, |i, j| a[i + j * lda]);
+    let dec = SVD::try_new(mat, true, true, T::default_epsilon(), 1000 * k)?;
+    let (uu, vt) = (dec.u?, dec.v_t?);
+    Some((
+        dec.singular_values.iter().copied().collect(),
+        uu.as_slice().to_vec(),
+        vt.as_slice().to_vec(),
+    ))
 }
 
 /// Argument checks common to both drivers; returns `Err(position)` of a bad argument.
