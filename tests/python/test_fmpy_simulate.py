@@ -68,11 +68,25 @@ def write_input_csv(path, loop):
             f.write(",".join(repr(float(x)) for x in row) + "\n")
 
 
-def law_24(theta_d, theta_d_dot, theta_d_ddot, theta, theta_dot, tau_h_hat):
+def gains_in_use(controller_fmu):
+    """F0, F1 that the controller FMU synthesizes at initialization with its default
+    parameters (calculated parameters F0[1] ... F1[2]; the synthesis is deterministic,
+    so `fmpy simulate` runs with the same gains)."""
+    from fmpy_master import Slave
+
+    s = Slave(controller_fmu, "gains")
+    try:
+        s.initialize(0.0, STOP, {})
+        return np.array(s.fmu.getReal(s.refs(["F0[1]", "F0[2]", "F1[1]", "F1[2]"]))).reshape(2, 2)
+    finally:
+        s.close()
+
+
+def law_24(f, theta_d, theta_d_dot, theta_d_ddot, theta, theta_dot, tau_h_hat):
     """tau_r = m l^2 th_d'' - u + m g l sin(th_d) - tau_h_hat, u = sum w_k F_k [e, e'],
-    with the FMU's start values (the paper's), written independently of the Rust code."""
+    with the FMU's start values and the PDC gains f = [F0, F1], written independently of
+    the Rust code."""
     m, l, g = 1.53, 0.21, 9.81
-    f = np.array([[-358.19, -13.40], [-399.66, -13.87]])
     z_min, z_max = -0.217, 1.0
     z = np.sinc(theta / np.pi)  # numpy's sinc is sin(pi x)/(pi x)
     w0 = np.clip((z_max - z) / (z_max - z_min), 0.0, 1.0)
@@ -104,6 +118,8 @@ def test_controller_alone_replays_the_closed_loop(controller_fmu, nominal_loop_1
     # k >= 1, tau_robot is law (24) on the reference at t_k and the inputs of t_{k-1}.
     d = 1.57 * np.cos(t + 1.5 * np.pi)
     dd = -1.57 * np.sin(t + 1.5 * np.pi)
-    expected = law_24(r["theta_d"][1:], d[1:], dd[1:], loop.theta[:-1], loop.theta_dot[:-1],
-                      r["tau_human_hat"][1:])
+    f = gains_in_use(controller_fmu)
+    assert not np.allclose(f, [[-358.19, -13.40], [-399.66, -13.87]])  # not the paper's
+    expected = law_24(f, r["theta_d"][1:], d[1:], dd[1:], loop.theta[:-1],
+                      loop.theta_dot[:-1], r["tau_human_hat"][1:])
     assert np.max(np.abs(r["tau_robot"][1:] - expected)) < 1e-9
