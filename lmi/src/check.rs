@@ -94,7 +94,19 @@ fn balance_conditions(conds: &[Condition]) -> Scaling {
 
 /// The largest decay rate that the given `P` certifies for all conditions (negative if
 /// `P` does not even prove stability; `-inf` if `P` is not positive definite).
+///
+/// The result never exceeds the necessary bound `min_H -max Re eig(H)`: with badly
+/// scaled data (e.g. premise bounds of `1e7`) rounding can make the Lyapunov test claim
+/// more than any `P` can prove, and such a claim must not pass as a certificate.
 pub fn decay_with(conds: &[Condition], p: &DMatrix<f64>) -> f64 {
+    let upper = conds
+        .iter()
+        .map(|c| -spectral_abscissa(&c.h))
+        .fold(f64::INFINITY, f64::min);
+    decay_with_lyapunov(conds, p).min(upper)
+}
+
+fn decay_with_lyapunov(conds: &[Condition], p: &DMatrix<f64>) -> f64 {
     let s = balance_conditions(conds);
     let pt = DMatrix::from_fn(p.nrows(), p.ncols(), |i, j| p[(i, j)] / (s.d[i] * s.d[j]));
     let pt = (&pt + pt.transpose()) * 0.5;

@@ -195,3 +195,40 @@ fn example_files_run_through_the_cli_layer() {
     assert!(matches!(&typo[1].1, Err(LmiError::Infeasible { .. })));
     assert!(parse::<DesignFile>("x.yaml", "").is_err());
 }
+
+#[test]
+fn absurd_premise_bounds_never_yield_unstable_certified_gains() {
+    // z in [-1e7, 1e7]: the synthesis must either fail with an error or return gains
+    // whose vertex closed loops are really stable with the certified rate
+    let d = ElbowDesign {
+        z_min: -1e7,
+        z_max: 1e7,
+        ..ElbowDesign::default()
+    };
+    if let Ok(o) = d
+        .observer_problem(ObserverOutput::AngleAndVelocity)
+        .unwrap()
+        .solve()
+    {
+        for eig in &o.vertex_eigenvalues {
+            for z in eig {
+                assert!(
+                    z.re <= -o.certified_decay * (1.0 - 1e-6),
+                    "{z} vs {}",
+                    o.certified_decay
+                );
+            }
+        }
+    }
+    if let Ok(c) = d.controller_problem().unwrap().solve() {
+        for eig in &c.vertex_eigenvalues {
+            for z in eig {
+                assert!(
+                    z.re <= -c.certified_decay * (1.0 - 1e-6),
+                    "{z} vs {}",
+                    c.certified_decay
+                );
+            }
+        }
+    }
+}
