@@ -41,7 +41,7 @@ pub const DEFAULT_EXCITATION: [f64; N_MUSCLES] = [0.05; N_MUSCLES];
 pub const EQUATIONS_HTML: &str = r#"<p>The plant is chosen by the structural parameter <code>model</code>:
 <code>1</code> (default) the arm26 muscle plant, <code>2</code> the point-mass elbow.</p>
 <h3>model = 1: arm26 muscle plant (the paper's plant)</h3>
-<p>OpenSim's <code>arm26</code> model (read from its <code>.osim</code> file) with the shoulder held at 0: the forearm turns
+<p>OpenSim's <code>arm26</code> model (its <code>.osim</code> file, embedded at build time, parsed once per instance) with the shoulder held at 0: the forearm turns
 about the elbow coordinate <code>r_elbow_flex</code> = theta, moved by the robot torque (a coordinate actuator with
 optimal force 1, positive flexes) and by six Thelen 2003 muscles TRIlong, TRIlat, TRImed, BIClong, BICshort, BRA.</p>
 <pre>I_a theta'' = tau_robot + tau_human + tau_gravity(theta)
@@ -60,7 +60,8 @@ exactly on t + h. The Jacobian is rebuilt at the start of each communication ste
 continues exactly like the original. An integrator failure gives fmi2Discard with a message (the state is left at
 t).</p>
 <p>The elbow is <b>not clamped</b> (OpenSim does not clamp <code>r_elbow_flex</code> either): theta may leave its nominal
-range 0..2.269 rad. A warning is logged once each time theta leaves that range.</p>
+range 0..2.269 rad. A warning (category logStatusWarning, when the master enables it) is logged once each time theta
+leaves that range.</p>
 <p>Outputs per muscle: <code>activation.&lt;m&gt;</code>, <code>fiber_length.&lt;m&gt;</code> (l_M),
 <code>tendon_force.&lt;m&gt;</code> (F_T), <code>moment_arm.&lt;m&gt;</code> (r, positive for a flexor).
 <code>inertia</code>, <code>gravity_torque</code> and <code>human_*</code> are not used.</p>
@@ -696,9 +697,9 @@ impl ArmFmu {
         if outside && !self.out_of_range {
             // Allocates (the message), once per excursion only.
             ctx.warn(&format!(
-                "arm: theta = {theta:.4} rad at t = {} s left the nominal range {}..{} rad of \
-                 r_elbow_flex; the elbow is not clamped (as in OpenSim), the simulation \
-                 continues",
+                "arm: theta = {theta:.4} rad at t = {} s is outside the nominal range {}..{} rad \
+                 of r_elbow_flex; the elbow is not clamped (as in OpenSim), the simulation \
+                 continues (logged once per excursion)",
                 time, range[0], range[1]
             ));
         }
