@@ -270,6 +270,20 @@ def test_infeasible_request_fails_exit_initialization_with_the_message(controlle
     assert 0.0 < achievable < float(asked)
 
 
+def test_absurd_premise_bounds_fail_exit_initialization_with_the_reason(controller):
+    """z in [-1e7, 1e7]: the lmi crate (at 1c7f356) returns observer gains with
+    right-half-plane poles and a certificate of 15 1/s; the FMU's eigenvalue guard
+    refuses them (a fixed lmi would report infeasibility or a numerical failure)."""
+    c = controller()
+    with pytest.raises(FMICallException):
+        c.initialize({"z_min": -1e7, "z_max": 1e7})
+    (error,) = [m for s, _, m in c.messages if s == FMI2_ERROR]
+    print(f"\n{error}")
+    assert "controller parameters refused: gain synthesis" in error
+    assert any(w in error for w in ("eigenvalue check contradicts", "infeasible",
+                                    "numerical failure")), error
+
+
 def test_bad_premise_bounds_are_refused_by_name(controller):
     c = controller()
     with pytest.raises(FMICallException):
