@@ -308,9 +308,10 @@ mod tests {
 
     #[test]
     fn gains_contradicting_their_certificate_are_refused() {
-        // Premise bounds of +-1e7: the lmi crate (at commit 1c7f356) returns observer
-        // gains with eigenvalues in the right half-plane while its certificate claims a
-        // decay of 15 1/s; the FMU must not use them.
+        // Premise bounds of +-1e7: the lmi crate at commit 1c7f356 returned observer
+        // gains with eigenvalues in the right half-plane and a certificate of 15 1/s
+        // (fixed in 53616f3, which now reports a numerical failure); either way the FMU
+        // must refuse them.
         let r = DesignRequest {
             bounds: PremiseBounds {
                 z_min: -1e7,
@@ -319,7 +320,12 @@ mod tests {
             ..paper_request()
         };
         match r.synthesize() {
-            Err(e) => assert!(e.contains("eigenvalue") || e.contains("infeasible"), "{e}"),
+            Err(e) => assert!(
+                ["eigenvalue", "infeasible", "numerical failure"]
+                    .iter()
+                    .any(|w| e.contains(w)),
+                "{e}"
+            ),
             Ok(d) => r
                 .eigenvalue_guard(&d.gains, d.controller_decay, d.observer_decay)
                 .unwrap(),
