@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# Benchmark, side by side in one run: one 1 ms co-simulation step of the Rust arm26
-# plant (crate arm26, Arm26Model::advance) against OpenSim 4.6 stepping the same
-# arm26 model on the same scenario (excitation profiles of the fidelity tests, PD robot
-# torque on the paper's th_d). Prints both medians, the speed ratio, and the heap
-# allocations counted during the Rust steps (must be 0).
+# Benchmark, side by side in one run: one 1 ms co-simulation step of fmu-arm (the
+# release binary loaded through its C API: fmi2SetReal of tau_robot and the six
+# excitations, fmi2DoStep, fmi2GetReal of theta, theta_dot, tau_human; tests crate,
+# bin bench_fmu_arm) and of the raw Rust arm26 plant (crate arm26,
+# Arm26Model::advance) against OpenSim 4.6 stepping the same arm26 model on the same
+# scenario (excitation profiles of the fidelity tests, PD robot torque on the paper's
+# th_d). Prints the medians, the speed ratios OpenSim/FMU (issue 5's figure, target
+# >= 100x) and OpenSim/raw, and the heap allocations counted during the raw Rust steps
+# (must be 0).
 #
 #   scripts/bench-arm26.sh [SECONDS]      (default 3 s of simulated time per side)
 set -euo pipefail
@@ -13,22 +17,34 @@ py=${EXO_COSIM_PYTHON:-$("$here/scripts/python-env.sh")/bin/python}
 target=${CARGO_TARGET_DIR:-$here/target}
 cd "$here"
 cargo build --release -q -p arm26 --example bench_step
+cargo build --release -q -p fmu-arm
+cargo build --release -q -p tests --bin bench_fmu_arm
+fmu_lib="$target/release/libfmu_arm.so"
 rust_out=$("$target/release/examples/bench_step" "$secs")
+fmu_out=$("$target/release/bench_fmu_arm" "$secs" "$fmu_lib")
 os_out=$(cd "$here/tests/python" && "$py" -m opensim_ref.bench "$secs" 2>/dev/null)
 # Run Rust once more after OpenSim so that a load change during the run shows.
 rust_out2=$("$target/release/examples/bench_step" "$secs")
-echo "$rust_out" | grep -v '=' 
+fmu_out2=$("$target/release/bench_fmu_arm" "$secs" "$fmu_lib")
+echo "$rust_out" | grep -v '='
+echo "$fmu_out" | grep -v '='
 echo "$os_out" | grep -v '='
 echo "$rust_out2" | grep -v '=' | sed 's/^arm26 rust:/arm26 rust (again):/'
+echo "$fmu_out2" | grep -v '=' | sed 's/^arm26 fmu:/arm26 fmu (again):/'
 r1=$(echo "$rust_out" | sed -n 's/^RUST_MEDIAN_US=//p')
 r2=$(echo "$rust_out2" | sed -n 's/^RUST_MEDIAN_US=//p')
+f1=$(echo "$fmu_out" | sed -n 's/^FMU_MEDIAN_US=//p')
+f2=$(echo "$fmu_out2" | sed -n 's/^FMU_MEDIAN_US=//p')
 allocs=$(echo "$rust_out" | sed -n 's/^RUST_ALLOCS=//p')
 o=$(echo "$os_out" | sed -n 's/^OPENSIM_MEDIAN_US=//p')
-"$py" - "$r1" "$r2" "$o" "$allocs" <<'PY'
+"$py" - "$r1" "$r2" "$f1" "$f2" "$o" "$allocs" <<'PY'
 import sys
-r1, r2, o, allocs = float(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
-r = max(r1, r2)
-print(f"median step: rust {r:.2f} us (worse of two runs), opensim {o:.1f} us; "
-      f"speed ratio opensim/rust = {o / r:.0f}x (target >= 100x); rust allocations per run: {allocs}")
+r1, r2, f1, f2, o = (float(a) for a in sys.argv[1:6])
+allocs = int(sys.argv[6])
+r, f = max(r1, r2), max(f1, f2)
+print(f"median step: fmu-arm {f:.2f} us, raw rust {r:.2f} us (each the worse of two runs), "
+      f"opensim {o:.1f} us")
+print(f"speed ratio opensim/fmu-arm = {o / f:.0f}x (target >= 100x); "
+      f"opensim/raw rust = {o / r:.0f}x; raw rust allocations per run: {allocs}")
 sys.exit(0 if allocs == 0 else 1)
 PY
