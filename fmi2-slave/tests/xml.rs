@@ -190,13 +190,6 @@ fn generation_is_deterministic() {
     );
 }
 
-/// `cargo test -p fmi2-slave --test xml -- --ignored --nocapture print` shows the file.
-#[test]
-#[ignore]
-fn print() {
-    print!("{}", model_description_xml::<Oscillator>().unwrap());
-}
-
 #[test]
 fn top_level_elements_follow_the_fmi2_schema_order() {
     let (xml, _) = parsed();
