@@ -15,4 +15,5 @@ cargo fmu
 echo "== cargo test"
 cargo test --workspace --release
 echo "== python cross-checks"
-"$venv/bin/python" -m pytest tests/python -q -rs
+# -rsP: skip reasons, and the figures each passing cross-check prints (fidelity, errors).
+"$venv/bin/python" -m pytest tests/python -q -rsP
