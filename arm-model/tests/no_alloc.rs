@@ -6,7 +6,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use arm_model::{ArmFmu, ArmVars, MODEL_POINT_MASS};
-use fmi2_slave::{Context, Logger, Mode, Model};
+use fmi2_slave::sys::{fmi2Status, fmi2Type};
+use fmi2_slave::{Context, Instance, Logger, Mode, Model, Variables};
 
 struct Counting;
 
@@ -114,4 +115,57 @@ fn calculate_values_and_do_step_do_not_allocate() {
         hi - lo > 0.01 && lo > 0.0 && hi < 2.269,
         "theta in [{lo}, {hi}]"
     );
+}
+
+/// Through the FMI layer too: per step, fmi2SetReal of the seven inputs, fmi2DoStep and
+/// fmi2GetReal of three outputs, as a master does them, allocate nothing (the layer
+/// checks and dispatches value references without collecting them).
+#[test]
+fn fmi_set_step_get_do_not_allocate() {
+    let vr = |name: &str| ArmVars::table().by_name(name).unwrap().vr;
+    let mut i = Instance::<ArmFmu>::new(
+        "arm",
+        fmi2Type::CoSimulation,
+        &fmi2_slave::guid::<ArmFmu>(),
+        Logger::silent("arm"),
+    )
+    .unwrap();
+    assert_eq!(i.set_real(&[vr("theta_start")], &[1.0]), fmi2Status::OK);
+    assert_eq!(i.setup_experiment(None, 0.0, None), fmi2Status::OK);
+    assert_eq!(i.enter_initialization_mode(), fmi2Status::OK);
+    assert_eq!(i.exit_initialization_mode(), fmi2Status::OK);
+    let inputs = [
+        vr("tau_robot"),
+        vr("excitation.TRIlong"),
+        vr("excitation.TRIlat"),
+        vr("excitation.TRImed"),
+        vr("excitation.BIClong"),
+        vr("excitation.BICshort"),
+        vr("excitation.BRA"),
+    ];
+    let outputs = [vr("theta"), vr("theta_dot"), vr("tau_human")];
+    let mut out = [0.0; 3];
+    assert_eq!(i.get_real(&outputs, &mut out), fmi2Status::OK);
+    let h = 1e-3;
+    let mut status = Vec::with_capacity(3 * 2000);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let n = allocations_in(|| {
+        for k in 0..2000 {
+            let t = k as f64 * h;
+            let theta_d = 1.0 + 0.4 * (2.0 * t).sin();
+            let tau = 30.0 * (theta_d - out[0]) - 3.0 * out[1];
+            let u = 0.1 + 0.1 * (t * 2.0).sin();
+            status.push(i.set_real(&inputs, &[tau, u, u, u, 0.2 - u, 0.2 - u, 0.2 - u]));
+            status.push(i.do_step(t, h));
+            status.push(i.get_real(&outputs, &mut out));
+            lo = lo.min(out[0]);
+            hi = hi.max(out[0]);
+        }
+    });
+    assert!(status.iter().all(|&s| s == fmi2Status::OK), "a call failed");
+    assert!(
+        hi - lo > 0.01 && lo > 0.0 && hi < 2.269,
+        "theta in [{lo}, {hi}]"
+    );
+    assert_eq!(n, 0, "{n} allocations in 2000 set/step/get rounds");
 }

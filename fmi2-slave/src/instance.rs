@@ -333,17 +333,17 @@ impl<M: Model> Instance<M> {
         fmi2Status::OK
     }
 
-    /// Looks up every value reference in `table` (the instance's, cloned by the caller
-    /// so that errors can be logged while the result is borrowed) and checks its type;
-    /// the error names the first bad one.
-    fn lookup<'t>(
+    /// Checks that every value reference in `vrs` is known to `table` (the instance's,
+    /// cloned by the caller so that errors can be logged while it is borrowed) and has
+    /// type `ty`; the error names the first bad one. Nothing is collected: get and set
+    /// run at every communication step, and this keeps them free of allocation.
+    fn check_refs(
         &mut self,
-        table: &'t Table<M::Variables>,
+        table: &Table<M::Variables>,
         f: Function,
         vrs: &[u32],
         ty: VarType,
-    ) -> Result<Vec<&'t Variable<M::Variables>>, fmi2Status> {
-        let mut out = Vec::with_capacity(vrs.len());
+    ) -> Result<(), fmi2Status> {
         for &vr in vrs {
             match table.by_vr(vr) {
                 None => {
@@ -360,10 +360,10 @@ impl<M: Model> Instance<M> {
                         ),
                     ));
                 }
-                Some(v) => out.push(v),
+                Some(_) => {}
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     /// The C API passes one count for both arrays; the safe API checks they agree.
@@ -390,81 +390,82 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The values of `vrs` (all of type `ty`), outputs computed first if needed.
-    fn get_values(
+    /// Writes the values of `vrs` (all of type `ty`) into `out`, outputs computed first
+    /// if needed; `from` unwraps a [`Value`] of that type.
+    fn get_into<T>(
         &mut self,
         f: Function,
         vrs: &[u32],
         ty: VarType,
-    ) -> Result<Vec<Value>, fmi2Status> {
+        out: &mut [T],
+        from: impl Fn(Value) -> Option<T>,
+    ) -> fmi2Status {
+        if let Err(s) = self.same_length(f, vrs.len(), out.len()) {
+            return s;
+        }
         let table = Arc::clone(&self.table);
-        let vars = self.lookup(&table, f, vrs, ty)?;
-        self.refresh(f)?;
-        Ok(vars.iter().map(|v| v.get(&self.vars)).collect())
+        if let Err(s) = self.check_refs(&table, f, vrs, ty) {
+            return s;
+        }
+        if let Err(s) = self.refresh(f) {
+            return s;
+        }
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            // check_refs proved that every reference is known and of type `ty`.
+            if let Some(x) = table.by_vr(vr).and_then(|v| from(v.get(&self.vars))) {
+                *o = x;
+            }
+        }
+        fmi2Status::OK
     }
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
-        if let Err(s) = self.same_length(Function::GetReal, vrs.len(), out.len()) {
-            return s;
-        }
-        match self.get_values(Function::GetReal, vrs, VarType::Real) {
-            Ok(vals) => {
-                for (o, v) in out.iter_mut().zip(vals) {
-                    if let Value::Real(x) = v {
-                        *o = x;
-                    }
-                }
-                fmi2Status::OK
-            }
-            Err(s) => s,
-        }
+        self.get_into(Function::GetReal, vrs, VarType::Real, out, |v| match v {
+            Value::Real(x) => Some(x),
+            _ => None,
+        })
     }
 
     /// fmi2GetInteger.
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
-        if let Err(s) = self.same_length(Function::GetInteger, vrs.len(), out.len()) {
-            return s;
-        }
-        match self.get_values(Function::GetInteger, vrs, VarType::Integer) {
-            Ok(vals) => {
-                for (o, v) in out.iter_mut().zip(vals) {
-                    if let Value::Integer(x) = v {
-                        *o = x;
-                    }
-                }
-                fmi2Status::OK
-            }
-            Err(s) => s,
-        }
+        self.get_into(
+            Function::GetInteger,
+            vrs,
+            VarType::Integer,
+            out,
+            |v| match v {
+                Value::Integer(x) => Some(x),
+                _ => None,
+            },
+        )
     }
 
     /// fmi2GetBoolean (fmi2True/fmi2False).
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
-        if let Err(s) = self.same_length(Function::GetBoolean, vrs.len(), out.len()) {
-            return s;
-        }
-        match self.get_values(Function::GetBoolean, vrs, VarType::Boolean) {
-            Ok(vals) => {
-                for (o, v) in out.iter_mut().zip(vals) {
-                    if let Value::Boolean(x) = v {
-                        *o = i32::from(x);
-                    }
-                }
-                fmi2Status::OK
-            }
-            Err(s) => s,
-        }
+        self.get_into(
+            Function::GetBoolean,
+            vrs,
+            VarType::Boolean,
+            out,
+            |v| match v {
+                Value::Boolean(x) => Some(i32::from(x)),
+                _ => None,
+            },
+        )
     }
 
     /// fmi2GetString: the strings stay valid until the next fmi2GetString, fmi2Reset or
     /// fmi2FreeInstance on this instance.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&[CString], fmi2Status> {
-        let vals = self.get_values(Function::GetString, vrs, VarType::String)?;
-        self.strings = vals
-            .into_iter()
-            .map(|v| match v {
-                Value::String(s) => to_cstring(&s),
+        let f = Function::GetString;
+        let table = Arc::clone(&self.table);
+        self.check_refs(&table, f, vrs, VarType::String)?;
+        self.refresh(f)?;
+        self.strings = vrs
+            .iter()
+            .map(|&vr| match table.by_vr(vr).map(|v| v.get(&self.vars)) {
+                Some(Value::String(s)) => to_cstring(&s),
                 _ => CString::default(),
             })
             .collect();
@@ -499,20 +500,22 @@ impl<M: Model> Instance<M> {
 
     /// Checks then writes `values` to `vrs` (all of type `ty`): unknown references,
     /// type mismatches, variables that cannot be set now and non-finite Reals are
-    /// refused before anything is written.
+    /// refused before anything is written. `values` is walked twice (check, then write),
+    /// hence `Clone`; for numbers it is a mapped slice iterator, so nothing is allocated.
     fn set_values(
         &mut self,
         f: Function,
         vrs: &[u32],
         ty: VarType,
-        values: Vec<Value>,
+        values: impl Iterator<Item = Value> + Clone,
     ) -> fmi2Status {
         let table = Arc::clone(&self.table);
-        let vars = match self.lookup(&table, f, vrs, ty) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        for (v, x) in vars.iter().zip(&values) {
+        if let Err(s) = self.check_refs(&table, f, vrs, ty) {
+            return s;
+        }
+        for (&vr, x) in vrs.iter().zip(values.clone()) {
+            // check_refs proved that every reference is known.
+            let Some(v) = table.by_vr(vr) else { continue };
             if let Some(why) = self.refuse_set(v) {
                 return self.fail(f, &why);
             }
@@ -525,8 +528,10 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
-        for (v, x) in vars.iter().zip(values) {
-            v.set(&mut self.vars, x);
+        for (&vr, x) in vrs.iter().zip(values) {
+            if let Some(v) = table.by_vr(vr) {
+                v.set(&mut self.vars, x);
+            }
         }
         if !vrs.is_empty() {
             self.dirty = true;
@@ -539,7 +544,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.same_length(Function::SetReal, vrs.len(), values.len()) {
             return s;
         }
-        let vals = values.iter().map(|&x| Value::Real(x)).collect();
+        let vals = values.iter().map(|&x| Value::Real(x));
         self.set_values(Function::SetReal, vrs, VarType::Real, vals)
     }
 
@@ -548,7 +553,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.same_length(Function::SetInteger, vrs.len(), values.len()) {
             return s;
         }
-        let vals = values.iter().map(|&x| Value::Integer(x)).collect();
+        let vals = values.iter().map(|&x| Value::Integer(x));
         self.set_values(Function::SetInteger, vrs, VarType::Integer, vals)
     }
 
@@ -557,7 +562,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.same_length(Function::SetBoolean, vrs.len(), values.len()) {
             return s;
         }
-        let vals = values.iter().map(|&x| Value::Boolean(x != 0)).collect();
+        let vals = values.iter().map(|&x| Value::Boolean(x != 0));
         self.set_values(Function::SetBoolean, vrs, VarType::Boolean, vals)
     }
 
@@ -579,7 +584,7 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
-        self.set_values(f, vrs, VarType::String, vals)
+        self.set_values(f, vrs, VarType::String, vals.into_iter())
     }
 
     /// fmi2DoStep.
