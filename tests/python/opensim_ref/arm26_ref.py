@@ -83,14 +83,15 @@ class Arm26:
             self.consts[n].setValue(float(u))
         self.consts["robot"].setValue(float(tau_robot))
 
-    def start(self, theta0, excitation0):
-        """Rest at theta0, activations = excitation0, fibres equilibrated."""
+    def start(self, theta0, excitation0, theta_dot0=0.0, activation0=None, t0=0.0):
+        """At time t0 (default 0), elbow at theta0 moving at theta_dot0 (default at
+        rest), activations = activation0 (default excitation0), fibres equilibrated."""
         s = self.state
         self.set_inputs(excitation0, 0.0)
-        s.setTime(0.0)
+        s.setTime(float(t0))
         self.elbow.setValue(s, float(theta0), False)
-        self.elbow.setSpeedValue(s, 0.0)
-        for mu, a in zip(self.muscles, excitation0):
+        self.elbow.setSpeedValue(s, float(theta_dot0))
+        for mu, a in zip(self.muscles, excitation0 if activation0 is None else activation0):
             mu.setActivation(s, float(a))
         self.model.equilibrateMuscles(s)
         self.manager = self.osim.Manager(self.model)
@@ -112,6 +113,16 @@ class Arm26:
         th = self.elbow.getValue(s)
         thd = self.elbow.getSpeedValue(s)
         return th, thd, float(np.dot(r, ft)), a, lm, ft, r
+
+    def read_joint(self, s=None):
+        """theta, theta_dot, tau_human only: what a co-simulation master exchanges
+        (cheaper than read(), which also collects the per-muscle arrays)."""
+        s = self.cur if s is None else s
+        self.model.realizeDynamics(s)
+        tau = 0.0
+        for mu in self.muscles:
+            tau += mu.getGeometryPath().computeMomentArm(s, self.elbow) * mu.getTendonForce(s)
+        return self.elbow.getValue(s), self.elbow.getSpeedValue(s), tau
 
     def state_now(self):
         return self.elbow.getValue(self.cur), self.elbow.getSpeedValue(self.cur)

@@ -1,0 +1,559 @@
+"""The paper's co-simulation, redone: the controller FMU (through fmpy's FMU2Slave)
+against the real OpenSim 4.6 arm26 model, coupled as the authors coupled Simulink to
+OpenSim, and compared with the orchestrator's run of the same scenario on `fmu-arm`.
+
+The scenario file is the one source of what is simulated: time grid, the arm's start
+state, the muscle excitations (run sources and the scenario's shared `[[source]]`s),
+the controller's parameters (`[fmu.controller].parameters`, overridden by the run's
+`parameters`, then by the identifications listed in `use_identified`, whose values are
+read from the orchestrator's summary.json so that both sides use the same numbers), and
+the settling band. Nothing of it is retyped here.
+
+The loop, at every communication point t_k = t0 + k h (the orchestrator's Gauss-Seidel
+order arm -> controller, since tau_robot feeds through from theta, theta_dot):
+
+1. read OpenSim's theta, theta_dot and the true human torque (sum of moment arm times
+   tendon force, after realizeDynamics) at t_k;
+2. set theta, theta_dot as the controller's inputs, read tau_robot (direct feedthrough),
+   tau_human_hat, theta_d;
+3. hold tau_robot and the excitations u(t_k) over [t_k, t_k+1] in OpenSim (a
+   PrescribedController of Constants, see opensim_ref/arm26_ref.py) and integrate to
+   t_k+1 with Runge-Kutta-Merson at accuracy 1e-5; step the controller FMU from t_k by h.
+
+At t0 OpenSim starts at the arm's theta_start, theta_dot_start, with activations equal
+to the first excitations (raised to each muscle's minimum activation, as fmu-arm does)
+and the fibres equilibrated; the controller is initialized with that state as its
+inputs, as the orchestrator's initialization exchange does.
+
+Figures are computed by one evaluator implementing the orchestrator's metric
+definitions (orchestrator/src/metrics.rs); on the orchestrator's own CSV it must give
+the numbers of its summary.json, which the test checks.
+"""
+
+import csv
+import json
+import math
+import os
+import subprocess
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description
+
+from fmpy_master import ARM26, Slave
+from opensim_ref import arm26_ref
+from test_orchestrator_fmpy_master import ROOT, Signal, expand, flatten, orchestrator_binary
+
+MUSCLES = arm26_ref.MUSCLES
+
+# The coupling this harness implements; a run connected otherwise is refused.
+CONNECTIONS = {
+    ("arm.theta", "controller.theta"),
+    ("arm.theta_dot", "controller.theta_dot"),
+    ("controller.tau_robot", "arm.tau_robot"),
+}
+# The arm parameters OpenSim can mirror (anything else would be silently ignored).
+ARM_PARAMETERS = {"model", "theta_start", "theta_dot_start"}
+# Recorded columns, named as in the orchestrator's CSV.
+COLUMNS = [
+    "arm.theta",
+    "arm.theta_dot",
+    "arm.tau_human",
+    "controller.theta_d",
+    "controller.tau_robot",
+    "controller.tau_human_hat",
+    "controller.theta_hat",
+    "controller.theta_dot_hat",
+]
+CONTROLLER_OUTPUTS = ["tau_robot", "tau_human_hat", "theta_d", "theta_hat", "theta_dot_hat"]
+
+# Issue 6's definitions: a jump of the true human torque is a change larger than
+# 1 N.m within one communication step; 0.3 s after each is left out; relative errors
+# only where |tau_h| >= 10 % of its maximum.
+JUMP_THRESHOLD = 1.0
+JUMP_WINDOW = 0.3
+MIN_FRACTION = 0.1
+
+
+# --------------------------------------------------------------------------- scenario
+
+
+@dataclass
+class CosimSpec:
+    """What one run of a scenario asks for, as the harness executes it."""
+
+    scenario: Path
+    run: str
+    start: float
+    stop: float
+    step: float
+    theta_start: float
+    theta_dot_start: float
+    excitation: list  # one Signal per muscle, in MUSCLES order
+    controller_sources: dict  # controller input name -> Signal
+    controller_parameters: dict  # name -> value
+    settle_band: float
+    metrics: list = field(default_factory=list)  # the run's [[run.metric]] tables
+
+    @property
+    def steps(self):
+        return round((self.stop - self.start) / self.step)
+
+    def grid(self, k):
+        # The orchestrator's integer grid, t_k = t0 + k h (same float expression).
+        return self.start + k * self.step
+
+
+def load_scenario(path):
+    path = Path(path)
+    return tomllib.loads(path.read_text())
+
+
+def _run_table(sc, run_name, path):
+    for r in sc.get("run", []):
+        if r["name"] == run_name:
+            return r
+    names = [r["name"] for r in sc.get("run", [])]
+    raise KeyError(f"{path}: no run named {run_name!r} (runs: {names})")
+
+
+def _identified_parameters(sc, run, summary, path):
+    """The parameters `use_identified` sets, from summary.json's `identified`, as the
+    orchestrator's effective_run does: each identification's `assign` maps
+    "instance.variable" to a quantity of its result."""
+    out = {}
+    for name in run.get("use_identified", []):
+        spec = next((i for i in sc.get("identification", []) if i["name"] == name), None)
+        if spec is None:
+            raise KeyError(f"{path}: run {run['name']!r} uses identification {name!r}, which is not defined")
+        if summary is None:
+            raise ValueError(f"run {run['name']!r} uses identification {name!r}: the orchestrator's summary.json is needed")
+        done = summary.get("identified", {})
+        if name not in done:
+            raise KeyError(f"summary.json has no identified[{name!r}] (has: {sorted(done)})")
+        for target, quantity in spec.get("assign", {}).items():
+            if quantity not in done[name]:
+                raise KeyError(f"summary.json identified[{name!r}] has no {quantity!r} (has: {sorted(done[name])})")
+            out[target] = float(done[name][quantity])
+    return out
+
+
+def cosim_spec(scenario_path, run_name, arm_fmu, summary=None):
+    """Reads the run `run_name` of a scenario into a CosimSpec (clear errors for what
+    the harness cannot mirror). `summary`: the orchestrator's summary.json (a dict),
+    needed when the run uses identified parameters."""
+    path = Path(scenario_path)
+    sc = load_scenario(path)
+    base = path.parent
+    run = _run_table(sc, run_name, path)
+    instances = run.get("instances") or sorted(sc["fmu"])
+    if sorted(instances) != ["arm", "controller"]:
+        raise ValueError(f"{path}: run {run_name!r} has instances {instances}; the harness couples arm and controller")
+    conns = set()
+    for c in run.get("connections", []):
+        a, b = (x.strip() for x in c.split("->"))
+        conns.add((a, b))
+    if conns != CONNECTIONS:
+        raise ValueError(f"{path}: run {run_name!r} connects {sorted(conns)}; the harness implements {sorted(CONNECTIONS)}")
+
+    exp = dict(sc.get("experiment", {}))
+    exp.update(run.get("experiment", {}))
+    if exp.get("algorithm", "gauss-seidel") != "gauss-seidel":
+        raise ValueError(f"{path}: run {run_name!r}: algorithm {exp['algorithm']!r}; the harness is Gauss-Seidel")
+    if "order" in exp and list(exp["order"]) != ["arm", "controller"]:
+        raise ValueError(f"{path}: run {run_name!r}: order {exp['order']}; tau_robot feeds through, so arm -> controller")
+
+    # Parameters: the FMU's table, then the run's "instance.variable" overrides, then
+    # the identified ones (effective_run's precedence).
+    params = {"arm": flatten(sc["fmu"]["arm"].get("parameters", {})),
+              "controller": flatten(sc["fmu"]["controller"].get("parameters", {}))}
+    overrides = flatten(run.get("parameters", {}))
+    overrides.update(_identified_parameters(sc, run, summary, path))
+    for key, value in overrides.items():
+        inst, _, var = key.partition(".")
+        if inst not in params:
+            raise ValueError(f"{path}: run {run_name!r}: parameter {key!r} of an instance not in the run")
+        params[inst][var] = value
+    unknown = set(params["arm"]) - ARM_PARAMETERS
+    if unknown:
+        raise ValueError(f"{path}: arm parameters {sorted(unknown)}: OpenSim's arm26 cannot mirror them "
+                         f"(the harness knows {sorted(ARM_PARAMETERS)})")
+    md = read_model_description(str(arm_fmu), validate=False)
+    start_of = {v.name: v.start for v in md.modelVariables}
+    arm = {n: params["arm"].get(n, start_of[n]) for n in ARM_PARAMETERS}
+    if int(arm["model"]) != ARM26:
+        raise ValueError(f"{path}: arm model = {arm['model']}: the OpenSim comparison needs the arm26 plant (model = {ARM26})")
+
+    # Sources: the run's own, then the shared ones whose target the run neither drives
+    # nor connects.
+    sources = list(run.get("source", []))
+    own = {s["target"].strip() for s in sources}
+    connected = {b for _, b in conns}
+    for s in sc.get("source", []):
+        t = s["target"].strip()
+        if t.split(".")[0] in instances and t not in own and t not in connected:
+            sources.append(s)
+    excitation = {}
+    ctrl_sources = {}
+    for s in sources:
+        t = s["target"].strip()
+        inst, _, var = t.partition(".")
+        if inst == "arm" and var.startswith("excitation."):
+            excitation[var[len("excitation."):]] = Signal(s, base)
+        elif inst == "controller":
+            ctrl_sources[var] = Signal(s, base)
+        else:
+            raise ValueError(f"{path}: run {run_name!r}: source on {t!r}, which the OpenSim side cannot mirror")
+    missing = [m for m in MUSCLES if m not in excitation]
+    if missing:
+        raise ValueError(f"{path}: run {run_name!r}: no excitation source for {missing}")
+
+    settle = [m for m in run.get("metric", []) if m.get("kind") == "settle_time"]
+    if not settle:
+        raise ValueError(f"{path}: run {run_name!r} has no settle_time metric (its band defines settling)")
+    return CosimSpec(
+        scenario=path,
+        run=run_name,
+        start=float(exp.get("start", 0.0)),
+        stop=float(exp["stop"]),
+        step=float(exp["step"]),
+        theta_start=float(arm["theta_start"]),
+        theta_dot_start=float(arm["theta_dot_start"]),
+        excitation=[excitation[m] for m in MUSCLES],
+        controller_sources=ctrl_sources,
+        controller_parameters=params["controller"],
+        settle_band=float(settle[0]["band"]),
+        metrics=list(run.get("metric", [])),
+    )
+
+
+# ------------------------------------------------------------------------ the loop
+
+
+def _set_parameters(slave, parameters):
+    """Sets parameters in variable order, one call per value (before initialization)."""
+    f = slave.fmu
+    for name, value in parameters.items():
+        if name not in slave.vr:
+            raise KeyError(f"the controller FMU has no variable {name!r}")
+        ty = slave.types[name]
+        if ty == "Boolean":
+            f.setBoolean([slave.vr[name]], [bool(value)])
+        elif ty in ("Integer", "Enumeration"):
+            f.setInteger([slave.vr[name]], [int(value)])
+        else:
+            f.setReal([slave.vr[name]], [float(value)])
+
+
+def run_opensim_cosim(spec, controller_fmu, accuracy=1e-5):
+    """Runs the closed loop; returns {"time": ..., column: ...} sampled at t_0..t_n,
+    and the wall time in "wall_time_s"."""
+    wall0 = time.perf_counter()
+    n = spec.steps
+    sim = arm26_ref.Arm26(accuracy=accuracy)
+    osim = sim.osim
+    u0 = [sig.at(spec.grid(0)) for sig in spec.excitation]
+    # fmu-arm starts each activation at its excitation raised to the muscle's minimum
+    # activation; so does this side.
+    a_min = [osim.Thelen2003Muscle.safeDownCast(mu).get_minimum_activation() for mu in sim.muscles]
+    a0 = [max(u, lo) for u, lo in zip(u0, a_min)]
+    sim.start(spec.theta_start, u0, theta_dot0=spec.theta_dot_start, activation0=a0, t0=spec.start)
+
+    ctrl = Slave(controller_fmu, "controller")
+    data = np.empty((n + 1, 1 + len(COLUMNS)))
+    try:
+        f = ctrl.fmu
+        f.setupExperiment(startTime=spec.start, stopTime=spec.grid(n))
+        _set_parameters(ctrl, spec.controller_parameters)
+        src_names = list(spec.controller_sources)
+        src_refs = ctrl.refs(src_names)
+        src_sigs = [spec.controller_sources[s] for s in src_names]
+        inputs = ctrl.refs(["theta", "theta_dot"])
+        outputs = ctrl.refs(CONTROLLER_OUTPUTS)
+        f.enterInitializationMode()
+        th, thd, tau_h = sim.read_joint()
+        if src_refs:
+            f.setReal(src_refs, [s.at(spec.start) for s in src_sigs])
+        f.setReal(inputs, [th, thd])
+        f.exitInitializationMode()
+        for k in range(n + 1):
+            t = spec.grid(k)
+            th, thd, tau_h = sim.read_joint()
+            if src_refs:
+                f.setReal(src_refs, [s.at(t) for s in src_sigs])
+            f.setReal(inputs, [th, thd])
+            tau_r, tau_hat, th_d, th_hat, thd_hat = f.getReal(outputs)
+            data[k] = (t, th, thd, tau_h, th_d, tau_r, tau_hat, th_hat, thd_hat)
+            if k < n:
+                u = [sig.at(t) for sig in spec.excitation]
+                sim.step(spec.grid(k + 1), u, tau_r)
+                f.doStep(currentCommunicationPoint=t, communicationStepSize=spec.grid(k + 1) - t)
+    finally:
+        ctrl.close()
+    out = {"time": data[:, 0]}
+    for j, c in enumerate(COLUMNS):
+        out[c] = data[:, j + 1]
+    out["wall_time_s"] = time.perf_counter() - wall0
+    return out
+
+
+def simulate_case(scenario_path, run_name, arm_fmu, controller_fmu, summary, csv_out=None):
+    """One OpenSim co-simulation of a scenario's run (a top-level function, so it can
+    run in a worker process). Writes the record to csv_out if given."""
+    spec = cosim_spec(scenario_path, run_name, arm_fmu, summary)
+    rec = run_opensim_cosim(spec, controller_fmu)
+    if csv_out is not None:
+        write_csv(csv_out, rec)
+    return rec
+
+
+def write_csv(path, rec):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["time"] + COLUMNS)
+        for i in range(len(rec["time"])):
+            w.writerow([repr(float(rec["time"][i]))] + [repr(float(rec[c][i])) for c in COLUMNS])
+
+
+def read_csv(path):
+    """A recorder CSV as {column: float array}."""
+    with open(path) as f:
+        header = next(csv.reader(f))
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, j] for j, name in enumerate(header)}
+
+
+# ------------------------------------------------------------------ orchestrator side
+
+
+def run_orchestrator(scenario_path, out_dir, target):
+    """`orchestrator run <scenario> --out <out_dir> --quiet`; returns summary.json."""
+    subprocess.run(
+        [str(orchestrator_binary()), "run", str(scenario_path), "--out", str(out_dir), "--quiet"],
+        check=True,
+        cwd=ROOT,
+        env={**os.environ, "CARGO_TARGET_DIR": str(target)},
+    )
+    return json.loads((Path(out_dir) / "summary.json").read_text())
+
+
+def run_metrics(summary, run_name):
+    run = next((r for r in summary["runs"] if r["name"] == run_name), None)
+    if run is None:
+        raise KeyError(f"summary.json has no run {run_name!r} (runs: {[r['name'] for r in summary['runs']]})")
+    return run
+
+
+# ----------------------------------------------------------------------- metrics
+
+
+def settle_time(t, err, band):
+    """Earliest sample time after which |err| <= band to the end (None if the last
+    sample is outside): orchestrator/src/metrics.rs's settle_time."""
+    outside = np.nonzero(np.abs(err) > band)[0]
+    if len(outside) == 0:
+        return float(t[0])
+    if outside[-1] == len(t) - 1:
+        return None
+    return float(t[outside[-1] + 1])
+
+
+def jump_times(t, r, threshold=JUMP_THRESHOLD):
+    """Times t_i (i >= 1) where |r_i - r_i-1| > threshold."""
+    idx = np.nonzero(np.abs(np.diff(r)) > threshold)[0] + 1
+    return t[idx]
+
+
+def outside_windows(t, jumps, window=JUMP_WINDOW):
+    """Mask of samples outside [t_j, t_j + window] of every jump (closed, as
+    metrics.rs's nrmse_outside_jumps)."""
+    keep = np.ones(len(t), dtype=bool)
+    for tj in jumps:
+        keep &= ~((t >= tj) & (t <= tj + window))
+    return keep
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(x**2))) if len(x) else None
+
+
+def _nrmse(r, s):
+    if len(r) == 0:
+        return None
+    den = float(np.sum(r**2))
+    return float(np.sqrt(np.sum((r - s) ** 2) / den)) if den > 0 else None
+
+
+def _percentile_rel(r, s, p, frac):
+    if len(r) == 0:
+        return None
+    big = (np.abs(r) >= frac * np.max(np.abs(r))) & (r != 0)
+    if not big.any():
+        return None
+    return float(np.percentile(np.abs((r[big] - s[big]) / r[big]), p))
+
+
+def evaluate_metrics(rec, metric_specs):
+    """The run's [[run.metric]] tables evaluated on a record, with metrics.rs's
+    definitions (settling times first, `after` a time or a settle_time metric)."""
+    t = rec["time"]
+    out = {}
+    specs = [m for m in metric_specs if m["kind"] == "settle_time"] + \
+            [m for m in metric_specs if m["kind"] != "settle_time"]
+    for m in specs:
+        s = rec[m["signal"]]
+        r = rec[m["reference"]] if "reference" in m else None
+        after = m.get("after")
+        if after is None:
+            t_from = -math.inf
+        elif isinstance(after, str):
+            t_from = out[after]
+            if t_from is None:
+                out[m["name"]] = None
+                continue
+        else:
+            t_from = float(after)
+        w = t >= t_from
+        kind = m["kind"]
+        if kind == "rms_error":
+            v = _rms((s - r)[w])
+        elif kind == "max_abs_error":
+            v = float(np.max(np.abs(s - r)[w])) if w.any() else None
+        elif kind == "settle_time":
+            v = settle_time(t[w], (s - r)[w], float(m["band"]))
+        elif kind == "nrmse":
+            v = _nrmse(r[w], s[w])
+        elif kind == "rel_err_percentile":
+            v = _percentile_rel(r[w], s[w], float(m["percentile"]), float(m.get("min_fraction", 0.1)))
+        elif kind == "jump_count":
+            jt = jump_times(t, r, float(m.get("jump_threshold", 1.0)))
+            v = float(np.sum(jt >= t_from))
+        elif kind == "nrmse_outside_jumps":
+            jt = jump_times(t, r, float(m.get("jump_threshold", 1.0)))
+            keep = w & outside_windows(t, jt, float(m.get("jump_window", 0.3)))
+            v = _nrmse(r[keep], s[keep])
+        elif kind == "rms":
+            v = _rms(s[w])
+        elif kind == "max_abs":
+            v = float(np.max(np.abs(s[w]))) if w.any() else None
+        elif kind == "final":
+            v = float(s[w][-1]) if w.any() else None
+        else:
+            raise ValueError(f"metric {m['name']!r}: kind {kind!r} unknown to the harness")
+        out[m["name"]] = v if v is None or math.isfinite(v) else None
+    return out
+
+
+def harness_figures(rec, band):
+    """The figures issue 6's targets name, with its definitions, on one record."""
+    t, th, thd = rec["time"], rec["arm.theta"], rec["controller.theta_d"]
+    tau, hat = rec["arm.tau_human"], rec["controller.tau_human_hat"]
+    ts = settle_time(t, th - thd, band)
+    f = {"settle_time_s": ts}
+    if ts is None:
+        return f
+    w = t >= ts
+    jumps = jump_times(t, tau)
+    keep = w & outside_windows(t, jumps)
+    f.update(
+        tracking_rms_rad=_rms((th - thd)[w]),
+        tracking_max_abs_rad=float(np.max(np.abs(th - thd)[w])),
+        torque_jumps=int(np.sum(jumps >= ts)),
+        torque_estimate_nrmse=_nrmse(tau[w], hat[w]),
+        torque_estimate_nrmse_outside_jumps=_nrmse(tau[keep], hat[keep]),
+        torque_estimate_rel_err_p50=_percentile_rel(tau[w], hat[w], 50, MIN_FRACTION),
+        torque_estimate_rel_err_p95=_percentile_rel(tau[w], hat[w], 95, MIN_FRACTION),
+        theta_min=float(th.min()),
+        theta_max=float(th.max()),
+        tau_human_min=float(tau.min()),
+        tau_human_max=float(tau.max()),
+    )
+    return f
+
+
+def agreement(orch, osim):
+    """Orchestrator-vs-OpenSim differences: theta over the whole run; tau_human
+    outside the windows after the jumps of the true human torque found in either
+    run; tau_human_hat and tau_robot the same way, for information."""
+    t = orch["time"]
+    if len(t) != len(osim["time"]) or np.max(np.abs(t - osim["time"])) > 1e-9:
+        raise ValueError("the two records are not on the same time grid")
+    j_orch = jump_times(t, orch["arm.tau_human"])
+    j_osim = jump_times(t, osim["arm.tau_human"])
+    jumps = np.union1d(j_orch, j_osim)
+    keep = outside_windows(t, jumps)
+    d = {c: orch[c] - osim[c] for c in COLUMNS}
+    return {
+        "jumps_orchestrator": len(j_orch),
+        "jumps_opensim": len(j_osim),
+        "jump_times": jumps,
+        "left_out_samples": int(np.sum(~keep)),
+        "samples": len(t),
+        "rms_theta": _rms(d["arm.theta"]),
+        "max_theta": float(np.max(np.abs(d["arm.theta"]))),
+        "rms_theta_dot": _rms(d["arm.theta_dot"]),
+        "rms_tau_human_outside": _rms(d["arm.tau_human"][keep]),
+        "max_tau_human_outside": float(np.max(np.abs(d["arm.tau_human"][keep]))),
+        "rms_tau_human_all": _rms(d["arm.tau_human"]),
+        "rms_tau_hat_outside": _rms(d["controller.tau_human_hat"][keep]),
+        "rms_tau_robot_outside": _rms(d["controller.tau_robot"][keep]),
+    }
+
+
+# ------------------------------------------------------------------------- table
+
+
+def _fmt(v):
+    if v is None:
+        return "never"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if v == 0 or 1e-3 <= abs(v) < 1e4:
+        return f"{v:.5g}"
+    return f"{v:.4e}"
+
+
+FIGURE_ROWS = [
+    ("settle_time_s", "settling time (s)"),
+    ("tracking_rms_rad", "tracking RMS after settling (rad)"),
+    ("tracking_max_abs_rad", "tracking max |e| after settling (rad)"),
+    ("theta_min", "theta min (rad)"),
+    ("theta_max", "theta max (rad)"),
+    ("tau_human_min", "tau_human min (N.m)"),
+    ("tau_human_max", "tau_human max (N.m)"),
+    ("torque_jumps", "tau_h jumps > 1 N.m/step after settling"),
+    ("torque_estimate_nrmse", "torque estimate NRMSE"),
+    ("torque_estimate_nrmse_outside_jumps", "NRMSE outside jumps (0.3 s)"),
+    ("torque_estimate_rel_err_p50", "median rel. error (|tau_h|>=10% max)"),
+    ("torque_estimate_rel_err_p95", "p95 rel. error (|tau_h|>=10% max)"),
+]
+
+
+def table(title, controller_parameters, fig_orch, fig_osim, summary_metrics, osim_metrics, agree, wall):
+    w = 40
+    lines = [f"\n=== {title}",
+             "controller: " + ", ".join(f"{k} = {controller_parameters[k]:.6g}" for k in ("m", "l", "g")
+                                         if k in controller_parameters)]
+    lines.append(f"{'figure':<{w}} {'fmu-arm (orchestrator)':>24} {'OpenSim 4.6 (harness)':>24}")
+    for key, label in FIGURE_ROWS:
+        if key in fig_orch or key in fig_osim:
+            lines.append(f"{label:<{w}} {_fmt(fig_orch.get(key)):>24} {_fmt(fig_osim.get(key)):>24}")
+    lines.append(f"-- the run's summary metrics (orchestrator: its summary.json; OpenSim: same definitions)")
+    for k in summary_metrics:
+        lines.append(f"{k:<{w}} {_fmt(summary_metrics[k]):>24} {_fmt(osim_metrics.get(k)):>24}")
+    lines.append("-- orchestrator minus OpenSim")
+    lines.append(f"{'RMS d(theta) (rad)':<{w}} {_fmt(agree['rms_theta']):>24}   (max {_fmt(agree['max_theta'])})")
+    lines.append(f"{'RMS d(theta_dot) (rad/s)':<{w}} {_fmt(agree['rms_theta_dot']):>24}")
+    lines.append(f"{'RMS d(tau_human) outside jumps (N.m)':<{w}} {_fmt(agree['rms_tau_human_outside']):>24}   "
+                 f"(max {_fmt(agree['max_tau_human_outside'])}; all samples {_fmt(agree['rms_tau_human_all'])})")
+    lines.append(f"{'RMS d(tau_human_hat) outside jumps':<{w}} {_fmt(agree['rms_tau_hat_outside']):>24}")
+    lines.append(f"{'RMS d(tau_robot) outside jumps (N.m)':<{w}} {_fmt(agree['rms_tau_robot_outside']):>24}")
+    jt = ", ".join(f"{x:.3f}" for x in agree["jump_times"])
+    lines.append(f"jumps of tau_h > 1 N.m/step: {agree['jumps_orchestrator']} (orchestrator), "
+                 f"{agree['jumps_opensim']} (OpenSim); windows at t = [{jt}] s leave out "
+                 f"{agree['left_out_samples']} of {agree['samples']} samples")
+    lines.append(f"wall time: orchestrator, whole scenario {wall['orchestrator']:.2f} s, OpenSim co-simulation {wall['opensim']:.1f} s")
+    return "\n".join(lines)

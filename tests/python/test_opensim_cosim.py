@@ -1,0 +1,169 @@
+"""Issue 6, item 4: the paper's co-simulation against the real OpenSim 4.6, compared with
+the orchestrator's run of the same scenario on fmu-arm.
+
+For each scenario (paper.toml, anatomical.toml) and each of its runs "assisted" (the
+paper's m, l) and "assisted_identified" (the m, l the orchestrator identified, read from
+its summary.json so both sides use the same numbers), the controller FMU is coupled
+through fmpy to OpenSim's arm26 (shoulder welded, CoordinateActuator of optimal force 1
+on r_elbow_flex, the scenario's six excitations) at the scenario's step, as the authors
+coupled Simulink to OpenSim (see opensim_cosim.py), and `orchestrator run` runs the
+scenario on fmu-arm. Printed side by side (pytest -rsP shows it): trajectories' ranges,
+human torque, estimate, the summary figures, and the differences. Targets (issue 6):
+
+* tracking RMS after settling below 0.01 rad, on fmu-arm and on OpenSim;
+* orchestrator vs OpenSim: RMS difference in theta below 0.005 rad, and in tau_human
+  below 0.05 N.m outside the windows of 0.3 s after each jump (> 1 N.m within one
+  step) of the true human torque in either run;
+* with the identified parameters, on both: paper scenario, NRMSE outside jumps below
+  1 % and median relative error below 0.5 %; anatomical scenario, NRMSE below 1 %.
+  With the paper's parameters the estimate's figures are reported as they are.
+
+Each orchestrator run and each OpenSim run happens once (module fixture); the OpenSim
+runs go to min(2, cores) worker processes. Their CSVs stay in pytest's tmp dir (the
+path is printed).
+"""
+
+import math
+import multiprocessing
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import pytest
+
+# A hard import: the pinned venv has opensim 4.6; a missing reference must fail CI.
+import opensim  # noqa: F401
+
+import opensim_cosim as oc
+from test_orchestrator_fmpy_master import target_dir
+
+# scenarios/anatomical.toml and the identified runs land with issue 6's scenarios.
+SCENARIOS = ["paper"]
+RUNS = ["assisted"]
+CASES = [(s, r) for s in SCENARIOS for r in RUNS]
+IDENTIFIED = [c for c in CASES if c[1] == "assisted_identified"]
+
+TRACKING_RMS = 0.01  # rad
+AGREE_THETA = 0.005  # rad
+AGREE_TAU_HUMAN = 0.05  # N.m, outside the jump windows
+ESTIMATE_TARGETS = {
+    "paper": {"torque_estimate_nrmse_outside_jumps": 0.01, "torque_estimate_rel_err_p50": 0.005},
+    "anatomical": {"torque_estimate_nrmse": 0.01},
+}
+
+
+def _id(case):
+    return f"{case[0]}-{case[1]}"
+
+
+@pytest.fixture(scope="module")
+def cosim(arm_fmu, controller_fmu, tmp_path_factory):
+    """{case: dict of the two records, figures, agreement, or the error}: every
+    orchestrator run and OpenSim co-simulation once."""
+    out = {}
+    summaries = {}
+    for s in SCENARIOS:
+        path = oc.ROOT / "scenarios" / f"{s}.toml"
+        d = tmp_path_factory.mktemp(f"orchestrator_{s}")
+        t0 = time.perf_counter()
+        try:
+            if not path.is_file():
+                raise FileNotFoundError(f"{path} does not exist")
+            summaries[s] = (oc.run_orchestrator(path, d, target_dir()), d, time.perf_counter() - t0)
+        except Exception as e:  # reported by every test of the scenario
+            summaries[s] = e
+    csv_dir = tmp_path_factory.mktemp("opensim_cosim")
+    print(f"\nOpenSim co-simulation records in {csv_dir}")
+    jobs = {}
+    workers = max(1, min(2, os.cpu_count() or 1))
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        for case in CASES:
+            s, r = case
+            if isinstance(summaries[s], Exception):
+                out[case] = summaries[s]
+                continue
+            summary = summaries[s][0]
+            jobs[case] = pool.submit(oc.simulate_case, oc.ROOT / "scenarios" / f"{s}.toml", r,
+                                     arm_fmu, controller_fmu, summary, csv_dir / f"{s}_{r}.opensim.csv")
+        for case, job in jobs.items():
+            s, r = case
+            summary, d, orch_wall = summaries[s]
+            try:
+                osim = job.result()
+                spec = oc.cosim_spec(oc.ROOT / "scenarios" / f"{s}.toml", r, arm_fmu, summary)
+                orch = oc.read_csv(d / f"{r}.csv")
+                out[case] = {
+                    "spec": spec,
+                    "summary": summary,
+                    "orch": orch,
+                    "osim": osim,
+                    "fig_orch": oc.harness_figures(orch, spec.settle_band),
+                    "fig_osim": oc.harness_figures(osim, spec.settle_band),
+                    "agree": oc.agreement(orch, osim),
+                    "wall": {"orchestrator": orch_wall, "opensim": osim["wall_time_s"]},
+                }
+            except Exception as e:
+                out[case] = e
+    return out
+
+
+def _case(cosim, case):
+    c = cosim[case]
+    if isinstance(c, Exception):
+        pytest.fail(f"{_id(case)}: {type(c).__name__}: {c}", pytrace=False)
+    return c
+
+
+@pytest.mark.parametrize("case", CASES, ids=_id)
+def test_side_by_side_table(cosim, case):
+    """Prints the table; the harness's metric evaluator must reproduce the
+    orchestrator's summary.json on the orchestrator's own CSV, so the OpenSim column
+    is computed exactly as the orchestrator computes its figures."""
+    c = _case(cosim, case)
+    spec = c["spec"]
+    run = oc.run_metrics(c["summary"], case[1])
+    summary_metrics = run["metrics"]
+    mine = oc.evaluate_metrics(c["orch"], spec.metrics)
+    osim_metrics = oc.evaluate_metrics(c["osim"], spec.metrics)
+    print(oc.table(f"{case[0]}.toml, run {case[1]!r}: OpenSim 4.6 arm26 vs fmu-arm, step {spec.step} s",
+                   spec.controller_parameters, c["fig_orch"], c["fig_osim"], summary_metrics,
+                   osim_metrics, c["agree"], c["wall"]))
+    assert set(mine) == set(summary_metrics), (sorted(mine), sorted(summary_metrics))
+    for k, v in summary_metrics.items():
+        if v is None:
+            assert mine[k] is None, (k, mine[k])
+        else:
+            assert mine[k] is not None and math.isclose(mine[k], v, rel_tol=1e-9, abs_tol=1e-12), (k, mine[k], v)
+
+
+@pytest.mark.parametrize("case", CASES, ids=_id)
+def test_tracking_rms_after_settling(cosim, case):
+    c = _case(cosim, case)
+    for side in ("orch", "osim"):
+        f = c[f"fig_{side}"]
+        name = "fmu-arm (orchestrator)" if side == "orch" else "OpenSim"
+        assert f["settle_time_s"] is not None, f"{name} never settles within the band {c['spec'].settle_band} rad"
+        assert f["tracking_rms_rad"] < TRACKING_RMS, f"{name}: tracking RMS {f['tracking_rms_rad']:.4g} rad"
+
+
+@pytest.mark.parametrize("case", CASES, ids=_id)
+def test_orchestrator_and_opensim_agree(cosim, case):
+    a = _case(cosim, case)["agree"]
+    assert a["rms_theta"] < AGREE_THETA, f"RMS d(theta) {a['rms_theta']:.4g} rad"
+    assert a["rms_tau_human_outside"] < AGREE_TAU_HUMAN, (
+        f"RMS d(tau_human) outside {a['jumps_orchestrator']}+{a['jumps_opensim']} jump windows "
+        f"{a['rms_tau_human_outside']:.4g} N.m")
+
+
+@pytest.mark.parametrize("case", IDENTIFIED, ids=_id)
+def test_torque_estimate_with_identified_parameters(cosim, case):
+    c = _case(cosim, case)
+    failures = []
+    for side in ("orch", "osim"):
+        f = c[f"fig_{side}"]
+        name = "fmu-arm (orchestrator)" if side == "orch" else "OpenSim"
+        for key, limit in ESTIMATE_TARGETS[case[0]].items():
+            v = f.get(key)
+            if v is None or not v < limit:
+                failures.append(f"{name}: {key} = {v} (target < {limit})")
+    assert not failures, "; ".join(failures)
