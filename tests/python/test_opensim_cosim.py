@@ -167,3 +167,19 @@ def test_torque_estimate_with_identified_parameters(cosim, case):
             if v is None or not v < limit:
                 failures.append(f"{name}: {key} = {v} (target < {limit})")
     assert not failures, "; ".join(failures)
+
+
+def test_harness_refuses_what_it_cannot_mirror(arm_fmu, tmp_path):
+    """A run coupled otherwise, or on the point-mass plant, is an error naming the
+    problem, never a silently different comparison."""
+    text = (oc.ROOT / "scenarios" / "paper.toml").read_text()
+    crossed = tmp_path / "crossed.toml"
+    crossed.write_text(text.replace('"arm.theta -> controller.theta"', '"arm.theta_dot -> controller.theta"', 1))
+    with pytest.raises(ValueError, match="connects"):
+        oc.cosim_spec(crossed, "assisted", arm_fmu)
+    point_mass = tmp_path / "point_mass.toml"
+    point_mass.write_text(text.replace("{ model = 1,", "{ model = 2,", 1))
+    with pytest.raises(ValueError, match="needs the arm26 plant"):
+        oc.cosim_spec(point_mass, "assisted", arm_fmu)
+    with pytest.raises(KeyError, match="no run named"):
+        oc.cosim_spec(oc.ROOT / "scenarios" / "paper.toml", "no_such_run", arm_fmu)
