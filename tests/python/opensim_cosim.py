@@ -95,7 +95,6 @@ class CosimSpec:
     excitation: list  # one Signal per muscle, in MUSCLES order
     controller_sources: dict  # controller input name -> Signal
     controller_parameters: dict  # name -> value
-    settle_band: float
     metrics: list = field(default_factory=list)  # the run's [[run.metric]] tables
 
     @property
@@ -107,9 +106,28 @@ class CosimSpec:
         return self.start + k * self.step
 
 
-def load_scenario(path):
+def _merge(base, over):
+    """orchestrator/src/scenario.rs's merge_tables: tables key by key, anything else
+    (arrays such as [[run]], numbers, strings) replaced."""
+    for k, v in over.items():
+        if isinstance(base.get(k), dict) and isinstance(v, dict):
+            _merge(base[k], v)
+        else:
+            base[k] = v
+    return base
+
+
+def load_scenario(path, _seen=()):
+    """A scenario file as a dict, merged onto the file it `extends` (recursively)."""
     path = Path(path)
-    return tomllib.loads(path.read_text())
+    table = tomllib.loads(path.read_text())
+    base = table.pop("extends", None)
+    if base is None:
+        return table
+    base_path = (path.parent / base).resolve()
+    if base_path in _seen:
+        raise ValueError(f"{path}: extends {base!r} makes a cycle")
+    return _merge(load_scenario(base_path, _seen + (base_path,)), table)
 
 
 def _run_table(sc, run_name, path):
@@ -211,9 +229,6 @@ def cosim_spec(scenario_path, run_name, arm_fmu, summary=None):
     if missing:
         raise ValueError(f"{path}: run {run_name!r}: no excitation source for {missing}")
 
-    settle = [m for m in run.get("metric", []) if m.get("kind") == "settle_time"]
-    if not settle:
-        raise ValueError(f"{path}: run {run_name!r} has no settle_time metric (its band defines settling)")
     return CosimSpec(
         scenario=path,
         run=run_name,
@@ -225,7 +240,6 @@ def cosim_spec(scenario_path, run_name, arm_fmu, summary=None):
         excitation=[excitation[m] for m in MUSCLES],
         controller_sources=ctrl_sources,
         controller_parameters=params["controller"],
-        settle_band=float(settle[0]["band"]),
         metrics=list(run.get("metric", [])),
     )
 
@@ -331,12 +345,11 @@ def read_csv(path):
 
 def run_orchestrator(scenario_path, out_dir, target):
     """`orchestrator run <scenario> --out <out_dir> --quiet`; returns summary.json."""
-    subprocess.run(
-        [str(orchestrator_binary()), "run", str(scenario_path), "--out", str(out_dir), "--quiet"],
-        check=True,
-        cwd=ROOT,
-        env={**os.environ, "CARGO_TARGET_DIR": str(target)},
-    )
+    cmd = [str(orchestrator_binary()), "run", str(scenario_path), "--out", str(out_dir), "--quiet"]
+    r = subprocess.run(cmd, cwd=ROOT, env={**os.environ, "CARGO_TARGET_DIR": str(target)},
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"`{' '.join(cmd)}` failed ({r.returncode}): {r.stderr.strip()[-1500:]}")
     return json.loads((Path(out_dir) / "summary.json").read_text())
 
 
@@ -396,9 +409,28 @@ def _percentile_rel(r, s, p, frac):
     return float(np.percentile(np.abs((r[big] - s[big]) / r[big]), p))
 
 
+def _start_of(after, done):
+    """metrics.rs's start_of: a time, a settle_time metric computed already (None if
+    it never settled), or the latest of a list of those."""
+    if isinstance(after, str):
+        if after not in done:
+            raise KeyError(f"after = {after!r} is not a settle_time metric of this run")
+        return done[after]
+    if isinstance(after, list):
+        t = -math.inf
+        for a in after:
+            x = _start_of(a, done)
+            if x is None:
+                return None
+            t = max(t, x)
+        return t
+    return float(after)
+
+
 def evaluate_metrics(rec, metric_specs):
     """The run's [[run.metric]] tables evaluated on a record, with metrics.rs's
-    definitions (settling times first, `after` a time or a settle_time metric)."""
+    definitions (settling times first; `after` a time, a settle_time metric or the
+    latest of a list)."""
     t = rec["time"]
     out = {}
     specs = [m for m in metric_specs if m["kind"] == "settle_time"] + \
@@ -406,34 +438,34 @@ def evaluate_metrics(rec, metric_specs):
     for m in specs:
         s = rec[m["signal"]]
         r = rec[m["reference"]] if "reference" in m else None
-        after = m.get("after")
-        if after is None:
-            t_from = -math.inf
-        elif isinstance(after, str):
-            t_from = out[after]
-            if t_from is None:
-                out[m["name"]] = None
-                continue
-        else:
-            t_from = float(after)
+        t_from = -math.inf if "after" not in m else _start_of(m["after"], out)
+        if t_from is None:
+            out[m["name"]] = None
+            continue
         w = t >= t_from
         kind = m["kind"]
+        thr = float(m.get("jump_threshold", 1.0))
+        window = float(m.get("jump_window", 0.3))
         if kind == "rms_error":
             v = _rms((s - r)[w])
         elif kind == "max_abs_error":
             v = float(np.max(np.abs(s - r)[w])) if w.any() else None
         elif kind == "settle_time":
-            v = settle_time(t[w], (s - r)[w], float(m["band"]))
+            if ("band" in m) == ("band_fraction" in m):
+                raise ValueError(f"metric {m['name']!r}: needs exactly one of band, band_fraction")
+            band = float(m["band"]) if "band" in m else float(m["band_fraction"]) * float(np.max(np.abs(r[w]), initial=0.0))
+            e = s - r
+            if m.get("outside_jumps", False):
+                e = np.where(outside_windows(t, jump_times(t, r, thr), window), e, 0.0)
+            v = settle_time(t[w], e[w], band) if w.any() else None
         elif kind == "nrmse":
             v = _nrmse(r[w], s[w])
         elif kind == "rel_err_percentile":
             v = _percentile_rel(r[w], s[w], float(m["percentile"]), float(m.get("min_fraction", 0.1)))
         elif kind == "jump_count":
-            jt = jump_times(t, r, float(m.get("jump_threshold", 1.0)))
-            v = float(np.sum(jt >= t_from))
+            v = float(np.sum(jump_times(t, r, thr) >= t_from))
         elif kind == "nrmse_outside_jumps":
-            jt = jump_times(t, r, float(m.get("jump_threshold", 1.0)))
-            keep = w & outside_windows(t, jt, float(m.get("jump_window", 0.3)))
+            keep = w & outside_windows(t, jump_times(t, r, thr), window)
             v = _nrmse(r[keep], s[keep])
         elif kind == "rms":
             v = _rms(s[w])
@@ -447,31 +479,37 @@ def evaluate_metrics(rec, metric_specs):
     return out
 
 
-def harness_figures(rec, band):
-    """The figures issue 6's targets name, with its definitions, on one record."""
-    t, th, thd = rec["time"], rec["arm.theta"], rec["controller.theta_d"]
-    tau, hat = rec["arm.tau_human"], rec["controller.tau_human_hat"]
-    ts = settle_time(t, th - thd, band)
-    f = {"settle_time_s": ts}
-    if ts is None:
-        return f
-    w = t >= ts
-    jumps = jump_times(t, tau)
-    keep = w & outside_windows(t, jumps)
-    f.update(
-        tracking_rms_rad=_rms((th - thd)[w]),
-        tracking_max_abs_rad=float(np.max(np.abs(th - thd)[w])),
-        torque_jumps=int(np.sum(jumps >= ts)),
-        torque_estimate_nrmse=_nrmse(tau[w], hat[w]),
-        torque_estimate_nrmse_outside_jumps=_nrmse(tau[keep], hat[keep]),
-        torque_estimate_rel_err_p50=_percentile_rel(tau[w], hat[w], 50, MIN_FRACTION),
-        torque_estimate_rel_err_p95=_percentile_rel(tau[w], hat[w], 95, MIN_FRACTION),
-        theta_min=float(th.min()),
-        theta_max=float(th.max()),
-        tau_human_min=float(tau.min()),
-        tau_human_max=float(tau.max()),
-    )
-    return f
+def find_metric(spec, kind, **fields):
+    """The one metric of the run of this kind whose fields have these values (e.g.
+    signal, reference, percentile); an error naming what is missing otherwise."""
+    found = [m for m in spec.metrics if m["kind"] == kind and all(m.get(k) == v for k, v in fields.items())]
+    if len(found) != 1:
+        raise LookupError(f"{spec.scenario.name}, run {spec.run!r}: {len(found)} metrics of kind {kind!r} with {fields} "
+                          f"(need one; the run has {[m['name'] for m in spec.metrics]})")
+    return found[0]
+
+
+def after_names(after):
+    """The settle_time metrics an `after` waits for."""
+    if isinstance(after, str):
+        return {after}
+    if isinstance(after, list):
+        return set().union(*(after_names(a) for a in after))
+    return set()
+
+
+def ranges(rec):
+    """What the trajectories and the human torque span, and the jumps of the true
+    human torque (> 1 N.m within one communication step) over the whole run."""
+    th, tau = rec["arm.theta"], rec["arm.tau_human"]
+    return {
+        "theta_min": float(th.min()),
+        "theta_max": float(th.max()),
+        "tau_human_min": float(tau.min()),
+        "tau_human_max": float(tau.max()),
+        "tau_human_rms": _rms(tau),
+        "torque_jumps_whole_run": len(jump_times(rec["time"], tau)),
+    }
 
 
 def agreement(orch, osim):
@@ -516,44 +554,38 @@ def _fmt(v):
     return f"{v:.4e}"
 
 
-FIGURE_ROWS = [
-    ("settle_time_s", "settling time (s)"),
-    ("tracking_rms_rad", "tracking RMS after settling (rad)"),
-    ("tracking_max_abs_rad", "tracking max |e| after settling (rad)"),
+RANGE_ROWS = [
     ("theta_min", "theta min (rad)"),
     ("theta_max", "theta max (rad)"),
     ("tau_human_min", "tau_human min (N.m)"),
     ("tau_human_max", "tau_human max (N.m)"),
-    ("torque_jumps", "tau_h jumps > 1 N.m/step after settling"),
-    ("torque_estimate_nrmse", "torque estimate NRMSE"),
-    ("torque_estimate_nrmse_outside_jumps", "NRMSE outside jumps (0.3 s)"),
-    ("torque_estimate_rel_err_p50", "median rel. error (|tau_h|>=10% max)"),
-    ("torque_estimate_rel_err_p95", "p95 rel. error (|tau_h|>=10% max)"),
+    ("tau_human_rms", "tau_human RMS (N.m)"),
+    ("torque_jumps_whole_run", "tau_h jumps > 1 N.m/step, whole run"),
 ]
 
 
-def table(title, controller_parameters, fig_orch, fig_osim, summary_metrics, osim_metrics, agree, wall):
-    w = 40
+def table(title, controller_parameters, range_orch, range_osim, summary_metrics, osim_metrics, agree, wall):
+    w = 48
     lines = [f"\n=== {title}",
              "controller: " + ", ".join(f"{k} = {controller_parameters[k]:.6g}" for k in ("m", "l", "g")
                                          if k in controller_parameters)]
-    lines.append(f"{'figure':<{w}} {'fmu-arm (orchestrator)':>24} {'OpenSim 4.6 (harness)':>24}")
-    for key, label in FIGURE_ROWS:
-        if key in fig_orch or key in fig_osim:
-            lines.append(f"{label:<{w}} {_fmt(fig_orch.get(key)):>24} {_fmt(fig_osim.get(key)):>24}")
-    lines.append(f"-- the run's summary metrics (orchestrator: its summary.json; OpenSim: same definitions)")
+    lines.append(f"{'':<{w}} {'fmu-arm (orchestrator)':>24} {'OpenSim 4.6 (harness)':>24}")
+    for key, label in RANGE_ROWS:
+        lines.append(f"{label:<{w}} {_fmt(range_orch[key]):>24} {_fmt(range_osim[key]):>24}")
+    lines.append("-- the run's metrics (orchestrator: its summary.json; OpenSim: the same definitions)")
     for k in summary_metrics:
         lines.append(f"{k:<{w}} {_fmt(summary_metrics[k]):>24} {_fmt(osim_metrics.get(k)):>24}")
     lines.append("-- orchestrator minus OpenSim")
     lines.append(f"{'RMS d(theta) (rad)':<{w}} {_fmt(agree['rms_theta']):>24}   (max {_fmt(agree['max_theta'])})")
     lines.append(f"{'RMS d(theta_dot) (rad/s)':<{w}} {_fmt(agree['rms_theta_dot']):>24}")
-    lines.append(f"{'RMS d(tau_human) outside jumps (N.m)':<{w}} {_fmt(agree['rms_tau_human_outside']):>24}   "
+    lines.append(f"{'RMS d(tau_human) outside jump windows (N.m)':<{w}} {_fmt(agree['rms_tau_human_outside']):>24}   "
                  f"(max {_fmt(agree['max_tau_human_outside'])}; all samples {_fmt(agree['rms_tau_human_all'])})")
-    lines.append(f"{'RMS d(tau_human_hat) outside jumps':<{w}} {_fmt(agree['rms_tau_hat_outside']):>24}")
-    lines.append(f"{'RMS d(tau_robot) outside jumps (N.m)':<{w}} {_fmt(agree['rms_tau_robot_outside']):>24}")
+    lines.append(f"{'RMS d(tau_human_hat) outside windows (N.m)':<{w}} {_fmt(agree['rms_tau_hat_outside']):>24}")
+    lines.append(f"{'RMS d(tau_robot) outside windows (N.m)':<{w}} {_fmt(agree['rms_tau_robot_outside']):>24}")
     jt = ", ".join(f"{x:.3f}" for x in agree["jump_times"])
     lines.append(f"jumps of tau_h > 1 N.m/step: {agree['jumps_orchestrator']} (orchestrator), "
-                 f"{agree['jumps_opensim']} (OpenSim); windows at t = [{jt}] s leave out "
+                 f"{agree['jumps_opensim']} (OpenSim); 0.3 s windows after t = [{jt}] s leave out "
                  f"{agree['left_out_samples']} of {agree['samples']} samples")
-    lines.append(f"wall time: orchestrator, whole scenario {wall['orchestrator']:.2f} s, OpenSim co-simulation {wall['opensim']:.1f} s")
+    lines.append(f"wall time: orchestrator, whole scenario {wall['orchestrator']:.2f} s; "
+                 f"OpenSim co-simulation of this run {wall['opensim']:.1f} s")
     return "\n".join(lines)

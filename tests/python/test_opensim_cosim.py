@@ -97,8 +97,10 @@ def cosim(arm_fmu, controller_fmu, tmp_path_factory):
                     "summary": summary,
                     "orch": orch,
                     "osim": osim,
-                    "fig_orch": oc.harness_figures(orch, spec.settle_band),
-                    "fig_osim": oc.harness_figures(osim, spec.settle_band),
+                    "range_orch": oc.ranges(orch),
+                    "range_osim": oc.ranges(osim),
+                    "metrics_orch": oc.evaluate_metrics(orch, spec.metrics),
+                    "metrics_osim": oc.evaluate_metrics(osim, spec.metrics),
                     "agree": oc.agreement(orch, osim),
                     "wall": {"orchestrator": orch_wall, "opensim": osim["wall_time_s"]},
                 }
@@ -121,13 +123,11 @@ def test_side_by_side_table(cosim, case):
     is computed exactly as the orchestrator computes its figures."""
     c = _case(cosim, case)
     spec = c["spec"]
-    run = oc.run_metrics(c["summary"], case[1])
-    summary_metrics = run["metrics"]
-    mine = oc.evaluate_metrics(c["orch"], spec.metrics)
-    osim_metrics = oc.evaluate_metrics(c["osim"], spec.metrics)
+    summary_metrics = oc.run_metrics(c["summary"], case[1])["metrics"]
     print(oc.table(f"{case[0]}.toml, run {case[1]!r}: OpenSim 4.6 arm26 vs fmu-arm, step {spec.step} s",
-                   spec.controller_parameters, c["fig_orch"], c["fig_osim"], summary_metrics,
-                   osim_metrics, c["agree"], c["wall"]))
+                   spec.controller_parameters, c["range_orch"], c["range_osim"], summary_metrics,
+                   c["metrics_osim"], c["agree"], c["wall"]))
+    mine = c["metrics_orch"]
     assert set(mine) == set(summary_metrics), (sorted(mine), sorted(summary_metrics))
     for k, v in summary_metrics.items():
         if v is None:
@@ -136,14 +136,26 @@ def test_side_by_side_table(cosim, case):
             assert mine[k] is not None and math.isclose(mine[k], v, rel_tol=1e-9, abs_tol=1e-12), (k, mine[k], v)
 
 
+def _settled_metric(spec, kind, **fields):
+    """The run's metric of this kind, checked to start after a settling time."""
+    m = oc.find_metric(spec, kind, **fields)
+    settles = {x["name"] for x in spec.metrics if x["kind"] == "settle_time"
+               and x["signal"] == "arm.theta" and x["reference"] == "controller.theta_d"}
+    assert oc.after_names(m.get("after")) & settles, f"{m['name']} does not start after the settling of theta"
+    return m
+
+
+def _both(c, name):
+    return {"fmu-arm (orchestrator)": c["metrics_orch"][name], "OpenSim": c["metrics_osim"][name]}
+
+
 @pytest.mark.parametrize("case", CASES, ids=_id)
 def test_tracking_rms_after_settling(cosim, case):
     c = _case(cosim, case)
-    for side in ("orch", "osim"):
-        f = c[f"fig_{side}"]
-        name = "fmu-arm (orchestrator)" if side == "orch" else "OpenSim"
-        assert f["settle_time_s"] is not None, f"{name} never settles within the band {c['spec'].settle_band} rad"
-        assert f["tracking_rms_rad"] < TRACKING_RMS, f"{name}: tracking RMS {f['tracking_rms_rad']:.4g} rad"
+    m = _settled_metric(c["spec"], "rms_error", signal="arm.theta", reference="controller.theta_d")
+    for side, v in _both(c, m["name"]).items():
+        assert v is not None, f"{side}: theta never settles ({m['name']} undefined)"
+        assert v < TRACKING_RMS, f"{side}: {m['name']} = {v:.4g} rad (target < {TRACKING_RMS})"
 
 
 @pytest.mark.parametrize("case", CASES, ids=_id)
@@ -151,21 +163,31 @@ def test_orchestrator_and_opensim_agree(cosim, case):
     a = _case(cosim, case)["agree"]
     assert a["rms_theta"] < AGREE_THETA, f"RMS d(theta) {a['rms_theta']:.4g} rad"
     assert a["rms_tau_human_outside"] < AGREE_TAU_HUMAN, (
-        f"RMS d(tau_human) outside {a['jumps_orchestrator']}+{a['jumps_opensim']} jump windows "
+        f"RMS d(tau_human) outside the windows of {a['jumps_orchestrator']}+{a['jumps_opensim']} jumps "
         f"{a['rms_tau_human_outside']:.4g} N.m")
+
+
+# The torque-estimate metrics the targets name, with issue 6's definitions (a metric
+# of the scenario defined otherwise is not the one the target speaks of).
+ESTIMATE = {"signal": "controller.tau_human_hat", "reference": "arm.tau_human"}
+ESTIMATE_METRICS = {
+    "torque_estimate_nrmse": ("nrmse", {}),
+    "torque_estimate_nrmse_outside_jumps": ("nrmse_outside_jumps", {"jump_threshold": oc.JUMP_THRESHOLD,
+                                                                    "jump_window": oc.JUMP_WINDOW}),
+    "torque_estimate_rel_err_p50": ("rel_err_percentile", {"percentile": 50, "min_fraction": oc.MIN_FRACTION}),
+}
 
 
 @pytest.mark.parametrize("case", IDENTIFIED, ids=_id)
 def test_torque_estimate_with_identified_parameters(cosim, case):
     c = _case(cosim, case)
     failures = []
-    for side in ("orch", "osim"):
-        f = c[f"fig_{side}"]
-        name = "fmu-arm (orchestrator)" if side == "orch" else "OpenSim"
-        for key, limit in ESTIMATE_TARGETS[case[0]].items():
-            v = f.get(key)
+    for key, limit in ESTIMATE_TARGETS[case[0]].items():
+        kind, fields = ESTIMATE_METRICS[key]
+        m = _settled_metric(c["spec"], kind, **ESTIMATE, **fields)
+        for side, v in _both(c, m["name"]).items():
             if v is None or not v < limit:
-                failures.append(f"{name}: {key} = {v} (target < {limit})")
+                failures.append(f"{side}: {m['name']} = {v} (target < {limit})")
     assert not failures, "; ".join(failures)
 
 
@@ -174,7 +196,9 @@ def test_harness_refuses_what_it_cannot_mirror(arm_fmu, tmp_path):
     problem, never a silently different comparison."""
     text = (oc.ROOT / "scenarios" / "paper.toml").read_text()
     crossed = tmp_path / "crossed.toml"
-    crossed.write_text(text.replace('"arm.theta -> controller.theta"', '"arm.theta_dot -> controller.theta"', 1))
+    at = text.index('name = "assisted"')
+    crossed.write_text(text[:at] + text[at:].replace('"arm.theta -> controller.theta"',
+                                                     '"arm.theta_dot -> controller.theta"', 1))
     with pytest.raises(ValueError, match="connects"):
         oc.cosim_spec(crossed, "assisted", arm_fmu)
     point_mass = tmp_path / "point_mass.toml"
