@@ -1,6 +1,8 @@
 """cvxpy + Clarabel on the same elbow LMIs that `lmi` solves (controller, Tanaka, decay
 30; observer, LMI (19), decay 15), in the same balanced coordinates, with the same
-margins and regulariser (see lmi/src/pdc.rs and lmi/src/scaling.rs).
+margins, regulariser and reduction of the vertex LMIs (see lmi/src/pdc.rs and
+lmi/src/scaling.rs). No re-verification of the gains is timed here (cvxpy returns the
+solver's answer as it is); the Rust figures include it.
 
 Prints one JSON line: medians (seconds) of the whole cvxpy call (modelling + solve) and of
 Clarabel's own solve time, per problem. Used by scripts/bench-lmi.sh.
@@ -54,11 +56,35 @@ def balance(a_list, b_list, alpha):
     return at, bt, alpha / w
 
 
+def matched_offsets(at, bt):
+    """K_i with A_i = A_0 + B K_i when all B_i are equal, else None (lmi::pdc's
+    input_matched_offsets): then one LMI, pair (0, 0), replaces all pairs exactly."""
+    b0 = bt[0]
+    if any(np.linalg.norm(b - b0) > 1e-12 * np.linalg.norm(b0) for b in bt):
+        return None
+    ks = []
+    for a in at:
+        d = a - at[0]
+        k = np.linalg.solve(b0.T @ b0, b0.T @ d)
+        if np.linalg.norm(d - b0 @ k) > 1e-12 * np.linalg.norm(d):
+            return None
+        ks.append(k)
+    return ks
+
+
 def pdc_problem(a_list, b_list, alpha, tanaka):
     at, bt, al = balance(a_list, b_list, alpha)
     n, m = at[0].shape[0], bt[0].shape[1]
     X = cp.Variable((n, n), symmetric=True)
-    Ms = [cp.Variable((m, n)) for _ in at]
+    ks = matched_offsets(at, bt)
+    if ks is None:
+        Ms = [cp.Variable((m, n)) for _ in at]
+        pairs = [(i, k) for i in range(len(at))
+                 for k in (range(i, len(at)) if tanaka else [i])]
+    else:
+        M0 = cp.Variable((m, n))
+        Ms = [M0 - k @ X for k in ks]
+        pairs = [(0, 0)]
     t = cp.Variable()
     I = np.eye(n)
 
@@ -67,11 +93,9 @@ def pdc_problem(a_list, b_list, alpha, tanaka):
         return y + y.T + 2 * al * X
 
     cons = [X >> I]
-    for i in range(len(at)):
-        cons.append(-he(i, i) - EPS * I >> 0)
-        if tanaka:
-            for k in range(i + 1, len(at)):
-                cons.append(-(he(i, k) + he(k, i)) - EPS * I >> 0)
+    for i, k in pairs:
+        y = he(i, i) if i == k else he(i, k) + he(k, i)
+        cons.append(-y - EPS * I >> 0)
     for Mk in Ms:
         cons.append(cp.norm(cp.vec(Mk, order="F"), 2) <= t)
     return cp.Problem(cp.Minimize(t + 1e-3 * cp.trace(X) / n), cons)
@@ -95,7 +119,7 @@ def observer():
 
 
 def bench(make, reps):
-    total, core = [], []
+    total, core, iters = [], [], 0
     for _ in range(reps):
         t0 = time.perf_counter()
         p = make()
@@ -104,14 +128,17 @@ def bench(make, reps):
         if p.status != cp.OPTIMAL:
             sys.exit(f"cvxpy status {p.status}")
         core.append(p.solver_stats.solve_time)
-    return statistics.median(total), statistics.median(core)
+        iters = p.solver_stats.num_iters
+    return statistics.median(total), statistics.median(core), iters
 
 
 if __name__ == "__main__":
     reps = int(sys.argv[1]) if len(sys.argv) > 1 else 30
-    c_total, c_core = bench(controller, reps)
-    o_total, o_core = bench(observer, reps)
+    c_total, c_core, c_it = bench(controller, reps)
+    o_total, o_core, o_it = bench(observer, reps)
     print(json.dumps({
         "controller_cvxpy": c_total, "controller_clarabel_core": c_core,
+        "controller_iterations": c_it,
         "observer_cvxpy": o_total, "observer_clarabel_core": o_core,
+        "observer_iterations": o_it,
     }))

@@ -1,21 +1,51 @@
 #!/usr/bin/env bash
 # Side-by-side benchmark of the elbow LMI syntheses: lmi (Rust, Clarabel, pure-Rust
 # BLAS/LAPACK) against cvxpy + Clarabel (Python) on the same problems, in one run.
-# Prints the medians and the ratio. Usage: scripts/bench-lmi.sh [REPS]
+# Prints the medians, Clarabel's iteration counts and the ratio.
+#
+# Usage: scripts/bench-lmi.sh [REPS]        wall-clock medians (run it several times on a
+#                                            quiet machine; the load average is printed)
+#        scripts/bench-lmi.sh --callgrind   instructions per design under callgrind
+#                                            (repeatable on a noisy machine)
+#
+# The Rust figures include the re-verification of every returned gain by the checker
+# (lmi::check::decay_with and the vertex eigenvalues); the cvxpy figures do not verify.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [[ "${1:-}" == "--callgrind" ]]; then
+    cargo build --release -q -p lmi --example bench
+    bin="${CARGO_TARGET_DIR:-target}/release/examples/bench"
+    count() { # instructions of `bench run $1 $2`
+        valgrind --tool=callgrind --callgrind-out-file=/dev/null "$bin" run "$1" "$2" 2>&1 \
+            | sed -n 's/.*Collected : *\([0-9]*\).*/\1/p'
+    }
+    printf '%-12s%22s\n' design "instructions per call"
+    for what in controller observer both; do
+        one="$(count "$what" 1)"
+        eleven="$(count "$what" 11)"
+        printf '%-12s%22s\n' "$what" "$(( (eleven - one) / 10 ))"
+    done
+    exit 0
+fi
 REPS="${1:-200}"
 PY="${EXO_COSIM_PYTHON:-$(scripts/python-env.sh)/bin/python}"
 rust_json="$(cargo run --release -q -p lmi --example bench -- "$REPS")"
 py_json="$("$PY" scripts/bench-lmi.py "$(( REPS < 50 ? REPS : 50 ))")"
-"$PY" - "$rust_json" "$py_json" <<'PYEOF'
+"$PY" - "$rust_json" "$py_json" "$(cut -d' ' -f1-3 /proc/loadavg)" <<'PYEOF'
 import json, sys
 r, p = json.loads(sys.argv[1]), json.loads(sys.argv[2])
 ms = lambda s: f"{s * 1e3:8.3f} ms"
-print(f"{'problem':<12}{'lmi (Rust)':>14}{'cvxpy total':>14}{'clarabel core':>15}{'ratio cvxpy/lmi':>17}")
+print(f"{'problem':<12}{'lmi (Rust)':>14}{'cvxpy total':>14}{'clarabel core':>15}"
+      f"{'ratio cvxpy/lmi':>17}{'iterations lmi/cvxpy':>22}")
 for k in ("controller", "observer"):
-    print(f"{k:<12}{ms(r[k]):>14}{ms(p[k + '_cvxpy']):>14}{ms(p[k + '_clarabel_core']):>15}{p[k + '_cvxpy'] / r[k]:>16.1f}x")
+    it = f"{r[k + '_iterations']} / {p[k + '_iterations']}"
+    print(f"{k:<12}{ms(r[k]):>14}{ms(p[k + '_cvxpy']):>14}{ms(p[k + '_clarabel_core']):>15}"
+          f"{p[k + '_cvxpy'] / r[k]:>16.1f}x{it:>22}")
 tot = p["controller_cvxpy"] + p["observer_cvxpy"]
-print(f"{'both':<12}{ms(r['both']):>14}{ms(tot):>14}{ms(p['controller_clarabel_core'] + p['observer_clarabel_core']):>15}{tot / r['both']:>16.1f}x")
-print(f"target: both designs under 1 ms -> {'met' if r['both'] < 1e-3 else 'NOT met'} ({r['both'] * 1e3:.3f} ms)")
+core = p["controller_clarabel_core"] + p["observer_clarabel_core"]
+print(f"{'both':<12}{ms(r['both']):>14}{ms(tot):>14}{ms(core):>15}{tot / r['both']:>16.1f}x")
+print("lmi times include the checker's re-verification of every returned gain; "
+      "cvxpy's do not verify")
+print(f"target: both designs under 1 ms -> {'met' if r['both'] < 1e-3 else 'NOT met'} "
+      f"({r['both'] * 1e3:.3f} ms; load average {sys.argv[3]})")
 PYEOF

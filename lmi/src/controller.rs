@@ -68,6 +68,9 @@ pub struct ControllerDesign {
     pub gain_norm_bound: Option<f64>,
     /// Eigenvalues of `A_i + B_i F_i` per vertex.
     pub vertex_eigenvalues: Vec<Vec<nalgebra::Complex<f64>>>,
+    /// Clarabel's interior-point iterations for the SDP these gains come from (the last
+    /// one of a bisection).
+    pub solver_iterations: u32,
 }
 
 impl ControllerProblem {
@@ -162,6 +165,7 @@ impl ControllerProblem {
             design_decay: decay,
             gain_norm_bound: sol.gain_norm_bound,
             vertex_eigenvalues,
+            solver_iterations: sol.iterations,
         })
     }
 

@@ -10,7 +10,11 @@
 //!
 //! This is the controller LMI of the dual system `(A_i^T, C^T)` with matched pairs
 //! (`X = P`, `M_i = -N_i^T`, `L_i = -F~_i^T`), so it is solved by the same code, in
-//! balanced coordinates ([`crate::scaling`]): the paper's gains reach `2e5`.
+//! balanced coordinates ([`crate::scaling`]): the paper's gains reach `2e5`. When the
+//! vertices differ only in columns the output measures (`A_i - A_0 = K_i C`, the paper's
+//! elbow: the premise multiplies the measured angle), `L_i = L_0 + K_i` makes every
+//! `A_i - L_i C` the same matrix and one LMI (19) is solved instead of one per vertex,
+//! without loss (see [`crate::pdc`]).
 //!
 //! The returned gains are re-verified: `P` is checked by eigenvalues against
 //! `A_i - L_i C` built from the returned `L_i` ([`crate::check::decay_with`]).
@@ -43,6 +47,8 @@ pub struct ObserverDesign {
     pub certified_decay: f64,
     /// Eigenvalues of `A_i - L_i C` per vertex.
     pub vertex_eigenvalues: Vec<Vec<nalgebra::Complex<f64>>>,
+    /// Clarabel's interior-point iterations for the SDP these gains come from.
+    pub solver_iterations: u32,
 }
 
 impl ObserverProblem {
@@ -127,6 +133,7 @@ impl ObserverProblem {
             lyapunov: p,
             certified_decay: certified,
             vertex_eigenvalues,
+            solver_iterations: sol.iterations,
         })
     }
 

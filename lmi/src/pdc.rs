@@ -17,6 +17,15 @@
 //! `Matched` is the observer's structure (gain `L_i` always acts with vertex `i`). Any
 //! solution certifies `V = x^T P x` decreasing at rate `2 alpha`: `||x(t)|| <= c e^{-alpha t}`.
 //!
+//! When all vertices share one input matrix `B` and differ only in its range,
+//! `A_i = A_0 + B K_i` (the paper's elbow controller, `B = [0, 1/(m l^2)]^T`, and its
+//! observer through duality, where `sin(th)/th` multiplies the measured angle), the gains
+//! are written `F_k = F_0 - K_k` (`M_k = M_0 - K_k X`): every pair then has the same
+//! closed loop and only the LMI of pair `(0, 0)` is imposed. That is exact: the full
+//! problem is feasible iff this one is (its pair `(0, 0)` is one of the full problem's
+//! LMIs). It is not used with a gain bound or the minimal-norm objective, which constrain
+//! each gain separately.
+//!
 //! Optional constraints:
 //! * disk pole region `|s - c| < r` (Chilali-Gahinet), per vertex pair, relaxed the same
 //!   way: `[[-r X, (A_i X + B_i M_k) - c X], [(.)^T, -r X]] < 0`;
@@ -72,6 +81,8 @@ pub(crate) struct CoreSolution {
     pub x: DMatrix<f64>,
     /// Upper bound on every `||F_k||` proven by the LMIs, when requested.
     pub gain_norm_bound: Option<f64>,
+    /// Clarabel's interior-point iterations.
+    pub iterations: u32,
 }
 
 /// Why [`synthesize`] gave no solution.
@@ -98,11 +109,49 @@ pub(crate) fn pairs(nv: usize, pairing: Pairing) -> Vec<(usize, usize)> {
     p
 }
 
+/// `K_i` with `A_i = A_0 + B K_i` for every vertex, if all vertices share one input
+/// matrix `B` (of full column rank) and differ only in its range; `None` otherwise.
+///
+/// Then the gains `F_k = F_0 - K_k` make every closed-loop pair the same matrix,
+/// `A_i + B F_k (+ A_k + B F_i) = (2) (A_0 + B F_0)`, so the LMIs of all pairs, matched
+/// or Tanaka, and of the disk region, coincide with the one of pair `(0, 0)`. Solving
+/// that one LMI is exact, not conservative: any solution of the full problem satisfies
+/// it, and any solution of it gives gains satisfying the full problem. This is the
+/// paper's observer: the premise `sin(th)/th` enters `A_o` only through the measured
+/// angle's column, so `L_i C` can cancel the difference between the vertices.
+fn input_matched_offsets(a: &[DMatrix<f64>], b: &[DMatrix<f64>]) -> Option<Vec<DMatrix<f64>>> {
+    let b0 = &b[0];
+    let scale = b0.norm().max(f64::MIN_POSITIVE);
+    if b.iter().any(|bi| (bi - b0).norm() > 1e-12 * scale) {
+        return None;
+    }
+    let gram = (b0.transpose() * b0).cholesky()?;
+    a.iter()
+        .map(|ai| {
+            let d = ai - &a[0];
+            let k = gram.solve(&(b0.transpose() * &d));
+            let residual = (&d - b0 * &k).norm();
+            (residual <= 1e-12 * d.norm()).then_some(k)
+        })
+        .collect()
+}
+
 pub(crate) fn synthesize(
     a: &[DMatrix<f64>],
     b: &[DMatrix<f64>],
     pairing: Pairing,
     spec: &Spec,
+) -> Result<CoreSolution, CoreFailure> {
+    synthesize_with(a, b, pairing, spec, true)
+}
+
+/// [`synthesize`], with the one-LMI reduction of input-matched vertices allowed or not.
+fn synthesize_with(
+    a: &[DMatrix<f64>],
+    b: &[DMatrix<f64>],
+    pairing: Pairing,
+    spec: &Spec,
+    allow_reduction: bool,
 ) -> Result<CoreSolution, CoreFailure> {
     let nv = a.len();
     let n = a[0].nrows();
@@ -114,11 +163,29 @@ pub(crate) fn synthesize(
     let alpha = spec.decay / w;
     let eye = |k: usize| LinMat::constant(&DMatrix::identity(k, k));
 
+    let bounded = spec.gain_bound.is_some() || spec.min_gain_norm;
+    // Vertices that differ only in the range of a common input matrix need one LMI, not
+    // one per pair (see `input_matched_offsets`); gain bounds are per gain, so then every
+    // gain keeps its own variable and every pair its LMI.
+    let offsets = if bounded || !allow_reduction {
+        None
+    } else {
+        input_matched_offsets(&at, &bt)
+    };
+
     let mut sdp = Sdp::new();
     let x = sdp.sym(n);
-    let mk: Vec<LinMat> = (0..nv).map(|_| sdp.full(m, n)).collect();
+    let mk: Vec<LinMat> = match &offsets {
+        // M_k = M_0 - K_k X, i.e. F_k = F_0 - K_k
+        Some(k) => {
+            let m0 = sdp.full(m, n);
+            k.iter()
+                .map(|kk| m0.add_scaled(&x.premul(kk), -1.0))
+                .collect()
+        }
+        None => (0..nv).map(|_| sdp.full(m, n)).collect(),
+    };
     let ax_bm = |i: usize, k: usize| x.premul(&at[i]).add(&mk[k].premul(&bt[i]));
-    let bounded = spec.gain_bound.is_some() || spec.min_gain_norm;
     let dmax = scaling.d.max();
 
     // normalisation: X~ >= I, or (for gain bounds) X >= I / dmax^2 in physical units
@@ -129,7 +196,12 @@ pub(crate) fn synthesize(
         sdp.psd(x.add_scaled(&eye(n), -1.0));
     }
 
-    for &(i, k) in &pairs(nv, pairing) {
+    let lmi_pairs = if offsets.is_some() {
+        vec![(0, 0)]
+    } else {
+        pairs(nv, pairing)
+    };
+    for &(i, k) in &lmi_pairs {
         // -(Y_ik [+ Y_ki]) - eps I >= 0
         let mut y = ax_bm(i, k).he().add_scaled(&x, 2.0 * alpha);
         if i != k {
@@ -191,8 +263,10 @@ pub(crate) fn synthesize(
         }
     }
 
-    let sol = match sdp.solve() {
-        SdpOutcome::Solved { x: v, .. } => v,
+    let (sol, iterations) = match sdp.solve() {
+        SdpOutcome::Solved {
+            x: v, iterations, ..
+        } => (v, iterations),
         SdpOutcome::Infeasible => return Err(CoreFailure::Infeasible),
         SdpOutcome::Failed(s) => return Err(CoreFailure::Failed(s)),
     };
@@ -216,5 +290,73 @@ pub(crate) fn synthesize(
         gains,
         x: scaling.unscale_gram(&xt),
         gain_norm_bound,
+        iterations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(decay: f64) -> Spec {
+        Spec {
+            decay,
+            disk: None,
+            gain_bound: None,
+            min_gain_norm: false,
+        }
+    }
+
+    /// `x1' = -2 x1` is not reachable from the input, so no gains give a decay above 2;
+    /// the vertices differ in the input's row only (`A_1 = A_0 + B [3, 0.5]`).
+    fn stabilisable_pair() -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>) {
+        let a0 = DMatrix::from_row_slice(2, 2, &[-2.0, 0.0, 0.0, 1.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let a1 = &a0 + &b * DMatrix::from_row_slice(1, 2, &[3.0, 0.5]);
+        (vec![a0, a1], vec![b.clone(), b])
+    }
+
+    #[test]
+    fn offsets_are_found_only_in_the_range_of_a_common_input() {
+        let (a, b) = stabilisable_pair();
+        let k = input_matched_offsets(&a, &b).expect("input-matched vertices");
+        assert!((&k[1] - DMatrix::from_row_slice(1, 2, &[3.0, 0.5])).norm() < 1e-12);
+        assert!(k[0].norm() == 0.0);
+        // a difference outside the range of B (row 0) is not input-matched
+        let mut a2 = a.clone();
+        a2[1][(0, 1)] = 0.1;
+        assert!(input_matched_offsets(&a2, &b).is_none());
+        // nor are vertices with different input matrices
+        let mut b2 = b.clone();
+        b2[1][(1, 0)] = 2.0;
+        assert!(input_matched_offsets(&a, &b2).is_none());
+    }
+
+    #[test]
+    fn one_lmi_is_feasible_exactly_when_all_pairs_are() {
+        // the reduction is exact: reduced and full problems agree on both sides of the
+        // largest achievable decay (2), for both pairings, and the reduced gains make
+        // every vertex closed loop the same matrix
+        let (a, b) = stabilisable_pair();
+        for pairing in [Pairing::Tanaka, Pairing::Matched] {
+            for (decay, feasible) in [(1.8, true), (2.2, false)] {
+                for reduce in [true, false] {
+                    let r = synthesize_with(&a, &b, pairing, &spec(decay), reduce);
+                    assert!(
+                        if feasible {
+                            r.is_ok()
+                        } else {
+                            matches!(r, Err(CoreFailure::Infeasible))
+                        },
+                        "{pairing:?} decay {decay} reduce {reduce}: {r:?}"
+                    );
+                    if let (Ok(sol), true) = (&r, reduce) {
+                        let h0 = &a[0] + &b[0] * &sol.gains[0];
+                        let h1 = &a[1] + &b[1] * &sol.gains[1];
+                        assert!((&h0 - &h1).norm() < 1e-9 * h0.norm(), "{h0} vs {h1}");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -44,6 +44,8 @@ pub enum SdpOutcome {
         x: Vec<f64>,
         /// Clarabel said `AlmostSolved` rather than `Solved`.
         reduced_accuracy: bool,
+        /// Interior-point iterations Clarabel took.
+        iterations: u32,
     },
     /// Clarabel found a certificate that the LMIs have no solution.
     Infeasible,
@@ -195,6 +197,7 @@ impl Sdp {
             SolverStatus::Solved | SolverStatus::AlmostSolved => SdpOutcome::Solved {
                 x: solver.solution.x.clone(),
                 reduced_accuracy: solver.solution.status == SolverStatus::AlmostSolved,
+                iterations: solver.info.iterations,
             },
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
                 SdpOutcome::Infeasible
