@@ -12,6 +12,7 @@
 pub mod error;
 pub mod ffi;
 pub mod fmu;
+pub mod identify;
 pub mod info;
 pub mod log;
 pub mod master;

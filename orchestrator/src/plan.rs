@@ -6,6 +6,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 
 use crate::error::{Error, Result};
+use crate::identify::Identified;
 use crate::model_description::{closest, Causality, ModelDescription, VarType, Variability};
 use crate::scenario::{flatten_values, Algorithm, MetricSpec, RunSpec, Scenario};
 use crate::signal::{Signal, Value};
@@ -548,6 +549,102 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
         init_tolerance: exp.init_tolerance.unwrap_or(1e-12),
         metrics: run.metric.clone(),
     })
+}
+
+/// The run as it is executed: the scenario's shared `[[source]]`s added where the run
+/// neither drives nor connects their target, and the parameters of the
+/// identifications it uses (`use_identified`) set over its own `parameters`.
+/// `identified` holds the results so far; `None` (for `check`) puts a placeholder 1.0
+/// in place of each identified value, so names, types and causalities are still
+/// checked before anything runs.
+pub fn effective_run(
+    scenario: &Scenario,
+    run: &RunSpec,
+    identified: Option<&BTreeMap<String, Identified>>,
+) -> Result<RunSpec> {
+    let mut out = run.clone();
+    let instances = run_instances(scenario, run)?;
+    let instance_of = |target: &str| target.split('.').next().unwrap_or("").trim().to_owned();
+    let connected: Vec<String> = run
+        .connections
+        .iter()
+        .filter_map(|c| c.split_once("->").map(|(_, to)| to.trim().to_owned()))
+        .collect();
+    for shared in &scenario.source {
+        let Some(target) = shared.target.as_deref().map(str::trim) else {
+            return Err(Error::Invalid {
+                context: format!("{}: [[source]]", scenario.file.display()),
+                message: "a source needs target = \"instance.input\"".into(),
+            });
+        };
+        let own = run
+            .source
+            .iter()
+            .any(|s| s.target.as_deref().map(str::trim) == Some(target));
+        if instances.contains(&instance_of(target))
+            && !own
+            && !connected.iter().any(|c| c == target)
+        {
+            out.source.push(shared.clone());
+        }
+    }
+    for name in &run.use_identified {
+        let ctx = format!("run {:?}: use_identified", run.name);
+        let Some(spec) = scenario.identification.iter().find(|i| &i.name == name) else {
+            return Err(Error::Invalid {
+                context: ctx,
+                message: format!(
+                    "no [[identification]] named {name:?}{}",
+                    suggest(
+                        name,
+                        scenario.identification.iter().map(|i| i.name.as_str())
+                    )
+                ),
+            });
+        };
+        let fitted_before = scenario
+            .run
+            .iter()
+            .position(|r| r.name == spec.run)
+            .zip(scenario.run.iter().position(|r| r.name == run.name))
+            .is_some_and(|(a, b)| a < b);
+        if !fitted_before {
+            return Err(Error::Invalid {
+                context: ctx,
+                message: format!(
+                    "identification {name:?} is fitted on run {:?}, which must come before this run",
+                    spec.run
+                ),
+            });
+        }
+        for (target, quantity) in &spec.assign {
+            let value = match identified {
+                None => 1.0,
+                Some(done) => {
+                    let id = done.get(name).ok_or_else(|| Error::Invalid {
+                        context: ctx.clone(),
+                        message: format!("identification {name:?} has not been computed"),
+                    })?;
+                    id.quantity(quantity).ok_or_else(|| Error::Invalid {
+                        context: ctx.clone(),
+                        message: format!("unknown quantity {quantity:?}"),
+                    })?
+                }
+            };
+            out.parameters
+                .insert(target.clone(), toml::Value::Float(value));
+        }
+    }
+    Ok(out)
+}
+
+fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> String {
+    let c = closest(name, candidates);
+    if c.is_empty() {
+        String::new()
+    } else {
+        format!(" (did you mean {}?)", c.join(", "))
+    }
 }
 
 /// Exchange order from the connections and the FMUs' direct feedthrough: instance a

@@ -99,10 +99,30 @@ fn load_curves(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Res
     Ok(curves)
 }
 
+/// Times of the jump marks (see [`crate::scenario::JumpMarks`]).
+fn load_marks(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Result<Vec<f64>> {
+    let Some(m) = &spec.mark_jumps else {
+        return Ok(Vec::new());
+    };
+    let err = |message: String| Error::Plot {
+        name: spec.name.clone(),
+        message,
+    };
+    let csv = csv_of_run
+        .get(&m.run)
+        .ok_or_else(|| err(format!("mark_jumps: no run {:?}", m.run)))?;
+    let (time, data) = read_columns(csv, &[m.signal.as_str()]).map_err(|e| err(e.to_string()))?;
+    Ok(crate::metrics::jump_indices(&data[0], m.threshold)
+        .into_iter()
+        .map(|i| time[i])
+        .collect())
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     spec: &FigureSpec,
     curves: &[Curve],
+    marks: &[f64],
 ) -> std::result::Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -148,6 +168,19 @@ where
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(e)?;
+    // Jump marks first, so the curves are drawn over them.
+    let mark_style = ShapeStyle::from(&RGBColor(120, 120, 120).mix(0.7)).stroke_width(1);
+    for (j, &t) in marks.iter().filter(|t| (x0..=x1).contains(*t)).enumerate() {
+        let series = chart
+            .draw_series(LineSeries::new([(t, y0), (t, y1)], mark_style))
+            .map_err(e)?;
+        if j == 0 {
+            let label = spec.mark_jumps.as_ref().map_or("", |m| m.label.as_str());
+            series
+                .label(label.to_owned())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], mark_style));
+        }
+    }
     for (k, c) in curves.iter().enumerate() {
         let color = COLORS[k % COLORS.len()];
         let style = ShapeStyle::from(&color).stroke_width(2);
@@ -182,6 +215,7 @@ pub fn render(
 ) -> Result<Vec<PathBuf>> {
     register_font();
     let curves = load_curves(spec, csv_of_run)?;
+    let marks = load_marks(spec, csv_of_run)?;
     let err = |message: String| Error::Plot {
         name: spec.name.clone(),
         message,
@@ -192,12 +226,14 @@ pub fn render(
         SVGBackend::new(&svg, (900, 540)).into_drawing_area(),
         spec,
         &curves,
+        &marks,
     )
     .map_err(err)?;
     draw(
         BitMapBackend::new(&png, (900, 540)).into_drawing_area(),
         spec,
         &curves,
+        &marks,
     )
     .map_err(err)?;
     Ok(vec![svg, png])

@@ -10,9 +10,10 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
+use crate::identify::{identify_csv, Identified};
 use crate::log::LogSink;
 use crate::master::Simulation;
-use crate::plan::{plan_run, run_instances, RunPlan};
+use crate::plan::{effective_run, plan_run, run_instances, RunPlan};
 use crate::scenario::{RunSpec, Scenario};
 
 /// Options of a scenario run.
@@ -64,6 +65,8 @@ pub struct ScenarioReport {
     pub figures: Vec<PathBuf>,
     /// The summary.json.
     pub summary: PathBuf,
+    /// Identified parameters by identification name.
+    pub identified: BTreeMap<String, Identified>,
 }
 
 /// Opens the FMUs of a run (checking version, co-simulation and binary presence).
@@ -103,6 +106,7 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
                 message: "two runs have this name".into(),
             });
         }
+        let run = &effective_run(scenario, run, None)?;
         let fmus = open_fmus(scenario, run)?;
         let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
         let plan = plan_run(scenario, run, &mds)?;
@@ -134,23 +138,65 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
         }
         plans.push(plan);
     }
+    for id in &scenario.identification {
+        crate::identify::validate(id)?;
+        if scenario
+            .identification
+            .iter()
+            .filter(|i| i.name == id.name)
+            .count()
+            > 1
+        {
+            return Err(Error::Invalid {
+                context: format!("identification {:?}", id.name),
+                message: "two identifications have this name".into(),
+            });
+        }
+        let Some(p) = plans.iter().find(|p| p.name == id.run) else {
+            return Err(Error::UnknownInstance {
+                context: format!("identification {:?}: run", id.name),
+                name: id.run.clone(),
+                suggestions: crate::model_description::closest(
+                    &id.run,
+                    plans.iter().map(|p| p.name.as_str()),
+                ),
+            });
+        };
+        let torques = id.torque.names();
+        for col in [id.angle.as_str(), id.velocity.as_str()]
+            .into_iter()
+            .chain(torques)
+        {
+            if !p.columns.iter().any(|(n, _)| n == col) {
+                return Err(Error::Invalid {
+                    context: format!("identification {:?}", id.name),
+                    message: format!("run {:?} does not record {col:?}", id.run),
+                });
+            }
+        }
+    }
     for f in &scenario.figure {
-        for s in &f.series {
-            let Some(p) = plans.iter().find(|p| p.name == s.run) else {
+        let marks = f.mark_jumps.iter().map(|m| (&m.run, &m.signal, None));
+        let series = f
+            .series
+            .iter()
+            .map(|s| (&s.run, &s.signal, s.relative_error_to.as_ref()));
+        for (run, signal, rel) in series.chain(marks) {
+            let Some(p) = plans.iter().find(|p| &p.name == run) else {
                 return Err(Error::UnknownInstance {
                     context: format!("figure {:?}", f.name),
-                    name: s.run.clone(),
+                    name: run.clone(),
                     suggestions: crate::model_description::closest(
-                        &s.run,
+                        run,
                         plans.iter().map(|p| p.name.as_str()),
                     ),
                 });
             };
-            for sig in std::iter::once(&s.signal).chain(s.relative_error_to.iter()) {
+            for sig in std::iter::once(signal).chain(rel) {
                 if !p.columns.iter().any(|(n, _)| n == sig) {
                     return Err(Error::Invalid {
                         context: format!("figure {:?}", f.name),
-                        message: format!("run {:?} does not record {sig:?}", s.run),
+                        message: format!("run {run:?} does not record {sig:?}"),
                     });
                 }
             }
@@ -230,11 +276,30 @@ pub fn run_scenario(scenario: &Scenario, opts: &Options) -> Result<ScenarioRepor
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     let log = Arc::new(LogSink::new(Some(&opts.out.join("fmu.log")), opts.quiet)?);
     let mut runs = Vec::new();
+    let mut identified = BTreeMap::new();
     for run in &scenario.run {
         log.note(&format!("run {:?} ...", run.name));
-        let r = execute_run(scenario, run, opts, log.clone());
+        let effective = effective_run(scenario, run, Some(&identified))?;
+        let r = execute_run(scenario, &effective, opts, log.clone());
         log.flush();
-        runs.push(r?);
+        let r = r?;
+        // Identifications fitted on this run, for the runs after it.
+        for id in scenario.identification.iter().filter(|i| i.run == run.name) {
+            let result = identify_csv(id, &r.csv)?;
+            log.note(&format!(
+                "identification {:?} on run {:?}: inertia {:.6} kg·m², gravity torque {:.6} N·m, \
+                 mass {:.6} kg, length {:.6} m (residual {:.4} N·m RMS)",
+                id.name,
+                run.name,
+                result.inertia,
+                result.gravity_torque,
+                result.mass,
+                result.length,
+                result.residual_rms
+            ));
+            identified.insert(id.name.clone(), result);
+        }
+        runs.push(r);
     }
     let csv_of_run: BTreeMap<String, PathBuf> = runs
         .iter()
@@ -246,9 +311,16 @@ pub fn run_scenario(scenario: &Scenario, opts: &Options) -> Result<ScenarioRepor
     }
     let name = scenario.name.clone().unwrap_or_default();
     let summary = opts.out.join("summary.json");
-    write_summary(&summary, &name, &scenario.file, &runs, &figures)?;
+    write_summary(
+        &summary,
+        &name,
+        &scenario.file,
+        &runs,
+        &identified,
+        &figures,
+    )?;
     if !opts.quiet {
-        print!("{}", summary_table(&name, &runs));
+        print!("{}", summary_table(&name, &runs, &identified));
         println!("results in {}", opts.out.display());
     }
     Ok(ScenarioReport {
@@ -256,6 +328,7 @@ pub fn run_scenario(scenario: &Scenario, opts: &Options) -> Result<ScenarioRepor
         runs,
         figures,
         summary,
+        identified,
     })
 }
 
@@ -264,6 +337,7 @@ fn write_summary(
     name: &str,
     file: &Path,
     runs: &[RunReport],
+    identified: &BTreeMap<String, Identified>,
     figures: &[PathBuf],
 ) -> Result<()> {
     let mut top = serde_json::Map::new();
@@ -282,6 +356,12 @@ fn write_summary(
         "wall_time_s".into(),
         runs.iter().map(|r| r.wall_time_s).sum::<f64>().into(),
     );
+    if !identified.is_empty() {
+        top.insert(
+            "identified".into(),
+            serde_json::to_value(identified).expect("serializable"),
+        );
+    }
     top.insert(
         "runs".into(),
         serde_json::to_value(runs).expect("serializable"),
@@ -299,7 +379,11 @@ fn write_summary(
 }
 
 /// The terminal summary: one line per run, then every metric.
-pub fn summary_table(name: &str, runs: &[RunReport]) -> String {
+pub fn summary_table(
+    name: &str,
+    runs: &[RunReport],
+    identified: &BTreeMap<String, Identified>,
+) -> String {
     let mut s = format!("\nscenario {name}\n");
     s += &format!(
         "  {:<24} {:>9} {:>9} {:>12}  {}\n",
@@ -320,11 +404,20 @@ pub fn summary_table(name: &str, runs: &[RunReport]) -> String {
         .flat_map(|r| r.metrics.iter().map(move |(k, v)| (k, v, &r.name)))
         .collect();
     if !metrics.is_empty() {
-        s += &format!("\n  {:<34} {:>14}  {}\n", "metric", "value", "run");
+        s += &format!("\n  {:<50} {:>14}  {}\n", "metric", "value", "run");
         for (k, v, run) in metrics {
             let v = v.map_or("undefined".to_owned(), |v| format!("{v:.6}"));
-            s += &format!("  {k:<34} {v:>14}  {run}\n");
+            s += &format!("  {k:<50} {v:>14}  {run}\n");
         }
+    }
+    for (n, id) in identified {
+        s += &format!(
+            "\n  identification {n:?} on run {:?} ({} samples, condition {:.1}):\n    \
+             inertia {:.6} kg·m², gravity torque {:.6} N·m -> mass {:.6} kg, length {:.6} m (g = {})\n    \
+             residual {:.4} N·m RMS of a {:.4} N·m RMS torque (R² {:.6})\n",
+            id.run, id.samples, id.condition, id.inertia, id.gravity_torque, id.mass, id.length,
+            id.gravity, id.residual_rms, id.torque_rms, id.r_squared
+        );
     }
     s
 }

@@ -28,6 +28,11 @@
 //!
 //! Every table rejects unknown keys, so a misspelt key is an error with its line and
 //! column rather than a silently ignored setting.
+//!
+//! `extends = "base.toml"` (relative to this file) starts from another scenario:
+//! tables are merged key by key, this file's keys winning, and any other value
+//! (arrays such as `[[run]]`, numbers, strings) replaces the base's. So a variant of
+//! an experiment states only what differs, e.g. the controller's parameters.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -40,6 +45,8 @@ use crate::error::{Error, Result};
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// The scenario this one starts from (already merged in by [`Scenario::load`]).
+    pub extends: Option<String>,
     /// Short name (defaults to the file stem).
     pub name: Option<String>,
     /// What the scenario is about.
@@ -49,8 +56,16 @@ pub struct Scenario {
     pub experiment: ExperimentSpec,
     /// FMU instances by instance name.
     pub fmu: BTreeMap<String, FmuSpec>,
+    /// Sources shared by every run: each drives its target in every run that has the
+    /// target's instance, unless the run drives or connects that input itself.
+    #[serde(default)]
+    pub source: Vec<SignalFields>,
     /// The runs, executed in order.
     pub run: Vec<RunSpec>,
+    /// Parameter identifications, each fitted on the CSV of a run as soon as that run
+    /// is done; runs listing one in `use_identified` get its parameters.
+    #[serde(default)]
+    pub identification: Vec<crate::identify::IdentificationSpec>,
     /// Figures drawn from the runs' results.
     #[serde(default)]
     pub figure: Vec<FigureSpec>,
@@ -148,6 +163,10 @@ pub struct RunSpec {
     /// Parameter overrides, `"instance.variable" = value`.
     #[serde(default)]
     pub parameters: BTreeMap<String, toml::Value>,
+    /// Identifications (by name) whose `assign` sets parameters of this run; they
+    /// override `parameters`.
+    #[serde(default)]
+    pub use_identified: Vec<String>,
     /// Connections `"a.out -> b.in"`.
     #[serde(default)]
     pub connections: Vec<String>,
@@ -196,6 +215,14 @@ pub struct SignalFields {
     pub offset: Option<f64>,
     /// sine: order of the time derivative.
     pub derivative: Option<u32>,
+    /// multisine: amplitude of each term.
+    pub amplitudes: Option<Vec<f64>>,
+    /// multisine: angular frequency of each term (rad/s).
+    pub angular_frequencies: Option<Vec<f64>>,
+    /// multisine: phase of each term (rad).
+    pub phases: Option<Vec<f64>>,
+    /// multisine: phase of each term in multiples of pi.
+    pub phases_pi: Option<Vec<f64>>,
     /// table: CSV file.
     pub file: Option<String>,
     /// table: column name.
@@ -216,6 +243,10 @@ impl SignalFields {
             ("phase_pi", self.phase_pi.is_some()),
             ("offset", self.offset.is_some()),
             ("derivative", self.derivative.is_some()),
+            ("amplitudes", self.amplitudes.is_some()),
+            ("angular_frequencies", self.angular_frequencies.is_some()),
+            ("phases", self.phases.is_some()),
+            ("phases_pi", self.phases_pi.is_some()),
             ("file", self.file.is_some()),
             ("column", self.column.is_some()),
             ("interpolation", self.interpolation.is_some()),
@@ -235,10 +266,18 @@ impl SignalFields {
                 "offset",
                 "derivative",
             ],
+            "multisine" => &[
+                "amplitudes",
+                "angular_frequencies",
+                "phases",
+                "phases_pi",
+                "offset",
+                "derivative",
+            ],
             "table" => &["file", "column", "interpolation"],
             k => {
                 return Err(format!(
-                    "unknown kind {k:?} (expected constant, sine or table)"
+                    "unknown kind {k:?} (expected constant, sine, multisine or table)"
                 ))
             }
         };
@@ -276,6 +315,41 @@ impl SignalFields {
                     angular_frequency: omega,
                     phase: self.phase.unwrap_or(0.0)
                         + std::f64::consts::PI * self.phase_pi.unwrap_or(0.0),
+                    offset: self.offset.unwrap_or(0.0),
+                    derivative: self.derivative.unwrap_or(0),
+                }
+            }
+            "multisine" => {
+                need(self.amplitudes.is_some(), "amplitudes")?;
+                need(self.angular_frequencies.is_some(), "angular_frequencies")?;
+                let a = self.amplitudes.as_deref().expect("checked");
+                let w = self.angular_frequencies.as_deref().expect("checked");
+                let n = a.len();
+                let zeros = vec![0.0; n];
+                let p = self.phases.as_deref().unwrap_or(&zeros);
+                let ppi = self.phases_pi.as_deref().unwrap_or(&zeros);
+                if n == 0 || w.len() != n || p.len() != n || ppi.len() != n {
+                    return Err(format!(
+                        "kind = \"multisine\" needs amplitudes, angular_frequencies (and phases, \
+                         phases_pi if given) of the same non-zero length; got {n}, {}, {}, {}",
+                        w.len(),
+                        p.len(),
+                        ppi.len()
+                    ));
+                }
+                if let Some(x) = a
+                    .iter()
+                    .chain(w)
+                    .chain(p)
+                    .chain(ppi)
+                    .find(|x| !x.is_finite())
+                {
+                    return Err(format!("kind = \"multisine\": {x} is not finite"));
+                }
+                SignalKind::MultiSine {
+                    terms: (0..n)
+                        .map(|i| (a[i], w[i], p[i] + std::f64::consts::PI * ppi[i]))
+                        .collect(),
                     offset: self.offset.unwrap_or(0.0),
                     derivative: self.derivative.unwrap_or(0),
                 }
@@ -326,6 +400,17 @@ pub enum SignalKind {
         /// Order of the time derivative.
         derivative: u32,
     },
+    /// `offset + sum_i a_i sin(w_i t + p_i)`, or its `derivative`-th time derivative:
+    /// a multisine, the usual excitation for identification (its acceleration is not
+    /// a linear function of its position, unlike a single sine's).
+    MultiSine {
+        /// (amplitude, angular frequency in rad/s, phase in rad) of each term.
+        terms: Vec<(f64, f64, f64)>,
+        /// Offset (dropped in derivatives).
+        offset: f64,
+        /// Order of the time derivative.
+        derivative: u32,
+    },
     /// A column of a CSV file with a header row and time in the first column.
     Table {
         /// The CSV file, relative to the scenario file.
@@ -345,6 +430,8 @@ pub enum After {
     Time(f64),
     /// From the value of this (settle_time) metric of the same run on.
     Metric(String),
+    /// From the latest of these on.
+    Latest(Vec<After>),
 }
 
 /// A metric over recorded signals.
@@ -363,10 +450,20 @@ pub struct MetricSpec {
     pub after: Option<After>,
     /// settle_time: the band |signal - reference| <= band.
     pub band: Option<f64>,
+    /// settle_time: the band as a fraction of max |reference| (instead of `band`).
+    pub band_fraction: Option<f64>,
+    /// settle_time: leave out the windows after jumps of the reference (see
+    /// `jump_threshold`, `jump_window`).
+    pub outside_jumps: Option<bool>,
     /// rel_err_percentile: the percentile in [0, 100].
     pub percentile: Option<f64>,
     /// rel_err_percentile: only samples with |reference| >= min_fraction * max |reference|.
     pub min_fraction: Option<f64>,
+    /// nrmse_outside_jumps, jump_count: a jump is a change of the reference larger than
+    /// this between two consecutive samples (default 1.0, in the reference's unit).
+    pub jump_threshold: Option<f64>,
+    /// nrmse_outside_jumps: seconds left out after each jump (default 0.3).
+    pub jump_window: Option<f64>,
 }
 
 /// Kinds of metrics (see `metrics` for the exact definitions).
@@ -389,6 +486,11 @@ pub enum MetricKind {
     MaxAbs,
     /// Value at the last sample.
     Final,
+    /// `nrmse` leaving out `jump_window` seconds after each jump of the reference.
+    NrmseOutsideJumps,
+    /// Number of jumps of the reference (changes larger than `jump_threshold` between
+    /// consecutive samples) in the window.
+    JumpCount,
 }
 
 /// A figure.
@@ -407,6 +509,24 @@ pub struct FigureSpec {
     pub y_range: Option<[f64; 2]>,
     /// The curves.
     pub series: Vec<SeriesSpec>,
+    /// Vertical marks where a recorded signal jumps (for the torque figures: where the
+    /// muscle paths leave or meet their wrap cylinders).
+    pub mark_jumps: Option<JumpMarks>,
+}
+
+/// Where to draw jump marks: the samples at which `signal` of `run` changes by more
+/// than `threshold` from one sample to the next.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JumpMarks {
+    /// Run.
+    pub run: String,
+    /// Recorded column.
+    pub signal: String,
+    /// Smallest change between consecutive samples that counts as a jump.
+    pub threshold: f64,
+    /// Legend text.
+    pub label: String,
 }
 
 /// One curve of a figure.
@@ -429,16 +549,16 @@ pub struct SeriesSpec {
 }
 
 impl Scenario {
-    /// Reads and parses a scenario file. Malformed TOML or an unknown key is an error
-    /// giving line and column.
+    /// Reads and parses a scenario file, merging the file it `extends` (if any).
+    /// Malformed TOML or an unknown key is an error giving line and column.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         Self::parse(&text, path)
     }
 
-    /// Parses scenario text; `path` is used for messages and relative paths.
+    /// Parses scenario text; `path` is used for messages, relative paths and `extends`.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let mut s: Scenario = toml::from_str(text).map_err(|e| {
+        let spanned = |e: toml::de::Error, text: &str, path: &Path| {
             let message = match e.span() {
                 Some(span) => {
                     let (line, col) = line_col(text, span.start);
@@ -450,11 +570,25 @@ impl Scenario {
                 path: path.to_owned(),
                 message,
             }
-        })?;
-        s.base_dir = path
+        };
+        let base_dir = path
             .parent()
             .map(Path::to_owned)
             .unwrap_or_else(|| PathBuf::from("."));
+        let table: toml::Table = toml::from_str(text).map_err(|e| spanned(e, text, path))?;
+        let mut s: Scenario = match table.get("extends") {
+            None => toml::from_str(text).map_err(|e| spanned(e, text, path))?,
+            Some(base) => {
+                let merged = merged_with_bases(table.clone(), base, &base_dir, path, &mut vec![])?;
+                merged
+                    .try_into()
+                    .map_err(|e: toml::de::Error| Error::Scenario {
+                        path: path.to_owned(),
+                        message: format!("{} (after merging what it extends)", e.message()),
+                    })?
+            }
+        };
+        s.base_dir = base_dir;
         s.file = path.to_owned();
         if s.name.is_none() {
             s.name = path.file_stem().map(|n| n.to_string_lossy().into_owned());
@@ -475,6 +609,57 @@ impl Scenario {
         } else {
             self.base_dir.join(pb)
         })
+    }
+}
+
+/// `over` merged onto the scenario named by its `extends` (recursively); `seen`
+/// holds the chain, so a cycle is an error rather than a stack overflow.
+fn merged_with_bases(
+    mut over: toml::Table,
+    base: &toml::Value,
+    dir: &Path,
+    path: &Path,
+    seen: &mut Vec<PathBuf>,
+) -> Result<toml::Table> {
+    let bad = |message: String| Error::Scenario {
+        path: path.to_owned(),
+        message,
+    };
+    let toml::Value::String(base) = base else {
+        return Err(bad(format!("extends = {base} must be a file name")));
+    };
+    let base_path = dir.join(base);
+    let canonical = base_path
+        .canonicalize()
+        .map_err(|e| Error::io(&base_path, e))?;
+    if seen.contains(&canonical) || path.canonicalize().ok().as_ref() == Some(&canonical) {
+        return Err(bad(format!("extends {base:?} makes a cycle")));
+    }
+    seen.push(canonical);
+    let text = std::fs::read_to_string(&base_path).map_err(|e| Error::io(&base_path, e))?;
+    let mut base_table: toml::Table = toml::from_str(&text).map_err(|e| {
+        Scenario::parse(&text, &base_path)
+            .err()
+            .unwrap_or_else(|| bad(e.message().to_owned()))
+    })?;
+    if let Some(next) = base_table.remove("extends") {
+        let base_dir = base_path.parent().unwrap_or(dir).to_owned();
+        base_table = merged_with_bases(base_table, &next, &base_dir, &base_path, seen)?;
+    }
+    over.remove("extends");
+    merge_tables(&mut base_table, over);
+    Ok(base_table)
+}
+
+/// Merges `over` into `base`: tables key by key, anything else replaced.
+fn merge_tables(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
     }
 }
 
@@ -551,6 +736,44 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("paramters") && e.contains("line 3"), "{e}");
+    }
+
+    #[test]
+    fn extends_merges_tables_and_replaces_arrays() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("base.toml"),
+            "name = \"base\"\n[experiment]\nstop = 2.0\nstep = 0.1\n\
+             [fmu.a]\npath = \"a.fmu\"\nparameters = { x = 1.0, y = 2.0 }\n\
+             [[run]]\nname = \"r\"\n",
+        )
+        .unwrap();
+        let child = dir.path().join("child.toml");
+        std::fs::write(
+            &child,
+            "extends = \"base.toml\"\nname = \"child\"\n[experiment]\nstop = 4.0\n\
+             [fmu.a]\nparameters = { y = 3.0 }\n",
+        )
+        .unwrap();
+        let s = Scenario::load(&child).unwrap();
+        assert_eq!(s.name.as_deref(), Some("child"));
+        assert_eq!(
+            (s.experiment.stop, s.experiment.step),
+            (Some(4.0), Some(0.1))
+        );
+        let p = &s.fmu["a"].parameters;
+        assert_eq!(
+            (p["x"].as_float(), p["y"].as_float()),
+            (Some(1.0), Some(3.0))
+        );
+        assert_eq!(s.fmu["a"].path, "a.fmu");
+        assert_eq!(s.run.len(), 1);
+        // A cycle is refused, and a misspelt key of the child is still an error.
+        std::fs::write(dir.path().join("base.toml"), "extends = \"child.toml\"\n").unwrap();
+        let e = Scenario::load(&child).unwrap_err().to_string();
+        assert!(e.contains("cycle"), "{e}");
+        std::fs::write(&child, "extends = \"other.toml\"\n").unwrap();
+        assert!(Scenario::load(&child).is_err());
     }
 
     #[test]

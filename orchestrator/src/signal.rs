@@ -58,6 +58,15 @@ pub enum Signal {
         /// Derivative order.
         derivative: u32,
     },
+    /// Sum of sines, differentiated `derivative` times.
+    MultiSine {
+        /// (amplitude, angular frequency, phase) of each term.
+        terms: Vec<(f64, f64, f64)>,
+        /// Offset.
+        offset: f64,
+        /// Derivative order.
+        derivative: u32,
+    },
     /// Table lookup.
     Table {
         /// Sample times, strictly increasing.
@@ -94,6 +103,15 @@ impl Signal {
                 amplitude: *amplitude,
                 omega: *angular_frequency,
                 phase: *phase,
+                offset: *offset,
+                derivative: *derivative,
+            }),
+            SignalKind::MultiSine {
+                terms,
+                offset,
+                derivative,
+            } => Ok(Signal::MultiSine {
+                terms: terms.clone(),
                 offset: *offset,
                 derivative: *derivative,
             }),
@@ -142,6 +160,19 @@ impl Signal {
                 let arg = *omega * t + *phase + n as f64 * std::f64::consts::FRAC_PI_2;
                 let base = if n == 0 { *offset } else { 0.0 };
                 base + *amplitude * omega.powi(n as i32) * arg.sin()
+            }
+            Signal::MultiSine {
+                terms,
+                offset,
+                derivative,
+            } => {
+                let n = *derivative;
+                let shift = n as f64 * std::f64::consts::FRAC_PI_2;
+                let base = if n == 0 { *offset } else { 0.0 };
+                base + terms
+                    .iter()
+                    .map(|&(a, w, p)| a * w.powi(n as i32) * (w * t + p + shift).sin())
+                    .sum::<f64>()
             }
             Signal::Table {
                 times,
@@ -244,6 +275,23 @@ mod tests {
         assert!((s2.real_at(t) - fd2).abs() < 1e-8);
         // The paper's reference starts at its minimum: 1.5 - 1.57.
         assert!((s0.real_at(0.0) - (1.5 - 1.57)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn multisine_derivatives_match_finite_differences() {
+        let mk = |n| Signal::MultiSine {
+            terms: vec![(0.45, 2.0, -1.0), (0.3, 5.0, 0.5), (0.12, 9.0, 2.0)],
+            offset: 1.15,
+            derivative: n,
+        };
+        let (mut s0, mut s1, mut s2) = (mk(0), mk(1), mk(2));
+        let (t, d) = (0.7, 1e-5);
+        let fd1 = (s0.real_at(t + d) - s0.real_at(t - d)) / (2.0 * d);
+        let fd2 = (s1.real_at(t + d) - s1.real_at(t - d)) / (2.0 * d);
+        assert!((s1.real_at(t) - fd1).abs() < 1e-7);
+        assert!((s2.real_at(t) - fd2).abs() < 1e-6);
+        let at0 = 1.15 + 0.45 * (-1.0f64).sin() + 0.3 * 0.5f64.sin() + 0.12 * 2.0f64.sin();
+        assert!((s0.real_at(0.0) - at0).abs() < 1e-12);
     }
 
     #[test]

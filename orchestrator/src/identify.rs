@@ -1,0 +1,538 @@
+//! Parameter identification from a recorded movement: the nominal inertia and gravity
+//! torque of a single joint, fitted by least squares, then handed to the FMU
+//! parameters of later runs (the paper's "m, l need to be known or identified using
+//! movement data").
+//!
+//! The model is a rigid pendulum driven by a known torque,
+//!
+//! ```text
+//! I θ'' + G sin θ = τ            (I = m l², G = m g l)
+//! ```
+//!
+//! fitted on samples recorded at the communication points t_k of a run in which the
+//! unknown torques are small (for the arm: the muscles relaxed while the robot moves
+//! the forearm). The co-simulation holds τ_k over [t_k, t_k+1] (zero-order hold), so
+//! each step gives one equation, second-order accurate in h and free of any filtering:
+//!
+//! ```text
+//! I (θ'_k+1 − θ'_k) / h + G sin((θ_k + θ_k+1) / 2) = τ_k
+//! ```
+//!
+//! With the gravity `g` the target model assumes, the pendulum's mass and length
+//! follow: `l = g I / G`, `m = G² / (g² I)`; the two describe the same I and G.
+//!
+//! `torque` lists the known torques acting on the joint, summed. On a patient that is
+//! the robot's torque alone, with the muscles relaxed; but relaxed muscles are not
+//! torque-free (arm26's pull up to 2 N·m through passive fibre force, and resist
+//! motion), and their angle-dependent part cannot be told apart from gravity by any
+//! movement: both are functions of θ alone. Optional `nuisance` terms model them as a
+//! damper (`viscous`: + b θ') and a linear spring (`linear_spring`: + p0 + p1 θ),
+//! fitted alongside and reported; they remove most of the bias, not all of it. In a
+//! co-simulation against a musculoskeletal model the muscles' moment is known (the
+//! plant outputs it, as OpenSim's inverse dynamics would), and adding it to `torque`
+//! identifies the rigid body exactly.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::metrics::read_columns;
+
+/// Model fitted by an identification.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum IdentModel {
+    /// `I θ'' + G sin θ = τ` (see the module docs).
+    RigidPendulum,
+}
+
+/// `[[identification]]`: a fit on the CSV of one run.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdentificationSpec {
+    /// Name, used by `use_identified` of later runs and as the key in summary.json.
+    pub name: String,
+    /// The run whose recorded movement is fitted (it must come before the runs that
+    /// use the result).
+    pub run: String,
+    /// The model.
+    pub model: IdentModel,
+    /// Recorded column of the joint angle θ (rad).
+    pub angle: String,
+    /// Recorded column of the joint velocity θ' (rad/s).
+    pub velocity: String,
+    /// Recorded columns of the known torques acting on the joint (N·m), summed; a
+    /// single name or a list.
+    pub torque: Columns,
+    /// Unmodelled torques fitted alongside (see the module docs).
+    #[serde(default)]
+    pub nuisance: Vec<Nuisance>,
+    /// Only samples at or after this time (leave out the start transient).
+    pub after: Option<f64>,
+    /// Only samples before this time.
+    pub until: Option<f64>,
+    /// The gravity the target model assumes, to turn I and G into m and l (m/s²).
+    pub gravity: f64,
+    /// Parameters of later runs set from the result, `"instance.variable" = quantity`,
+    /// where quantity is one of `inertia`, `gravity_torque`, `mass`, `length`.
+    #[serde(default)]
+    pub assign: BTreeMap<String, String>,
+}
+
+/// One column name or several.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum Columns {
+    /// One column.
+    One(String),
+    /// Several, summed.
+    Many(Vec<String>),
+}
+
+impl Columns {
+    /// The names.
+    pub fn names(&self) -> Vec<&str> {
+        match self {
+            Columns::One(s) => vec![s.as_str()],
+            Columns::Many(v) => v.iter().map(String::as_str).collect(),
+        }
+    }
+}
+
+/// Unmodelled torque terms fitted alongside the rigid body.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Nuisance {
+    /// `+ b θ'` (N·m·s/rad).
+    Viscous,
+    /// `+ p0 + p1 θ` (N·m, N·m/rad).
+    LinearSpring,
+}
+
+/// The quantities an identification provides.
+pub const QUANTITIES: [&str; 4] = ["inertia", "gravity_torque", "mass", "length"];
+
+/// The result of an identification.
+#[derive(Clone, Debug, Serialize)]
+pub struct Identified {
+    /// The run it was fitted on.
+    pub run: String,
+    /// The model.
+    pub model: IdentModel,
+    /// I (kg·m²).
+    pub inertia: f64,
+    /// G = m g l (N·m).
+    pub gravity_torque: f64,
+    /// m = G² / (g² I) (kg).
+    pub mass: f64,
+    /// l = g I / G (m).
+    pub length: f64,
+    /// The gravity used for m and l (m/s²).
+    pub gravity: f64,
+    /// `viscous`: b (N·m·s/rad).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+    /// `linear_spring`: p0 (N·m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spring_offset: Option<f64>,
+    /// `linear_spring`: p1 (N·m/rad).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spring_stiffness: Option<f64>,
+    /// Equations in the fit.
+    pub samples: usize,
+    /// RMS of the torque residual τ − (I θ'' + G sin θ) (N·m): the unmodelled torque.
+    pub residual_rms: f64,
+    /// RMS of the driving torque over the same samples (N·m), to judge the residual.
+    pub torque_rms: f64,
+    /// 1 − SS_res / SS_tot of the torque.
+    pub r_squared: f64,
+    /// Condition number of the column-scaled regressor (large: the movement does not
+    /// separate inertia from gravity; accelerate more).
+    pub condition: f64,
+}
+
+impl Identified {
+    /// A quantity by name (see [`QUANTITIES`]).
+    pub fn quantity(&self, q: &str) -> Option<f64> {
+        match q {
+            "inertia" => Some(self.inertia),
+            "gravity_torque" => Some(self.gravity_torque),
+            "mass" => Some(self.mass),
+            "length" => Some(self.length),
+            _ => None,
+        }
+    }
+}
+
+/// Checks the fields of a spec that do not need the run (quantities, gravity, window).
+pub fn validate(spec: &IdentificationSpec) -> Result<()> {
+    let bad = |message: String| Error::Invalid {
+        context: format!("identification {:?}", spec.name),
+        message,
+    };
+    if !(spec.gravity.is_finite() && spec.gravity > 0.0) {
+        return Err(bad(format!(
+            "gravity = {} must be positive and finite",
+            spec.gravity
+        )));
+    }
+    if let (Some(a), Some(u)) = (spec.after, spec.until) {
+        if u <= a {
+            return Err(bad(format!("until = {u} is not after after = {a}")));
+        }
+    }
+    for (target, q) in &spec.assign {
+        if !QUANTITIES.contains(&q.as_str()) {
+            return Err(bad(format!(
+                "assign {target:?} = {q:?}: unknown quantity (one of {})",
+                QUANTITIES.join(", ")
+            )));
+        }
+        if !target.contains('.') {
+            return Err(bad(format!(
+                "assign {target:?}: the target must be \"instance.variable\""
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Fits the spec's model on a run's CSV.
+pub fn identify_csv(spec: &IdentificationSpec, csv: &Path) -> Result<Identified> {
+    validate(spec)?;
+    let mut names = vec![spec.angle.as_str(), spec.velocity.as_str()];
+    names.extend(spec.torque.names());
+    let (time, data) = read_columns(csv, &names)?;
+    let torque: Vec<f64> = (0..time.len())
+        .map(|i| data[2..].iter().map(|c| c[i]).sum())
+        .collect();
+    let mut id = fit_rigid_pendulum(
+        &time,
+        &data[0],
+        &data[1],
+        &torque,
+        &Window {
+            after: spec.after.unwrap_or(f64::NEG_INFINITY),
+            until: spec.until.unwrap_or(f64::INFINITY),
+        },
+        &spec.nuisance,
+        spec.gravity,
+    )
+    .map_err(|message| Error::Invalid {
+        context: format!("identification {:?} on {}", spec.name, csv.display()),
+        message,
+    })?;
+    id.run = spec.run.clone();
+    Ok(id)
+}
+
+/// The samples used: `after <= t_k` and `t_k+1 < until`.
+#[derive(Clone, Copy, Debug)]
+pub struct Window {
+    /// First time.
+    pub after: f64,
+    /// Times at or after this are left out.
+    pub until: f64,
+}
+
+impl Window {
+    /// Every sample.
+    pub const ALL: Window = Window {
+        after: f64::NEG_INFINITY,
+        until: f64::INFINITY,
+    };
+}
+
+/// Least-squares fit of `I θ'' + G sin θ (+ nuisance) = τ` on the samples of `window`
+/// (see the module docs for the discretization). Errors name the problem: too few
+/// samples, non-finite values, a movement that cannot separate the terms, or a
+/// non-physical result.
+pub fn fit_rigid_pendulum(
+    time: &[f64],
+    angle: &[f64],
+    velocity: &[f64],
+    torque: &[f64],
+    window: &Window,
+    nuisance: &[Nuisance],
+    gravity: f64,
+) -> std::result::Result<Identified, String> {
+    let n = time.len();
+    if angle.len() != n || velocity.len() != n || torque.len() != n {
+        return Err("columns of different lengths".into());
+    }
+    let viscous = nuisance.contains(&Nuisance::Viscous);
+    let spring = nuisance.contains(&Nuisance::LinearSpring);
+    let names: Vec<&str> = ["acceleration", "sin θ"]
+        .into_iter()
+        .chain(viscous.then_some("θ'"))
+        .chain(spring.then_some("1"))
+        .chain(spring.then_some("θ"))
+        .collect();
+    let k = names.len();
+    let mut x: Vec<f64> = Vec::new(); // row-major regressors
+    let mut y: Vec<f64> = Vec::new();
+    for i in 0..n.saturating_sub(1) {
+        if time[i] < window.after || time[i + 1] >= window.until {
+            continue;
+        }
+        let h = time[i + 1] - time[i];
+        let vals = [
+            angle[i],
+            angle[i + 1],
+            velocity[i],
+            velocity[i + 1],
+            torque[i],
+        ];
+        if let Some(v) = vals.iter().find(|v| !v.is_finite()) {
+            return Err(format!("non-finite value {v} at t = {}", time[i]));
+        }
+        if h <= 0.0 || !h.is_finite() {
+            return Err(format!("time does not increase at t = {}", time[i]));
+        }
+        let mid = 0.5 * (angle[i] + angle[i + 1]);
+        x.push((velocity[i + 1] - velocity[i]) / h);
+        x.push(mid.sin());
+        if viscous {
+            x.push(0.5 * (velocity[i] + velocity[i + 1]));
+        }
+        if spring {
+            x.push(1.0);
+            x.push(mid);
+        }
+        y.push(torque[i]);
+    }
+    let m = y.len();
+    if m < 10 * k {
+        return Err(format!(
+            "{m} samples in the window; at least {} are needed",
+            10 * k
+        ));
+    }
+    // Scale the columns to unit RMS so the conditioning reported is the movement's,
+    // not the units'.
+    let a = nalgebra::DMatrix::from_row_slice(m, k, &x);
+    let scale: Vec<f64> = (0..k)
+        .map(|j| (a.column(j).norm_squared() / m as f64).sqrt())
+        .collect();
+    if let Some(j) = scale.iter().position(|&c| c == 0.0) {
+        return Err(match j {
+            0 => "the joint does not accelerate in the window: inertia cannot be identified".into(),
+            1 => "sin θ is zero throughout the window: the gravity torque cannot be identified"
+                .into(),
+            _ => format!("regressor {:?} is zero throughout the window", names[j]),
+        });
+    }
+    let mut scaled = a.clone();
+    for (j, c) in scale.iter().enumerate() {
+        scaled.column_mut(j).scale_mut(1.0 / c);
+    }
+    let svd = scaled.svd(true, true);
+    let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
+    let condition = if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    };
+    if condition.is_nan() || condition >= 1e6 {
+        return Err(format!(
+            "the movement does not separate the terms {names:?} (condition number {condition:.3e}); \
+             move faster, over a wider range, or with more than one frequency"
+        ));
+    }
+    let yv = nalgebra::DVector::from_vec(y);
+    let p = svd.solve(&yv, 0.0)?;
+    let p: Vec<f64> = p.iter().zip(&scale).map(|(p, c)| p / c).collect();
+    let resid = &yv - &a * nalgebra::DVector::from_column_slice(&p);
+    let ss_res = resid.norm_squared();
+    let mean_y = yv.mean();
+    let ss_tot = yv.iter().map(|v| (v - mean_y).powi(2)).sum::<f64>();
+    let (inertia, gravity_torque) = (p[0], p[1]);
+    if !(inertia > 0.0 && gravity_torque > 0.0) {
+        return Err(format!(
+            "non-physical fit: inertia {inertia:.6e} kg·m², gravity torque {gravity_torque:.6e} N·m \
+             (both must be positive; is a torque acting on the joint missing from `torque`, \
+             or does the movement excite too little acceleration?)"
+        ));
+    }
+    let mut next = 2;
+    let mut take = |on: bool| {
+        on.then(|| {
+            next += 1;
+            p[next - 1]
+        })
+    };
+    let damping = take(viscous);
+    let spring_offset = take(spring);
+    let spring_stiffness = take(spring);
+    Ok(Identified {
+        run: String::new(),
+        model: IdentModel::RigidPendulum,
+        inertia,
+        gravity_torque,
+        mass: gravity_torque.powi(2) / (gravity.powi(2) * inertia),
+        length: gravity * inertia / gravity_torque,
+        gravity,
+        damping,
+        spring_offset,
+        spring_stiffness,
+        samples: m,
+        residual_rms: (ss_res / m as f64).sqrt(),
+        torque_rms: (yv.norm_squared() / m as f64).sqrt(),
+        r_squared: if ss_tot > 0.0 {
+            1.0 - ss_res / ss_tot
+        } else {
+            f64::NAN
+        },
+        condition,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pendulum simulated finely (RK4 at h/100) under a torque held over each step
+    /// of h: the discretization of the fit is exact to O(h²), so I and G come back to
+    /// a few parts in 1e6.
+    fn simulate(i: f64, g_t: f64, h: f64, n: usize, tau: impl Fn(f64) -> f64) -> [Vec<f64>; 4] {
+        let (mut th, mut om) = (0.4, 0.0);
+        let mut out: [Vec<f64>; 4] = Default::default();
+        for k in 0..n {
+            let t = k as f64 * h;
+            let u = tau(t);
+            out[0].push(t);
+            out[1].push(th);
+            out[2].push(om);
+            out[3].push(u);
+            let dt = h / 100.0;
+            let f = |th: f64| (u - g_t * f64::sin(th)) / i;
+            for _ in 0..100 {
+                let (k1t, k1o) = (om, f(th));
+                let (k2t, k2o) = (om + 0.5 * dt * k1o, f(th + 0.5 * dt * k1t));
+                let (k3t, k3o) = (om + 0.5 * dt * k2o, f(th + 0.5 * dt * k2t));
+                let (k4t, k4o) = (om + dt * k3o, f(th + dt * k3t));
+                th += dt / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
+                om += dt / 6.0 * (k1o + 2.0 * k2o + 2.0 * k3o + k4o);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn recovers_inertia_and_gravity_torque_of_a_pendulum() {
+        let (i, g_t) = (0.0706, 2.73);
+        // Peak drive 2.2 N·m < G: the pendulum swings, it does not go over the top.
+        let [t, th, om, tau] = simulate(i, g_t, 1e-3, 6000, |t| {
+            1.5 + 0.5 * (3.0 * t).sin() + 0.2 * (7.0 * t).sin()
+        });
+        assert!(th.iter().all(|q| (-0.5..1.6).contains(q)));
+        let id = fit_rigid_pendulum(
+            &t,
+            &th,
+            &om,
+            &tau,
+            &Window {
+                after: 0.5,
+                until: f64::INFINITY,
+            },
+            &[],
+            9.81,
+        )
+        .unwrap();
+        assert!((id.inertia / i - 1.0).abs() < 1e-4, "{id:?}");
+        assert!((id.gravity_torque / g_t - 1.0).abs() < 1e-4, "{id:?}");
+        // m and l reproduce I and G.
+        assert!((id.mass * id.length.powi(2) / id.inertia - 1.0).abs() < 1e-12);
+        assert!((id.mass * 9.81 * id.length / id.gravity_torque - 1.0).abs() < 1e-12);
+        assert!(id.r_squared > 0.999_999, "{id:?}");
+    }
+
+    #[test]
+    fn nuisance_terms_recover_a_hidden_spring_and_damper() {
+        // The known torque u drives I θ'' = u - G sin θ - (k0 + k1 θ) - b θ': the
+        // spring and damper stand for relaxed muscles. Two frequencies, so θ'' is not
+        // a linear function of θ and inertia is separable from the spring.
+        let (i, g_t, b, k0, k1) = (0.07, 2.7, 0.25, -1.5, 1.7);
+        let h = 1e-3;
+        let (mut th, mut om) = (1.0, 0.0);
+        let (mut t, mut q, mut w, mut u) = (vec![], vec![], vec![], vec![]);
+        for n in 0..8000 {
+            let tn = n as f64 * h;
+            let drive = 2.5 + 1.5 * (2.0 * tn).sin() + 0.6 * (7.0 * tn).sin();
+            t.push(tn);
+            q.push(th);
+            w.push(om);
+            u.push(drive);
+            let dt = h / 100.0;
+            for _ in 0..100 {
+                // Semi-implicit Euler at h/100 (the fit is only O(h²) consistent, so
+                // the tolerance below is loose enough for either integrator).
+                let acc = (drive - g_t * f64::sin(th) - (k0 + k1 * th) - b * om) / i;
+                om += dt * acc;
+                th += dt * om;
+            }
+        }
+        let all = [Nuisance::Viscous, Nuisance::LinearSpring];
+        let id = fit_rigid_pendulum(&t, &q, &w, &u, &Window::ALL, &all, 9.81).unwrap();
+        assert!((id.inertia / i - 1.0).abs() < 1e-2, "{id:?}");
+        assert!((id.gravity_torque / g_t - 1.0).abs() < 1e-2, "{id:?}");
+        assert!((id.damping.unwrap() - b).abs() < 1e-2, "{id:?}");
+        assert!((id.spring_stiffness.unwrap() - k1).abs() < 5e-2, "{id:?}");
+        // Without them the same data give a biased rigid body.
+        let biased = fit_rigid_pendulum(&t, &q, &w, &u, &Window::ALL, &[], 9.81);
+        assert!(
+            biased.map_or(true, |b| (b.gravity_torque / g_t - 1.0).abs() > 0.05),
+            "the hidden spring should bias a fit without nuisance terms"
+        );
+    }
+
+    #[test]
+    fn a_constant_velocity_movement_cannot_separate_inertia() {
+        let t: Vec<f64> = (0..100).map(|k| k as f64 * 1e-3).collect();
+        let th: Vec<f64> = t.iter().map(|t| 0.5 + t).collect();
+        let om = vec![1.0; 100];
+        let tau: Vec<f64> = th.iter().map(|th| 2.0 * th.sin()).collect();
+        let e = fit_rigid_pendulum(&t, &th, &om, &tau, &Window::ALL, &[], 9.81).unwrap_err();
+        assert!(e.contains("does not accelerate"), "{e}");
+    }
+
+    #[test]
+    fn bad_inputs_are_named() {
+        let t: Vec<f64> = (0..5).map(|k| k as f64).collect();
+        let v = vec![1.0; 5];
+        let e = fit_rigid_pendulum(&t, &v, &v, &v, &Window::ALL, &[], 9.81).unwrap_err();
+        assert!(e.contains("at least 20"), "{e}");
+        let t: Vec<f64> = (0..50).map(|k| k as f64 * 1e-3).collect();
+        let mut th: Vec<f64> = t.iter().map(|t| (3.0 * t).sin()).collect();
+        th[20] = f64::NAN;
+        let v = vec![1.0; 50];
+        let e = fit_rigid_pendulum(&t, &th, &v, &v, &Window::ALL, &[], 9.81).unwrap_err();
+        assert!(e.contains("non-finite value NaN"), "{e}");
+        let spec = IdentificationSpec {
+            name: "x".into(),
+            run: "r".into(),
+            model: IdentModel::RigidPendulum,
+            angle: "a".into(),
+            velocity: "v".into(),
+            torque: Columns::One("t".into()),
+            nuisance: vec![],
+            after: None,
+            until: None,
+            gravity: 9.81,
+            assign: [("controller.m".to_owned(), "weight".to_owned())].into(),
+        };
+        let e = validate(&spec).unwrap_err().to_string();
+        assert!(e.contains("unknown quantity") && e.contains("mass"), "{e}");
+    }
+
+    #[test]
+    fn a_torque_of_the_wrong_sign_is_non_physical() {
+        let (i, g_t) = (0.07, 2.7);
+        let [t, th, om, tau] = simulate(i, g_t, 1e-3, 3000, |t| 2.0 + (5.0 * t).sin());
+        let neg: Vec<f64> = tau.iter().map(|x| -x).collect();
+        let e = fit_rigid_pendulum(&t, &th, &om, &neg, &Window::ALL, &[], 9.81).unwrap_err();
+        assert!(e.contains("non-physical"), "{e}");
+    }
+}
