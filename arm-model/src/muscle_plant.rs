@@ -2,17 +2,15 @@
 //! Thelen 2003 muscles and the robot torque (the physics lives in the [`arm26`] crate;
 //! this module adapts it to communication steps).
 //!
-//! Two choices make an FMU state exactly the data [`MusclePlant::save`] writes:
-//! - the integrator's Jacobian is rebuilt at the start of every communication step
-//!   (arm26 otherwise reuses it over a few integrator steps, and that cache cannot be
-//!   serialized), so a state restored from bytes continues bit for bit like the
-//!   original;
-//! - the path-geometry cache is dropped on restore: it is recomputed from theta alone by
-//!   the same code, so the numbers do not change.
+//! An FMU state is exactly the data [`MusclePlant::save`] writes: arm26's integrator
+//! builds its Jacobian from the state and inputs at the start of every step (it keeps
+//! none between calls), and the path-geometry cache is dropped on restore: it is
+//! recomputed from theta alone by the same code, so the numbers do not change. A state
+//! restored from bytes therefore continues bit for bit like the original.
 
 use std::sync::Arc;
 
-use arm26::{Arm26Model, Inputs, JacobianCache, Outputs, State, Stats, N_MUSCLES};
+use arm26::{Arm26Model, Inputs, Outputs, State, Stats, N_MUSCLES};
 
 /// Muscle names in arm26's file order, which is the order of every per-muscle array here
 /// and of the FMU's `excitation.<m>`, `activation.<m>`, ... variables.
@@ -98,7 +96,6 @@ impl MusclePlant {
     pub fn step(&mut self, t: f64, h: f64, inputs: &Inputs) -> Result<Outputs, arm26::Error> {
         let mut next = self.state;
         next.time = t;
-        next.jacobian = JacobianCache::default();
         let out = self.model.advance(&mut next, h, inputs)?;
         self.state = next;
         Ok(out)
@@ -153,7 +150,6 @@ impl MusclePlant {
                 rejected: counter(v[5 + 2 * N_MUSCLES])?,
             },
             geometry: Default::default(),
-            jacobian: JacobianCache::default(),
         };
         Ok(MusclePlant { model, state })
     }

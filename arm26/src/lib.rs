@@ -40,7 +40,6 @@ pub mod wrap;
 
 pub use error::Error;
 pub use model::{
-    Arm26Model, GeometryCache, Inputs, JacobianCache, Outputs, State, Stats, Tolerances, ELBOW,
-    N_MUSCLES,
+    Arm26Model, GeometryCache, Inputs, Outputs, State, Stats, Tolerances, ELBOW, N_MUSCLES,
 };
 pub use osim::ARM26_OSIM;

@@ -14,12 +14,15 @@
 //! elbow flexed), so a fixed 10 ms explicit step diverges. [`Arm26Model::advance`]
 //! uses a linearly implicit Rosenbrock method (Shampine and Reichelt's second-order
 //! W-method with a third-order error estimate, the one of MATLAB's `ode23s`), with a
-//! Jacobian built from the model's structure and reused over a few steps, step
-//! size control, and the last step shortened to land exactly on t + h.
+//! Jacobian built from the model's structure at the start of every step (analytic
+//! muscle partials computed with the step's last evaluation, see [`Jac`]), step size
+//! control, and the last step shortened to land exactly on t + h. The Jacobian is a
+//! function of the state and inputs only, so a [`State`] is fully described by its
+//! numbers: a copy or a restored record continues exactly like the original.
 
 use crate::body::{Forearm, Kinematics};
 use crate::error::Error;
-use crate::muscle::Thelen;
+use crate::muscle::{MusclePartials, Thelen};
 use crate::osim::{OsimModel, ARM26_OSIM};
 use crate::path::{MusclePath, PathState, WrapCache};
 use crate::wrap::PlacedWrap;
@@ -53,25 +56,9 @@ pub struct State {
     pub stats: Stats,
     /// Path geometry at `theta` from the last evaluation, reused by the next
     /// [`Arm26Model::advance`] (the geometry depends on theta only, the inputs change
-    /// between calls). Ignored unless its angle equals `theta` exactly.
+    /// between calls). Ignored unless its angle equals `theta` exactly; recomputing it
+    /// gives the same numbers, so a restored state may leave it at its default.
     pub geometry: GeometryCache,
-    /// The integrator's Jacobian, reused over a few steps (see [`JacobianCache`]).
-    pub jacobian: JacobianCache,
-}
-
-/// How many steps a Jacobian is reused before it is rebuilt.
-pub const JACOBIAN_REUSE: u32 = 4;
-
-/// The Rosenbrock-W integrator's Jacobian approximation, kept between calls: being a
-/// W-method, the scheme keeps its order with a Jacobian a few steps old, so it is
-/// rebuilt every [`JACOBIAN_REUSE`] steps, or at once after a rejected step.
-/// `JacobianCache::default()` is always valid (it forces a rebuild): a caller that
-/// restores a [`State`] from storage (e.g. `fmi2DeSerializeFMUstate`) may reset it.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct JacobianCache {
-    jac: Jac,
-    age: u32,
-    valid: bool,
 }
 
 /// Musculotendon lengths, moment arms and gravity torque at one angle.
@@ -85,6 +72,8 @@ pub struct GeometryCache {
     pub moment_arm: [f64; N_MUSCLES],
     /// Gravity torque (N m).
     pub tau_gravity: f64,
+    /// Its slope d tau_g / d theta (N m / rad), for the integrator's Jacobian.
+    pub dtau_gravity: f64,
 }
 
 impl Default for GeometryCache {
@@ -94,6 +83,7 @@ impl Default for GeometryCache {
             length: [0.0; N_MUSCLES],
             moment_arm: [0.0; N_MUSCLES],
             tau_gravity: 0.0,
+            dtau_gravity: 0.0,
         }
     }
 }
@@ -200,9 +190,14 @@ impl Default for Arm26Model {
     }
 }
 
+/// One evaluation of the model at (y, u): the state derivative, what the outputs need
+/// beyond y and the geometry, and (when asked for) the Jacobian there.
+#[derive(Clone, Copy)]
 struct Eval {
     ydot: StateVec,
-    out: Outputs,
+    tendon_force: [f64; N_MUSCLES],
+    tau_human: f64,
+    jac: Jac,
     geometry: GeometryCache,
 }
 
@@ -323,7 +318,6 @@ impl Arm26Model {
             step_hint: 1e-4,
             stats: Stats::default(),
             geometry: GeometryCache::default(),
-            jacobian: JacobianCache::default(),
         })
     }
 
@@ -349,114 +343,109 @@ impl Arm26Model {
 
     fn geometry_at(&self, theta: f64) -> GeometryCache {
         let x = self.forearm.transform(theta);
+        let fa = &self.forearm;
+        // d tau_g / d theta = s a . ((s a x c_G) x m g).
+        let c_g = x.r * fa.com_rel_b;
+        let dtau_gravity = fa.slope
+            * fa.axis_g
+                .dot(&(fa.axis_g.cross(&c_g) * fa.slope).cross(&(fa.gravity * fa.mass)));
         let mut g = GeometryCache {
             theta,
-            tau_gravity: self.forearm.gravity_torque(&x),
+            tau_gravity: fa.gravity_torque(&x),
+            dtau_gravity,
             ..Default::default()
         };
         let mut cache = WrapCache::default();
         for i in 0..N_MUSCLES {
-            let p = self.paths[i].eval(theta, &x, &self.forearm, &self.wraps, &mut cache);
+            let p = self.paths[i].eval(theta, &x, fa, &self.wraps, &mut cache);
             g.length[i] = p.length;
             g.moment_arm[i] = p.moment_arm;
         }
         g
     }
 
-    fn eval(&self, y: &StateVec, u: &Inputs) -> Eval {
+    /// The evaluation at y, with the Jacobian when `P`.
+    fn eval<const P: bool>(&self, y: &StateVec, u: &Inputs) -> Eval {
         let g = self.geometry_at(y[0]);
-        self.eval_with(y, u, &g)
+        self.eval_with::<P>(y, u, &g)
     }
 
-    fn eval_with(&self, y: &StateVec, u: &Inputs, g: &GeometryCache) -> Eval {
-        let theta = y[0];
+    /// The evaluation at y given the geometry at y[0]; with `P` also the structured
+    /// Jacobian (see [`Jac`]) from the muscles' analytic partials. The angle enters the
+    /// muscles through l_MT only, with d l_MT / d theta = -r; the change of r itself
+    /// with theta is left out (a W-method keeps its order with an approximate
+    /// Jacobian).
+    fn eval_with<const P: bool>(&self, y: &StateVec, u: &Inputs, g: &GeometryCache) -> Eval {
         let mut ydot = StateVec::zeros();
-        let mut out = Outputs {
-            theta,
-            theta_dot: y[1],
-            out_of_range: !self.forearm.in_range(theta),
-            ..Default::default()
-        };
+        let mut jac = Jac::default();
+        let ia = self.forearm.inertia_axis;
+        let mut tendon_force = [0.0; N_MUSCLES];
         let mut tau_h = 0.0;
+        let mut w_t = g.dtau_gravity / ia;
         for i in 0..N_MUSCLES {
             let (a, l) = (y[2 + i], y[2 + N_MUSCLES + i]);
-            let r = self.muscles[i].rates(a, l, u.excitation[i], g.length[i]);
+            let m = &self.muscles[i];
+            let (r, d): (_, MusclePartials) = if P {
+                m.rates_partials(a, l, u.excitation[i], g.length[i])
+            } else {
+                (
+                    m.rates(a, l, u.excitation[i], g.length[i]),
+                    Default::default(),
+                )
+            };
             ydot[2 + i] = r.activation_rate;
             ydot[2 + N_MUSCLES + i] = r.fiber_velocity;
-            tau_h += g.moment_arm[i] * r.tendon_force;
-            out.activation[i] = a;
-            out.fiber_length[i] = l;
-            out.tendon_force[i] = r.tendon_force;
-            out.moment_arm[i] = g.moment_arm[i];
-            out.mt_length[i] = g.length[i];
+            let arm = g.moment_arm[i];
+            tau_h += arm * r.tendon_force;
+            tendon_force[i] = r.tendon_force;
+            if P {
+                jac.a_a[i] = d.activation_rate_a;
+                jac.l_a[i] = d.fiber_velocity_a;
+                jac.l_l[i] = d.fiber_velocity_l;
+                jac.l_t[i] = -arm * d.fiber_velocity_lmt;
+                jac.w_l[i] = arm * d.tendon_force_l / ia;
+                w_t += -arm * arm * d.tendon_force_lmt / ia;
+            }
         }
-        let tau_g = g.tau_gravity;
-        let acc = (u.tau_robot + tau_h + tau_g) / self.forearm.inertia_axis;
+        jac.w_t = w_t;
         ydot[0] = y[1];
-        ydot[1] = acc;
-        out.theta_ddot = acc;
-        out.tau_human = tau_h;
-        out.tau_gravity = tau_g;
+        ydot[1] = (u.tau_robot + tau_h + g.tau_gravity) / ia;
         Eval {
             ydot,
-            out,
+            tendon_force,
+            tau_human: tau_h,
+            jac,
             geometry: *g,
+        }
+    }
+
+    /// The outputs at y from its evaluation.
+    fn outputs_of(&self, y: &StateVec, e: &Eval) -> Outputs {
+        let g = &e.geometry;
+        Outputs {
+            theta: y[0],
+            theta_dot: y[1],
+            theta_ddot: e.ydot[1],
+            tau_human: e.tau_human,
+            tau_gravity: g.tau_gravity,
+            activation: std::array::from_fn(|i| y[2 + i]),
+            fiber_length: std::array::from_fn(|i| y[2 + N_MUSCLES + i]),
+            tendon_force: e.tendon_force,
+            moment_arm: g.moment_arm,
+            mt_length: g.length,
+            out_of_range: !self.forearm.in_range(y[0]),
         }
     }
 
     /// Outputs at `state` under `inputs` (one evaluation of the model).
     pub fn outputs(&self, state: &State, inputs: &Inputs) -> Outputs {
         let y = Self::to_vec(state);
-        if state.geometry.theta == state.theta {
-            self.eval_with(&y, inputs, &state.geometry).out
+        let e = if state.geometry.theta == state.theta {
+            self.eval_with::<false>(&y, inputs, &state.geometry)
         } else {
-            self.eval(&y, inputs).out
-        }
-    }
-
-    /// Structured Jacobian at y (see [`Jac`]), from one geometry evaluation at a
-    /// perturbed angle and per-muscle perturbations that reuse the geometry.
-    fn jacobian(&self, y: &StateVec, u: &Inputs, f0: &Eval) -> Jac {
-        // No geometry evaluation: the angle enters the muscles through l_MT only, with
-        // d l_MT / d theta = -r; the change of r itself with theta is left out (a
-        // W-method stays second order with an approximate Jacobian).
-        let mut j = Jac::default();
-        let ia = self.forearm.inertia_axis;
-        let x = self.forearm.transform(y[0]);
-        let fa = &self.forearm;
-        // d tau_g / d theta = s a . ((s a x c_G) x m g).
-        let c_g = x.r * fa.com_rel_b;
-        let dtg = fa.slope
-            * fa.axis_g
-                .dot(&(fa.axis_g.cross(&c_g) * fa.slope).cross(&(fa.gravity * fa.mass)));
-        j.w_t = dtg / ia;
-        for i in 0..N_MUSCLES {
-            let m = &self.muscles[i];
-            let (a, l) = (y[2 + i], y[2 + N_MUSCLES + i]);
-            let lmt = f0.out.mt_length[i];
-            let r = f0.out.moment_arm[i];
-            let ue = u.excitation[i];
-            let base = crate::muscle::MuscleRates {
-                activation_rate: f0.ydot[2 + i],
-                fiber_velocity: f0.ydot[2 + N_MUSCLES + i],
-                tendon_force: f0.out.tendon_force[i],
-            };
-            let ha = 1e-7;
-            let ra = m.rates(a + ha, l, ue, lmt);
-            j.a_a[i] = (ra.activation_rate - base.activation_rate) / ha;
-            j.l_a[i] = (ra.fiber_velocity - base.fiber_velocity) / ha;
-            j.w_a[i] = r * (ra.tendon_force - base.tendon_force) / ha / ia;
-            let hl = 1e-9 * m.p.optimal_fiber_length;
-            let rl = m.rates(a, l + hl, ue, lmt);
-            j.l_l[i] = (rl.fiber_velocity - base.fiber_velocity) / hl;
-            j.w_l[i] = r * (rl.tendon_force - base.tendon_force) / hl / ia;
-            let rt = m.rates(a, l, ue, lmt + hl);
-            let dv = (rt.fiber_velocity - base.fiber_velocity) / hl;
-            let df = (rt.tendon_force - base.tendon_force) / hl;
-            j.l_t[i] = -r * dv;
-            j.w_t += -r * r * df / ia;
-        }
-        j
+            self.eval::<false>(&y, inputs)
+        };
+        self.outputs_of(&y, &e)
     }
 
     /// Solves (I - g J) x = b for the structured J.
@@ -478,7 +467,7 @@ impl Arm26Model {
         let mut bb = b[1];
         let mut cc = g * j.w_t;
         for i in 0..N_MUSCLES {
-            bb += g * (j.w_a[i] * x[2 + i] + j.w_l[i] * c[i]);
+            bb += g * j.w_l[i] * c[i];
             cc += g * j.w_l[i] * d[i];
         }
         // Angle row: x_theta - g x_w = b_theta.
@@ -527,19 +516,13 @@ impl Arm26Model {
         let mut hs = state.step_hint.clamp(tol.h_min, tol.h_max).min(h);
         let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
         let e32 = 6.0 + std::f64::consts::SQRT_2;
+        // The Jacobian used by a step is the one at its start, from f0: after a
+        // rejection the retry (same start) uses it again.
         let mut f0 = if state.geometry.theta == state.theta {
-            self.eval_with(&y, inputs, &state.geometry)
+            self.eval_with::<true>(&y, inputs, &state.geometry)
         } else {
-            self.eval(&y, inputs)
+            self.eval::<true>(&y, inputs)
         };
-        let mut cache = state.jacobian;
-        if !cache.valid || cache.age >= JACOBIAN_REUSE {
-            cache = JacobianCache {
-                jac: self.jacobian(&y, inputs, &f0),
-                age: 0,
-                valid: true,
-            };
-        }
         let mut steps = 0;
         let mut hint = hs;
         while t < t_end {
@@ -553,14 +536,15 @@ impl Arm26Model {
             let last = t + hs >= t_end - 1e-12 * t_end.abs().max(1.0);
             let hh = if last { t_end - t } else { hs };
             let g = hh * d;
-            let jac = cache.jac;
-            let k1 = Self::solve(&jac, g, &f0.ydot);
-            let f1 = self.eval(&(y + k1 * (0.5 * hh)), inputs);
-            let k2 = Self::solve(&jac, g, &(f1.ydot - k1)) + k1;
+            let jac = &f0.jac;
+            let k1 = Self::solve(jac, g, &f0.ydot);
+            let f1 = self.eval::<false>(&(y + k1 * (0.5 * hh)), inputs);
+            let k2 = Self::solve(jac, g, &(f1.ydot - k1)) + k1;
             let y1 = y + k2 * hh;
-            let f2 = self.eval(&y1, inputs);
+            // With the Jacobian: if the step is accepted this is the next step's f0.
+            let f2 = self.eval::<true>(&y1, inputs);
             let k3 = Self::solve(
-                &jac,
+                jac,
                 g,
                 &(f2.ydot - (k2 - f1.ydot) * e32 - (k1 - f0.ydot) * 2.0),
             );
@@ -584,17 +568,8 @@ impl Arm26Model {
                 if last {
                     hint = hint.max(hs.min(hint * 5.0));
                 }
-                cache.age += 1;
-                if t < t_end && cache.age >= JACOBIAN_REUSE {
-                    cache.jac = self.jacobian(&y, inputs, &f0);
-                    cache.age = 0;
-                }
             } else {
                 state.stats.rejected += 1;
-                if cache.age > 0 {
-                    cache.jac = self.jacobian(&y, inputs, &f0);
-                    cache.age = 0;
-                }
                 let fac = if finite {
                     (0.8 * en.powf(-1.0 / 3.0)).clamp(0.1, 0.5)
                 } else {
@@ -610,22 +585,21 @@ impl Arm26Model {
         }
         Self::from_vec(&y, state);
         state.geometry = f0.geometry;
-        state.jacobian = cache;
         state.time = t_end;
         state.step_hint = hint;
-        Ok(f0.out)
+        Ok(self.outputs_of(&y, &f0))
     }
 }
 
 /// Non-zero partial derivatives of the state derivative (per muscle i):
-/// d theta'/d theta' = 1 (exact), d theta''/d theta = `w_t`, d theta''/d a_i = `w_a`,
+/// d theta'/d theta' = 1 (exact), d theta''/d theta = `w_t`,
 /// d theta''/d l_i = `w_l`, d a_i'/d a_i = `a_a`, d l_i'/d a_i = `l_a`,
 /// d l_i'/d l_i = `l_l`, d l_i'/d theta = `l_t`. (Thelen's fibre velocity does not
-/// depend on theta', nor activation on anything but itself and the excitation.)
+/// depend on theta', activation on anything but itself and the excitation, nor the
+/// tendon force, hence theta'', on the activations.)
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Jac {
     w_t: f64,
-    w_a: [f64; N_MUSCLES],
     w_l: [f64; N_MUSCLES],
     a_a: [f64; N_MUSCLES],
     l_a: [f64; N_MUSCLES],
@@ -701,12 +675,14 @@ mod tests {
     }
 
     /// Fixed steps (tolerance never binding): the error against a tight-tolerance
-    /// reference falls like h^2 (the W-method's order).
+    /// reference falls like h^2 (the W-method's order). Measured in the asymptotic
+    /// range: with the analytic Jacobian the error of this run changes sign near
+    /// h = 1.2 ms (-2.6e-7, -7.4e-8, -1.9e-8 rad at the three steps below).
     #[test]
     fn second_order_convergence() {
         let mut reference = Arm26Model::default();
-        reference.tolerances.rtol = 1e-10;
-        reference.tolerances.atol = [1e-12; 4];
+        reference.tolerances.rtol = 1e-12;
+        reference.tolerances.atol = [1e-14; 4];
         let s0 = reference.equilibrate(1.6, 0.0, &[0.1; 6]).unwrap();
         let u = Inputs {
             tau_robot: 0.5,
@@ -716,7 +692,7 @@ mod tests {
         let mut r = s0;
         reference.advance(&mut r, t_end, &u).unwrap();
         let mut errs = Vec::new();
-        for h in [2e-3, 1e-3, 5e-4] {
+        for h in [2.5e-4, 1.25e-4, 6.25e-5] {
             let mut m = Arm26Model::default();
             m.tolerances.rtol = 1e9;
             m.tolerances.atol = [1e9; 4];

@@ -60,6 +60,27 @@ pub struct MuscleRates {
     pub tendon_force: f64,
 }
 
+/// Partial derivatives of [`MuscleRates`] with respect to the activation a, the fibre
+/// length l_M and the musculotendon length l_MT (the excitation held). The tendon force
+/// does not depend on a (Thelen's fibre and tendon are in series, the force is the
+/// tendon's). One-sided at the kinks (activation clamp, minimum fibre length, pennation
+/// cap, toe and linear tendon regions, force-velocity extrapolation).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MusclePartials {
+    /// d a' / d a (1/s).
+    pub activation_rate_a: f64,
+    /// d l_M' / d a (m/s).
+    pub fiber_velocity_a: f64,
+    /// d l_M' / d l_M (1/s).
+    pub fiber_velocity_l: f64,
+    /// d l_M' / d l_MT (1/s).
+    pub fiber_velocity_lmt: f64,
+    /// d F_T / d l_M (N/m).
+    pub tendon_force_l: f64,
+    /// d F_T / d l_MT (N/m).
+    pub tendon_force_lmt: f64,
+}
+
 impl Thelen {
     /// Checks the parameters as OpenSim does and precomputes constants.
     pub fn new(name: &str, p: &ThelenParams) -> Result<Self, Error> {
@@ -288,6 +309,32 @@ impl Thelen {
     /// excitation `u` and musculotendon length `lmt` (OpenSim's
     /// `calcFiberVelocityInfo`, including the clamp of a fibre at its minimum length).
     pub fn rates(&self, a: f64, lce: f64, u: f64, lmt: f64) -> MuscleRates {
+        self.rates_impl::<false>(a, lce, u, lmt).0
+    }
+
+    /// [`Thelen::rates`] and their partial derivatives with respect to a, l_M and l_MT
+    /// (see [`MusclePartials`]), from the same intermediate values: the curves'
+    /// derivatives reuse their exponentials, so the partials cost a few multiplications.
+    pub fn rates_partials(
+        &self,
+        a: f64,
+        lce: f64,
+        u: f64,
+        lmt: f64,
+    ) -> (MuscleRates, MusclePartials) {
+        self.rates_impl::<true>(a, lce, u, lmt)
+    }
+
+    /// The one implementation of the rates; with `P` the partials too (without, they are
+    /// left at zero and the compiler drops their arithmetic).
+    #[inline(always)]
+    fn rates_impl<const P: bool>(
+        &self,
+        a: f64,
+        lce: f64,
+        u: f64,
+        lmt: f64,
+    ) -> (MuscleRates, MusclePartials) {
         let p = &self.p;
         let ac = a.clamp(p.minimum_activation, 1.0);
         let l = lce.max(self.min_fiber_length);
@@ -295,18 +342,141 @@ impl Thelen {
         let phi = self.pennation(l);
         let cphi = phi.cos();
         let tl = lmt - l * cphi;
-        let fse = self.fse(tl / p.tendon_slack_length);
-        let fal = self.fal(ln);
-        let fpe = self.fpe(ln);
+        let tl_n = tl / p.tendon_slack_length;
+        let (fse, dfse) = self.fse_dfse::<P>(tl_n);
+        let t1 = ln - 1.0;
+        let fal = (-t1 * t1 / p.kshape_active).exp();
+        let (fpe, dfpe) = self.fpe_dfpe::<P>(ln);
         let afalfv = fse / cphi - fpe;
-        let (mut dlce_n, _) = self.dlce_n(ac, fal, afalfv);
-        if lce <= self.min_fiber_length && dlce_n <= 0.0 {
+        let (mut dlce_n, mut dv_dfm) = self.dlce_n(ac, fal, afalfv);
+        let clamped = lce <= self.min_fiber_length && dlce_n <= 0.0;
+        if clamped {
             dlce_n = 0.0;
+            dv_dfm = 0.0;
         }
-        MuscleRates {
-            activation_rate: self.activation_rate(a, u),
-            fiber_velocity: dlce_n * p.max_contraction_velocity * p.optimal_fiber_length,
+        let vscale = p.max_contraction_velocity * p.optimal_fiber_length;
+        let (activation_rate, da_dac) = self.activation_rate_d::<P>(ac, u);
+        let rates = MuscleRates {
+            activation_rate,
+            fiber_velocity: dlce_n * vscale,
             tendon_force: fse * p.max_isometric_force,
+        };
+        let mut d = MusclePartials::default();
+        if P {
+            // Activation: a~ = clamp(a), flat outside [a_min, 1) (one-sided at a_min).
+            let dac_da = if a >= p.minimum_activation && a < 1.0 {
+                1.0
+            } else {
+                0.0
+            };
+            d.activation_rate_a = dac_da * da_dac;
+            // l_M = max(lce, l_min): flat below l_min.
+            let dl_dlce = if lce > self.min_fiber_length {
+                1.0
+            } else {
+                0.0
+            };
+            // Fixed width: l_M cos(phi) = sqrt(l_M^2 - h^2) while phi is below its cap,
+            // so d cos(phi) / d l_M = sin(phi)^2 / (l_M cos(phi)); constant once capped.
+            let s = self.height / l;
+            let smooth = p.pennation_angle_at_optimal > f64::EPSILON
+                && l > self.min_fiber_length
+                && s < self.max_sin_penn;
+            let dcphi = if smooth { s * s / (l * cphi) } else { 0.0 };
+            let dtl_dl = -(cphi + l * dcphi);
+            let ls = p.tendon_slack_length;
+            let dfm_dl = dfse * dtl_dl / ls / cphi
+                - fse * dcphi / (cphi * cphi)
+                - dfpe / p.optimal_fiber_length;
+            let dfm_dlmt = dfse / ls / cphi;
+            let dfal_dl = -2.0 * t1 / p.kshape_active * fal / p.optimal_fiber_length;
+            // v~ = k(a~) g(a~ f_L, F) with k = 0.25 + 0.75 a~ and g homogeneous of degree
+            // 0 in (a~ f_L, F) on every branch of Thelen's curve (extrapolations
+            // included), so by Euler's theorem dg/d(a~ f_L) = -(F / (a~ f_L)) dg/dF.
+            let afl = ac * fal;
+            let dv_dafl = if afl > 0.0 {
+                -(afalfv / afl) * dv_dfm
+            } else {
+                0.0
+            };
+            let k = 0.25 + 0.75 * ac;
+            let dv_dac = if clamped {
+                0.0
+            } else {
+                0.75 * dlce_n / k + fal * dv_dafl
+            };
+            let dv_dfal = if clamped { 0.0 } else { ac * dv_dafl };
+            d.fiber_velocity_a = vscale * dac_da * dv_dac;
+            d.fiber_velocity_l = vscale * dl_dlce * (dv_dfm * dfm_dl + dv_dfal * dfal_dl);
+            d.fiber_velocity_lmt = vscale * dv_dfm * dfm_dlmt;
+            d.tendon_force_l = p.max_isometric_force * dl_dlce * dfse * dtl_dl / ls;
+            d.tendon_force_lmt = p.max_isometric_force * dfse / ls;
+        }
+        (rates, d)
+    }
+
+    /// f_T and (with `P`) its derivative, sharing the exponential.
+    #[inline(always)]
+    fn fse_dfse<const P: bool>(&self, tl_n: f64) -> (f64, f64) {
+        let x = tl_n - 1.0;
+        if x > self.e_toe {
+            (self.k_lin * (x - self.e_toe) + F_TOE, self.k_lin)
+        } else if x > 0.0 {
+            let e = (K_TOE * x / self.e_toe).exp();
+            let d = if P {
+                self.toe_scale * (K_TOE / self.e_toe) * e
+            } else {
+                0.0
+            };
+            (self.toe_scale * (e - 1.0), d)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// f_PE and (with `P`) its derivative d f_PE / d l~, sharing the exponential.
+    #[inline(always)]
+    fn fpe_dfpe<const P: bool>(&self, lce_n: f64) -> (f64, f64) {
+        if lce_n > 1.0 {
+            let kpe = self.p.kshape_passive;
+            let e = (kpe * (lce_n - 1.0) / self.p.fmax_muscle_strain).exp();
+            let d = if P {
+                kpe / self.p.fmax_muscle_strain * e / self.pe_den
+            } else {
+                0.0
+            };
+            ((e - 1.0) / self.pe_den, d)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// a'(a~, u) for a clamped activation a~, and (with `P`) d a' / d a~.
+    #[inline(always)]
+    fn activation_rate_d<const P: bool>(&self, ac: f64, u: f64) -> (f64, f64) {
+        let p = &self.p;
+        if u > ac {
+            let tau = p.activation_time_constant * (0.5 + 1.5 * ac);
+            let r = (u - ac) / tau;
+            (
+                r,
+                if P {
+                    -(1.0 + r * 1.5 * p.activation_time_constant) / tau
+                } else {
+                    0.0
+                },
+            )
+        } else {
+            let tau = p.deactivation_time_constant / (0.5 + 1.5 * ac);
+            let r = (u - ac) / tau;
+            (
+                r,
+                if P {
+                    -1.0 / tau + (u - ac) * 1.5 / p.deactivation_time_constant
+                } else {
+                    0.0
+                },
+            )
         }
     }
 
@@ -510,6 +680,58 @@ mod tests {
             assert!(r.fiber_velocity.abs() < 1e-6, "{}", r.fiber_velocity);
             assert!((r.tendon_force - ft).abs() < 1e-6 * m.p.max_isometric_force);
         }
+    }
+
+    /// The analytic partials agree with central differences of the rates, on every
+    /// muscle, both activation branches, slack-to-stretched tendons and both sides of
+    /// isometric (away from the kinks, where they are one-sided).
+    #[test]
+    fn partials_match_central_differences() {
+        let model = OsimModel::parse(ARM26_OSIM).unwrap();
+        let mut checked = 0;
+        for d in &model.muscles {
+            let m = Thelen::new(&d.name, &d.params).unwrap();
+            let lo = m.p.optimal_fiber_length;
+            let ls = m.p.tendon_slack_length;
+            for (a, u) in [(0.05, 0.3), (0.4, 0.1), (0.8, 0.9)] {
+                for ln in [0.7, 0.95, 1.1, 1.3] {
+                    for strain in [0.005, 0.02, 0.045] {
+                        let l = ln * lo;
+                        let lmt = l * m.pennation(l).cos() + ls * (1.0 + strain);
+                        let (r, p) = m.rates_partials(a, l, u, lmt);
+                        assert_eq!(r, m.rates(a, l, u, lmt));
+                        let fd = |f: &dyn Fn(f64) -> MuscleRates, x: f64, h: f64| {
+                            let (p, q) = (f(x + h), f(x - h));
+                            (
+                                (p.activation_rate - q.activation_rate) / (2.0 * h),
+                                (p.fiber_velocity - q.fiber_velocity) / (2.0 * h),
+                                (p.tendon_force - q.tendon_force) / (2.0 * h),
+                            )
+                        };
+                        let close = |x: f64, y: f64, what: &str| {
+                            assert!(
+                                (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
+                                "{} {what} at a {a} ln {ln} strain {strain}: {x} vs {y}",
+                                m.name
+                            );
+                        };
+                        let (aa, la, fa) = fd(&|x| m.rates(x, l, u, lmt), a, 1e-6);
+                        close(p.activation_rate_a, aa, "da'/da");
+                        close(p.fiber_velocity_a, la, "dl'/da");
+                        assert_eq!(fa, 0.0);
+                        let h = 1e-8 * lo;
+                        let (_, ll, fl) = fd(&|x| m.rates(a, x, u, lmt), l, h);
+                        close(p.fiber_velocity_l, ll, "dl'/dl");
+                        close(p.tendon_force_l, fl, "dF/dl");
+                        let (_, lt, ft) = fd(&|x| m.rates(a, l, u, x), lmt, h);
+                        close(p.fiber_velocity_lmt, lt, "dl'/dlmt");
+                        close(p.tendon_force_lmt, ft, "dF/dlmt");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 6 * 3 * 4 * 3);
     }
 
     #[test]
