@@ -25,6 +25,10 @@ pub const SAVED_LEN: usize = 7 + 2 * N_MUSCLES;
 pub struct MusclePlant {
     model: Arc<Arm26Model>,
     state: State,
+    /// The outputs at `state` from the evaluation that ended the last step (none after
+    /// a start or restore): what `fmi2GetReal` reads after `fmi2DoStep`, so that they
+    /// are not computed twice. They do not depend on the inputs but for theta''.
+    last: Option<Outputs>,
 }
 
 /// Builds arm26 from the `.osim` file embedded in the `arm26` crate and checks that its
@@ -72,7 +76,11 @@ impl MusclePlant {
             .equilibrate(theta_start, theta_dot_start, &activation)
             .map_err(|e| e.to_string())?;
         state.time = t0;
-        Ok(MusclePlant { model, state })
+        Ok(MusclePlant {
+            model,
+            state,
+            last: None,
+        })
     }
 
     /// The physics.
@@ -86,9 +94,18 @@ impl MusclePlant {
     }
 
     /// Outputs at the current state (`inputs` only affect the reported acceleration, not
-    /// the angle, velocity, muscle states, forces or moment arms).
+    /// the angle, velocity, muscle states, forces or moment arms). After a step these are
+    /// the step's own final outputs, theta'' taken under `inputs` by the same expression
+    /// as arm26's, so the numbers are those of a fresh evaluation.
     pub fn outputs(&self, inputs: &Inputs) -> Outputs {
-        self.model.outputs(&self.state, inputs)
+        match self.last {
+            Some(mut o) => {
+                o.theta_ddot = (inputs.tau_robot + o.tau_human + o.tau_gravity)
+                    / self.model.forearm.inertia_axis;
+                o
+            }
+            None => self.model.outputs(&self.state, inputs),
+        }
     }
 
     /// Advances from `t` to `t + h` under `inputs` held over the step, landing exactly on
@@ -98,6 +115,7 @@ impl MusclePlant {
         next.time = t;
         let out = self.model.advance(&mut next, h, inputs)?;
         self.state = next;
+        self.last = Some(out);
         Ok(out)
     }
 
@@ -151,7 +169,11 @@ impl MusclePlant {
             },
             geometry: Default::default(),
         };
-        Ok(MusclePlant { model, state })
+        Ok(MusclePlant {
+            model,
+            state,
+            last: None,
+        })
     }
 }
 
@@ -182,6 +204,29 @@ mod tests {
         }
         assert_eq!(a.save(), b.save());
         assert_ne!(a.state().theta, 0.8, "it moved");
+    }
+
+    /// The outputs kept from a step are bit for bit those of a fresh evaluation at the
+    /// new state, under the step's inputs and under others (theta'' follows tau_robot).
+    #[test]
+    fn kept_outputs_equal_a_fresh_evaluation() {
+        let model = Arc::new(build_model().unwrap());
+        let mut p = MusclePlant::new(model.clone(), 0.0, 1.3, 0.0, &[0.1; 6]).unwrap();
+        let other = Inputs {
+            tau_robot: -2.0,
+            excitation: [0.3; 6],
+        };
+        for k in 0..200 {
+            let out = p.step(k as f64 * 1e-3, 1e-3, &inputs()).unwrap();
+            let fresh = model.outputs(p.state(), &inputs());
+            assert_eq!(out, fresh, "step {k}");
+            assert_eq!(p.outputs(&inputs()), fresh);
+            assert_eq!(p.outputs(&other), model.outputs(p.state(), &other));
+        }
+        assert_ne!(
+            p.outputs(&other).theta_ddot,
+            p.outputs(&inputs()).theta_ddot
+        );
     }
 
     #[test]
