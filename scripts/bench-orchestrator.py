@@ -6,10 +6,23 @@ the master's), connected Real, Integer and Boolean, one sine source, three recor
 columns. The Rust time is the run's wall time from summary.json (first fmi2Instantiate
 to last fmi2Terminate); the Python time is the same span of the master in
 tests/python/test_orchestrator_fmpy_master.py. Both are divided by steps x FMUs.
+
+The orchestrator formats and writes its CSV on a second thread, so its wall time per
+step can be less than the CPU time it spends per step. The CPU time of both threads is
+printed too: the orchestrator process's user + system time for a long run minus that
+for a short run of the same scenario (which removes unpacking, loading and startup),
+divided by the extra steps x FMUs; for fmpy, the Python process's CPU time over the
+same span as its wall time.
+
+With --callgrind, the orchestrator's instruction counts per step per FMU are printed
+instead (valgrind's callgrind, the difference of two run lengths, per thread): unlike
+times they repeat exactly on a loaded machine.
 """
 
 import json
 import os
+import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -21,8 +34,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 from test_orchestrator_fmpy_master import PythonMaster, orchestrator_binary, target_dir  # noqa: E402
 
-REPS = int(sys.argv[1]) if len(sys.argv) > 1 else 5
+ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
+CALLGRIND = "--callgrind" in sys.argv[1:]
+REPS = int(ARGS[0]) if ARGS else 5
 RUST_STEPS = 200_000
+# The short run whose CPU time is subtracted (startup, unpacking, loading).
+RUST_BASE_STEPS = 20_000
 PY_STEPS = 5_000
 FMUS = 2
 
@@ -63,31 +80,77 @@ frequency = 0.5
     return p
 
 
-def rust_run(s: Path, out: Path) -> dict:
+def rust_run(s: Path, out: Path) -> tuple[dict, float]:
+    """Runs the orchestrator; returns summary.json and the process's CPU time (s)."""
+    # getrusage, not os.times: the latter counts in 10 ms clock ticks.
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([str(orchestrator_binary()), "run", str(s), "--out", str(out), "--quiet"], check=True)
-    return json.loads((out / "summary.json").read_text())
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return json.loads((out / "summary.json").read_text()), cpu
+
+
+def callgrind(tmp: Path, fmu: Path):
+    """Instructions per step per FMU, per thread, from two run lengths under callgrind."""
+    n1, n2 = 10_000, 20_000
+    per_thread = {}
+    for n in (n1, n2):
+        s = scenario(tmp, fmu, n)
+        out = tmp / f"cg{n}"
+        subprocess.run(
+            ["valgrind", "--tool=callgrind", "--separate-threads=yes",
+             f"--callgrind-out-file={tmp}/cg{n}.out", str(orchestrator_binary()), "run", str(s),
+             "--out", str(out), "--quiet"],
+            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )
+        for f in sorted(tmp.glob(f"cg{n}.out*")):
+            m = re.search(r"^summary:\s+(\d+)", f.read_text(errors="replace"), re.M)
+            if m is None or "-" not in f.name:
+                continue  # the process's file without a thread's counts
+            thread = f.name.split("-")[-1]
+            per_thread.setdefault(thread, {})[n] = int(m.group(1))
+    print("orchestrator instructions (callgrind Ir) per communication step per FMU")
+    print(f"  (2 test FMUs, 3 connections, 1 source, 3 recorded columns; {n2} minus {n1} steps)")
+    total = 0.0
+    for thread, ir in sorted(per_thread.items()):
+        x = (ir[n2] - ir[n1]) / ((n2 - n1) * FMUS)
+        total += x
+        name = {"01": "step thread", "02": "CSV writer thread"}.get(thread, f"thread {thread}")
+        print(f"  {name:20s} {x:8.1f}")
+    print(f"  {'all threads':20s} {total:8.1f}   (FMU code and libm included)")
 
 
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         fmu = build_test_fmu(tmp)
+        if CALLGRIND:
+            callgrind(tmp, fmu)
+            return
         s_rust, s_py = scenario(tmp, fmu, RUST_STEPS), scenario(tmp, fmu, PY_STEPS)
-        rust, py = [], []
+        s_base = scenario(tmp, fmu, RUST_BASE_STEPS)
+        rust, rust_cpu, py, py_cpu = [], [], [], []
         for i in range(REPS):
             # Interleaved, so both see the same machine load.
-            summ = rust_run(s_rust, tmp / f"rust{i}")
+            summ, cpu = rust_run(s_rust, tmp / f"rust{i}")
             rust.append(summ["wall_time_s"] / (summ["steps"] * FMUS))
+            base, cpu_base = rust_run(s_base, tmp / f"rustbase{i}")
+            rust_cpu.append((cpu - cpu_base) / ((summ["steps"] - base["steps"]) * FMUS))
             m = PythonMaster(s_py, "r", tmp / f"py{i}")
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             m.simulate(tmp / f"py{i}.csv")
             py.append((time.perf_counter() - t0) / (PY_STEPS * FMUS))
+            py_cpu.append((time.process_time() - c0) / (PY_STEPS * FMUS))
         r, p = statistics.median(rust), statistics.median(py)
+        rc, pc = statistics.median(rust_cpu), statistics.median(py_cpu)
+        ns = lambda xs: ", ".join(f"{x * 1e9:.0f}" for x in xs)  # noqa: E731
         print("master overhead per communication step per FMU")
         print(f"  (2 test FMUs, 3 connections, 1 source, 3 recorded columns, {REPS} repetitions, interleaved)")
-        print(f"  orchestrator (Rust)   median {r * 1e9:10.1f} ns   ({RUST_STEPS} steps; all: {', '.join(f'{x * 1e9:.0f}' for x in rust)} ns)")
-        print(f"  fmpy Python master    median {p * 1e9:10.1f} ns   ({PY_STEPS} steps; all: {', '.join(f'{x * 1e9:.0f}' for x in py)} ns)")
-        print(f"  ratio fmpy / orchestrator: {p / r:.1f}x   (target: orchestrator < 100 ns)")
+        print(f"  orchestrator (Rust)   wall median {r * 1e9:9.1f} ns   ({RUST_STEPS} steps; all: {ns(rust)} ns)")
+        print(f"                        CPU  median {rc * 1e9:9.1f} ns   (both threads, {RUST_STEPS} - {RUST_BASE_STEPS} steps; all: {ns(rust_cpu)} ns)")
+        print(f"  fmpy Python master    wall median {p * 1e9:9.1f} ns   ({PY_STEPS} steps; all: {ns(py)} ns)")
+        print(f"                        CPU  median {pc * 1e9:9.1f} ns   (all: {ns(py_cpu)} ns)")
+        print(f"  ratio fmpy / orchestrator: wall {p / r:.1f}x, CPU {pc / rc:.1f}x   (target: orchestrator < 100 ns)")
 
         paper = ROOT / "scenarios" / "paper.toml"
         fmus = target_dir() / "fmu"
@@ -95,7 +158,7 @@ def main():
             walls, procs = [], []
             for i in range(REPS):
                 t0 = time.perf_counter()
-                summ = rust_run(paper, tmp / f"paper{i}")
+                summ, _ = rust_run(paper, tmp / f"paper{i}")
                 procs.append(time.perf_counter() - t0)
                 walls.append(summ["wall_time_s"])
             steps = summ["steps"]

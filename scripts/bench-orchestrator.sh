@@ -2,7 +2,9 @@
 # Master overhead per communication step per FMU: the Rust orchestrator against an
 # fmpy (FMU2Slave) Python master with the same algorithm, over the same FMUs and
 # scenario, measured side by side in one run; then the paper scenario's wall time.
-# Prints medians and the ratio. Usage: scripts/bench-orchestrator.sh [repetitions]
+# Prints medians (wall time, and CPU time of all threads) and the ratios.
+# Usage: scripts/bench-orchestrator.sh [repetitions]
+#        scripts/bench-orchestrator.sh --callgrind   (instructions per step, per thread)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"

@@ -1,124 +1,491 @@
-//! Streaming CSV output: one row per communication point, written as it is computed,
-//! so memory stays flat however long the run. Reals are written in their shortest
-//! round-trip form (ryu), so reading the CSV back gives the exact values.
+//! Streaming CSV output: one row per communication point, so memory stays flat
+//! however long the run. Reals are written in their shortest round-trip form (zmij),
+//! so reading the CSV back gives the exact values.
+//!
+//! Formatting numbers costs more than the rest of a master step on small FMUs, so it
+//! is done off the step thread. The step thread only copies each field's raw value
+//! into the chunk being filled ([`Recorder::real`] and friends); a chunk holding
+//! complete rows goes to a writer thread, which formats it and writes it to the file,
+//! then hands the emptied chunk back. A fixed ring of [`CHUNKS`] chunks is allocated
+//! up front and recycled, so a steady run does not allocate (string fields reuse their
+//! chunk's byte arena, which grows to its steady size the first time each chunk is
+//! used). When all chunks are in flight the step thread waits for the writer, so
+//! memory stays bounded whatever the relative speeds.
+//!
+//! Nothing recorded is lost: [`Recorder::flush`] (also called when the recorder is
+//! dropped, e.g. after an FMU failed mid-run) hands over every complete row and waits
+//! until the writer has written them. A write error (a full disk) is reported by the
+//! next [`Recorder::end_row`] or [`Recorder::flush`] as an error naming the file.
 
+use std::collections::VecDeque;
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::thread::JoinHandle;
 
 use crate::error::{Error, Result};
 
+/// Chunks in the ring: one being filled, the others queued or being written.
+pub const CHUNKS: usize = 4;
+/// Fields (plus one row end each) a chunk holds before it is handed to the writer.
+const CHUNK_CELLS: usize = 8192;
+/// Formatted bytes the writer collects before one `write` system call.
+const WRITE_AT: usize = 1 << 16;
+
+/// One recorded field, unformatted.
+#[derive(Clone, Copy, Debug)]
+enum Cell {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    /// Bytes `start..start + len` of the chunk's string arena.
+    Str {
+        start: u32,
+        len: u32,
+    },
+    /// The end of a row.
+    End,
+}
+
+/// Complete rows of fields, as the step thread recorded them.
+#[derive(Debug, Default)]
+struct Chunk {
+    cells: Vec<Cell>,
+    strings: Vec<u8>,
+}
+
+impl Chunk {
+    fn with_capacity(cells: usize) -> Self {
+        Self {
+            cells: Vec::with_capacity(cells),
+            strings: Vec::new(),
+        }
+    }
+
+    fn clear(&mut self) {
+        self.cells.clear();
+        self.strings.clear();
+    }
+}
+
+/// What the step thread and the writer share, under one lock.
+#[derive(Debug)]
+struct State {
+    /// Chunks to write, oldest first.
+    full: VecDeque<Chunk>,
+    /// Written chunks, ready to be filled again.
+    empty: Vec<Chunk>,
+    /// Flushes asked for; the writer has done `flushed` of them.
+    flush_asked: u64,
+    flushed: u64,
+    /// The recorder is dropped: write what is queued, then stop.
+    closing: bool,
+    /// The first write error; later chunks are dropped unwritten.
+    error: Option<io::Error>,
+    /// Set when the writer thread has stopped, normally or by a panic.
+    stopped: bool,
+}
+
+#[derive(Debug)]
+struct Shared {
+    state: Mutex<State>,
+    /// Signalled when the writer has work (a chunk, a flush or the close).
+    to_writer: Condvar,
+    /// Signalled when the writer has returned a chunk or finished a flush.
+    to_recorder: Condvar,
+}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, State> {
+        // The state stays consistent even if a holder panicked: every change is a
+        // single push, pop or assignment.
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// Tells the recorder the writer stopped, also when it unwinds from a panic, so the
+/// step thread never waits for a writer that is gone.
+struct StopGuard(Arc<Shared>);
+
+impl Drop for StopGuard {
+    fn drop(&mut self) {
+        self.0.lock().stopped = true;
+        self.0.to_recorder.notify_all();
+    }
+}
+
 /// A CSV file being written row by row.
 pub struct Recorder {
-    out: BufWriter<File>,
-    /// The row being built; written with one call at its end (capacity reused).
-    row: Vec<u8>,
+    /// The chunk being filled with the current and the last complete rows.
+    chunk: Chunk,
+    /// Cells in `chunk` that belong to complete rows.
+    complete: usize,
+    shared: Arc<Shared>,
+    writer: Option<JoinHandle<()>>,
     path: PathBuf,
     rows: u64,
-    first_in_row: bool,
-    ryu: ryu::Buffer,
+    /// A write error was already reported; later calls report that it happened.
+    failed: bool,
 }
 
 impl Recorder {
-    /// Creates the file and writes the header `time,<columns...>`.
+    /// Creates the file, writes the header `time,<columns...>` and starts the writer
+    /// thread.
     pub fn create(path: &Path, columns: &[String]) -> Result<Self> {
-        let f = File::create(path).map_err(|e| Error::io(path, e))?;
-        let mut r = Self {
-            out: BufWriter::with_capacity(1 << 16, f),
-            row: Vec::with_capacity(256),
+        let file = File::create(path).map_err(|e| Error::io(path, e))?;
+        // The header is the writer's first text, so that an error writing it is
+        // reported as any other.
+        let mut header = Vec::with_capacity(2 * WRITE_AT);
+        put_string(&mut header, b"time");
+        for c in columns {
+            put_string(&mut header, c.as_bytes());
+        }
+        end_row(&mut header);
+
+        // Whole rows per chunk: a row of `time` plus the columns has one more cell,
+        // its end.
+        let row = columns.len() + 2;
+        let cells = CHUNK_CELLS.max(row).div_ceil(row) * row;
+        let shared = Arc::new(Shared {
+            state: Mutex::new(State {
+                full: VecDeque::with_capacity(CHUNKS),
+                empty: (1..CHUNKS).map(|_| Chunk::with_capacity(cells)).collect(),
+                flush_asked: 0,
+                flushed: 0,
+                closing: false,
+                error: None,
+                stopped: false,
+            }),
+            to_writer: Condvar::new(),
+            to_recorder: Condvar::new(),
+        });
+        let writer = {
+            let shared = shared.clone();
+            std::thread::Builder::new()
+                .name("csv-writer".into())
+                .spawn(move || write_chunks(shared, file, header))
+                .map_err(|e| Error::io(path, e))?
+        };
+        Ok(Self {
+            chunk: Chunk::with_capacity(cells),
+            complete: 0,
+            shared,
+            writer: Some(writer),
             path: path.to_owned(),
             rows: 0,
-            first_in_row: true,
-            ryu: ryu::Buffer::new(),
-        };
-        r.string(b"time")?;
-        for c in columns {
-            r.string(c.as_bytes())?;
-        }
-        r.end_row()?;
-        r.rows = 0;
-        Ok(r)
-    }
-
-    fn sep(&mut self) {
-        if !self.first_in_row {
-            self.row.push(b',');
-        }
-        self.first_in_row = false;
+            failed: false,
+        })
     }
 
     /// Appends a Real field.
     #[inline]
     pub fn real(&mut self, x: f64) -> Result<()> {
-        self.sep();
-        let s = self.ryu.format(x);
-        self.row.extend_from_slice(s.as_bytes());
+        self.chunk.cells.push(Cell::Real(x));
         Ok(())
     }
 
     /// Appends an Integer field.
     #[inline]
     pub fn integer(&mut self, i: i32) -> Result<()> {
-        self.sep();
-        // Writing into a Vec cannot fail.
-        let _ = write!(self.row, "{i}");
+        self.chunk.cells.push(Cell::Integer(i));
         Ok(())
     }
 
-    /// Appends a Boolean field as 0 or 1.
+    /// Appends a Boolean field, written as 0 or 1.
     #[inline]
     pub fn boolean(&mut self, b: bool) -> Result<()> {
-        self.sep();
-        self.row.push(if b { b'1' } else { b'0' });
+        self.chunk.cells.push(Cell::Boolean(b));
         Ok(())
     }
 
-    /// Appends a String field, quoted when it holds a comma, quote or line break.
+    /// Appends a String field, written quoted when it holds a comma, quote or line
+    /// break.
     pub fn string(&mut self, s: &[u8]) -> Result<()> {
-        self.sep();
-        if s.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
-            self.row.push(b'"');
-            for &b in s {
-                if b == b'"' {
-                    self.row.extend_from_slice(b"\"\"");
-                } else {
-                    self.row.push(b);
-                }
-            }
-            self.row.push(b'"');
-        } else {
-            self.row.extend_from_slice(s);
+        let start = self.chunk.strings.len();
+        let (Ok(start32), Ok(len)) = (u32::try_from(start), u32::try_from(s.len())) else {
+            return Err(Error::io(
+                &self.path,
+                io::Error::other("string fields over 4 GiB in one chunk"),
+            ));
+        };
+        self.chunk.strings.extend_from_slice(s);
+        self.chunk.cells.push(Cell::Str {
+            start: start32,
+            len,
+        });
+        Ok(())
+    }
+
+    /// Ends the current row. When the chunk is full it goes to the writer; an error
+    /// the writer met since the last call is reported here.
+    #[inline]
+    pub fn end_row(&mut self) -> Result<()> {
+        self.chunk.cells.push(Cell::End);
+        self.complete = self.chunk.cells.len();
+        self.rows += 1;
+        if self.chunk.cells.len() >= self.chunk.cells.capacity() {
+            self.hand_over()?;
         }
         Ok(())
     }
 
-    fn wrap<T>(&self, r: std::io::Result<T>) -> Result<T> {
-        r.map_err(|e| Error::io(&self.path, e))
-    }
-
-    /// Ends the current row.
-    pub fn end_row(&mut self) -> Result<()> {
-        self.row.push(b'\n');
-        let r = self.out.write_all(&self.row);
-        self.row.clear();
-        self.first_in_row = true;
-        self.rows += 1;
-        self.wrap(r)
-    }
-
-    /// Number of complete data rows written.
+    /// Number of complete data rows recorded (all written once [`Recorder::flush`]
+    /// returns).
     pub fn rows(&self) -> u64 {
         self.rows
     }
 
-    /// Writes buffered rows to the file.
+    /// Hands every complete row to the writer and waits until they are in the file.
     pub fn flush(&mut self) -> Result<()> {
-        let r = self.out.flush();
-        self.wrap(r)
+        self.hand_over()?;
+        let mut st = self.shared.lock();
+        st.flush_asked += 1;
+        let asked = st.flush_asked;
+        self.shared.to_writer.notify_one();
+        while st.flushed < asked && !st.stopped {
+            st = self
+                .shared
+                .to_recorder
+                .wait(st)
+                .unwrap_or_else(|e| e.into_inner());
+        }
+        let done = st.flushed >= asked;
+        let error = st.error.take();
+        drop(st);
+        self.report(error)?;
+        if !done {
+            return Err(self.writer_gone());
+        }
+        Ok(())
     }
 
     /// The file.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Sends the complete rows of the current chunk to the writer (keeping a row in
+    /// progress) and takes an empty chunk, waiting for one if all are in flight.
+    #[cold]
+    #[inline(never)]
+    fn hand_over(&mut self) -> Result<()> {
+        if self.failed {
+            // The rows cannot be written any more; keep memory flat.
+            self.chunk.clear();
+            self.complete = 0;
+            return Err(self.writer_gone());
+        }
+        if self.complete == 0 {
+            return Ok(());
+        }
+        let mut st = self.shared.lock();
+        let error = st.error.take();
+        let stopped = st.stopped;
+        if error.is_some() || stopped {
+            drop(st);
+            self.report(error)?;
+            return Err(self.writer_gone());
+        }
+        while st.empty.is_empty() && !st.stopped {
+            st = self
+                .shared
+                .to_recorder
+                .wait(st)
+                .unwrap_or_else(|e| e.into_inner());
+        }
+        let Some(mut next) = st.empty.pop() else {
+            drop(st);
+            return Err(self.writer_gone());
+        };
+        // A row in progress (only when flushing mid-row) moves to the new chunk.
+        let first_open = self.complete;
+        if first_open < self.chunk.cells.len() {
+            let strings_from = self.chunk.cells[first_open..]
+                .iter()
+                .find_map(|c| match *c {
+                    Cell::Str { start, .. } => Some(start as usize),
+                    _ => None,
+                })
+                .unwrap_or(self.chunk.strings.len());
+            next.strings
+                .extend_from_slice(&self.chunk.strings[strings_from..]);
+            for &c in &self.chunk.cells[first_open..] {
+                next.cells.push(match c {
+                    Cell::Str { start, len } => Cell::Str {
+                        start: start - strings_from as u32,
+                        len,
+                    },
+                    other => other,
+                });
+            }
+            self.chunk.cells.truncate(first_open);
+            self.chunk.strings.truncate(strings_from);
+        }
+        st.full.push_back(std::mem::replace(&mut self.chunk, next));
+        self.complete = 0;
+        drop(st);
+        self.shared.to_writer.notify_one();
+        Ok(())
+    }
+
+    /// Turns a write error into the error for the caller, once; after that every
+    /// call says that writing had failed.
+    fn report(&mut self, error: Option<io::Error>) -> Result<()> {
+        match error {
+            Some(e) => {
+                self.failed = true;
+                Err(Error::io(&self.path, e))
+            }
+            None => Ok(()),
+        }
+    }
+
+    #[cold]
+    fn writer_gone(&self) -> Error {
+        let why = if self.failed {
+            "writing had failed earlier; rows after the failure are lost"
+        } else {
+            "the CSV writer thread stopped"
+        };
+        Error::io(&self.path, io::Error::other(why))
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // Best effort: an error here has no one left to hear it (callers that care
+        // call `flush` first, which reports it).
+        let _ = self.hand_over();
+        self.shared.lock().closing = true;
+        self.shared.to_writer.notify_one();
+        if let Some(w) = self.writer.take() {
+            let _ = w.join();
+        }
+    }
+}
+
+/// The writer thread: writes `header`, then formats and writes chunks in order until
+/// the recorder closes.
+fn write_chunks(shared: Arc<Shared>, file: File, header: Vec<u8>) {
+    let _stop = StopGuard(shared.clone());
+    let mut w = Formatter {
+        file,
+        text: header,
+        real: zmij::Buffer::new(),
+        int: itoa::Buffer::new(),
+    };
+    let mut failed = false;
+    let mut st = shared.lock();
+    loop {
+        if let Some(mut chunk) = st.full.pop_front() {
+            drop(st);
+            let r = if failed { Ok(()) } else { w.chunk(&chunk) };
+            chunk.clear();
+            st = shared.lock();
+            if let Err(e) = r {
+                failed = true;
+                st.error.get_or_insert(e);
+            }
+            st.empty.push(chunk);
+            shared.to_recorder.notify_one();
+        } else if st.flushed < st.flush_asked {
+            let asked = st.flush_asked;
+            drop(st);
+            let r = if failed { Ok(()) } else { w.flush() };
+            st = shared.lock();
+            if let Err(e) = r {
+                failed = true;
+                st.error.get_or_insert(e);
+            }
+            st.flushed = asked;
+            shared.to_recorder.notify_one();
+        } else if st.closing {
+            drop(st);
+            if !failed {
+                let _ = w.flush();
+            }
+            return;
+        } else {
+            st = shared.to_writer.wait(st).unwrap_or_else(|e| e.into_inner());
+        }
+    }
+}
+
+/// The writer's formatting state: text collected for the next write.
+struct Formatter {
+    file: File,
+    text: Vec<u8>,
+    real: zmij::Buffer,
+    int: itoa::Buffer,
+}
+
+impl Formatter {
+    fn chunk(&mut self, c: &Chunk) -> io::Result<()> {
+        for cell in &c.cells {
+            match *cell {
+                Cell::Real(x) => {
+                    self.text.extend_from_slice(self.real.format(x).as_bytes());
+                    self.text.push(b',');
+                }
+                Cell::Integer(i) => {
+                    self.text.extend_from_slice(self.int.format(i).as_bytes());
+                    self.text.push(b',');
+                }
+                Cell::Boolean(b) => {
+                    self.text.extend_from_slice(if b { b"1," } else { b"0," });
+                }
+                Cell::Str { start, len } => {
+                    let s = &c.strings[start as usize..(start + len) as usize];
+                    put_string(&mut self.text, s);
+                }
+                Cell::End => {
+                    end_row(&mut self.text);
+                    if self.text.len() >= WRITE_AT {
+                        self.write_out()?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn write_out(&mut self) -> io::Result<()> {
+        let r = self.file.write_all(&self.text);
+        self.text.clear();
+        r
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.write_out()?;
+        self.file.flush()
+    }
+}
+
+/// Appends a field and its separator, quoting it when it holds a comma, quote or
+/// line break.
+fn put_string(out: &mut Vec<u8>, s: &[u8]) {
+    if s.iter().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) {
+        out.push(b'"');
+        for &b in s {
+            if b == b'"' {
+                out.extend_from_slice(b"\"\"");
+            } else {
+                out.push(b);
+            }
+        }
+        out.push(b'"');
+    } else {
+        out.extend_from_slice(s);
+    }
+    out.push(b',');
+}
+
+/// Ends a row: every field was followed by a comma; the last one becomes the line
+/// break.
+fn end_row(out: &mut Vec<u8>) {
+    match out.last_mut() {
+        Some(b @ b',') => *b = b'\n',
+        _ => out.push(b'\n'),
     }
 }

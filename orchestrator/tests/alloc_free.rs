@@ -1,5 +1,6 @@
-//! The step loop does not allocate: counted with a global allocator around
-//! `Simulation::step`, on two test FMUs exchanging every FMI type.
+//! The step loop does not allocate: counted with a global allocator (in every thread,
+//! so the CSV writer thread is counted too) around `Simulation::step`, on two test
+//! FMUs exchanging every FMI type.
 
 mod common;
 use common::*;
@@ -44,7 +45,7 @@ fn the_step_loop_does_not_allocate() {
     let text = format!(
         r#"
 [experiment]
-stop = 10.0
+stop = 20.0
 step = 0.001
 [fmu.a]
 path = "{p}"
@@ -83,8 +84,10 @@ angular_frequency = 1.0
         orchestrator::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv"))
             .unwrap();
     sim.initialize().unwrap();
-    // Warm-up: buffers reach their steady capacity.
-    for _ in 0..10 {
+    // Warm-up: buffers reach their steady capacity. The CSV recorder's ring of chunks
+    // is filled once each (10 000 rows of 11 cells is more than the ring holds), so
+    // their string arenas have grown to hold a chunk's strings.
+    for _ in 0..10_000 {
         assert!(sim.step().unwrap());
     }
     // The counter sees allocations (so a zero below means something).
@@ -104,5 +107,5 @@ angular_frequency = 1.0
     assert_eq!(steps, 5000);
     assert_eq!(n, 0, "{n} allocations in {steps} steps");
     let stats = sim.finish().unwrap();
-    assert_eq!(stats.steps, 5010);
+    assert_eq!(stats.steps, 15_000);
 }
