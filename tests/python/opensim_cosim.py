@@ -6,8 +6,9 @@ The scenario file is the one source of what is simulated: time grid, the arm's s
 state, the muscle excitations (run sources and the scenario's shared `[[source]]`s),
 the controller's parameters (`[fmu.controller].parameters`, overridden by the run's
 `parameters`, then by the identifications listed in `use_identified`, whose values are
-read from the orchestrator's summary.json so that both sides use the same numbers), and
-the settling band. Nothing of it is retyped here.
+read from the orchestrator's summary.json so that both sides use the same numbers), the
+FMU files (`[fmu.*].path`, as the orchestrator expands them), and the metrics. Nothing
+of it is retyped here.
 
 The loop, at every communication point t_k = t0 + k h (the orchestrator's Gauss-Seidel
 order arm -> controller, since tau_robot feeds through from theta, theta_dot):
@@ -95,6 +96,7 @@ class CosimSpec:
     excitation: list  # one Signal per muscle, in MUSCLES order
     controller_sources: dict  # controller input name -> Signal
     controller_parameters: dict  # name -> value
+    controller_fmu: Path  # the scenario's controller FMU
     metrics: list = field(default_factory=list)  # the run's [[run.metric]] tables
 
     @property
@@ -159,7 +161,7 @@ def _identified_parameters(sc, run, summary, path):
     return out
 
 
-def cosim_spec(scenario_path, run_name, arm_fmu, summary=None):
+def cosim_spec(scenario_path, run_name, summary=None):
     """Reads the run `run_name` of a scenario into a CosimSpec (clear errors for what
     the harness cannot mirror). `summary`: the orchestrator's summary.json (a dict),
     needed when the run uses identified parameters."""
@@ -199,7 +201,11 @@ def cosim_spec(scenario_path, run_name, arm_fmu, summary=None):
     if unknown:
         raise ValueError(f"{path}: arm parameters {sorted(unknown)}: OpenSim's arm26 cannot mirror them "
                          f"(the harness knows {sorted(ARM_PARAMETERS)})")
-    md = read_model_description(str(arm_fmu), validate=False)
+    fmus = {n: expand(sc["fmu"][n]["path"], base) for n in ("arm", "controller")}
+    for n, p in fmus.items():
+        if not p.is_file():
+            raise FileNotFoundError(f"{path}: [fmu.{n}] {p} does not exist: run `cargo fmu` first")
+    md = read_model_description(str(fmus["arm"]), validate=False)
     start_of = {v.name: v.start for v in md.modelVariables}
     arm = {n: params["arm"].get(n, start_of[n]) for n in ARM_PARAMETERS}
     if int(arm["model"]) != ARM26:
@@ -240,6 +246,7 @@ def cosim_spec(scenario_path, run_name, arm_fmu, summary=None):
         excitation=[excitation[m] for m in MUSCLES],
         controller_sources=ctrl_sources,
         controller_parameters=params["controller"],
+        controller_fmu=fmus["controller"],
         metrics=list(run.get("metric", [])),
     )
 
@@ -262,7 +269,7 @@ def _set_parameters(slave, parameters):
             f.setReal([slave.vr[name]], [float(value)])
 
 
-def run_opensim_cosim(spec, controller_fmu, accuracy=1e-5):
+def run_opensim_cosim(spec, accuracy=1e-5):
     """Runs the closed loop; returns {"time": ..., column: ...} sampled at t_0..t_n,
     and the wall time in "wall_time_s"."""
     wall0 = time.perf_counter()
@@ -276,7 +283,7 @@ def run_opensim_cosim(spec, controller_fmu, accuracy=1e-5):
     a0 = [max(u, lo) for u, lo in zip(u0, a_min)]
     sim.start(spec.theta_start, u0, theta_dot0=spec.theta_dot_start, activation0=a0, t0=spec.start)
 
-    ctrl = Slave(controller_fmu, "controller")
+    ctrl = Slave(spec.controller_fmu, "controller")
     data = np.empty((n + 1, 1 + len(COLUMNS)))
     try:
         f = ctrl.fmu
@@ -314,11 +321,11 @@ def run_opensim_cosim(spec, controller_fmu, accuracy=1e-5):
     return out
 
 
-def simulate_case(scenario_path, run_name, arm_fmu, controller_fmu, summary, csv_out=None):
+def simulate_case(scenario_path, run_name, summary, csv_out=None):
     """One OpenSim co-simulation of a scenario's run (a top-level function, so it can
     run in a worker process). Writes the record to csv_out if given."""
-    spec = cosim_spec(scenario_path, run_name, arm_fmu, summary)
-    rec = run_opensim_cosim(spec, controller_fmu)
+    spec = cosim_spec(scenario_path, run_name, summary)
+    rec = run_opensim_cosim(spec)
     if csv_out is not None:
         write_csv(csv_out, rec)
     return rec

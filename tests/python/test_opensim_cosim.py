@@ -84,13 +84,13 @@ def cosim(arm_fmu, controller_fmu, tmp_path_factory):
                 continue
             summary = summaries[s][0]
             jobs[case] = pool.submit(oc.simulate_case, oc.ROOT / "scenarios" / f"{s}.toml", r,
-                                     arm_fmu, controller_fmu, summary, csv_dir / f"{s}_{r}.opensim.csv")
+                                     summary, csv_dir / f"{s}_{r}.opensim.csv")
         for case, job in jobs.items():
             s, r = case
             summary, d, orch_wall = summaries[s]
             try:
                 osim = job.result()
-                spec = oc.cosim_spec(oc.ROOT / "scenarios" / f"{s}.toml", r, arm_fmu, summary)
+                spec = oc.cosim_spec(oc.ROOT / "scenarios" / f"{s}.toml", r, summary)
                 orch = oc.read_csv(d / f"{r}.csv")
                 out[case] = {
                     "spec": spec,
@@ -191,19 +191,21 @@ def test_torque_estimate_with_identified_parameters(cosim, case):
     assert not failures, "; ".join(failures)
 
 
-def test_harness_refuses_what_it_cannot_mirror(arm_fmu, tmp_path):
+def test_harness_refuses_what_it_cannot_mirror(arm_fmu, tmp_path, monkeypatch):
     """A run coupled otherwise, or on the point-mass plant, is an error naming the
     problem, never a silently different comparison."""
+    # The copies live in tmp_path: their FMU paths must not fall back to ../target.
+    monkeypatch.setenv("CARGO_TARGET_DIR", str(target_dir()))
     text = (oc.ROOT / "scenarios" / "paper.toml").read_text()
     crossed = tmp_path / "crossed.toml"
     at = text.index('name = "assisted"')
     crossed.write_text(text[:at] + text[at:].replace('"arm.theta -> controller.theta"',
                                                      '"arm.theta_dot -> controller.theta"', 1))
     with pytest.raises(ValueError, match="connects"):
-        oc.cosim_spec(crossed, "assisted", arm_fmu)
+        oc.cosim_spec(crossed, "assisted")
     point_mass = tmp_path / "point_mass.toml"
     point_mass.write_text(text.replace("{ model = 1,", "{ model = 2,", 1))
     with pytest.raises(ValueError, match="needs the arm26 plant"):
-        oc.cosim_spec(point_mass, "assisted", arm_fmu)
+        oc.cosim_spec(point_mass, "assisted")
     with pytest.raises(KeyError, match="no run named"):
-        oc.cosim_spec(oc.ROOT / "scenarios" / "paper.toml", "no_such_run", arm_fmu)
+        oc.cosim_spec(oc.ROOT / "scenarios" / "paper.toml", "no_such_run")
