@@ -9,7 +9,7 @@
 
 use super::math::{
     closest_point_on_line, dist_sq_point_to_line, dsign, intersect_lines, intersect_segment_plane,
-    normalize_or_zero,
+    normalize_or_zero, ROUNDOFF_ERROR,
 };
 use super::{WrapAction, WrapResult};
 use crate::geom::Vec3;
@@ -303,26 +303,60 @@ fn spiral_path(
 
 /// `WrapCylinder::_adjust_tangent_point`: slides r1 along the axis when the line
 /// pt1-r1 and the helix start differ in slope by more than the threshold.
+///
+/// OpenSim's generic vector code is specialized to what this needs, with the same
+/// operations in the same order, so the results are the same to the bit (a test keeps
+/// the generic version to check): only the z components of the two unit directions
+/// enter the slope test, and the second line of the intersection is the surface line
+/// through r1 along the axis (direction (0, 0, +-1) exactly), which leaves r1's x and y
+/// unchanged.
 fn adjust_tangent_point(pt1: &Vec3, r1: &mut Vec3, w1: &Vec3) -> bool {
     // Angles of p1 -> r1 and r1 -> w1 with the axis (z).
-    let (pr, _) = normalize_or_zero(&(*r1 - pt1));
-    let (rw, _) = normalize_or_zero(&(w1 - *r1));
+    let pr_z = unit_z(&(*r1 - pt1));
+    let rw_z = unit_z(&(w1 - *r1));
     // OpenSim tests |acos(pr.z) - acos(rw.z)| > threshold; with both angles in
     // [0, pi] that is cos(alpha - omega) < cos(threshold), computed without acos.
     let cos_diff =
-        pr.z * rw.z + ((1.0 - pr.z * pr.z).max(0.0) * (1.0 - rw.z * rw.z).max(0.0)).sqrt();
+        pr_z * rw_z + ((1.0 - pr_z * pr_z).max(0.0) * (1.0 - rw_z * rw_z).max(0.0)).sqrt();
     if cos_diff < COS_TANGENCY_THRESHOLD {
-        // Intersect the line p1-w1 with the surface line through r1 along the axis.
-        let p1a = Vec3::new(r1.x, r1.y, pt1.z);
-        let w1a = Vec3::new(r1.x, r1.y, w1.z);
-        if let Some((_, _, p1aw1a_int, _)) = intersect_lines(pt1, w1, &p1a, &w1a) {
-            *r1 += (p1aw1a_int - *r1) * 1.5;
+        // Intersect the line p1-w1 with the surface line through r1 along the axis
+        // (OpenSim's intersect_lines(p1, w1, p1a, w1a), p1a = (r1.x, r1.y, p1.z),
+        // w1a = (r1.x, r1.y, w1.z); see `intersect_lines`).
+        let (vec1, _) = normalize_or_zero(&(w1 - pt1));
+        let dz = w1.z - pt1.z;
+        // |(0, 0, dz)| = |dz| exactly, so its unit vector is (0, 0, sign) or zero.
+        let s = if dz.abs() >= f64::EPSILON {
+            dz / dz.abs()
         } else {
+            0.0
+        };
+        // vec1 x (0, 0, s), and the 3x3 determinant of rows (p1a - p1, vec1, cross) as
+        // nalgebra expands it, with the zero entries dropped (p1a - p1 and the cross
+        // product have no z component).
+        let (cx, cy) = (vec1.y * s, -(vec1.x * s));
+        let denom = cx * cx + cy * cy;
+        if denom.abs() <= ROUNDOFF_ERROR {
             *r1 = Vec3::repeat(f64::NAN);
+        } else {
+            let (dx, dy) = (r1.x - pt1.x, r1.y - pt1.y);
+            let det = dx * -(cy * vec1.z) - dy * -(cx * vec1.z);
+            let t = det / denom;
+            let z = pt1.z + s * t;
+            r1.z += (z - r1.z) * 1.5;
         }
         true
     } else {
         false
+    }
+}
+
+/// The z component of `v` normalized as [`normalize_or_zero`] does.
+fn unit_z(v: &Vec3) -> f64 {
+    let mag = v.norm();
+    if mag >= f64::EPSILON {
+        v.z / mag
+    } else {
+        0.0
     }
 }
 
@@ -390,6 +424,61 @@ mod tests {
         }
         assert!(shortcut_taken > 1000, "{shortcut_taken}");
         assert!(hits > 100, "{hits}");
+    }
+
+    /// OpenSim's `_adjust_tangent_point` written with the generic helpers, as the
+    /// specialized one was before: both give the same bits.
+    fn adjust_generic(pt1: &Vec3, r1: &mut Vec3, w1: &Vec3) -> bool {
+        let (pr, _) = normalize_or_zero(&(*r1 - pt1));
+        let (rw, _) = normalize_or_zero(&(w1 - *r1));
+        let cos_diff =
+            pr.z * rw.z + ((1.0 - pr.z * pr.z).max(0.0) * (1.0 - rw.z * rw.z).max(0.0)).sqrt();
+        if cos_diff < COS_TANGENCY_THRESHOLD {
+            let p1a = Vec3::new(r1.x, r1.y, pt1.z);
+            let w1a = Vec3::new(r1.x, r1.y, w1.z);
+            if let Some((_, _, p1aw1a_int, _)) = intersect_lines(pt1, w1, &p1a, &w1a) {
+                *r1 += (p1aw1a_int - *r1) * 1.5;
+            } else {
+                *r1 = Vec3::repeat(f64::NAN);
+            }
+            true
+        } else {
+            false
+        }
+    }
+
+    #[test]
+    fn specialized_adjustment_is_bit_identical() {
+        let mut seed = 99u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut adjusted = 0;
+        for k in 0..20000 {
+            let p1 = Vec3::new(rnd() * 0.1, rnd() * 0.1, rnd() * 0.1);
+            let a = rnd() * 3.2;
+            let mut r1 = Vec3::new(0.02 * a.cos(), 0.02 * a.sin(), rnd() * 0.05);
+            // Some helix points close to r1 (the near-tangent case), some degenerate.
+            let w1 = match k % 4 {
+                0 => r1 + Vec3::new(rnd(), rnd(), rnd()) * 1e-3,
+                1 => Vec3::new(r1.x + rnd() * 1e-3, r1.y + rnd() * 1e-3, p1.z),
+                _ => Vec3::new(rnd() * 0.1, rnd() * 0.1, rnd() * 0.1),
+            };
+            let mut r2 = r1;
+            let a1 = adjust_tangent_point(&p1, &mut r1, &w1);
+            let a2 = adjust_generic(&p1, &mut r2, &w1);
+            assert_eq!(a1, a2);
+            assert_eq!(
+                (r1.x.to_bits(), r1.y.to_bits(), r1.z.to_bits()),
+                (r2.x.to_bits(), r2.y.to_bits(), r2.z.to_bits()),
+                "{p1:?} {w1:?}"
+            );
+            adjusted += a1 as usize;
+        }
+        assert!(adjusted > 5000, "{adjusted}");
     }
 
     #[test]
