@@ -3,10 +3,11 @@
 //! this module adapts it to communication steps).
 //!
 //! An FMU state is exactly the data [`MusclePlant::save`] writes: arm26's integrator
-//! builds its Jacobian from the state and inputs at the start of every step (it keeps
-//! none between calls), and the path-geometry cache is dropped on restore: it is
-//! recomputed from theta alone by the same code, so the numbers do not change. A state
-//! restored from bytes therefore continues bit for bit like the original.
+//! builds its Jacobian from the state and inputs at the start of every step, and what it
+//! keeps between calls (the last evaluation: path geometry, muscle forces, Jacobian) is a
+//! function of the state, dropped on restore and recomputed by the same code, so the
+//! numbers do not change. A state restored from bytes therefore continues bit for bit
+//! like the original.
 
 use std::sync::Arc;
 
@@ -168,6 +169,7 @@ impl MusclePlant {
                 rejected: counter(v[5 + 2 * N_MUSCLES])?,
             },
             geometry: Default::default(),
+            last_eval: Default::default(),
         };
         Ok(MusclePlant {
             model,

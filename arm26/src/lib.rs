@@ -40,6 +40,7 @@ pub mod wrap;
 
 pub use error::Error;
 pub use model::{
-    Arm26Model, GeometryCache, Inputs, Outputs, State, Stats, Tolerances, ELBOW, N_MUSCLES,
+    Arm26Model, EvalCache, GeometryCache, Inputs, Outputs, State, Stats, Tolerances, ELBOW,
+    N_MUSCLES,
 };
 pub use osim::ARM26_OSIM;

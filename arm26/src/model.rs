@@ -59,6 +59,37 @@ pub struct State {
     /// between calls). Ignored unless its angle equals `theta` exactly; recomputing it
     /// gives the same numbers, so a restored state may leave it at its default.
     pub geometry: GeometryCache,
+    /// The last evaluation of the model, at this state (see [`EvalCache`]); the default
+    /// is always valid.
+    pub last_eval: EvalCache,
+}
+
+/// The model's last evaluation in [`Arm26Model::advance`] and the state it was made
+/// at. Everything in it but the activation rates and theta'' is independent of the
+/// inputs (fibre velocities, tendon forces, their partials, the geometry), so the next
+/// call starts from it, recomputing only those, when the state has not changed since:
+/// the same numbers as a fresh evaluation, for a sixth of its cost.
+/// `EvalCache::default()` holds nothing (the next call evaluates afresh); a caller that
+/// restores a [`State`] from storage may use it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalCache {
+    at: StateVec,
+    eval: Eval,
+}
+
+impl Default for EvalCache {
+    fn default() -> Self {
+        EvalCache {
+            at: StateVec::repeat(f64::NAN),
+            eval: Eval {
+                ydot: StateVec::zeros(),
+                tendon_force: [0.0; N_MUSCLES],
+                tau_human: 0.0,
+                jac: Jac::default(),
+                geometry: GeometryCache::default(),
+            },
+        }
+    }
 }
 
 /// Musculotendon lengths, moment arms and gravity torque at one angle.
@@ -192,7 +223,7 @@ impl Default for Arm26Model {
 
 /// One evaluation of the model at (y, u): the state derivative, what the outputs need
 /// beyond y and the geometry, and (when asked for) the Jacobian there.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Eval {
     ydot: StateVec,
     tendon_force: [f64; N_MUSCLES],
@@ -318,6 +349,7 @@ impl Arm26Model {
             step_hint: 1e-4,
             stats: Stats::default(),
             geometry: GeometryCache::default(),
+            last_eval: EvalCache::default(),
         })
     }
 
@@ -419,6 +451,23 @@ impl Arm26Model {
         }
     }
 
+    /// `e`, an evaluation with the Jacobian at y under other inputs, brought to `u`:
+    /// bit for bit what `eval_with::<true>` at y under `u` gives (the activation rates,
+    /// their partials and theta'' are the only parts that depend on the inputs, and they
+    /// are computed by the same expressions).
+    fn with_inputs(&self, e: &Eval, y: &StateVec, u: &Inputs) -> Eval {
+        let mut e = *e;
+        for i in 0..N_MUSCLES {
+            let (r, d) = self.muscles[i].activation_rate_partial(y[2 + i], u.excitation[i]);
+            e.ydot[2 + i] = r;
+            e.jac.a_a[i] = d;
+        }
+        e.ydot[0] = y[1];
+        e.ydot[1] =
+            (u.tau_robot + e.tau_human + e.geometry.tau_gravity) / self.forearm.inertia_axis;
+        e
+    }
+
     /// The outputs at y from its evaluation.
     fn outputs_of(&self, y: &StateVec, e: &Eval) -> Outputs {
         let g = &e.geometry;
@@ -518,7 +567,9 @@ impl Arm26Model {
         let e32 = 6.0 + std::f64::consts::SQRT_2;
         // The Jacobian used by a step is the one at its start, from f0: after a
         // rejection the retry (same start) uses it again.
-        let mut f0 = if state.geometry.theta == state.theta {
+        let mut f0 = if state.last_eval.at == y {
+            self.with_inputs(&state.last_eval.eval, &y, inputs)
+        } else if state.geometry.theta == state.theta {
             self.eval_with::<true>(&y, inputs, &state.geometry)
         } else {
             self.eval::<true>(&y, inputs)
@@ -585,6 +636,7 @@ impl Arm26Model {
         }
         Self::from_vec(&y, state);
         state.geometry = f0.geometry;
+        state.last_eval = EvalCache { at: y, eval: f0 };
         state.time = t_end;
         state.step_hint = hint;
         Ok(self.outputs_of(&y, &f0))
@@ -751,6 +803,32 @@ mod tests {
         }
         // It swung through the bottom to the other side (no joint clamp).
         assert!(min_theta < -1.0, "{min_theta}");
+    }
+
+    /// Starting from the kept evaluation gives the same bits as starting afresh, with
+    /// inputs changing at every call.
+    #[test]
+    fn kept_evaluation_changes_nothing() {
+        let m = Arm26Model::default();
+        let mut a = m
+            .equilibrate(0.2, 0.0, &[0.02, 0.02, 0.02, 0.1, 0.1, 0.1])
+            .unwrap();
+        let mut b = a;
+        for k in 0..400 {
+            let t = k as f64 * 1e-3;
+            let mut u = pd_inputs(t, &a);
+            u.excitation[k % N_MUSCLES] = 0.05 + 0.3 * (k as f64 * 0.1).sin().abs();
+            let oa = m.advance(&mut a, 1e-3, &u).unwrap();
+            b.last_eval = EvalCache::default();
+            b.geometry = GeometryCache::default();
+            let ob = m.advance(&mut b, 1e-3, &u).unwrap();
+            assert_eq!(oa, ob, "step {k}");
+            assert_eq!(a.last_eval, b.last_eval);
+            assert_eq!(
+                (a.theta, a.fiber_length, a.step_hint),
+                (b.theta, b.fiber_length, b.step_hint)
+            );
+        }
     }
 
     #[test]

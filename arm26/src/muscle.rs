@@ -355,7 +355,11 @@ impl Thelen {
             dv_dfm = 0.0;
         }
         let vscale = p.max_contraction_velocity * p.optimal_fiber_length;
-        let (activation_rate, da_dac) = self.activation_rate_d::<P>(ac, u);
+        let (activation_rate, da_da) = if P {
+            self.activation_rate_partial(a, u)
+        } else {
+            (self.activation_rate_d::<false>(ac, u).0, 0.0)
+        };
         let rates = MuscleRates {
             activation_rate,
             fiber_velocity: dlce_n * vscale,
@@ -363,13 +367,8 @@ impl Thelen {
         };
         let mut d = MusclePartials::default();
         if P {
-            // Activation: a~ = clamp(a), flat outside [a_min, 1) (one-sided at a_min).
-            let dac_da = if a >= p.minimum_activation && a < 1.0 {
-                1.0
-            } else {
-                0.0
-            };
-            d.activation_rate_a = dac_da * da_dac;
+            let dac_da = self.dclamp(a);
+            d.activation_rate_a = da_da;
             // l_M = max(lce, l_min): flat below l_min.
             let dl_dlce = if lce > self.min_fiber_length {
                 1.0
@@ -449,6 +448,24 @@ impl Thelen {
         } else {
             (0.0, 0.0)
         }
+    }
+
+    /// d a~ / d a for a~ = clamp(a, a_min, 1): flat outside [a_min, 1) (one-sided at
+    /// a_min).
+    fn dclamp(&self, a: f64) -> f64 {
+        if a >= self.p.minimum_activation && a < 1.0 {
+            1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// a'(a, u) and d a' / d a, the same numbers as [`Thelen::rates_partials`] gives
+    /// (the only part of the rates that depends on the excitation).
+    pub fn activation_rate_partial(&self, a: f64, u: f64) -> (f64, f64) {
+        let ac = a.clamp(self.p.minimum_activation, 1.0);
+        let (r, d) = self.activation_rate_d::<true>(ac, u);
+        (r, self.dclamp(a) * d)
     }
 
     /// a'(a~, u) for a clamped activation a~, and (with `P`) d a' / d a~.
