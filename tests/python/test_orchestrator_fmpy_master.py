@@ -10,6 +10,7 @@ modelDescription.xml, signal sources, the integer time grid and the recording.
 
 import bisect
 import csv
+import json
 import math
 import os
 import re
@@ -50,6 +51,29 @@ def run_orchestrator(scenario: Path, out: Path, env=None):
         check=True,
         env={**os.environ, **(env or {})},
     )
+
+
+def _merge(base, over):
+    """Tables merged key by key (over wins), anything else replaced: as the
+    orchestrator's `extends`."""
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(base.get(k), dict):
+            _merge(base[k], v)
+        else:
+            base[k] = v
+    return base
+
+
+def load_scenario(path: Path, seen=()):
+    """A scenario file as a dict, merged onto the file it `extends` (recursively)."""
+    table = tomllib.loads(path.read_text())
+    base = table.pop("extends", None)
+    if base is None:
+        return table
+    base_path = (path.parent / base).resolve()
+    if base_path in seen or base_path == path.resolve():
+        raise ValueError(f"{path}: extends {base!r} makes a cycle")
+    return _merge(load_scenario(base_path, seen + (base_path,)), table)
 
 
 def expand(path: str, base: Path) -> Path:
@@ -93,6 +117,16 @@ class Signal:
             self.phase = float(spec.get("phase", 0.0)) + math.pi * float(spec.get("phase_pi", 0.0))
             self.offset = float(spec.get("offset", 0.0))
             self.n = int(spec.get("derivative", 0))
+        elif self.kind == "multisine":
+            n = len(spec["amplitudes"])
+            phases = spec.get("phases", [0.0] * n)
+            phases_pi = spec.get("phases_pi", [0.0] * n)
+            self.terms = [
+                (float(a), float(w), float(p) + math.pi * float(q))
+                for a, w, p, q in zip(spec["amplitudes"], spec["angular_frequencies"], phases, phases_pi)
+            ]
+            self.offset = float(spec.get("offset", 0.0))
+            self.n = int(spec.get("derivative", 0))
         elif self.kind == "table":
             with open(base / spec["file"]) as f:
                 rows = list(csv.reader(f))
@@ -111,6 +145,10 @@ class Signal:
             arg = self.w * t + self.phase + self.n * (math.pi / 2)
             base = self.offset if self.n == 0 else 0.0
             return base + self.a * self.w**self.n * math.sin(arg)
+        if self.kind == "multisine":
+            shift = self.n * (math.pi / 2)
+            base = self.offset if self.n == 0 else 0.0
+            return base + sum(a * w**self.n * math.sin(w * t + p + shift) for a, w, p in self.terms)
         ts, vs = self.times, self.values
         if t <= ts[0]:
             return vs[0]
@@ -181,11 +219,29 @@ class Instance:
 class PythonMaster:
     """One run of a scenario, with the orchestrator's algorithm."""
 
-    def __init__(self, scenario_path: Path, run_name: str, tmp: Path):
+    def __init__(self, scenario_path: Path, run_name: str, tmp: Path, identified=None):
+        """`identified`: the `identified` object of the orchestrator's summary.json,
+        for runs with `use_identified` (the fit itself is not redone here)."""
         self.path = scenario_path
-        self.sc = tomllib.loads(scenario_path.read_text())
+        self.sc = load_scenario(scenario_path)
         self.base = scenario_path.parent
-        run = next(r for r in self.sc["run"] if r["name"] == run_name)
+        run = dict(next(r for r in self.sc["run"] if r["name"] == run_name))
+        # As the orchestrator's effective_run: the scenario's shared sources where the
+        # run neither drives nor connects their target; identified parameters over the
+        # run's own.
+        names = run.get("instances") or sorted(self.sc["fmu"].keys())
+        own = {s["target"].strip() for s in run.get("source", [])}
+        connected = {c.split("->")[1].strip() for c in run.get("connections", [])}
+        run["source"] = list(run.get("source", [])) + [
+            s for s in self.sc.get("source", [])
+            if s["target"].split(".")[0].strip() in names and s["target"].strip() not in own | connected
+        ]
+        params = dict(run.get("parameters", {}))
+        for name in run.get("use_identified", []):
+            spec = next(i for i in self.sc["identification"] if i["name"] == name)
+            for target, quantity in spec.get("assign", {}).items():
+                params[target] = identified[name][quantity]
+        run["parameters"] = params
         self.run = run
         exp = dict(self.sc.get("experiment", {}))
         exp.update(run.get("experiment", {}))
@@ -413,7 +469,7 @@ def project_fmus_present():
     return (target_dir() / "fmu" / "arm.fmu").exists() and (target_dir() / "fmu" / "controller.fmu").exists()
 
 
-@pytest.mark.parametrize("run_name", ["human_alone", "assisted"])
+@pytest.mark.parametrize("run_name", ["human_alone", "assisted", "assisted_identified"])
 def test_paper_scenario_matches_the_python_master(tmp_path, monkeypatch, run_name):
     if not project_fmus_present():
         subprocess.run(["cargo", "fmu"], cwd=ROOT, check=True)
@@ -422,7 +478,8 @@ def test_paper_scenario_matches_the_python_master(tmp_path, monkeypatch, run_nam
     run_orchestrator(scenario, out, env={"CARGO_TARGET_DIR": str(target_dir())})
     monkeypatch.setenv("CARGO_TARGET_DIR", str(target_dir()))
     py = tmp_path / f"{run_name}.py.csv"
-    PythonMaster(scenario, run_name, tmp_path).simulate(py)
+    identified = json.loads((out / "summary.json").read_text()).get("identified")
+    PythonMaster(scenario, run_name, tmp_path, identified).simulate(py)
     worst = assert_same_csv(out / f"{run_name}.csv", py)
     print(f"{run_name}: largest relative difference {worst:.3e}")
 
