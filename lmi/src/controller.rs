@@ -20,7 +20,7 @@ use nalgebra::DMatrix;
 
 use crate::check::{controller_conditions, decay_with, spectral_abscissa};
 use crate::error::LmiError;
-use crate::pdc::{synthesize, CoreFailure, Disk, Pairing, Spec};
+use crate::pdc::{synthesize, CoreFailure, Disk, Pairing, Spec, ATTEMPT_TOLERANCES};
 use crate::ts::TsModel;
 
 /// What to optimise.
@@ -100,12 +100,13 @@ impl ControllerProblem {
         Ok(())
     }
 
-    fn spec(&self, decay: f64) -> Spec {
+    fn spec(&self, decay: f64, tolerance: f64) -> Spec {
         Spec {
             decay,
             disk: self.disk,
             gain_bound: self.gain_bound,
             min_gain_norm: self.objective == Objective::MinGainNorm,
+            tolerance,
         }
     }
 
@@ -120,10 +121,39 @@ impl ControllerProblem {
         s
     }
 
-    /// Solve once at `decay`, re-verify, or explain.
+    /// Solve once at `decay`, re-verify, or explain (`Err(None)`: infeasible). A fast
+    /// solve comes first; if it fails numerically or its gains do not pass the
+    /// verification, the problem is solved again to the tight tolerance.
     fn attempt(&self, decay: f64) -> Result<ControllerDesign, Option<LmiError>> {
+        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES)
+    }
+
+    /// [`Self::attempt`] with the given tolerances, tried in turn while the solve fails
+    /// numerically or its gains fail the verification (the last error is returned).
+    fn attempt_tolerances(
+        &self,
+        decay: f64,
+        tolerances: &[f64],
+    ) -> Result<ControllerDesign, Option<LmiError>> {
+        let mut last = Err(Some(LmiError::InvalidInput(
+            "no tolerance to solve to".into(),
+        )));
+        for &tolerance in tolerances {
+            last = self.attempt_with(decay, tolerance);
+            if !matches!(last, Err(Some(_))) {
+                break;
+            }
+        }
+        last
+    }
+
+    fn attempt_with(
+        &self,
+        decay: f64,
+        tolerance: f64,
+    ) -> Result<ControllerDesign, Option<LmiError>> {
         let m = &self.model;
-        let sol = match synthesize(&m.a, &m.b, Pairing::Tanaka, &self.spec(decay)) {
+        let sol = match synthesize(&m.a, &m.b, Pairing::Tanaka, &self.spec(decay, tolerance)) {
             Ok(s) => s,
             Err(CoreFailure::Infeasible) => return Err(None),
             Err(CoreFailure::Failed(d)) => {
@@ -231,5 +261,24 @@ impl ControllerProblem {
             }
             _ => Ok(first),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elbow::ElbowDesign;
+    use crate::sdp::TIGHT_TOLERANCE;
+
+    #[test]
+    fn the_fast_solve_is_verified_like_the_tight_one() {
+        let p = ElbowDesign::default().controller_problem().unwrap();
+        let fast = p.attempt_with(30.0, ATTEMPT_TOLERANCES[0]).unwrap();
+        let tight = p.attempt_with(30.0, TIGHT_TOLERANCE).unwrap();
+        for d in [&fast, &tight] {
+            assert!(d.certified_decay >= 30.0 * (1.0 - 1e-6), "{d:?}");
+        }
+        assert!(fast.solver_iterations <= tight.solver_iterations);
+        assert_eq!(p.solve().unwrap(), fast);
     }
 }

@@ -23,7 +23,7 @@ use nalgebra::DMatrix;
 
 use crate::check::{decay_with, observer_conditions};
 use crate::error::{check_finite, LmiError};
-use crate::pdc::{synthesize, CoreFailure, Pairing, Spec};
+use crate::pdc::{synthesize, CoreFailure, Pairing, Spec, ATTEMPT_TOLERANCES};
 
 /// An observer synthesis problem.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,7 +93,33 @@ impl ObserverProblem {
         Ok(())
     }
 
+    /// Solve once at `decay`, re-verify, or explain (`Err(None)`: infeasible). A fast
+    /// solve comes first; if it fails numerically or its gains do not pass the
+    /// verification, the problem is solved again to the tight tolerance.
     fn attempt(&self, decay: f64) -> Result<ObserverDesign, Option<LmiError>> {
+        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES)
+    }
+
+    /// [`Self::attempt`] with the given tolerances, tried in turn while the solve fails
+    /// numerically or its gains fail the verification (the last error is returned).
+    fn attempt_tolerances(
+        &self,
+        decay: f64,
+        tolerances: &[f64],
+    ) -> Result<ObserverDesign, Option<LmiError>> {
+        let mut last = Err(Some(LmiError::InvalidInput(
+            "no tolerance to solve to".into(),
+        )));
+        for &tolerance in tolerances {
+            last = self.attempt_with(decay, tolerance);
+            if !matches!(last, Err(Some(_))) {
+                break;
+            }
+        }
+        last
+    }
+
+    fn attempt_with(&self, decay: f64, tolerance: f64) -> Result<ObserverDesign, Option<LmiError>> {
         let at: Vec<_> = self.a.iter().map(|a| a.transpose()).collect();
         let ct = vec![self.c.transpose(); self.a.len()];
         let spec = Spec {
@@ -101,6 +127,7 @@ impl ObserverProblem {
             disk: None,
             gain_bound: None,
             min_gain_norm: false,
+            tolerance,
         };
         let sol = match synthesize(&at, &ct, Pairing::Matched, &spec) {
             Ok(s) => s,
@@ -166,5 +193,34 @@ impl ObserverProblem {
                 })
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elbow::{ElbowDesign, ObserverOutput};
+    use crate::sdp::TIGHT_TOLERANCE;
+
+    #[test]
+    fn loose_solves_that_fail_verification_fall_back_to_a_tight_solve() {
+        let p = ElbowDesign::default()
+            .observer_problem(ObserverOutput::AngleAndVelocity)
+            .unwrap();
+        // at 1e-2 Clarabel stops early and the checker rejects the gains (14.9992 < 15)
+        assert!(matches!(
+            p.attempt_with(15.0, 1e-2),
+            Err(Some(LmiError::Numerical { .. }))
+        ));
+        let tight = p.attempt_with(15.0, TIGHT_TOLERANCE).unwrap();
+        let fallback = p
+            .attempt_tolerances(15.0, &[1e-2, TIGHT_TOLERANCE])
+            .unwrap();
+        assert_eq!(fallback, tight);
+        assert!(fallback.certified_decay >= 15.0 * (1.0 - 1e-6));
+        // the default pair: the fast solve passes on its own here
+        let fast = p.attempt_with(15.0, ATTEMPT_TOLERANCES[0]).unwrap();
+        assert!(fast.certified_decay >= 15.0 * (1.0 - 1e-6));
+        assert!(fast.solver_iterations < tight.solver_iterations);
     }
 }

@@ -43,7 +43,7 @@ use nalgebra::DMatrix;
 
 use crate::linexpr::{Affine, LinMat};
 use crate::scaling::Scaling;
-use crate::sdp::{Sdp, SdpOutcome};
+use crate::sdp::{Sdp, SdpOutcome, TIGHT_TOLERANCE};
 
 /// Which vertex/gain pairs must satisfy the LMIs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,7 +70,22 @@ pub(crate) struct Spec {
     pub disk: Option<Disk>,
     pub gain_bound: Option<f64>,
     pub min_gain_norm: bool,
+    /// Clarabel's tolerance ([`crate::sdp::Sdp::solve_to`]); [`TIGHT_TOLERANCE`] is
+    /// used instead with a gain bound or the minimal-norm objective, whose proven bound
+    /// is read from the solution. Callers try [`ATTEMPT_TOLERANCES`] in turn, re-verifying
+    /// the gains after each solve.
+    pub tolerance: f64,
 }
+
+/// The tolerances a synthesis tries in turn: a fast solve, then, if it fails numerically
+/// or its gains do not pass the re-verification, a tight one.
+pub(crate) const ATTEMPT_TOLERANCES: [f64; 2] = [FAST_TOLERANCE, TIGHT_TOLERANCE];
+
+/// Clarabel's tolerance for a fast solve: the residuals of the LMIs stay ten times
+/// below their margin [`EPS`], so the strict inequalities still hold; what is lost is
+/// the last digits of the regulariser's optimum. Saves two of thirteen iterations on
+/// the elbow observer.
+pub(crate) const FAST_TOLERANCE: f64 = 1e-5;
 
 /// Solution in physical coordinates.
 #[derive(Debug, Clone)]
@@ -263,7 +278,12 @@ fn synthesize_with(
         }
     }
 
-    let (sol, iterations) = match sdp.solve() {
+    let tolerance = if bounded {
+        TIGHT_TOLERANCE
+    } else {
+        spec.tolerance
+    };
+    let (sol, iterations) = match sdp.solve_to(tolerance) {
         SdpOutcome::Solved {
             x: v, iterations, ..
         } => (v, iterations),
@@ -304,6 +324,7 @@ mod tests {
             disk: None,
             gain_bound: None,
             min_gain_norm: false,
+            tolerance: TIGHT_TOLERANCE,
         }
     }
 

@@ -25,6 +25,10 @@ use clarabel::solver::{
 
 use crate::linexpr::LinMat;
 
+/// Tolerance of [`Sdp::solve`]: every result is re-verified with a margin, so `1e-7` is
+/// plenty.
+pub const TIGHT_TOLERANCE: f64 = 1e-7;
+
 /// The decision variables and LMIs of one SDP.
 #[derive(Debug, Clone, Default)]
 pub struct Sdp {
@@ -121,8 +125,16 @@ impl Sdp {
         self.nvars
     }
 
-    /// Solve with Clarabel (quiet, default tolerances).
+    /// Solve with Clarabel (quiet) to the tight tolerance [`TIGHT_TOLERANCE`].
     pub fn solve(&self) -> SdpOutcome {
+        self.solve_to(TIGHT_TOLERANCE)
+    }
+
+    /// Solve with Clarabel (quiet), stopping when the relative duality gap and the
+    /// primal and dual residuals are below `tolerance` (Clarabel's `tol_gap_abs`,
+    /// `tol_gap_rel`, `tol_feas`; its infeasibility tolerances stay at their defaults, so
+    /// [`SdpOutcome::Infeasible`] means the same at any `tolerance`).
+    pub fn solve_to(&self, tolerance: f64) -> SdpOutcome {
         let sqrt2 = std::f64::consts::SQRT_2;
         let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::new();
@@ -179,10 +191,9 @@ impl Sdp {
         let settings = match DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(200)
-            // every result is re-verified with a margin, so 1e-7 is plenty
-            .tol_gap_abs(1e-7)
-            .tol_gap_rel(1e-7)
-            .tol_feas(1e-7)
+            .tol_gap_abs(tolerance)
+            .tol_gap_rel(tolerance)
+            .tol_feas(tolerance)
             .build()
         {
             Ok(s) => s,
