@@ -81,6 +81,17 @@ pub struct MusclePath {
     fixed_memo: Vec<Option<(WrapAction, Option<WrapResult>)>>,
     /// Distances between fixed path points i, j (index i * np + j).
     fixed_len: Vec<f64>,
+    /// Set when every point is always active and there is at most one wrap: the path is
+    /// then evaluated by [`MusclePath::eval_simple`], see there.
+    simple: Option<Simple>,
+}
+
+/// What [`MusclePath::eval_simple`] needs beyond the path's data.
+#[derive(Debug, Clone, Copy)]
+struct Simple {
+    /// The wrap's segments are (j, j + 1) for j in `first..last` (point indices).
+    first: usize,
+    last: usize,
 }
 
 /// Length and moment arm of one path at one angle.
@@ -269,18 +280,166 @@ impl MusclePath {
                 }
             }
         }
+        let all_active = points
+            .iter()
+            .all(|p| matches!(p.activity, Activity::Always));
+        let simple = (all_active && wdefs.len() <= 1 && np > 0).then(|| match wdefs.first() {
+            None => Simple { first: 0, last: 0 },
+            Some(wd) => {
+                let ws = if wd.range[0] < 1 {
+                    0
+                } else {
+                    (wd.range[0] - 1) as usize
+                };
+                let we = if wd.range[1] < 1 {
+                    np - 1
+                } else {
+                    (wd.range[1] - 1) as usize
+                };
+                Simple {
+                    first: ws,
+                    last: we.min(np - 1).max(ws),
+                }
+            }
+        });
         Ok(MusclePath {
             name: muscle.name.clone(),
             fixed_len,
             points,
             wraps: wdefs,
             fixed_memo,
+            simple,
         })
     }
 
     /// Length and moment arm at elbow angle `theta`, given X_GB(theta) of the forearm;
     /// `shared` carries single-wrap results between the muscles of one evaluation.
     pub fn eval(
+        &self,
+        theta: f64,
+        x_gb: &Transform,
+        fore: &Forearm,
+        objects: &[PlacedWrap],
+        shared: &mut WrapCache,
+    ) -> PathState {
+        match &self.simple {
+            Some(plan) => self.eval_simple(plan, x_gb, fore, objects, shared),
+            None => self.eval_general(theta, x_gb, fore, objects, shared),
+        }
+    }
+
+    /// [`MusclePath::eval_general`] for a path whose points are all always active and
+    /// which has at most one wrap (five of arm26's six muscles): its single pass of
+    /// `applyWrapObjects`, tried on the segments in order (the first crossing one wraps,
+    /// otherwise the wrap with the least length increase), then the same length and
+    /// moment-arm sums over the path's entries, term by term in the same order, without
+    /// the general machinery (entry insertion and removal, passes, per-pass memos). The
+    /// numbers are the same to the bit (tested against `eval_general`).
+    fn eval_simple(
+        &self,
+        plan: &Simple,
+        x_gb: &Transform,
+        fore: &Forearm,
+        objects: &[PlacedWrap],
+        shared: &mut WrapCache,
+    ) -> PathState {
+        let np = self.points.len();
+        let mut loc = [Vec3::zeros(); MAX_POINTS];
+        for (l, p) in loc.iter_mut().zip(&self.points) {
+            *l = if p.moving { x_gb.apply(&p.loc) } else { p.loc };
+        }
+        // The wrap, if any: inserted between points at - 1 and at.
+        let mut wrap: Option<(usize, WrapResult)> = None;
+        if let Some(wd) = self.wraps.first() {
+            let obj = &objects[wd.object];
+            if obj.active {
+                let mut min_change = f64::INFINITY;
+                for pt1 in plan.first..plan.last {
+                    let pt2 = pt1 + 1;
+                    let (a1, a2) = (loc[pt1], loc[pt2]);
+                    let (action, res) = if !self.points[pt1].moving && !self.points[pt2].moving {
+                        self.fixed_memo[pt1 * np + pt2].unwrap()
+                    } else {
+                        shared.get(wd.object, true, &a1, &a2, || {
+                            obj.wrap_segment(&a1, &a2, wd.method, true)
+                        })
+                    };
+                    match (action, res) {
+                        (WrapAction::Mandatory, Some(r)) => {
+                            wrap = Some((pt2, r));
+                            break;
+                        }
+                        (WrapAction::Wrapped, Some(r)) => {
+                            let change = (a1 - r.r1).norm() + r.wrap_length + (a2 - r.r2).norm()
+                                - (a1 - a2).norm();
+                            if change < min_change {
+                                wrap = Some((pt2, r));
+                                min_change = change;
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        // The path's entries: position, on the forearm, and (points) the point index.
+        let mut pos = [Vec3::zeros(); MAX_POINTS + 2];
+        let mut moving = [false; MAX_POINTS + 2];
+        let mut point = [usize::MAX; MAX_POINTS + 2];
+        let mut n = 0;
+        for (j, (l, p)) in loc.iter().zip(&self.points).enumerate() {
+            if let Some((at, r)) = wrap {
+                if at == j {
+                    pos[n] = r.r1;
+                    pos[n + 1] = r.r2;
+                    n += 2;
+                }
+            }
+            pos[n] = *l;
+            moving[n] = p.moving;
+            point[n] = j;
+            n += 1;
+        }
+        let mut length = 0.0;
+        for i in 1..n {
+            match (point[i - 1], point[i]) {
+                (usize::MAX, usize::MAX) => length += wrap.map_or(0.0, |(_, r)| r.wrap_length),
+                (x, y) if x != usize::MAX && y != usize::MAX => {
+                    let d = self.fixed_len[x * np + y];
+                    length += if d.is_nan() {
+                        (pos[i - 1] - pos[i]).norm()
+                    } else {
+                        d
+                    };
+                }
+                _ => length += (pos[i - 1] - pos[i]).norm(),
+            }
+        }
+        let o = fore.axis_point();
+        let mut r = 0.0;
+        for i in 0..n {
+            if !moving[i] {
+                continue;
+            }
+            let p = pos[i];
+            let mut f = Vec3::zeros();
+            if i > 0 && !moving[i - 1] {
+                f += (pos[i - 1] - p).normalize();
+            }
+            if i + 1 < n && !moving[i + 1] {
+                f += (pos[i + 1] - p).normalize();
+            }
+            r += f.dot(&fore.axis_g.cross(&(p - o)));
+        }
+        PathState {
+            length,
+            moment_arm: fore.slope * r,
+        }
+    }
+
+    /// OpenSim's `applyWrapObjects` in full (any conditional points, any number of
+    /// wraps, several passes), then the length and moment arm; see the module docs.
+    fn eval_general(
         &self,
         theta: f64,
         x_gb: &Transform,
@@ -521,5 +680,70 @@ impl MusclePath {
             length,
             moment_arm: fore.slope * r,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::osim::{OsimModel, ARM26_OSIM};
+
+    /// The simple evaluation gives the same bits as the general one, for every muscle it
+    /// applies to (all of arm26's but TRIlong), over angles beyond both ends of the
+    /// range and across the path jumps, with the wrap cache shared between muscles as
+    /// in the model.
+    #[test]
+    fn simple_paths_match_the_general_algorithm_to_the_bit() {
+        let model = OsimModel::parse(ARM26_OSIM).unwrap();
+        let kin = Kinematics::new(&model, "r_elbow_flex").unwrap();
+        let mut wraps = Vec::new();
+        let mut bodies = Vec::new();
+        for w in &model.wrap_objects {
+            wraps.push(PlacedWrap::new(w, kin.fixed_transform(&w.body).unwrap()));
+            bodies.push(w.body.clone());
+        }
+        let held = |_: &str| Some(0.0);
+        let paths: Vec<MusclePath> = model
+            .muscles
+            .iter()
+            .map(|m| MusclePath::new(m, &kin, &wraps, &bodies, &held).unwrap())
+            .collect();
+        let simple: Vec<&str> = paths
+            .iter()
+            .filter(|p| p.simple.is_some())
+            .map(|p| p.name.as_str())
+            .collect();
+        assert_eq!(simple, ["TRIlat", "TRImed", "BIClong", "BICshort", "BRA"]);
+        let mut wrapped = [0usize; 6];
+        for k in 0..=37_000 {
+            let theta = -0.5 + 1e-4 * k as f64;
+            let x = kin.forearm.transform(theta);
+            let (mut c1, mut c2) = (WrapCache::default(), WrapCache::default());
+            for (i, p) in paths.iter().enumerate() {
+                let Some(plan) = &p.simple else { continue };
+                let a = p.eval_simple(plan, &x, &kin.forearm, &wraps, &mut c1);
+                let b = p.eval_general(theta, &x, &kin.forearm, &wraps, &mut c2);
+                assert_eq!(
+                    (a.length.to_bits(), a.moment_arm.to_bits()),
+                    (b.length.to_bits(), b.moment_arm.to_bits()),
+                    "{} at {theta}: {a:?} vs {b:?}",
+                    p.name
+                );
+                let straight = (1..p.points.len())
+                    .map(|j| {
+                        let at = |q: &PointDef| if q.moving { x.apply(&q.loc) } else { q.loc };
+                        (at(&p.points[j]) - at(&p.points[j - 1])).norm()
+                    })
+                    .sum::<f64>();
+                wrapped[i] += (a.length > straight + 1e-12) as usize;
+            }
+        }
+        // The single wraps were exercised: TRIlat, TRImed and BRA wrap TRI over part of
+        // the range, BIClong its fixed humeral head (always), BICshort has none.
+        assert!(
+            wrapped[1] > 1000 && wrapped[2] > 1000 && wrapped[5] > 1000,
+            "{wrapped:?}"
+        );
+        assert_eq!(wrapped[4], 0);
     }
 }
