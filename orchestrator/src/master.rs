@@ -32,7 +32,16 @@
 //!
 //! All value buffers are built before the first step; the step loop does not allocate
 //! (strings reuse their buffers' capacity). Each exchanged Real is checked for NaN.
+//!
+//! Layout, for a short step loop: the values read from all instances live in one
+//! store per type, each instance's get batch a contiguous range of it, so a connection
+//! is one indexed copy from the store into the input's set batch. Constant sources are
+//! written into their set batches once, before the first exchange; only the other
+//! Real sources are evaluated at each exchange. The exchange itself is a list of
+//! operations (set or get one instance) fixed before the first step.
 
+use std::collections::HashMap;
+use std::ops::Range;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -48,14 +57,64 @@ use crate::record::Recorder;
 use crate::scenario::Algorithm;
 use crate::signal::{Signal, Value};
 
-/// Value references and values of one type, in one batch.
-#[derive(Debug, Default)]
-struct Typed<T> {
-    vr: Vec<u32>,
-    val: Vec<T>,
+/// True for a status that stops the run: anything but fmi2OK (0) and fmi2Warning (1).
+#[inline(always)]
+fn bad(st: fmi2Status) -> bool {
+    // One unsigned comparison; a negative (out-of-range) status is bad too.
+    st.0 as u32 > fmi2Status::Warning.0 as u32
 }
 
-impl<T: Default> Typed<T> {
+/// The values read from all instances, one store per FMI type.
+#[derive(Debug, Default)]
+struct Stores {
+    real: Vec<f64>,
+    int: Vec<i32>,
+    boolean: Vec<fmi2Boolean>,
+    string: Vec<Vec<u8>>,
+}
+
+/// One instance's get batch of one type: its value references are read into the
+/// type's store from index `start` on.
+#[derive(Debug, Default)]
+struct GetList {
+    vr: Vec<u32>,
+    start: usize,
+}
+
+impl GetList {
+    fn range(&self) -> Range<usize> {
+        self.start..self.start + self.vr.len()
+    }
+}
+
+/// One instance's get batches, one per type.
+#[derive(Debug, Default)]
+struct Gets {
+    real: GetList,
+    int: GetList,
+    boolean: GetList,
+    string: GetList,
+}
+
+impl Gets {
+    fn is_empty(&self) -> bool {
+        self.real.vr.is_empty()
+            && self.int.vr.is_empty()
+            && self.boolean.vr.is_empty()
+            && self.string.vr.is_empty()
+    }
+}
+
+/// One instance's inputs of one type, set with one call.
+#[derive(Debug, Default)]
+struct SetList<T> {
+    vr: Vec<u32>,
+    val: Vec<T>,
+    /// (position in `val`, index in the type's store) of each connected input.
+    copy: Vec<(usize, usize)>,
+}
+
+impl<T: Default> SetList<T> {
     fn push(&mut self, vr: u32) -> usize {
         self.vr.push(vr);
         self.val.push(T::default());
@@ -63,42 +122,56 @@ impl<T: Default> Typed<T> {
     }
 }
 
-/// One batch per FMI type: a single get or set call each.
+/// A set batch of one instance: one call per non-empty type.
 #[derive(Debug, Default)]
-struct Batch {
-    real: Typed<f64>,
-    int: Typed<i32>,
-    boolean: Typed<fmi2Boolean>,
-    string: Typed<Vec<u8>>,
+struct Sets {
+    real: SetList<f64>,
+    int: SetList<i32>,
+    boolean: SetList<fmi2Boolean>,
+    string: SetList<Vec<u8>>,
+    /// (position in `real.val`, source index) of the Real sources evaluated at each
+    /// exchange (constants are written into `val` once).
+    real_sources: Vec<(usize, usize)>,
 }
 
-/// Where a value to set comes from.
+impl Sets {
+    fn is_empty(&self) -> bool {
+        self.real.vr.is_empty()
+            && self.int.vr.is_empty()
+            && self.boolean.vr.is_empty()
+            && self.string.vr.is_empty()
+    }
+}
+
+/// One operation of an exchange.
 #[derive(Clone, Copy, Debug)]
-enum Fill {
-    /// The get buffer of `slot` at index `idx` (same type).
-    Copy { slot: usize, idx: usize },
-    /// Source number `idx` of the plan.
-    Source(usize),
-}
-
-/// Fill rules of one set batch, parallel to its value vectors.
-#[derive(Debug, Default)]
-struct Fills {
-    real: Vec<Fill>,
-    int: Vec<Fill>,
-    boolean: Vec<Fill>,
-    string: Vec<Fill>,
+enum Op {
+    /// Fill and send the forward (`late == false`) or late set batch of an instance.
+    Set { inst: usize, late: bool },
+    /// Read an instance's get batches and check its connected Reals for NaN.
+    Get(usize),
 }
 
 /// Where a recorded column's value comes from.
 #[derive(Clone, Copy, Debug)]
-enum ColSrc {
-    Get {
-        slot: usize,
-        ty: VarType,
-        idx: usize,
-    },
+enum Col {
+    /// Index in the Real store.
+    Real(usize),
+    /// Index in the Integer store.
+    Integer(usize),
+    /// Index in the Boolean store.
+    Boolean(usize),
+    /// Index in the String store.
+    String(usize),
+    /// The value Real source k gave at this exchange.
     Source(usize),
+    /// A constant Integer source.
+    ConstInteger(i32),
+    /// A constant Boolean source.
+    ConstBoolean(bool),
+    /// A constant String source (index in `const_strings`).
+    ConstString(usize),
+    /// Master signal k, evaluated for the row.
     Signal(usize),
 }
 
@@ -116,13 +189,12 @@ enum Health {
 
 /// Sends a set batch (one call per non-empty type); returns the first failing status
 /// and the function that answered it.
-#[inline]
+#[inline(always)]
 fn send(
     inst: &Instance,
-    b: &Batch,
+    b: &Sets,
     scratch: &mut StringScratch,
 ) -> Option<(fmi2Status, &'static str)> {
-    let bad = |st: fmi2Status| st != fmi2Status::OK && st != fmi2Status::Warning;
     if !b.real.vr.is_empty() {
         let st = inst.set_real(&b.real.vr, &b.real.val);
         if bad(st) {
@@ -168,18 +240,25 @@ pub struct Simulation {
     plan: RunPlan,
     insts: Vec<Instance>,
     health: Vec<Health>,
-    get: Vec<Batch>,
-    fwd: Vec<Batch>,
-    back: Vec<Batch>,
-    fwd_fill: Vec<Fills>,
-    back_fill: Vec<Fills>,
-    /// Indices into get[slot].real that feed connections, with the variable name.
-    nan_checks: Vec<Vec<(usize, String)>>,
-    /// Connection sources for the initialization fixed point (slot, type, idx).
+    stores: Stores,
+    gets: Vec<Gets>,
+    fwd: Vec<Sets>,
+    back: Vec<Sets>,
+    /// The exchange, in order.
+    ops: Vec<Op>,
+    /// Per instance: indices in the Real store of the Reals it feeds connections with,
+    /// checked for NaN, and their variable names.
+    nan_checks: Vec<Vec<usize>>,
+    nan_names: Vec<Vec<String>>,
+    /// Connection sources for the initialization fixed point (instance, type, index in
+    /// the type's store).
     conn_sources: Vec<(usize, VarType, usize)>,
     sources: Vec<Signal>,
+    /// What each source gave at the last exchange (Real sources).
+    source_values: Vec<f64>,
     signals: Vec<Signal>,
-    columns: Vec<ColSrc>,
+    columns: Vec<Col>,
+    const_strings: Vec<Vec<u8>>,
     rec: Recorder,
     scratch: StringScratch,
     log: Arc<LogSink>,
@@ -196,6 +275,9 @@ fn to_fmi_bool(b: bool) -> fmi2Boolean {
     }
 }
 
+/// Which store a variable of exchange type `ty` lives in, and its index there.
+type StoreRef = (VarType, usize);
+
 impl Simulation {
     /// Instantiates every instance of `plan` (step 1 of the algorithm) and prepares
     /// all buffers; `fmus[i]` is the loaded FMU of `plan.instances[i]`.
@@ -203,118 +285,219 @@ impl Simulation {
         let n = plan.instances.len();
         let mds: Vec<ModelDescription> = fmus.iter().map(|f| f.model_description.clone()).collect();
         let var = |r: VarRef| &mds[r.instance].variables[r.var];
+        let source_of = |r: VarRef| plan.sources.iter().position(|s| s.to == r);
+        let connection_to = |r: VarRef| plan.connections.iter().find(|c| c.to == r);
 
-        let mut get: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
-        let mut fwd: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
-        let mut back: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
-        let mut fwd_fill: Vec<Fills> = (0..n).map(|_| Fills::default()).collect();
-        let mut back_fill: Vec<Fills> = (0..n).map(|_| Fills::default()).collect();
-        let mut nan_checks: Vec<Vec<(usize, String)>> = vec![Vec::new(); n];
-        let mut conn_sources = Vec::new();
-
-        // The get batch of each instance: connection sources and recorded variables,
-        // each variable once.
-        let mut get_index: std::collections::HashMap<VarRef, usize> = Default::default();
-        let mut add_get = |r: VarRef, get: &mut Vec<Batch>| -> usize {
-            if let Some(&i) = get_index.get(&r) {
-                return i;
+        // The get batches: connection sources and recorded variables, each once, in
+        // that order. First their positions within each instance's batch...
+        let mut gets: Vec<Gets> = (0..n).map(|_| Gets::default()).collect();
+        let mut local: HashMap<VarRef, usize> = HashMap::new();
+        let mut add_get = |r: VarRef| {
+            if local.contains_key(&r) {
+                return;
             }
             let v = var(r);
-            let b = &mut get[r.instance];
-            let i = match v.var_type.exchange_type() {
-                VarType::Real => b.real.push(v.value_reference),
-                VarType::Integer => b.int.push(v.value_reference),
-                VarType::Boolean => b.boolean.push(v.value_reference),
-                _ => b.string.push(v.value_reference),
+            let g = &mut gets[r.instance];
+            let list = match v.var_type.exchange_type() {
+                VarType::Real => &mut g.real,
+                VarType::Integer => &mut g.int,
+                VarType::Boolean => &mut g.boolean,
+                _ => &mut g.string,
             };
-            get_index.insert(r, i);
-            i
+            list.vr.push(v.value_reference);
+            local.insert(r, list.vr.len() - 1);
+        };
+        for c in &plan.connections {
+            add_get(c.from);
+        }
+        for (_, col) in &plan.columns {
+            if let Column::Var(r) = *col {
+                if source_of(r).is_none() && connection_to(r).is_none() {
+                    add_get(r);
+                }
+            }
+        }
+        // ... then each batch's range in its type's store.
+        let mut stores = Stores::default();
+        for g in &mut gets {
+            g.real.start = stores.real.len();
+            stores.real.resize(g.real.range().end, 0.0);
+            g.int.start = stores.int.len();
+            stores.int.resize(g.int.range().end, 0);
+            g.boolean.start = stores.boolean.len();
+            stores.boolean.resize(g.boolean.range().end, fmi2False);
+            g.string.start = stores.string.len();
+            stores.string.resize_with(g.string.range().end, Vec::new);
+        }
+        let store = |r: VarRef| -> StoreRef {
+            let ty = var(r).var_type.exchange_type();
+            let g = &gets[r.instance];
+            let start = match ty {
+                VarType::Real => g.real.start,
+                VarType::Integer => g.int.start,
+                VarType::Boolean => g.boolean.start,
+                _ => g.string.start,
+            };
+            (ty, start + local[&r])
         };
 
+        let mut fwd: Vec<Sets> = (0..n).map(|_| Sets::default()).collect();
+        let mut back: Vec<Sets> = (0..n).map(|_| Sets::default()).collect();
+        let mut nan_checks: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut nan_names: Vec<Vec<String>> = vec![Vec::new(); n];
+        let mut conn_sources = Vec::new();
         let pos = |i: usize| {
             plan.order
                 .iter()
                 .position(|&o| o == i)
                 .expect("order covers all")
         };
-        let mut push_set =
-            |to: VarRef, fill: Fill, late: bool, fwd: &mut Vec<Batch>, back: &mut Vec<Batch>| {
-                let v = var(to);
-                let (b, f) = if late {
-                    (&mut back[to.instance], &mut back_fill[to.instance])
-                } else {
-                    (&mut fwd[to.instance], &mut fwd_fill[to.instance])
-                };
-                match v.var_type.exchange_type() {
-                    VarType::Real => {
-                        b.real.push(v.value_reference);
-                        f.real.push(fill)
-                    }
-                    VarType::Integer => {
-                        b.int.push(v.value_reference);
-                        f.int.push(fill)
-                    }
-                    VarType::Boolean => {
-                        b.boolean.push(v.value_reference);
-                        f.boolean.push(fill)
-                    }
-                    _ => {
-                        b.string.push(v.value_reference);
-                        f.string.push(fill)
-                    }
-                }
-            };
-
         for c in &plan.connections {
-            let idx = add_get(c.from, &mut get);
-            if c.var_type == VarType::Real {
-                nan_checks[c.from.instance].push((idx, var(c.from).name.clone()));
+            let (ty, idx) = store(c.from);
+            if ty == VarType::Real && !nan_checks[c.from.instance].contains(&idx) {
+                nan_checks[c.from.instance].push(idx);
+                nan_names[c.from.instance].push(var(c.from).name.clone());
             }
-            if !conn_sources.contains(&(c.from.instance, c.var_type, idx)) {
-                conn_sources.push((c.from.instance, c.var_type, idx));
+            if !conn_sources.contains(&(c.from.instance, ty, idx)) {
+                conn_sources.push((c.from.instance, ty, idx));
             }
             // Gauss-Seidel: an input fed by an instance at or after its own in the
             // order is set after all outputs are read.
             let late = plan.algorithm == Algorithm::GaussSeidel
                 && pos(c.from.instance) >= pos(c.to.instance);
-            push_set(
-                c.to,
-                Fill::Copy {
-                    slot: c.from.instance,
-                    idx,
-                },
-                late,
-                &mut fwd,
-                &mut back,
-            );
+            let b = if late {
+                &mut back[c.to.instance]
+            } else {
+                &mut fwd[c.to.instance]
+            };
+            let vr = var(c.to).value_reference;
+            match ty {
+                VarType::Real => {
+                    let j = b.real.push(vr);
+                    b.real.copy.push((j, idx));
+                }
+                VarType::Integer => {
+                    let j = b.int.push(vr);
+                    b.int.copy.push((j, idx));
+                }
+                VarType::Boolean => {
+                    let j = b.boolean.push(vr);
+                    b.boolean.copy.push((j, idx));
+                }
+                _ => {
+                    let j = b.string.push(vr);
+                    b.string.copy.push((j, idx));
+                }
+            }
         }
-        for (s, src) in plan.sources.iter().enumerate() {
-            push_set(src.to, Fill::Source(s), false, &mut fwd, &mut back);
+
+        let sources: Vec<Signal> = plan.sources.iter().map(|s| s.signal.clone()).collect();
+        let mut source_values = vec![f64::NAN; sources.len()];
+        for (k, src) in plan.sources.iter().enumerate() {
+            let v = var(src.to);
+            let b = &mut fwd[src.to.instance];
+            let mismatch = || Error::Invalid {
+                context: format!("run {:?}: source for {}", plan.name, v.name),
+                message: format!("a {} input needs a constant {0} value", v.var_type),
+            };
+            match (v.var_type.exchange_type(), &src.signal) {
+                (VarType::Real, Signal::Constant(_)) => {
+                    // The same value at every t: written once.
+                    let j = b.real.push(v.value_reference);
+                    let x = sources[k].clone().real_at(plan.start);
+                    b.real.val[j] = x;
+                    source_values[k] = x;
+                }
+                (VarType::Real, _) => {
+                    let j = b.real.push(v.value_reference);
+                    b.real_sources.push((j, k));
+                }
+                (VarType::Integer, Signal::Constant(Value::Integer(i))) => {
+                    let j = b.int.push(v.value_reference);
+                    b.int.val[j] = *i;
+                }
+                (VarType::Boolean, Signal::Constant(Value::Boolean(x))) => {
+                    let j = b.boolean.push(v.value_reference);
+                    b.boolean.val[j] = to_fmi_bool(*x);
+                }
+                (VarType::String, Signal::Constant(Value::String(s))) => {
+                    let j = b.string.push(v.value_reference);
+                    b.string.val[j] = s.as_bytes().to_vec();
+                }
+                _ => return Err(mismatch()),
+            }
         }
 
         let mut columns = Vec::new();
+        let mut const_strings = Vec::new();
         for (_, col) in &plan.columns {
+            let stored = |(ty, i): StoreRef| match ty {
+                VarType::Real => Col::Real(i),
+                VarType::Integer => Col::Integer(i),
+                VarType::Boolean => Col::Boolean(i),
+                _ => Col::String(i),
+            };
             columns.push(match *col {
-                Column::Signal(k) => ColSrc::Signal(k),
+                Column::Signal(k) => Col::Signal(k),
                 Column::Var(r) => {
-                    if let Some(s) = plan.sources.iter().position(|s| s.to == r) {
-                        ColSrc::Source(s)
-                    } else if let Some(c) = plan.connections.iter().find(|c| c.to == r) {
+                    if let Some(k) = source_of(r) {
+                        match &sources[k] {
+                            Signal::Constant(Value::Integer(i)) => Col::ConstInteger(*i),
+                            Signal::Constant(Value::Boolean(b)) => Col::ConstBoolean(*b),
+                            Signal::Constant(Value::String(s)) => {
+                                const_strings.push(s.as_bytes().to_vec());
+                                Col::ConstString(const_strings.len() - 1)
+                            }
+                            _ => Col::Source(k),
+                        }
+                    } else if let Some(c) = connection_to(r) {
                         // A connected input holds the value of its source.
-                        ColSrc::Get {
-                            slot: c.from.instance,
-                            ty: c.var_type,
-                            idx: add_get(c.from, &mut get),
-                        }
+                        stored(store(c.from))
                     } else {
-                        ColSrc::Get {
-                            slot: r.instance,
-                            ty: var(r).var_type.exchange_type(),
-                            idx: add_get(r, &mut get),
-                        }
+                        stored(store(r))
                     }
                 }
             });
+        }
+
+        let mut ops = Vec::new();
+        match plan.algorithm {
+            Algorithm::GaussSeidel => {
+                for &s in &plan.order {
+                    if !fwd[s].is_empty() {
+                        ops.push(Op::Set {
+                            inst: s,
+                            late: false,
+                        });
+                    }
+                    if !gets[s].is_empty() {
+                        ops.push(Op::Get(s));
+                    }
+                }
+                for &s in &plan.order {
+                    if !back[s].is_empty() {
+                        ops.push(Op::Set {
+                            inst: s,
+                            late: true,
+                        });
+                    }
+                }
+            }
+            Algorithm::Jacobi => {
+                for &s in &plan.order {
+                    if !gets[s].is_empty() {
+                        ops.push(Op::Get(s));
+                    }
+                }
+                for &s in &plan.order {
+                    if !fwd[s].is_empty() {
+                        ops.push(Op::Set {
+                            inst: s,
+                            late: false,
+                        });
+                    }
+                }
+            }
         }
 
         let names: Vec<String> = plan.columns.iter().map(|(n, _)| n.clone()).collect();
@@ -324,16 +507,19 @@ impl Simulation {
             plan: plan.clone(),
             insts: Vec::with_capacity(n),
             health: Vec::with_capacity(n),
-            get,
+            stores,
+            gets,
             fwd,
             back,
-            fwd_fill,
-            back_fill,
+            ops,
             nan_checks,
+            nan_names,
             conn_sources,
-            sources: plan.sources.iter().map(|s| s.signal.clone()).collect(),
+            sources,
+            source_values,
             signals: plan.signals.iter().map(|(_, s)| s.clone()).collect(),
             columns,
+            const_strings,
             rec,
             scratch: StringScratch::default(),
             log,
@@ -382,7 +568,7 @@ impl Simulation {
         settings: &[(usize, Value)],
         vars: &[crate::model_description::Variable],
     ) -> Result<()> {
-        let mut b = Batch::default();
+        let mut b = Sets::default();
         for (v, value) in settings {
             let vr = vars[*v].value_reference;
             match value {
@@ -404,13 +590,9 @@ impl Simulation {
                 }
             }
         }
-        self.set_batch(i, &b, self.plan.start)
-    }
-
-    fn set_batch(&mut self, i: usize, b: &Batch, t: f64) -> Result<()> {
-        match send(&self.insts[i], b, &mut self.scratch) {
+        match send(&self.insts[i], &b, &mut self.scratch) {
             None => Ok(()),
-            Some((st, f)) => Err(self.failure(i, st, f, t)),
+            Some((st, f)) => Err(self.failure(i, st, f, self.plan.start)),
         }
     }
 
@@ -418,10 +600,10 @@ impl Simulation {
     /// what the FMU logged; records the instance's health.
     #[inline(always)]
     fn check(&mut self, i: usize, st: fmi2Status, function: &'static str, time: f64) -> Result<()> {
-        if st == fmi2Status::OK || st == fmi2Status::Warning {
-            Ok(())
-        } else {
+        if bad(st) {
             Err(self.failure(i, st, function, time))
+        } else {
+            Ok(())
         }
     }
 
@@ -444,39 +626,54 @@ impl Simulation {
         }
     }
 
-    /// Reads the get batch of instance `s` (one call per type) and checks the
+    #[cold]
+    #[inline(never)]
+    fn not_a_number(&self, s: usize, check: usize, t: f64) -> Error {
+        Error::NotANumber {
+            instance: self.plan.instances[s].name.clone(),
+            variable: self.nan_names[s][check].clone(),
+            time: t,
+        }
+    }
+
+    /// Reads the get batches of instance `s` (one call per type) and checks the
     /// connected Reals for NaN.
-    fn get_all(&mut self, s: usize, t: f64) -> Result<()> {
-        let b = &mut self.get[s];
+    #[inline]
+    fn get_outputs(&mut self, s: usize, t: f64) -> Result<()> {
+        let g = &self.gets[s];
         let inst = &self.insts[s];
-        let mut res = [fmi2Status::OK; 4];
-        if !b.real.vr.is_empty() {
-            res[0] = inst.get_real(&b.real.vr, &mut b.real.val);
+        let st = &mut self.stores;
+        if !g.real.vr.is_empty() {
+            let r = inst.get_real(&g.real.vr, &mut st.real[g.real.range()]);
+            if bad(r) {
+                return Err(self.failure(s, r, "fmi2GetReal", t));
+            }
         }
-        if !b.int.vr.is_empty() {
-            res[1] = inst.get_integer(&b.int.vr, &mut b.int.val);
+        if !g.int.vr.is_empty() {
+            let r = inst.get_integer(&g.int.vr, &mut st.int[g.int.range()]);
+            if bad(r) {
+                return Err(self.failure(s, r, "fmi2GetInteger", t));
+            }
         }
-        if !b.boolean.vr.is_empty() {
-            res[2] = inst.get_boolean(&b.boolean.vr, &mut b.boolean.val);
+        if !g.boolean.vr.is_empty() {
+            let r = inst.get_boolean(&g.boolean.vr, &mut st.boolean[g.boolean.range()]);
+            if bad(r) {
+                return Err(self.failure(s, r, "fmi2GetBoolean", t));
+            }
         }
-        if !b.string.vr.is_empty() {
-            res[3] = inst.get_string(&b.string.vr, &mut b.string.val, &mut self.scratch);
+        if !g.string.vr.is_empty() {
+            let r = inst.get_string(
+                &g.string.vr,
+                &mut st.string[g.string.range()],
+                &mut self.scratch,
+            );
+            if bad(r) {
+                return Err(self.failure(s, r, "fmi2GetString", t));
+            }
         }
-        for (st, f) in res.into_iter().zip([
-            "fmi2GetReal",
-            "fmi2GetInteger",
-            "fmi2GetBoolean",
-            "fmi2GetString",
-        ]) {
-            self.check(s, st, f, t)?;
-        }
-        for (idx, name) in &self.nan_checks[s] {
-            if self.get[s].real.val[*idx].is_nan() {
-                return Err(Error::NotANumber {
-                    instance: self.plan.instances[s].name.clone(),
-                    variable: name.clone(),
-                    time: t,
-                });
+        for (j, &i) in self.nan_checks[s].iter().enumerate() {
+            if self.stores.real[i].is_nan() {
+                return Err(self.not_a_number(s, j, t));
             }
         }
         Ok(())
@@ -484,50 +681,34 @@ impl Simulation {
 
     /// Fills the forward (`late == false`) or late set batch of instance `s` at time
     /// `t` and sends it.
+    #[inline]
     fn set_inputs(&mut self, s: usize, late: bool, t: f64) -> Result<()> {
-        let (batch, fills) = if late {
-            (&mut self.back[s], &self.back_fill[s])
+        let b = if late {
+            &mut self.back[s]
         } else {
-            (&mut self.fwd[s], &self.fwd_fill[s])
+            &mut self.fwd[s]
         };
-        let get = &self.get;
-        let sources = &mut self.sources;
-        for (j, f) in fills.real.iter().enumerate() {
-            batch.real.val[j] = match *f {
-                Fill::Copy { slot, idx } => get[slot].real.val[idx],
-                Fill::Source(k) => sources[k].real_at(t),
-            };
+        let st = &self.stores;
+        for &(j, i) in &b.real.copy {
+            b.real.val[j] = st.real[i];
         }
-        for (j, f) in fills.int.iter().enumerate() {
-            batch.int.val[j] = match *f {
-                Fill::Copy { slot, idx } => get[slot].int.val[idx],
-                Fill::Source(k) => match &sources[k] {
-                    Signal::Constant(Value::Integer(i)) => *i,
-                    _ => unreachable!("plan only puts Integer constants on Integer inputs"),
-                },
-            };
+        for &(j, k) in &b.real_sources {
+            let x = self.sources[k].real_at(t);
+            self.source_values[k] = x;
+            b.real.val[j] = x;
         }
-        for (j, f) in fills.boolean.iter().enumerate() {
-            batch.boolean.val[j] = match *f {
-                Fill::Copy { slot, idx } => get[slot].boolean.val[idx],
-                Fill::Source(k) => match &sources[k] {
-                    Signal::Constant(Value::Boolean(b)) => to_fmi_bool(*b),
-                    _ => unreachable!("plan only puts Boolean constants on Boolean inputs"),
-                },
-            };
+        for &(j, i) in &b.int.copy {
+            b.int.val[j] = st.int[i];
         }
-        for (j, f) in fills.string.iter().enumerate() {
-            let dst = &mut batch.string.val[j];
+        for &(j, i) in &b.boolean.copy {
+            b.boolean.val[j] = st.boolean[i];
+        }
+        for &(j, i) in &b.string.copy {
+            let dst = &mut b.string.val[j];
             dst.clear();
-            match *f {
-                Fill::Copy { slot, idx } => dst.extend_from_slice(&get[slot].string.val[idx]),
-                Fill::Source(k) => match &sources[k] {
-                    Signal::Constant(Value::String(s)) => dst.extend_from_slice(s.as_bytes()),
-                    _ => unreachable!("plan only puts String constants on String inputs"),
-                },
-            }
+            dst.extend_from_slice(&st.string[i]);
         }
-        match send(&self.insts[s], batch, &mut self.scratch) {
+        match send(&self.insts[s], b, &mut self.scratch) {
             None => Ok(()),
             Some((st, f)) => Err(self.failure(s, st, f, t)),
         }
@@ -535,98 +716,50 @@ impl Simulation {
 
     /// One exchange at time `t` (see the module documentation).
     fn exchange(&mut self, t: f64) -> Result<()> {
-        let n = self.plan.order.len();
-        match self.plan.algorithm {
-            Algorithm::GaussSeidel => {
-                for j in 0..n {
-                    let s = self.plan.order[j];
-                    self.set_inputs(s, false, t)?;
-                    self.get_all(s, t)?;
-                }
-                for j in 0..n {
-                    let s = self.plan.order[j];
-                    if !self.back_fill[s].real.is_empty()
-                        || !self.back_fill[s].int.is_empty()
-                        || !self.back_fill[s].boolean.is_empty()
-                        || !self.back_fill[s].string.is_empty()
-                    {
-                        self.set_inputs(s, true, t)?;
-                    }
-                }
-            }
-            Algorithm::Jacobi => {
-                for j in 0..n {
-                    let s = self.plan.order[j];
-                    self.get_all(s, t)?;
-                }
-                for j in 0..n {
-                    let s = self.plan.order[j];
-                    self.set_inputs(s, false, t)?;
-                }
+        for i in 0..self.ops.len() {
+            match self.ops[i] {
+                Op::Set { inst, late } => self.set_inputs(inst, late, t)?,
+                Op::Get(inst) => self.get_outputs(inst, t)?,
             }
         }
         Ok(())
     }
 
-    /// Writes the row of time `t`.
+    /// Records the row of time `t`.
     fn record(&mut self, t: f64) -> Result<()> {
-        self.rec.real(t)?;
-        for c in 0..self.columns.len() {
-            match self.columns[c] {
-                ColSrc::Get { slot, ty, idx } => {
-                    let b = &self.get[slot];
-                    match ty {
-                        VarType::Real => self.rec.real(b.real.val[idx])?,
-                        VarType::Integer | VarType::Enumeration => {
-                            self.rec.integer(b.int.val[idx])?
-                        }
-                        VarType::Boolean => self.rec.boolean(b.boolean.val[idx] != fmi2False)?,
-                        VarType::String => {
-                            let (rec, s) = (&mut self.rec, &self.get[slot].string.val[idx]);
-                            rec.string(s)?
-                        }
-                    }
-                }
-                ColSrc::Source(k) => match &mut self.sources[k] {
-                    Signal::Constant(Value::Integer(i)) => {
-                        let i = *i;
-                        self.rec.integer(i)?
-                    }
-                    Signal::Constant(Value::Boolean(b)) => {
-                        let b = *b;
-                        self.rec.boolean(b)?
-                    }
-                    Signal::Constant(Value::String(s)) => {
-                        let (rec, s) = (&mut self.rec, s.as_bytes());
-                        rec.string(s)?
-                    }
-                    sig => {
-                        let x = sig.real_at(t);
-                        self.rec.real(x)?
-                    }
-                },
-                ColSrc::Signal(k) => {
-                    let x = self.signals[k].real_at(t);
-                    self.rec.real(x)?
-                }
+        let rec = &mut self.rec;
+        let st = &self.stores;
+        rec.real(t)?;
+        for c in &self.columns {
+            match *c {
+                Col::Real(i) => rec.real(st.real[i])?,
+                Col::Integer(i) => rec.integer(st.int[i])?,
+                Col::Boolean(i) => rec.boolean(st.boolean[i] != fmi2False)?,
+                Col::String(i) => rec.string(&st.string[i])?,
+                Col::Source(k) => rec.real(self.source_values[k])?,
+                Col::ConstInteger(i) => rec.integer(i)?,
+                Col::ConstBoolean(b) => rec.boolean(b)?,
+                Col::ConstString(k) => rec.string(&self.const_strings[k])?,
+                Col::Signal(k) => rec.real(self.signals[k].real_at(t))?,
             }
         }
-        self.rec.end_row()
+        rec.end_row()
     }
 
     fn snapshot(&self) -> Vec<f64> {
         // Integers, Booleans and strings are compared through a lossless image:
         // integers and booleans as f64, strings by a hash of their bytes.
+        let st = &self.stores;
         self.conn_sources
             .iter()
-            .map(|&(s, ty, i)| match ty {
-                VarType::Real => self.get[s].real.val[i],
-                VarType::Integer | VarType::Enumeration => self.get[s].int.val[i] as f64,
-                VarType::Boolean => self.get[s].boolean.val[i] as f64,
+            .map(|&(_, ty, i)| match ty {
+                VarType::Real => st.real[i],
+                VarType::Integer | VarType::Enumeration => st.int[i] as f64,
+                VarType::Boolean => st.boolean[i] as f64,
                 VarType::String => {
                     use std::hash::{Hash, Hasher};
                     let mut h = std::collections::hash_map::DefaultHasher::new();
-                    self.get[s].string.val[i].hash(&mut h);
+                    st.string[i].hash(&mut h);
                     h.finish() as f64
                 }
             })
