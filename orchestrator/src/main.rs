@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use orchestrator::fmu::Fmu;
+use orchestrator::identify::{identify_csv, Columns, IdentModel, IdentificationSpec, Nuisance};
 use orchestrator::runner::{self, Options};
 use orchestrator::scenario::Scenario;
 use orchestrator::{info, paper, Result};
@@ -46,6 +47,42 @@ enum Cmd {
         /// The scenario file.
         scenario: PathBuf,
     },
+    /// Fit a joint's inertia and gravity torque (I th'' + G sin th = sum of torques)
+    /// to a recorded movement in a CSV (a `time` column and the named ones, sampled
+    /// with the torque held between samples); prints the result as JSON.
+    Identify {
+        /// The CSV file (for example a run's CSV, or a recording from the lab).
+        csv: PathBuf,
+        /// Column of the joint angle (rad).
+        #[arg(long)]
+        angle: String,
+        /// Column of the joint velocity (rad/s).
+        #[arg(long)]
+        velocity: String,
+        /// Column of a known torque on the joint (N·m); repeat to sum several.
+        #[arg(long, required = true)]
+        torque: Vec<String>,
+        /// Unmodelled torques fitted alongside: viscous, linear_spring (repeatable).
+        #[arg(long, value_parser = parse_nuisance)]
+        nuisance: Vec<Nuisance>,
+        /// Only samples at or after this time (s).
+        #[arg(long)]
+        after: Option<f64>,
+        /// Only samples before this time (s).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Gravity of the target model, for m and l (m/s²).
+        #[arg(long, default_value_t = 9.81)]
+        gravity: f64,
+    },
+}
+
+fn parse_nuisance(s: &str) -> std::result::Result<Nuisance, String> {
+    match s {
+        "viscous" => Ok(Nuisance::Viscous),
+        "linear_spring" => Ok(Nuisance::LinearSpring),
+        _ => Err(format!("{s:?}: expected viscous or linear_spring")),
+    }
 }
 
 fn run_scenario(path: &Path, out: PathBuf, quiet: bool, build: bool) -> Result<()> {
@@ -66,6 +103,36 @@ fn main() -> ExitCode {
                 PathBuf::from("results").join(scenario.file_stem().unwrap_or_default())
             });
             run_scenario(&scenario, out, cli.quiet, false)
+        }
+        Some(Cmd::Identify {
+            csv,
+            angle,
+            velocity,
+            torque,
+            nuisance,
+            after,
+            until,
+            gravity,
+        }) => {
+            let spec = IdentificationSpec {
+                name: "cli".into(),
+                run: csv.display().to_string(),
+                model: IdentModel::RigidPendulum,
+                angle,
+                velocity,
+                torque: Columns::Many(torque),
+                nuisance,
+                after,
+                until,
+                gravity,
+                assign: Default::default(),
+            };
+            identify_csv(&spec, &csv).map(|id| {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&id).expect("plain values")
+                )
+            })
         }
         Some(Cmd::Info { fmu }) => Fmu::open(&fmu).map(|f| print!("{}", info::describe(&f))),
         Some(Cmd::Check { scenario }) => Scenario::load(&scenario).and_then(|s| {

@@ -41,10 +41,15 @@ pub fn read_columns(csv_path: &Path, names: &[&str]) -> Result<(Vec<f64>, Vec<Ve
     let mut rd = csv::Reader::from_path(csv_path).map_err(|e| bad(e.to_string()))?;
     let headers = rd.headers().map_err(|e| bad(e.to_string()))?.clone();
     let idx = |n: &str| {
-        headers
-            .iter()
-            .position(|h| h == n)
-            .ok_or_else(|| bad(format!("no column {n:?}")))
+        headers.iter().position(|h| h == n).ok_or_else(|| {
+            let near = crate::model_description::closest(n, headers.iter());
+            let hint = if near.is_empty() {
+                String::new()
+            } else {
+                format!(" (did you mean {}?)", near.join(", "))
+            };
+            bad(format!("no column {n:?}{hint}"))
+        })
     };
     let t_idx = idx("time")?;
     let cols: Vec<usize> = names.iter().map(|n| idx(n)).collect::<Result<_>>()?;

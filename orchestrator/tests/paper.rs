@@ -9,10 +9,18 @@ use orchestrator::paper;
 use orchestrator::runner::{check, run_scenario, Options};
 use orchestrator::scenario::Scenario;
 
+/// The two tests run in parallel threads; building the FMUs is done by one at a time
+/// (two concurrent `cargo fmu` would race on the packaged files).
+fn ensure_fmus(scenario: &Scenario) {
+    static BUILD: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _guard = BUILD.lock().unwrap_or_else(|p| p.into_inner());
+    paper::ensure_fmus(scenario, true).unwrap();
+}
+
 #[test]
 fn paper_scenario_reproduces_the_papers_claims() {
     let scenario = Scenario::load(&paper::paper_scenario()).unwrap();
-    paper::ensure_fmus(&scenario, true).unwrap();
+    ensure_fmus(&scenario);
     let plans = check(&scenario).unwrap();
     let names: Vec<&str> = plans.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(
@@ -161,7 +169,7 @@ fn anatomical_scenario_meets_its_targets() {
         .join("scenarios")
         .join("anatomical.toml");
     let scenario = Scenario::load(&path).unwrap();
-    paper::ensure_fmus(&scenario, true).unwrap();
+    ensure_fmus(&scenario);
     let dir = tempfile::tempdir().unwrap();
     run_scenario(
         &scenario,
