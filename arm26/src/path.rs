@@ -89,9 +89,53 @@ pub struct MusclePath {
 /// What [`MusclePath::eval_simple`] needs beyond the path's data.
 #[derive(Debug, Clone, Copy)]
 struct Simple {
-    /// The wrap's segments are (j, j + 1) for j in `first..last` (point indices).
-    first: usize,
+    /// The wrap's segments are (j, j + 1) for j in `first..last` (point indices; `first`
+    /// is where the search starts, before [`Simple::next`]).
     last: usize,
+    /// Index of the first point on the forearm (the number of points if none): points
+    /// before it are fixed, so is everything computed from them alone.
+    m0: usize,
+    /// prefix_len[j]: the path length from point 0 to point j for j < m0, summed as the
+    /// evaluation sums it (same terms, same order).
+    prefix_len: [f64; MAX_POINTS],
+    /// The wrap search's state after the fixed segments before `next` (see
+    /// [`consider_wrap`]): chosen wrap, least length increase, search over.
+    wrap: Option<(usize, WrapResult)>,
+    min_change: f64,
+    done: bool,
+    /// First segment the evaluation still has to try (`first` before the precomputed
+    /// fixed segments).
+    next: usize,
+}
+
+/// One step of `applyWrapObjects`' search over a wrap's segments: the segment a1-a2
+/// ending at point (entry) `pt2` gave `action`, `res`; a crossing segment wraps at once
+/// (returns true: the search is over), otherwise the wrap with the least length increase
+/// is kept.
+fn consider_wrap(
+    action: WrapAction,
+    res: Option<WrapResult>,
+    a1: &Vec3,
+    a2: &Vec3,
+    pt2: usize,
+    wrap: &mut Option<(usize, WrapResult)>,
+    min_change: &mut f64,
+) -> bool {
+    match (action, res) {
+        (WrapAction::Mandatory, Some(r)) => {
+            *wrap = Some((pt2, r));
+            true
+        }
+        (WrapAction::Wrapped, Some(r)) => {
+            let change = (a1 - r.r1).norm() + r.wrap_length + (a2 - r.r2).norm() - (a1 - a2).norm();
+            if change < *min_change {
+                *wrap = Some((pt2, r));
+                *min_change = change;
+            }
+            false
+        }
+        _ => false,
+    }
 }
 
 /// Length and moment arm of one path at one angle.
@@ -283,24 +327,60 @@ impl MusclePath {
         let all_active = points
             .iter()
             .all(|p| matches!(p.activity, Activity::Always));
-        let simple = (all_active && wdefs.len() <= 1 && np > 0).then(|| match wdefs.first() {
-            None => Simple { first: 0, last: 0 },
-            Some(wd) => {
-                let ws = if wd.range[0] < 1 {
-                    0
-                } else {
-                    (wd.range[0] - 1) as usize
-                };
-                let we = if wd.range[1] < 1 {
-                    np - 1
-                } else {
-                    (wd.range[1] - 1) as usize
-                };
-                Simple {
-                    first: ws,
-                    last: we.min(np - 1).max(ws),
+        let simple = (all_active && wdefs.len() <= 1 && np > 0).then(|| {
+            let (first, last) = match wdefs.first() {
+                None => (0, 0),
+                Some(wd) => {
+                    let ws = if wd.range[0] < 1 {
+                        0
+                    } else {
+                        (wd.range[0] - 1) as usize
+                    };
+                    let we = if wd.range[1] < 1 {
+                        np - 1
+                    } else {
+                        (wd.range[1] - 1) as usize
+                    };
+                    (ws, we.min(np - 1).max(ws))
+                }
+            };
+            let m0 = points.iter().position(|p| p.moving).unwrap_or(np);
+            let mut prefix_len = [0.0; MAX_POINTS];
+            let mut l = 0.0;
+            for j in 1..m0 {
+                l += fixed_len[(j - 1) * np + j];
+                prefix_len[j] = l;
+            }
+            let mut plan = Simple {
+                last,
+                m0,
+                prefix_len,
+                wrap: None,
+                min_change: f64::INFINITY,
+                done: false,
+                next: first,
+            };
+            // The segments joining fixed points that come first give the same answers
+            // at every angle: run the search over them once.
+            while plan.next < last && plan.next + 1 < m0 {
+                let pt1 = plan.next;
+                let (action, res) = fixed_memo[pt1 * np + pt1 + 1].expect("fixed segment");
+                plan.next += 1;
+                let (a1, a2) = (points[pt1].loc, points[pt1 + 1].loc);
+                if consider_wrap(
+                    action,
+                    res,
+                    &a1,
+                    &a2,
+                    pt1 + 1,
+                    &mut plan.wrap,
+                    &mut plan.min_change,
+                ) {
+                    plan.done = true;
+                    break;
                 }
             }
+            plan
         });
         Ok(MusclePath {
             name: muscle.name.clone(),
@@ -335,6 +415,7 @@ impl MusclePath {
     /// moment-arm sums over the path's entries, term by term in the same order, without
     /// the general machinery (entry insertion and removal, passes, per-pass memos). The
     /// numbers are the same to the bit (tested against `eval_general`).
+    #[inline(never)] // kept apart so that profiles tell the two algorithms apart
     fn eval_simple(
         &self,
         plan: &Simple,
@@ -344,63 +425,64 @@ impl MusclePath {
         shared: &mut WrapCache,
     ) -> PathState {
         let np = self.points.len();
+        let m0 = plan.m0;
+        // Locations of the points from m0 on (those before are fixed: their `loc`).
         let mut loc = [Vec3::zeros(); MAX_POINTS];
-        for (l, p) in loc.iter_mut().zip(&self.points) {
+        for (l, p) in loc.iter_mut().zip(&self.points).skip(m0) {
             *l = if p.moving { x_gb.apply(&p.loc) } else { p.loc };
         }
-        // The wrap, if any: inserted between points at - 1 and at.
+        let at = |j: usize| if j < m0 { self.points[j].loc } else { loc[j] };
+        // The wrap, if any: inserted between points w - 1 and w. The search resumes
+        // where the precomputed fixed segments left it.
         let mut wrap: Option<(usize, WrapResult)> = None;
         if let Some(wd) = self.wraps.first() {
             let obj = &objects[wd.object];
             if obj.active {
-                let mut min_change = f64::INFINITY;
-                for pt1 in plan.first..plan.last {
-                    let pt2 = pt1 + 1;
-                    let (a1, a2) = (loc[pt1], loc[pt2]);
-                    let (action, res) = if !self.points[pt1].moving && !self.points[pt2].moving {
-                        self.fixed_memo[pt1 * np + pt2].unwrap()
-                    } else {
-                        shared.get(wd.object, true, &a1, &a2, || {
-                            obj.wrap_segment(&a1, &a2, wd.method, true)
-                        })
-                    };
-                    match (action, res) {
-                        (WrapAction::Mandatory, Some(r)) => {
-                            wrap = Some((pt2, r));
+                wrap = plan.wrap;
+                let mut min_change = plan.min_change;
+                if !plan.done {
+                    for pt1 in plan.next..plan.last {
+                        let pt2 = pt1 + 1;
+                        let (a1, a2) = (at(pt1), at(pt2));
+                        let (action, res) = if !self.points[pt1].moving && !self.points[pt2].moving
+                        {
+                            self.fixed_memo[pt1 * np + pt2].unwrap()
+                        } else {
+                            shared.get(wd.object, true, &a1, &a2, || {
+                                obj.wrap_segment(&a1, &a2, wd.method, true)
+                            })
+                        };
+                        if consider_wrap(action, res, &a1, &a2, pt2, &mut wrap, &mut min_change) {
                             break;
                         }
-                        (WrapAction::Wrapped, Some(r)) => {
-                            let change = (a1 - r.r1).norm() + r.wrap_length + (a2 - r.r2).norm()
-                                - (a1 - a2).norm();
-                            if change < min_change {
-                                wrap = Some((pt2, r));
-                                min_change = change;
-                            }
-                        }
-                        _ => {}
                     }
                 }
             }
         }
-        // The path's entries: position, on the forearm, and (points) the point index.
+        // The path's entries from point s on (before it: fixed points, whose length is
+        // precomputed): position, on the forearm, and (points) the point index.
+        let mut s = m0.saturating_sub(1);
+        if let Some((w, _)) = wrap {
+            s = s.min(w - 1);
+        }
         let mut pos = [Vec3::zeros(); MAX_POINTS + 2];
         let mut moving = [false; MAX_POINTS + 2];
         let mut point = [usize::MAX; MAX_POINTS + 2];
         let mut n = 0;
-        for (j, (l, p)) in loc.iter().zip(&self.points).enumerate() {
-            if let Some((at, r)) = wrap {
-                if at == j {
+        for j in s..np {
+            if let Some((w, r)) = wrap {
+                if w == j {
                     pos[n] = r.r1;
                     pos[n + 1] = r.r2;
                     n += 2;
                 }
             }
-            pos[n] = *l;
-            moving[n] = p.moving;
+            pos[n] = at(j);
+            moving[n] = self.points[j].moving;
             point[n] = j;
             n += 1;
         }
-        let mut length = 0.0;
+        let mut length = plan.prefix_len[s];
         for i in 1..n {
             match (point[i - 1], point[i]) {
                 (usize::MAX, usize::MAX) => length += wrap.map_or(0.0, |(_, r)| r.wrap_length),
@@ -439,6 +521,7 @@ impl MusclePath {
 
     /// OpenSim's `applyWrapObjects` in full (any conditional points, any number of
     /// wraps, several passes), then the length and moment arm; see the module docs.
+    #[inline(never)]
     fn eval_general(
         &self,
         theta: f64,
