@@ -2,7 +2,10 @@
 //! complete row reaches the file exactly (through many recycled chunks), nothing
 //! recorded is lost when the recorder is dropped without a flush (as after an FMU
 //! failed mid-run), a row in progress is not written half, and a write error names
-//! the file.
+//! the file; and an FMU failing mid-run after many chunks were written keeps every
+//! completed row.
+
+mod common;
 
 use std::path::Path;
 
@@ -169,4 +172,52 @@ fn a_full_disk_is_an_error_naming_the_file() {
         e.contains("/dev/full") && e.contains("No space left"),
         "{e}"
     );
+}
+
+#[test]
+fn an_fmu_failing_after_many_chunks_keeps_every_completed_row() {
+    // 12 346 rows of 5 cells: several chunks were formatted and written by the writer
+    // thread before fmi2DoStep fails at t = 12.345 (the row of 12.345 is complete, the
+    // step from it fails).
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::build_test_fmu(dir.path(), "t", &[]);
+    let s = common::write_scenario(
+        dir.path(),
+        &format!(
+            r#"
+[experiment]
+stop = 20.0
+step = 0.001
+[fmu.a]
+path = "{p}"
+parameters = {{ fail_time = 12.3449, fail_status = 3, fail_where = 0 }}
+[fmu.b]
+path = "{p}"
+[[run]]
+name = "r"
+connections = ["a.y -> b.u"]
+record = ["a.y", "b.y", "b.x", "a.u"]
+[[run.source]]
+target = "a.u"
+kind = "sine"
+amplitude = 1.0
+frequency = 0.5
+"#,
+            p = fmu.display()
+        ),
+    );
+    let e = common::run(&s, dir.path()).unwrap_err().to_string();
+    assert!(
+        e.contains("fmi2DoStep answered fmi2Error at t = 12.345"),
+        "{e}"
+    );
+    let (h, rows) = common::read_csv(&dir.path().join("out/r.csv"));
+    assert_eq!(h, ["time", "a.y", "b.y", "b.x", "a.u"]);
+    assert_eq!(rows.len(), 12_346);
+    for (k, row) in rows.iter().enumerate() {
+        // Every row whole and in order: t_k on the grid, a.u the sine at t_k.
+        let t = k as f64 * 0.001;
+        assert_eq!(row[0], t, "row {k}");
+        assert_eq!(row[4], (std::f64::consts::PI * t).sin(), "row {k}");
+    }
 }
