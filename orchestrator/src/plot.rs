@@ -76,9 +76,14 @@ fn load_curves(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Res
                     .collect()
             }
         };
-        let stride = time.len().div_ceil(MAX_POINTS).max(1);
+        // Thin the curve to at most MAX_POINTS inside the time range drawn.
+        let [x_lo, x_hi] = spec.x_range.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+        let shown: Vec<usize> = (0..time.len())
+            .filter(|&i| (x_lo..=x_hi).contains(&time[i]))
+            .collect();
+        let stride = shown.len().div_ceil(MAX_POINTS).max(1);
         let mut segments = vec![Vec::new()];
-        for i in (0..time.len()).step_by(stride) {
+        for i in shown.into_iter().step_by(stride) {
             // Outside a fixed y range a point is left out (a gap), not clamped to the frame.
             let in_range = |v: f64| spec.y_range.is_none_or(|[a, b]| (a..=b).contains(&v));
             match values[i].filter(|&v| v.is_finite() && time[i] >= after && in_range(v)) {
@@ -139,6 +144,9 @@ where
             (a.min(p.1), b.max(p.1))
         }),
     };
+    if let Some([a, b]) = spec.x_range {
+        (x0, x1) = (a, b);
+    }
     if !x0.is_finite() {
         (x0, x1) = (0.0, 1.0);
     }

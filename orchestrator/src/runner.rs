@@ -176,6 +176,16 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
         }
     }
     for f in &scenario.figure {
+        for (axis, range) in [("x_range", f.x_range), ("y_range", f.y_range)] {
+            if let Some([a, b]) = range {
+                if !(a.is_finite() && b.is_finite() && a < b) {
+                    return Err(Error::Invalid {
+                        context: format!("figure {:?}", f.name),
+                        message: format!("{axis} = [{a}, {b}] must be finite and increasing"),
+                    });
+                }
+            }
+        }
         let marks = f.mark_jumps.iter().map(|m| (&m.run, &m.signal, None));
         let series = f
             .series

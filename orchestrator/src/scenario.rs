@@ -507,6 +507,9 @@ pub struct FigureSpec {
     pub x_label: Option<String>,
     /// Fixed y range (points outside it are left out); default: fitted to the data.
     pub y_range: Option<[f64; 2]>,
+    /// Fixed time range (points outside it are left out, so a zoom keeps every
+    /// sample of its window); default: the whole run.
+    pub x_range: Option<[f64; 2]>,
     /// The curves.
     pub series: Vec<SeriesSpec>,
     /// Vertical marks where a recorded signal jumps (for the torque figures: where the
