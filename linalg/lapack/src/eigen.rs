@@ -1,7 +1,9 @@
 //! `?syevr`: eigenvalues and optionally eigenvectors of a real symmetric matrix.
 //!
-//! The symmetric matrix is assembled from the `uplo` triangle of `A` and decomposed by
-//! cyclic Jacobi rotations up to 16 x 16 ([`crate::jacobi`]), or with
+//! The symmetric matrix is assembled from the `uplo` triangle of `A`. Eigenvalues alone
+//! (`jobz = 'N'`, Clarabel's only use) come from Householder tridiagonalization and
+//! implicit QL up to 16 x 16 ([`crate::tridiagonal`], no allocation). With eigenvectors
+//! it is decomposed by cyclic Jacobi rotations up to 16 x 16 ([`crate::jacobi`]), or with
 //! `nalgebra::SymmetricEigen` (Householder tridiagonalization and implicit QR) beyond,
 //! `A = Z diag(w) Z^T` with orthonormal `Z`. Eigenvalues are returned in ascending order,
 //! eigenvector `k` in column `k` of `Z`, as LAPACK does. `range` selects all eigenvalues
@@ -13,7 +15,7 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
-use crate::{fits, jacobi, parse_uplo, Real};
+use crate::{fits, jacobi, parse_uplo, tridiagonal, Real};
 
 #[allow(clippy::too_many_arguments)]
 fn syevr<T: Real>(
@@ -102,13 +104,47 @@ fn syevr<T: Real>(
         return;
     }
     let lda = lda as usize;
-    let full: Vec<T> = (0..nu * nu)
-        .map(|k| {
-            let (i, j) = (k % nu, k / nu);
-            let (r, c) = if (i <= j) == up { (i, j) } else { (j, i) };
-            a[r + c * lda]
-        })
-        .collect();
+    let sym = |k: usize| {
+        let (i, j) = (k % nu, k / nu);
+        let (r, c) = if (i <= j) == up { (i, j) } else { (j, i) };
+        a[r + c * lda]
+    };
+    if !vectors && nu <= tridiagonal::MAX_N {
+        // values only (Clarabel's case): tridiagonal QL on the stack, no allocation
+        const CAP: usize = tridiagonal::MAX_N;
+        let mut full = [T::zero(); CAP * CAP];
+        for (k, x) in full[..nu * nu].iter_mut().enumerate() {
+            *x = sym(k);
+        }
+        if full[..nu * nu].iter().any(|x| !x.is_finite()) {
+            *info = 1;
+            return;
+        }
+        let mut values = [T::zero(); CAP];
+        if tridiagonal::sym_eigenvalues(nu, &mut full, &mut values).is_some() {
+            let values = &mut values[..nu];
+            values.sort_unstable_by(|p, q| p.partial_cmp(q).unwrap_or(core::cmp::Ordering::Equal));
+            let (first, last) = match range {
+                b'A' => (0, nu),
+                b'V' => (
+                    values.iter().take_while(|&&x| x <= vl).count(),
+                    values.iter().take_while(|&&x| x <= vu).count(),
+                ),
+                _ => ((il - 1) as usize, iu as usize),
+            };
+            for (out, k) in (first..last).enumerate() {
+                w[out] = values[k];
+                if isuppz.len() >= 2 * (out + 1) {
+                    isuppz[2 * out] = 1;
+                    isuppz[2 * out + 1] = n;
+                }
+            }
+            *m = (last - first) as i32;
+            return;
+        }
+        // not converged (never seen): the general path below decides
+    }
+    let full: Vec<T> = (0..nu * nu).map(sym).collect();
     if full.iter().any(|x| !x.is_finite()) {
         *info = 1;
         return;

@@ -11,7 +11,7 @@
 //! | [`dpotrf`] | Cholesky factor `A = L L^T` or `U^T U` | column Cholesky (own loop: LAPACK's `info` says which minor fails) |
 //! | [`dpotrs`] | solve `A X = B` from that factor | two triangular solves |
 //! | [`dgesv`] | LU with partial pivoting and solve | own loop (LAPACK's `ipiv` and factor layout) |
-//! | [`dsyevr`] | all (or selected) eigenvalues, ascending, and eigenvectors of a symmetric matrix | cyclic Jacobi up to 16 x 16, `nalgebra::SymmetricEigen` beyond |
+//! | [`dsyevr`] | all (or selected) eigenvalues, ascending, and eigenvectors of a symmetric matrix | values only: Householder tridiagonalization and implicit QL up to 16 x 16; with vectors: cyclic Jacobi up to 16 x 16; `nalgebra::SymmetricEigen` beyond |
 //! | [`dgesdd`], [`dgesvd`] | singular value decomposition, values descending | one-sided Jacobi up to 16 columns, `nalgebra::SVD` beyond |
 //!
 //! `s`-prefixed `f32` versions exist for each (Clarabel's trait bounds require them).
@@ -35,6 +35,7 @@ mod eigen;
 mod jacobi;
 mod lu;
 mod svd;
+mod tridiagonal;
 
 pub use cholesky::{dpotrf, dpotrs, spotrf, spotrs};
 pub use eigen::{dsyevr, ssyevr};

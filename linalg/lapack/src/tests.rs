@@ -387,3 +387,109 @@ fn rank_deficient_svd_keeps_orthonormal_factors() {
     let rebuilt = &u * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s.clone())) * &vt;
     assert!((rebuilt - &a).abs().max() < 1e-12);
 }
+
+/// Eigenvalues only (the tridiagonal QL path) against nalgebra's symmetric eigensolver,
+/// to `1e-13 ||A||`, on random, graded, clustered, diagonal, rank-one and extreme-scale
+/// matrices of every size the path takes.
+#[test]
+fn syevr_values_only_match_nalgebra_on_hard_cases() {
+    let check = |a: &DMatrix<f64>, what: &str| {
+        let (w, _) = syevr_like_clarabel(a, b'N');
+        let mut want: Vec<f64> = a
+            .clone()
+            .symmetric_eigen()
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        want.sort_by(|p, q| p.partial_cmp(q).unwrap());
+        let scale = a.abs().max().max(f64::MIN_POSITIVE);
+        for (x, y) in w.iter().zip(&want) {
+            assert!(
+                (x - y).abs() <= 1e-13 * scale * a.nrows() as f64,
+                "{what} (n = {}): {w:?} vs {want:?}",
+                a.nrows()
+            );
+        }
+    };
+    for n in 1..=16 {
+        for seed in 0..20 {
+            let r = rand_mat(n, n, 100 * n as u64 + seed);
+            let sym = &r + r.transpose();
+            check(&sym, "random");
+            // graded entries over twelve decades
+            let g = DMatrix::from_fn(n, n, |i, j| sym[(i, j)] * 10f64.powi(-((i + j) as i32)));
+            check(&g, "graded");
+            // extreme scales (the path rescales by the largest entry)
+            check(&(&sym * 1e150), "huge");
+            check(&(&sym * 1e-150), "tiny");
+        }
+        // repeated eigenvalues: identity, a two-value diagonal, rank one, zero
+        check(&DMatrix::identity(n, n), "identity");
+        check(
+            &DMatrix::from_fn(n, n, |i, j| if i == j { (i % 2) as f64 } else { 0.0 }),
+            "two-valued diagonal",
+        );
+        let u = rand_mat(n, 1, 7);
+        check(&(&u * u.transpose()), "rank one");
+        check(&DMatrix::zeros(n, n), "zero");
+        // a nearly singular PSD matrix like Clarabel's near the optimum
+        let q = rand_mat(n, n, 9).qr().q();
+        let d = nalgebra::DVector::from_fn(n, |i, _| 10f64.powi(-(i as i32) * 2));
+        check(
+            &(&q * DMatrix::from_diagonal(&d) * q.transpose()),
+            "ill-conditioned",
+        );
+    }
+}
+
+#[test]
+fn syevr_values_only_ranges_select_like_lapack() {
+    // eigenvalues 1..=6
+    let n = 6;
+    let q = rand_mat(n, n, 3).qr().q();
+    let d = nalgebra::DVector::from_fn(n, |i, _| (i + 1) as f64);
+    let a = &q * DMatrix::from_diagonal(&d) * q.transpose();
+    let run = |range: u8, vl: f64, vu: f64, il: i32, iu: i32| {
+        let mut s = a.as_slice().to_vec();
+        let (mut w, mut z, mut isuppz) = (vec![0.0; n], vec![0.0; 1], vec![0; 2 * n]);
+        let (mut work, mut iwork) = (vec![0.0; 26 * n], vec![0; 10 * n]);
+        let (mut m, mut info) = (0, 0);
+        dsyevr(
+            b'N',
+            range,
+            b'L',
+            n as i32,
+            &mut s,
+            n as i32,
+            vl,
+            vu,
+            il,
+            iu,
+            -1.0,
+            &mut m,
+            &mut w,
+            &mut z,
+            1,
+            &mut isuppz,
+            &mut work,
+            26 * n as i32,
+            &mut iwork,
+            10 * n as i32,
+            &mut info,
+        );
+        assert_eq!(info, 0);
+        w[..m as usize].to_vec()
+    };
+    let close = |got: Vec<f64>, want: &[f64]| {
+        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+        for (x, y) in got.iter().zip(want) {
+            assert!((x - y).abs() < 1e-12, "{got:?} vs {want:?}");
+        }
+    };
+    close(run(b'A', 0.0, 0.0, 0, 0), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    // half-open (vl, vu]
+    close(run(b'V', 2.5, 5.0 + 1e-9, 0, 0), &[3.0, 4.0, 5.0]);
+    close(run(b'V', 6.5, 7.0, 0, 0), &[]);
+    close(run(b'I', 0.0, 0.0, 2, 4), &[2.0, 3.0, 4.0]);
+}
