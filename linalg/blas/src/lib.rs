@@ -106,6 +106,11 @@ fn scale_vector<T: Scalar>(n: usize, beta: T, y: &mut [T], incy: i32) {
 
 /// General matrix product: `C <- alpha * op(A) * op(B) + beta * C`, `C` being `m x n`
 /// and the inner dimension `k`.
+///
+/// Column by column of `C`: first `C[:, j] *= beta`, then with `A` as stored the columns
+/// of `A` are accumulated into it (`C[:, j] += A[:, l] * alpha op(B)[l, j]`), with `A^T` each
+/// entry is a dot product of two stored columns, so every inner loop runs over
+/// contiguous memory (Clarabel's products are 5 x 5 and come in all four forms).
 #[allow(clippy::too_many_arguments)]
 fn gemm<T: Scalar>(
     transa: u8,
@@ -131,17 +136,104 @@ fn gemm<T: Scalar>(
     check_matrix("gemm", "C", m, n, ldc, c.len());
     let (m, n, k) = (m as usize, n as usize, k as usize);
     let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
-    let opa = |i: usize, l: usize| if ta { a[l + i * lda] } else { a[i + l * lda] };
+    if m == 0 {
+        return;
+    }
+    if m == n && n == k && alpha != T::ZERO {
+        let args = (ta, tb, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
+        let done = match n {
+            1 => gemm_square::<T, 1>(args),
+            2 => gemm_square::<T, 2>(args),
+            3 => gemm_square::<T, 3>(args),
+            4 => gemm_square::<T, 4>(args),
+            5 => gemm_square::<T, 5>(args),
+            6 => gemm_square::<T, 6>(args),
+            7 => gemm_square::<T, 7>(args),
+            8 => gemm_square::<T, 8>(args),
+            _ => false,
+        };
+        if done {
+            return;
+        }
+    }
     let opb = |l: usize, j: usize| if tb { b[j + l * ldb] } else { b[l + j * ldb] };
     for j in 0..n {
-        for i in 0..m {
-            let mut acc = T::ZERO;
-            if alpha != T::ZERO {
-                for l in 0..k {
-                    acc += opa(i, l) * opb(l, j);
+        let cj = &mut c[j * ldc..j * ldc + m];
+        if beta == T::ZERO {
+            cj.fill(T::ZERO);
+        } else if beta != T::ONE {
+            for x in cj.iter_mut() {
+                *x = beta * *x;
+            }
+        }
+        if alpha == T::ZERO {
+            continue;
+        }
+        if ta {
+            for (i, cij) in cj.iter_mut().enumerate() {
+                let ai = &a[i * lda..i * lda + k];
+                let mut acc = T::ZERO;
+                if tb {
+                    for (l, &x) in ai.iter().enumerate() {
+                        acc += x * b[j + l * ldb];
+                    }
+                } else {
+                    for (&x, &y) in ai.iter().zip(&b[j * ldb..j * ldb + k]) {
+                        acc += x * y;
+                    }
+                }
+                *cij += alpha * acc;
+            }
+        } else {
+            for l in 0..k {
+                let blj = alpha * opb(l, j);
+                for (cij, &x) in cj.iter_mut().zip(&a[l * lda..l * lda + m]) {
+                    *cij += x * blj;
                 }
             }
-            let cij = &mut c[i + j * ldc];
+        }
+    }
+}
+
+/// Arguments of [`gemm_square`]: `(ta, tb, alpha, a, lda, b, ldb, beta, c, ldc)`.
+type SquareArgs<'a, T> = (
+    bool,
+    bool,
+    T,
+    &'a [T],
+    usize,
+    &'a [T],
+    usize,
+    T,
+    &'a mut [T],
+    usize,
+);
+
+/// `gemm` for `m = n = k = N` (the cones' products: Clarabel multiplies `n x n` matrices
+/// for an `n x n` PSD cone), `alpha != 0`: `op(A)` is copied by rows and `op(B)` by
+/// columns into fixed-size arrays, so that each entry of `C` is one fully unrolled dot
+/// product. Always returns true (a `bool` so the size dispatch reads as a `match`).
+fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
+    let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
+    let mut rows = [[T::ZERO; N]; N]; // rows[i][l] = op(A)[i, l]
+    let mut cols = [[T::ZERO; N]; N]; // cols[j][l] = op(B)[l, j]
+    for (i, row) in rows.iter_mut().enumerate() {
+        for (l, x) in row.iter_mut().enumerate() {
+            *x = if ta { a[l + i * lda] } else { a[i + l * lda] };
+        }
+    }
+    for (j, col) in cols.iter_mut().enumerate() {
+        for (l, x) in col.iter_mut().enumerate() {
+            *x = if tb { b[j + l * ldb] } else { b[l + j * ldb] };
+        }
+    }
+    for (j, col) in cols.iter().enumerate() {
+        let cj = &mut c[j * ldc..j * ldc + N];
+        for (cij, row) in cj.iter_mut().zip(&rows) {
+            let mut acc = T::ZERO;
+            for l in 0..N {
+                acc += row[l] * col[l];
+            }
             *cij = if beta == T::ZERO {
                 alpha * acc
             } else {
@@ -149,6 +241,7 @@ fn gemm<T: Scalar>(
             };
         }
     }
+    true
 }
 
 /// General matrix-vector product: `y <- alpha * op(A) * x + beta * y`, `A` being `m x n`.

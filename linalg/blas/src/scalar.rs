@@ -6,12 +6,16 @@ use core::ops::{Add, AddAssign, Mul};
 pub trait Scalar: Copy + PartialEq + Add<Output = Self> + Mul<Output = Self> + AddAssign {
     /// Additive identity.
     const ZERO: Self;
+    /// Multiplicative identity.
+    const ONE: Self;
 }
 
 impl Scalar for f64 {
     const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
 }
 
 impl Scalar for f32 {
     const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
 }

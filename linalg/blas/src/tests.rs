@@ -81,6 +81,50 @@ fn gemm_all_transposes_match_nalgebra() {
 }
 
 #[test]
+fn square_gemm_fast_path_matches_nalgebra_for_every_size_and_transpose() {
+    // sizes 1..=8 take the fixed-size path, 9 the general loops
+    for n in 1..=9 {
+        for (ta, tb) in [(b'N', b'N'), (b'T', b'N'), (b'N', b'T'), (b'T', b'T')] {
+            for (alpha, beta) in [(0.7, -1.3), (1.0, 0.0), (-2.0, 1.0)] {
+                let (a, b, c0) = (
+                    rand_mat(n, n, 11 + n as u64),
+                    rand_mat(n, n, 12),
+                    rand_mat(n, n, 13),
+                );
+                let opa = if ta == b'N' { a.clone() } else { a.transpose() };
+                let opb = if tb == b'N' { b.clone() } else { b.transpose() };
+                let expect = &opa * &opb * alpha + &c0 * beta;
+                let (lda, ldb, ldc) = (n + 1, n + 2, n + 3);
+                let mut c = store(&c0, ldc);
+                if beta == 0.0 {
+                    for j in 0..n {
+                        c[j * ldc..j * ldc + n].fill(f64::NAN);
+                    }
+                }
+                let ni = n as i32;
+                dgemm(
+                    ta,
+                    tb,
+                    ni,
+                    ni,
+                    ni,
+                    alpha,
+                    &store(&a, lda),
+                    lda as i32,
+                    &store(&b, ldb),
+                    ldb as i32,
+                    beta,
+                    &mut c,
+                    ldc as i32,
+                );
+                close(&load(&c, n, n, ldc), &expect);
+                assert!(c[n].is_nan(), "padding written");
+            }
+        }
+    }
+}
+
+#[test]
 fn gemm_beta_zero_ignores_garbage_in_c() {
     let a = rand_mat(2, 2, 4);
     let b = rand_mat(2, 2, 5);
@@ -101,6 +145,33 @@ fn gemm_beta_zero_ignores_garbage_in_c() {
         2,
     );
     close(&load(&c, 2, 2, 2), &(&a * &b));
+}
+
+#[test]
+fn gemm_alpha_zero_scales_and_beta_one_accumulates() {
+    let (a, b, c0) = (rand_mat(3, 4, 8), rand_mat(4, 2, 9), rand_mat(3, 2, 10));
+    let run = |alpha: f64, beta: f64| {
+        let mut c = store(&c0, 3);
+        dgemm(
+            b'N',
+            b'N',
+            3,
+            2,
+            4,
+            alpha,
+            &store(&a, 3),
+            3,
+            &store(&b, 4),
+            4,
+            beta,
+            &mut c,
+            3,
+        );
+        load(&c, 3, 2, 3)
+    };
+    close(&run(0.0, 2.5), &(&c0 * 2.5));
+    close(&run(0.0, 0.0), &DMatrix::zeros(3, 2));
+    close(&run(-0.5, 1.0), &(&c0 + &a * &b * -0.5));
 }
 
 #[test]
