@@ -37,7 +37,6 @@ import math
 import os
 import subprocess
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,7 +45,7 @@ from fmpy import read_model_description
 
 from fmpy_master import ARM26, Slave
 from opensim_ref import arm26_ref
-from test_orchestrator_fmpy_master import ROOT, Signal, expand, flatten, orchestrator_binary
+from test_orchestrator_fmpy_master import ROOT, Signal, expand, flatten, load_scenario, orchestrator_binary
 
 MUSCLES = arm26_ref.MUSCLES
 
@@ -106,30 +105,6 @@ class CosimSpec:
     def grid(self, k):
         # The orchestrator's integer grid, t_k = t0 + k h (same float expression).
         return self.start + k * self.step
-
-
-def _merge(base, over):
-    """orchestrator/src/scenario.rs's merge_tables: tables key by key, anything else
-    (arrays such as [[run]], numbers, strings) replaced."""
-    for k, v in over.items():
-        if isinstance(base.get(k), dict) and isinstance(v, dict):
-            _merge(base[k], v)
-        else:
-            base[k] = v
-    return base
-
-
-def load_scenario(path, _seen=()):
-    """A scenario file as a dict, merged onto the file it `extends` (recursively)."""
-    path = Path(path)
-    table = tomllib.loads(path.read_text())
-    base = table.pop("extends", None)
-    if base is None:
-        return table
-    base_path = (path.parent / base).resolve()
-    if base_path in _seen:
-        raise ValueError(f"{path}: extends {base!r} makes a cycle")
-    return _merge(load_scenario(base_path, _seen + (base_path,)), table)
 
 
 def _run_table(sc, run_name, path):

@@ -37,9 +37,8 @@ import opensim  # noqa: F401
 import opensim_cosim as oc
 from test_orchestrator_fmpy_master import target_dir
 
-# scenarios/anatomical.toml and the identified runs land with issue 6's scenarios.
-SCENARIOS = ["paper"]
-RUNS = ["assisted"]
+SCENARIOS = ["paper", "anatomical"]
+RUNS = ["assisted", "assisted_identified"]
 CASES = [(s, r) for s in SCENARIOS for r in RUNS]
 IDENTIFIED = [c for c in CASES if c[1] == "assisted_identified"]
 
