@@ -221,3 +221,42 @@ frequency = 0.5
         assert_eq!(row[4], (std::f64::consts::PI * t).sin(), "row {k}");
     }
 }
+
+#[test]
+fn a_full_disk_mid_run_stops_the_simulation_with_an_error_naming_the_file() {
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        eprintln!("no /dev/full on this system; skipped");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::build_test_fmu(dir.path(), "t", &[]);
+    let s = common::write_scenario(
+        dir.path(),
+        &format!(
+            "[experiment]\nstop = 100.0\nstep = 0.001\n[fmu.a]\npath = \"{}\"\n[[run]]\nname = \"r\"\nrecord = [\"a.x\", \"a.y\"]\n",
+            fmu.display()
+        ),
+    );
+    let scenario = orchestrator::scenario::Scenario::load(&s).unwrap();
+    let run = &scenario.run[0];
+    let mut fmus = orchestrator::runner::open_fmus(&scenario, run).unwrap();
+    let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
+    let plan = orchestrator::plan::plan_run(&scenario, run, &mds).unwrap();
+    let log = std::sync::Arc::new(orchestrator::log::LogSink::new(None, true).unwrap());
+    let mut sim = orchestrator::master::Simulation::new(&plan, &mut fmus, log, full).unwrap();
+    sim.initialize().unwrap();
+    let e = loop {
+        match sim.step() {
+            Ok(true) => {}
+            Ok(false) => panic!("the run ended without reporting the write error"),
+            Err(e) => break e.to_string(),
+        }
+    };
+    // Reported while running, a few chunks after the first failed write.
+    assert!(sim.steps_done() < 20_000, "{}", sim.steps_done());
+    assert!(
+        e.contains("/dev/full") && e.contains("No space left"),
+        "{e}"
+    );
+}
