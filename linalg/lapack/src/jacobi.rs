@@ -12,7 +12,7 @@
 //!   `t^2 + 2 t theta - 1 = 0`, `theta = (A[q,q] - A[p,p]) / (2 A[p,q])`), accumulating
 //!   `V <- V J`, until the off-diagonal mass is below `(eps ||A||_F)^2`.
 //! * SVD (`m >= n`): rotate pairs of columns of `U = A` (and `V = I`) until all are
-//!   mutually orthogonal; then `s_j = ||U[:, j]||`, `U[:, j] /= s_j`. Columns with
+//!   mutually orthogonal (to `sqrt(m) eps` relative, LAPACK's `?gesvj` criterion); then `s_j = ||U[:, j]||`, `U[:, j] /= s_j`. Columns with
 //!   `s_j <= max(m, n) eps s_max` count as zero and are completed to an orthonormal set by Gram-Schmidt on unit vectors.
 
 use crate::Real;
@@ -99,37 +99,44 @@ pub(crate) fn svd_tall<T: Real>(
         }
     }
     let eps = T::default_epsilon();
+    // LAPACK's ?gesvj criterion: columns p, q count as orthogonal once
+    // |u_p . u_q| <= sqrt(m) eps ||u_p|| ||u_q||
+    let tol = T::workspace_size(m).sqrt() * eps;
+    let two = T::one() + T::one();
     let mut converged = false;
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
         for q in 1..n {
             for p in 0..q {
+                // columns p < q of U (and V) as two disjoint slices
+                let (left, right) = u.split_at_mut(q * m);
+                let (up, uq) = (&mut left[p * m..p * m + m], &mut right[..m]);
                 let (mut al, mut be, mut ga) = (T::zero(), T::zero(), T::zero());
-                for k in 0..m {
-                    let (x, y) = (u[k + p * m], u[k + q * m]);
+                for (&x, &y) in up.iter().zip(uq.iter()) {
                     al += x * x;
                     be += y * y;
                     ga += x * y;
                 }
-                if ga == T::zero() || ga.abs() <= eps * (al * be).sqrt() {
+                if ga == T::zero() || ga.abs() <= tol * (al * be).sqrt() {
                     continue;
                 }
                 rotated = true;
-                let two = T::one() + T::one();
                 let zeta = (be - al) / (two * ga);
                 let t = zeta.signum() / (zeta.abs() + (T::one() + zeta * zeta).sqrt());
                 let t = if zeta == T::zero() { T::one() } else { t };
                 let c = T::one() / (T::one() + t * t).sqrt();
                 let sn = c * t;
-                for k in 0..m {
-                    let (x, y) = (u[k + p * m], u[k + q * m]);
-                    u[k + p * m] = c * x - sn * y;
-                    u[k + q * m] = sn * x + c * y;
+                for (x, y) in up.iter_mut().zip(uq.iter_mut()) {
+                    let (a, b) = (*x, *y);
+                    *x = c * a - sn * b;
+                    *y = sn * a + c * b;
                 }
-                for k in 0..n {
-                    let (x, y) = (v[k + p * n], v[k + q * n]);
-                    v[k + p * n] = c * x - sn * y;
-                    v[k + q * n] = sn * x + c * y;
+                let (left, right) = v.split_at_mut(q * n);
+                let (vp, vq) = (&mut left[p * n..p * n + n], &mut right[..n]);
+                for (x, y) in vp.iter_mut().zip(vq.iter_mut()) {
+                    let (a, b) = (*x, *y);
+                    *x = c * a - sn * b;
+                    *y = sn * a + c * b;
                 }
             }
         }

@@ -493,3 +493,32 @@ fn syevr_values_only_ranges_select_like_lapack() {
     close(run(b'V', 6.5, 7.0, 0, 0), &[]);
     close(run(b'I', 0.0, 0.0, 2, 4), &[2.0, 3.0, 4.0]);
 }
+
+/// Clarabel's SVD input near the optimum: `L2^T L1` with singular values over twelve
+/// decades. Orthonormal factors, reconstruction and the values to `1e-14 ||A||`.
+#[test]
+fn svd_of_a_graded_product_keeps_orthonormal_factors_and_small_values() {
+    for n in [2, 3, 5, 8] {
+        let q1 = rand_mat(n, n, 21).qr().q();
+        let q2 = rand_mat(n, n, 22).qr().q();
+        let want: Vec<f64> = (0..n).map(|i| 10f64.powi(-3 * i as i32 / 2)).collect();
+        let a = &q1
+            * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(want.clone()))
+            * q2.transpose();
+        let (s, u, vt) = svd_like_clarabel(&a, true);
+        let eye = DMatrix::<f64>::identity(n, n);
+        assert!(
+            (u.transpose() * &u - &eye).abs().max() < 1e-13,
+            "U, n = {n}"
+        );
+        assert!(
+            (&vt * vt.transpose() - &eye).abs().max() < 1e-13,
+            "V, n = {n}"
+        );
+        let rebuilt = &u * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s.clone())) * &vt;
+        assert!((rebuilt - &a).abs().max() < 1e-14, "n = {n}");
+        for (x, y) in s.iter().zip(&want) {
+            assert!((x - y).abs() < 1e-14, "n = {n}: {s:?} vs {want:?}");
+        }
+    }
+}
