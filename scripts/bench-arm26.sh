@@ -20,12 +20,16 @@ cargo build --release -q -p arm26 --example bench_step
 cargo build --release -q -p fmu-arm
 cargo build --release -q -p tests --bin bench_fmu_arm
 fmu_lib="$target/release/libfmu_arm.so"
+# The machine may be shared: the load average says how much the figures can be trusted.
+load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 rust_out=$("$target/release/examples/bench_step" "$secs")
 fmu_out=$("$target/release/bench_fmu_arm" "$secs" "$fmu_lib")
 os_out=$(cd "$here/tests/python" && "$py" -m opensim_ref.bench "$secs" 2>/dev/null)
 # Run Rust once more after OpenSim so that a load change during the run shows.
 rust_out2=$("$target/release/examples/bench_step" "$secs")
 fmu_out2=$("$target/release/bench_fmu_arm" "$secs" "$fmu_lib")
+load_after=$(cut -d' ' -f1-3 /proc/loadavg)
+echo "load average (1, 5, 15 min): $load_before before, $load_after after ($(nproc) CPUs)"
 echo "$rust_out" | grep -v '='
 echo "$fmu_out" | grep -v '='
 echo "$os_out" | grep -v '='
