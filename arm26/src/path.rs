@@ -404,7 +404,7 @@ impl MusclePath {
     ) -> PathState {
         match &self.simple {
             Some(plan) => self.eval_simple(plan, x_gb, fore, objects, shared),
-            None => self.eval_general(theta, x_gb, fore, objects, shared),
+            None => self.eval_general::<true>(theta, x_gb, fore, objects, shared),
         }
     }
 
@@ -521,8 +521,14 @@ impl MusclePath {
 
     /// OpenSim's `applyWrapObjects` in full (any conditional points, any number of
     /// wraps, several passes), then the length and moment arm; see the module docs.
+    ///
+    /// With `SKIP`, a second pass that would repeat the first exactly is not run: when
+    /// at most the first wrap in order was applied in the first pass (and the order was
+    /// not swapped), each wrap sees in the second pass the same path (itself removed) as
+    /// in the first, so it finds the same result, the length does not change and
+    /// OpenSim stops there. (Tested against `SKIP = false` to the bit.)
     #[inline(never)]
-    fn eval_general(
+    fn eval_general<const SKIP: bool>(
         &self,
         theta: f64,
         x_gb: &Transform,
@@ -620,6 +626,7 @@ impl MusclePath {
             let max_iter = if nw < 2 { 1 } else { 8 };
             let mut last_length = f64::INFINITY;
             'passes: for kk in 0..max_iter {
+                let mut applied = [false; MAX_WRAPS];
                 for i in 0..nw {
                     result[i] = WrapAction::NoWrap;
                     known_length = None;
@@ -712,6 +719,7 @@ impl MusclePath {
                         wstate[k] = r;
                         buf.insert(at, Entry::Wrap(k as u8, 1));
                         buf.insert(at + 1, Entry::Wrap(k as u8, 2));
+                        applied[k] = true;
                     }
                 }
                 let length = length_of(&buf, &wstate);
@@ -729,6 +737,8 @@ impl MusclePath {
                     order[1] = 0;
                     buf.remove_wrap(0);
                     known_length = None;
+                } else if SKIP && kk == 0 && order[1..nw].iter().all(|&k| !applied[k]) {
+                    break;
                 }
             }
         }
@@ -805,7 +815,7 @@ mod tests {
             for (i, p) in paths.iter().enumerate() {
                 let Some(plan) = &p.simple else { continue };
                 let a = p.eval_simple(plan, &x, &kin.forearm, &wraps, &mut c1);
-                let b = p.eval_general(theta, &x, &kin.forearm, &wraps, &mut c2);
+                let b = p.eval_general::<false>(theta, &x, &kin.forearm, &wraps, &mut c2);
                 assert_eq!(
                     (a.length.to_bits(), a.moment_arm.to_bits()),
                     (b.length.to_bits(), b.moment_arm.to_bits()),
@@ -828,5 +838,34 @@ mod tests {
             "{wrapped:?}"
         );
         assert_eq!(wrapped[4], 0);
+    }
+
+    /// Skipping a second pass that repeats the first changes no bit of TRIlong's
+    /// length and moment arm (three wraps), over the whole range and beyond.
+    #[test]
+    fn skipped_second_pass_changes_nothing() {
+        let model = OsimModel::parse(ARM26_OSIM).unwrap();
+        let kin = Kinematics::new(&model, "r_elbow_flex").unwrap();
+        let mut wraps = Vec::new();
+        let mut bodies = Vec::new();
+        for w in &model.wrap_objects {
+            wraps.push(PlacedWrap::new(w, kin.fixed_transform(&w.body).unwrap()));
+            bodies.push(w.body.clone());
+        }
+        let held = |_: &str| Some(0.0);
+        let p = MusclePath::new(&model.muscles[0], &kin, &wraps, &bodies, &held).unwrap();
+        assert_eq!((p.name.as_str(), p.wraps.len()), ("TRIlong", 3));
+        for k in 0..=37_000 {
+            let theta = -0.5 + 1e-4 * k as f64;
+            let x = kin.forearm.transform(theta);
+            let (mut c1, mut c2) = (WrapCache::default(), WrapCache::default());
+            let a = p.eval_general::<true>(theta, &x, &kin.forearm, &wraps, &mut c1);
+            let b = p.eval_general::<false>(theta, &x, &kin.forearm, &wraps, &mut c2);
+            assert_eq!(
+                (a.length.to_bits(), a.moment_arm.to_bits()),
+                (b.length.to_bits(), b.moment_arm.to_bits()),
+                "at {theta}: {a:?} vs {b:?}"
+            );
+        }
     }
 }
