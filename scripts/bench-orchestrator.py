@@ -155,16 +155,20 @@ def main():
         paper = ROOT / "scenarios" / "paper.toml"
         fmus = target_dir() / "fmu"
         if (fmus / "arm.fmu").exists() and (fmus / "controller.fmu").exists():
-            walls, procs = [], []
+            walls, procs, per_run = [], [], {}
             for i in range(REPS):
                 t0 = time.perf_counter()
                 summ, _ = rust_run(paper, tmp / f"paper{i}")
                 procs.append(time.perf_counter() - t0)
                 walls.append(summ["wall_time_s"])
+                for r in summ["runs"]:
+                    per_run.setdefault(r["name"], (r["steps"], r["step_size"], []))[2].append(r["wall_time_s"])
             steps = summ["steps"]
-            print(f"paper scenario ({len(summ['runs'])} runs, {steps} steps of 1 ms in all)")
-            print(f"  co-simulation wall time  median {statistics.median(walls):.4f} s   (target < 0.2 s)")
-            print(f"  whole process (unpack, CSV, metrics, 8 figures)  median {statistics.median(procs):.4f} s")
+            print(f"paper scenario ({len(summ['runs'])} runs, {steps} steps in all; target: a 20 s run at 1 ms under 0.2 s)")
+            for name, (n, h, w) in per_run.items():
+                print(f"  run {name:22s} {n * h:4g} s at {h * 1e3:g} ms: co-simulation wall time median {statistics.median(w):.4f} s")
+            print(f"  all runs: co-simulation wall time  median {statistics.median(walls):.4f} s")
+            print(f"  whole process (unpack, identification, CSV, metrics, figures)  median {statistics.median(procs):.4f} s")
         else:
             print(f"paper scenario: FMUs not built in {fmus} (run `cargo fmu`); skipped")
         print(f"machine load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
