@@ -112,12 +112,20 @@ impl MusclePlant {
     /// Advances from `t` to `t + h` under `inputs` held over the step, landing exactly on
     /// `t + h`. On error the state is unchanged.
     pub fn step(&mut self, t: f64, h: f64, inputs: &Inputs) -> Result<Outputs, arm26::Error> {
-        let mut next = self.state;
-        next.time = t;
-        let out = self.model.advance(&mut next, h, inputs)?;
-        self.state = next;
-        self.last = Some(out);
-        Ok(out)
+        // `advance` leaves the state as it was on error: only the time set here is undone
+        // (no copy of the whole state per step).
+        let t_before = self.state.time;
+        self.state.time = t;
+        match self.model.advance(&mut self.state, h, inputs) {
+            Ok(out) => {
+                self.last = Some(out);
+                Ok(out)
+            }
+            Err(e) => {
+                self.state.time = t_before;
+                Err(e)
+            }
+        }
     }
 
     /// The state as [`SAVED_LEN`] numbers: time, theta, theta', activations, fibre

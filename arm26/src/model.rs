@@ -546,7 +546,9 @@ impl Arm26Model {
     }
 
     /// Advances `state` from `state.time` by `h` (> 0) under `inputs` held constant,
-    /// landing exactly on `state.time + h`, and returns the outputs there.
+    /// landing exactly on `state.time + h`, and returns the outputs there. On error
+    /// `state` is left as it was (the integration runs on local copies, the state is
+    /// written once at the end).
     pub fn advance(&self, state: &mut State, h: f64, inputs: &Inputs) -> Result<Outputs, Error> {
         if !(h > 0.0 && h.is_finite()) {
             return Err(Error::Input(format!(
@@ -576,6 +578,7 @@ impl Arm26Model {
         };
         let mut steps = 0;
         let mut hint = hs;
+        let mut stats = state.stats;
         while t < t_end {
             steps += 1;
             if steps > tol.max_steps {
@@ -603,7 +606,7 @@ impl Arm26Model {
             let en = self.err_norm(&err, &y, &y1);
             let finite = y1.iter().all(|v| v.is_finite()) && en.is_finite();
             if finite && en <= 1.0 {
-                state.stats.accepted += 1;
+                stats.accepted += 1;
                 t = if last { t_end } else { t + hh };
                 y = y1;
                 f0 = f2;
@@ -620,7 +623,7 @@ impl Arm26Model {
                     hint = hint.max(hs.min(hint * 5.0));
                 }
             } else {
-                state.stats.rejected += 1;
+                stats.rejected += 1;
                 let fac = if finite {
                     (0.8 * en.powf(-1.0 / 3.0)).clamp(0.1, 0.5)
                 } else {
@@ -635,6 +638,7 @@ impl Arm26Model {
             }
         }
         Self::from_vec(&y, state);
+        state.stats = stats;
         state.geometry = f0.geometry;
         state.last_eval = EvalCache { at: y, eval: f0 };
         state.time = t_end;
@@ -829,6 +833,30 @@ mod tests {
                 (b.theta, b.fiber_length, b.step_hint)
             );
         }
+    }
+
+    /// An integration failure (here: too many steps) leaves the state as it was.
+    #[test]
+    fn failed_advance_leaves_the_state_untouched() {
+        let mut m = Arm26Model::default();
+        let u = Inputs {
+            tau_robot: 0.5,
+            excitation: [0.1; 6],
+        };
+        let mut s = m.equilibrate(1.0, 0.0, &[0.1; 6]).unwrap();
+        m.advance(&mut s, 1e-3, &u).unwrap();
+        let before = s;
+        m.tolerances.max_steps = 3;
+        let err = m.advance(&mut s, 0.5, &u).unwrap_err();
+        assert!(matches!(err, Error::Integration(_)), "{err}");
+        assert_eq!(s, before);
+        // And it still continues from there as if nothing had happened.
+        m.tolerances = Tolerances::default();
+        let mut fresh = before;
+        assert_eq!(
+            m.advance(&mut s, 1e-3, &u).unwrap(),
+            m.advance(&mut fresh, 1e-3, &u).unwrap()
+        );
     }
 
     #[test]
