@@ -1,6 +1,6 @@
 """cvxpy + Clarabel on the same elbow LMIs that `lmi` solves (controller, Tanaka, decay
 30; observer, LMI (19), decay 15), in the same balanced coordinates, with the same
-margins, regulariser and reduction of the vertex LMIs (see lmi/src/pdc.rs and
+margins, regulariser and vertex LMIs (see lmi/src/pdc.rs and
 lmi/src/scaling.rs). No re-verification of the gains is timed here (cvxpy returns the
 solver's answer as it is); the Rust figures include it.
 
@@ -56,35 +56,15 @@ def balance(a_list, b_list, alpha):
     return at, bt, alpha / w
 
 
-def matched_offsets(at, bt):
-    """K_i with A_i = A_0 + B K_i when all B_i are equal, else None (lmi::pdc's
-    input_matched_offsets): then one LMI, pair (0, 0), replaces all pairs exactly."""
-    b0 = bt[0]
-    if any(np.linalg.norm(b - b0) > 1e-12 * np.linalg.norm(b0) for b in bt):
-        return None
-    ks = []
-    for a in at:
-        d = a - at[0]
-        k = np.linalg.solve(b0.T @ b0, b0.T @ d)
-        if np.linalg.norm(d - b0 @ k) > 1e-12 * np.linalg.norm(d):
-            return None
-        ks.append(k)
-    return ks
-
-
 def pdc_problem(a_list, b_list, alpha, tanaka):
     at, bt, al = balance(a_list, b_list, alpha)
     n, m = at[0].shape[0], bt[0].shape[1]
     X = cp.Variable((n, n), symmetric=True)
-    ks = matched_offsets(at, bt)
-    if ks is None:
-        Ms = [cp.Variable((m, n)) for _ in at]
-        pairs = [(i, k) for i in range(len(at))
-                 for k in (range(i, len(at)) if tanaka else [i])]
-    else:
-        M0 = cp.Variable((m, n))
-        Ms = [M0 - k @ X for k in ks]
-        pairs = [(0, 0)]
+    # every pair its LMI, every gain its variable: the designs solve the full problem (the
+    # one-LMI reduction of input-matched vertices serves lmi's feasibility probes only)
+    Ms = [cp.Variable((m, n)) for _ in at]
+    pairs = [(i, k) for i in range(len(at))
+             for k in (range(i, len(at)) if tanaka else [i])]
     t = cp.Variable()
     I = np.eye(n)
 

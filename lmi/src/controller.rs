@@ -100,13 +100,14 @@ impl ControllerProblem {
         Ok(())
     }
 
-    fn spec(&self, decay: f64, tolerance: f64) -> Spec {
+    fn spec(&self, decay: f64, tolerance: f64, feasibility_only: bool) -> Spec {
         Spec {
             decay,
             disk: self.disk,
             gain_bound: self.gain_bound,
             min_gain_norm: self.objective == Objective::MinGainNorm,
             tolerance,
+            feasibility_only,
         }
     }
 
@@ -125,7 +126,14 @@ impl ControllerProblem {
     /// solve comes first; if it fails numerically or its gains do not pass the
     /// verification, the problem is solved again to the tight tolerance.
     fn attempt(&self, decay: f64) -> Result<ControllerDesign, Option<LmiError>> {
-        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES)
+        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, false)
+    }
+
+    /// Whether `decay` is feasible (the gains found on the way are not the design's: the
+    /// probe may solve the one-LMI reduction, see [`crate::pdc`]).
+    fn feasible(&self, decay: f64) -> bool {
+        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, true)
+            .is_ok()
     }
 
     /// [`Self::attempt`] with the given tolerances, tried in turn while the solve fails
@@ -134,12 +142,13 @@ impl ControllerProblem {
         &self,
         decay: f64,
         tolerances: &[f64],
+        feasibility_only: bool,
     ) -> Result<ControllerDesign, Option<LmiError>> {
         let mut last = Err(Some(LmiError::InvalidInput(
             "no tolerance to solve to".into(),
         )));
         for &tolerance in tolerances {
-            last = self.attempt_with(decay, tolerance);
+            last = self.attempt_with(decay, tolerance, feasibility_only);
             if !matches!(last, Err(Some(_))) {
                 break;
             }
@@ -151,9 +160,11 @@ impl ControllerProblem {
         &self,
         decay: f64,
         tolerance: f64,
+        feasibility_only: bool,
     ) -> Result<ControllerDesign, Option<LmiError>> {
         let m = &self.model;
-        let sol = match synthesize(&m.a, &m.b, Pairing::Tanaka, &self.spec(decay, tolerance)) {
+        let spec = self.spec(decay, tolerance, feasibility_only);
+        let sol = match synthesize(&m.a, &m.b, Pairing::Tanaka, &spec) {
             Ok(s) => s,
             Err(CoreFailure::Infeasible) => return Err(None),
             Err(CoreFailure::Failed(d)) => {
@@ -199,19 +210,18 @@ impl ControllerProblem {
         })
     }
 
-    /// Largest feasible decay in `[lo, hi]` with `lo` feasible (bisection, 1e-3 rel.).
-    fn bisect(&self, mut lo: f64, mut best: ControllerDesign, mut hi: f64) -> ControllerDesign {
+    /// Largest feasible decay in `[lo, hi]` with `lo` feasible (bisection by feasibility
+    /// probes, 1e-3 rel.).
+    fn bisect(&self, mut lo: f64, mut hi: f64) -> f64 {
         while hi - lo > 1e-3 * hi.max(1e-3) {
             let mid = 0.5 * (lo + hi);
-            match self.attempt(mid) {
-                Ok(d) => {
-                    lo = mid;
-                    best = d;
-                }
-                Err(_) => hi = mid,
+            if self.feasible(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
             }
         }
-        best
+        lo
     }
 
     /// Solve the problem.
@@ -222,17 +232,14 @@ impl ControllerProblem {
             Err(Some(e)) => return Err(e),
             Err(None) => {
                 // say what is achievable: the largest feasible decay below the request
-                let achievable = match self.attempt(0.0) {
-                    Ok(d0) => {
-                        let best = self.bisect(0.0, d0, self.decay);
-                        format!(
-                            "largest feasible decay rate is about {:.4} rad/s",
-                            best.design_decay
-                        )
-                    }
-                    Err(_) => "not even plain stability (decay 0) is feasible with these \
-                               constraints"
-                        .to_string(),
+                let achievable = if self.feasible(0.0) {
+                    format!(
+                        "largest feasible decay rate is about {:.4} rad/s",
+                        self.bisect(0.0, self.decay)
+                    )
+                } else {
+                    "not even plain stability (decay 0) is feasible with these constraints"
+                        .to_string()
                 };
                 return Err(LmiError::Infeasible {
                     asked: self.what(self.decay),
@@ -243,21 +250,26 @@ impl ControllerProblem {
         match self.objective {
             Objective::MaxDecay { max_decay } => {
                 let mut hi = (self.decay * 2.0).max(1.0).min(max_decay);
-                let mut best = first;
                 let mut lo = self.decay;
                 // grow the bracket until infeasible or at the cap
-                loop {
-                    match self.attempt(hi) {
-                        Ok(d) if hi < max_decay => {
-                            lo = hi;
-                            best = d;
-                            hi = (hi * 2.0).min(max_decay);
-                        }
-                        Ok(d) => return Ok(d),
-                        Err(_) => break,
+                while self.feasible(hi) {
+                    lo = hi;
+                    if hi >= max_decay {
+                        break;
                     }
+                    hi = (hi * 2.0).min(max_decay);
                 }
-                Ok(self.bisect(lo, best, hi))
+                let best = if lo < hi { self.bisect(lo, hi) } else { lo };
+                if best <= self.decay {
+                    return Ok(first);
+                }
+                // the design itself solves the full problem at the decay found
+                self.attempt(best).map_err(|e| {
+                    e.unwrap_or_else(|| LmiError::Numerical {
+                        asked: self.what(best),
+                        detail: "feasible by the one-LMI probe, infeasible in full".into(),
+                    })
+                })
             }
             _ => Ok(first),
         }
@@ -273,8 +285,8 @@ mod tests {
     #[test]
     fn the_fast_solve_is_verified_like_the_tight_one() {
         let p = ElbowDesign::default().controller_problem().unwrap();
-        let fast = p.attempt_with(30.0, ATTEMPT_TOLERANCES[0]).unwrap();
-        let tight = p.attempt_with(30.0, TIGHT_TOLERANCE).unwrap();
+        let fast = p.attempt_with(30.0, ATTEMPT_TOLERANCES[0], false).unwrap();
+        let tight = p.attempt_with(30.0, TIGHT_TOLERANCE, false).unwrap();
         for d in [&fast, &tight] {
             assert!(d.certified_decay >= 30.0 * (1.0 - 1e-6), "{d:?}");
         }

@@ -25,12 +25,13 @@
 //! -32 and -166 rad/s), so 30 rad/s gives the same guaranteed convergence of the
 //! tracking error (time constant 33 ms, thirty times faster than the 1 rad/s reference
 //! `1.57 sin(t + 1.5 pi) + 1.5`, hence a tracking lag of a few hundredths of a radian)
-//! with gains about three times smaller than the paper's (`F_0 ~ [-125.3, -4.05]`,
-//! `F_1 ~ [-121.4, -4.05]`, poles `-30 +- 30.8i` at both vertices), because the
+//! with gains about three times smaller than the paper's (`F_0 ~ [-128.7, -4.16]`,
+//! `F_1 ~ [-121.5, -4.05]`, poles `-30.8 +- 30.8i` and `-30 +- 30.8i`), because the
 //! regularised feasibility problem does not push a fast pole out to -166 rad/s as the
-//! paper's gains do. (The two gains differ by exactly what cancels the premise's effect,
-//! `F_1 - F_0 = (g/l)(z_max - z_min) m l^2` on the angle: see [`crate::pdc`] on why one
-//! LMI suffices for both vertices.) Asking more
+//! paper's gains do. (Gains differing by exactly what cancels the premise's effect,
+//! `F_1 - F_0 = (g/l)(z_max - z_min) m l^2` on the angle, would make both vertex loops
+//! one matrix and need one LMI only, but restrict the regulariser's choice: see
+//! [`crate::pdc`]; the bisections for the largest feasible decay use that.) Asking more
 //! grows the gains roughly with the square of the rate and amplifies the measurement
 //! noise and the sampling effects; asking much less (say 5 rad/s) lets the model
 //! mismatch with arm26 show up as visible tracking error. The observer default is the

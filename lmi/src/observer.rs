@@ -97,7 +97,14 @@ impl ObserverProblem {
     /// solve comes first; if it fails numerically or its gains do not pass the
     /// verification, the problem is solved again to the tight tolerance.
     fn attempt(&self, decay: f64) -> Result<ObserverDesign, Option<LmiError>> {
-        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES)
+        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, false)
+    }
+
+    /// Whether `decay` is feasible (the gains found on the way are not the design's: the
+    /// probe may solve the one-LMI reduction, see [`crate::pdc`]).
+    fn feasible(&self, decay: f64) -> bool {
+        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, true)
+            .is_ok()
     }
 
     /// [`Self::attempt`] with the given tolerances, tried in turn while the solve fails
@@ -106,12 +113,13 @@ impl ObserverProblem {
         &self,
         decay: f64,
         tolerances: &[f64],
+        feasibility_only: bool,
     ) -> Result<ObserverDesign, Option<LmiError>> {
         let mut last = Err(Some(LmiError::InvalidInput(
             "no tolerance to solve to".into(),
         )));
         for &tolerance in tolerances {
-            last = self.attempt_with(decay, tolerance);
+            last = self.attempt_with(decay, tolerance, feasibility_only);
             if !matches!(last, Err(Some(_))) {
                 break;
             }
@@ -119,7 +127,12 @@ impl ObserverProblem {
         last
     }
 
-    fn attempt_with(&self, decay: f64, tolerance: f64) -> Result<ObserverDesign, Option<LmiError>> {
+    fn attempt_with(
+        &self,
+        decay: f64,
+        tolerance: f64,
+        feasibility_only: bool,
+    ) -> Result<ObserverDesign, Option<LmiError>> {
         let at: Vec<_> = self.a.iter().map(|a| a.transpose()).collect();
         let ct = vec![self.c.transpose(); self.a.len()];
         let spec = Spec {
@@ -128,6 +141,7 @@ impl ObserverProblem {
             gain_bound: None,
             min_gain_norm: false,
             tolerance,
+            feasibility_only,
         };
         let sol = match synthesize(&at, &ct, Pairing::Matched, &spec) {
             Ok(s) => s,
@@ -171,11 +185,11 @@ impl ObserverProblem {
             Ok(d) => Ok(d),
             Err(Some(e)) => Err(e),
             Err(None) => {
-                let achievable = if self.attempt(0.0).is_ok() {
+                let achievable = if self.feasible(0.0) {
                     let (mut lo, mut hi) = (0.0, self.decay);
                     while hi - lo > 1e-3 * hi {
                         let mid = 0.5 * (lo + hi);
-                        if self.attempt(mid).is_ok() {
+                        if self.feasible(mid) {
                             lo = mid;
                         } else {
                             hi = mid;
@@ -209,17 +223,17 @@ mod tests {
             .unwrap();
         // at 1e-2 Clarabel stops early and the checker rejects the gains (14.9992 < 15)
         assert!(matches!(
-            p.attempt_with(15.0, 1e-2),
+            p.attempt_with(15.0, 1e-2, false),
             Err(Some(LmiError::Numerical { .. }))
         ));
-        let tight = p.attempt_with(15.0, TIGHT_TOLERANCE).unwrap();
+        let tight = p.attempt_with(15.0, TIGHT_TOLERANCE, false).unwrap();
         let fallback = p
-            .attempt_tolerances(15.0, &[1e-2, TIGHT_TOLERANCE])
+            .attempt_tolerances(15.0, &[1e-2, TIGHT_TOLERANCE], false)
             .unwrap();
         assert_eq!(fallback, tight);
         assert!(fallback.certified_decay >= 15.0 * (1.0 - 1e-6));
         // the default pair: the fast solve passes on its own here
-        let fast = p.attempt_with(15.0, ATTEMPT_TOLERANCES[0]).unwrap();
+        let fast = p.attempt_with(15.0, ATTEMPT_TOLERANCES[0], false).unwrap();
         assert!(fast.certified_decay >= 15.0 * (1.0 - 1e-6));
         assert!(fast.solver_iterations < tight.solver_iterations);
     }

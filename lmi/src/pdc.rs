@@ -23,8 +23,14 @@
 //! are written `F_k = F_0 - K_k` (`M_k = M_0 - K_k X`): every pair then has the same
 //! closed loop and only the LMI of pair `(0, 0)` is imposed. That is exact: the full
 //! problem is feasible iff this one is (its pair `(0, 0)` is one of the full problem's
-//! LMIs). It is not used with a gain bound or the minimal-norm objective, which constrain
-//! each gain separately.
+//! LMIs). It is exact for feasibility only: restricting the gains to that form changes
+//! the regulariser's optimum (below), so it is used only by feasibility probes (the
+//! bisections for the largest feasible decay), whose gains are not returned. The gains a
+//! design returns come from the full problem: for the paper's observer the restricted
+//! optimum puts every pole of both vertices at exactly `-alpha`, and the NRMSE of its
+//! torque estimate outside the path jumps in the paper's co-simulation is 1.09 % against
+//! the full problem's 0.91 %. It is never used with a gain
+//! bound or the minimal-norm objective, which constrain each gain separately.
 //!
 //! Optional constraints:
 //! * disk pole region `|s - c| < r` (Chilali-Gahinet), per vertex pair, relaxed the same
@@ -75,6 +81,9 @@ pub(crate) struct Spec {
     /// is read from the solution. Callers try [`ATTEMPT_TOLERANCES`] in turn, re-verifying
     /// the gains after each solve.
     pub tolerance: f64,
+    /// A feasibility probe: only whether the LMIs are feasible matters, not which gains
+    /// come back, so the one-LMI reduction of input-matched vertices may be used.
+    pub feasibility_only: bool,
 }
 
 /// The tolerances a synthesis tries in turn: a fast solve, then, if it fails numerically
@@ -151,22 +160,13 @@ fn input_matched_offsets(a: &[DMatrix<f64>], b: &[DMatrix<f64>]) -> Option<Vec<D
         .collect()
 }
 
+/// Solves the PDC LMIs of `spec` for the vertices `(a_i, b_i)` (scaled, solved, and the
+/// gains unscaled; not yet re-verified: the callers do that).
 pub(crate) fn synthesize(
     a: &[DMatrix<f64>],
     b: &[DMatrix<f64>],
     pairing: Pairing,
     spec: &Spec,
-) -> Result<CoreSolution, CoreFailure> {
-    synthesize_with(a, b, pairing, spec, true)
-}
-
-/// [`synthesize`], with the one-LMI reduction of input-matched vertices allowed or not.
-fn synthesize_with(
-    a: &[DMatrix<f64>],
-    b: &[DMatrix<f64>],
-    pairing: Pairing,
-    spec: &Spec,
-    allow_reduction: bool,
 ) -> Result<CoreSolution, CoreFailure> {
     let nv = a.len();
     let n = a[0].nrows();
@@ -182,7 +182,7 @@ fn synthesize_with(
     // Vertices that differ only in the range of a common input matrix need one LMI, not
     // one per pair (see `input_matched_offsets`); gain bounds are per gain, so then every
     // gain keeps its own variable and every pair its LMI.
-    let offsets = if bounded || !allow_reduction {
+    let offsets = if bounded || !spec.feasibility_only {
         None
     } else {
         input_matched_offsets(&at, &bt)
@@ -325,6 +325,7 @@ mod tests {
             gain_bound: None,
             min_gain_norm: false,
             tolerance: TIGHT_TOLERANCE,
+            feasibility_only: false,
         }
     }
 
@@ -362,7 +363,11 @@ mod tests {
         for pairing in [Pairing::Tanaka, Pairing::Matched] {
             for (decay, feasible) in [(1.8, true), (2.2, false)] {
                 for reduce in [true, false] {
-                    let r = synthesize_with(&a, &b, pairing, &spec(decay), reduce);
+                    let probe = Spec {
+                        feasibility_only: reduce,
+                        ..spec(decay)
+                    };
+                    let r = synthesize(&a, &b, pairing, &probe);
                     assert!(
                         if feasible {
                             r.is_ok()

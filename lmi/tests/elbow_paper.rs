@@ -156,3 +156,43 @@ fn sampled_data_paper_gains() {
     assert!(r1 < 1.0);
     assert!(lp.spectral_radius(hmax * 1.01) >= 1.0 || lp.spectral_radius(hmax * 1.002) >= 1.0);
 }
+
+#[test]
+fn issue_10_ms_claim_holds_for_a_forward_euler_observer_with_the_paper_gains_only() {
+    // Issue 4 item 5 says an observer designed for decay 15 is stable at 1 ms and
+    // unstable at 10 ms with arm26's parameters (forearm 1.534315 kg, centre of mass
+    // 0.181479 m, gravity 9.8066). What holds, for the paper's gains:
+    let d = ElbowDesign {
+        m: 1.534315,
+        l: 0.181479,
+        g: 9.8066,
+        ..ElbowDesign::default()
+    };
+    let f = [[-358.19, -13.40], [-399.66, -13.87]];
+    let pl = paper_l();
+    let l = [0, 1].map(|k| nalgebra::SMatrix::<f64, 5, 2>::from_fn(|i, j| pl[k][(i, j)]));
+    let ao = d.observer_vertices_with(d.inv_inertia());
+    let c = ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity);
+    let hs: Vec<_> = (0..2).map(|i| &ao[i] - &pl[i] * &c).collect();
+    // one explicit-Euler observer step per communication step: stable at 1 ms, unstable
+    // at 10 ms (vertex poles reach -59 +- 137i)
+    let h_euler = lmi::sampled::forward_euler_max_step(&hs);
+    assert!(h_euler > 1e-3 && h_euler < 1e-2, "{h_euler}");
+    // the controller FMU integrates its observer exactly over the held step: the
+    // coupled plant + controller + observer loop is still stable at 10 ms, barely
+    let lp = d
+        .sampled_loop(&f, &l, ObserverOutput::AngleAndVelocity)
+        .unwrap();
+    assert!(lp.spectral_radius(1e-3) < 1.0);
+    let r10 = lp.spectral_radius(1e-2);
+    assert!(r10 < 1.0 && r10 > 0.95, "{r10}");
+    let hmax = lmi::sampled::max_stable_step(&lp, 1e-5, 1.0).unwrap();
+    assert!(hmax > 1e-2 && hmax < 1.1e-2, "{hmax}");
+    // our synthesized gains (smaller, slowest observer poles at real part -15 to -19)
+    // keep even a forward-Euler observer stable beyond 10 ms
+    let g = d.synthesize().unwrap();
+    let ours: Vec<_> = (0..2)
+        .map(|i| &ao[i] - DMatrix::from_fn(5, 2, |r, k| g.l[i][(r, k)]) * &c)
+        .collect();
+    assert!(lmi::sampled::forward_euler_max_step(&ours) > 1e-2);
+}
