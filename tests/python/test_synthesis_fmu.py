@@ -270,18 +270,29 @@ def test_infeasible_request_fails_exit_initialization_with_the_message(controlle
     assert 0.0 < achievable < float(asked)
 
 
-def test_absurd_premise_bounds_fail_exit_initialization_with_the_reason(controller):
-    """z in [-1e7, 1e7]: the lmi crate (at 1c7f356) returns observer gains with
-    right-half-plane poles and a certificate of 15 1/s; the FMU's eigenvalue guard
-    refuses them (a fixed lmi would report infeasibility or a numerical failure)."""
+def test_absurd_premise_bounds_give_verified_gains_and_a_tiny_certified_step(controller):
+    """z in [-1e7, 1e7], far beyond the range of sin(x)/x ([-0.2172, 1]): merely
+    conservative, and feasible, since both the controller's and the observer's premise
+    enter through a matched input (the gains can cancel it). The FMU synthesizes gains
+    for it (an earlier lmi returned observer gains with right-half-plane poles here, which
+    the FMU's eigenvalue guard refused); they must hold up under an independent check
+    (numpy eigenvalues of every vertex loop against the requested decay rates), and the
+    sampled-data check must say they are useless at 1 ms."""
     c = controller()
-    with pytest.raises(FMICallException):
-        c.initialize({"z_min": -1e7, "z_max": 1e7})
-    (error,) = [m for s, _, m in c.messages if s == FMI2_ERROR]
-    print(f"\n{error}")
-    assert "controller parameters refused: gain synthesis" in error
-    assert any(w in error for w in ("eigenvalue check contradicts", "infeasible",
-                                    "numerical failure")), error
+    c.initialize({"z_min": -1e7, "z_max": 1e7})
+    m, l, g, z_min, z_max, alpha_c, alpha_o, h_max = c.get(
+        ["m", "l", "g", "z_min", "z_max", "controller_decay_rate", "observer_decay_rate",
+         "max_certified_step"])
+    f, lg = read_gains(c)
+    a, b, ao, cm = vertex_models(m, l, g, z_min, z_max)
+    abscissa = lambda h: max(np.linalg.eigvals(h).real)
+    ctrl = [float(abscissa(h)) for h in tanaka_conditions(a, b, f)]
+    obs = [float(abscissa(ao[i] - lg[i] @ cm)) for i in (0, 1)]
+    print(f"\nspectral abscissae: controller {ctrl}, observer {obs}; max step {h_max:.3g} s")
+    assert max(ctrl) <= -alpha_c * (1 - 1e-6), ctrl
+    assert max(obs) <= -alpha_o * (1 - 1e-6), obs
+    assert 0.0 < h_max < 1e-4
+    assert len(step_warnings(c, [1e-3])) == 1
 
 
 def test_bad_premise_bounds_are_refused_by_name(controller):
