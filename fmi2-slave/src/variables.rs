@@ -330,9 +330,16 @@ pub struct FieldDecl<V> {
 /// The variable table of one model: every scalar variable, sorted by value reference.
 pub struct Table<V> {
     variables: Vec<Variable<V>>,
-    by_vr: HashMap<u32, usize>,
+    /// Value reference -> position in `variables` ([`NO_VARIABLE`] where none has it),
+    /// when the references are compact enough for a direct index; empty otherwise, and
+    /// lookups bisect `variables` (sorted by reference). Get and set look up every
+    /// reference at every communication step: a direct index is one load.
+    index: Vec<u32>,
     problems: Vec<String>,
 }
+
+/// Marks a value reference no variable has in [`Table`]'s direct index.
+const NO_VARIABLE: u32 = u32::MAX;
 
 impl<V: Variables> Table<V> {
     /// Builds the table from the macro's field declarations, and checks it (see
@@ -369,16 +376,25 @@ impl<V: Variables> Table<V> {
             }
         }
         variables.sort_by_key(|v| v.vr);
-        let mut by_vr = HashMap::new();
         let mut problems = Vec::new();
-        for (k, v) in variables.iter().enumerate() {
-            if by_vr.insert(v.vr, k).is_some() {
-                problems.push(format!("value reference {} is used twice", v.vr));
+        for w in variables.windows(2) {
+            if w[0].vr == w[1].vr {
+                problems.push(format!("value reference {} is used twice", w[0].vr));
+            }
+        }
+        // A direct index unless the references are sparse (it would then cost more
+        // memory than 16 entries per variable).
+        let max_vr = variables.last().map_or(0, |v| v.vr as usize);
+        let mut index = Vec::new();
+        if max_vr < 16 * variables.len() + 1024 {
+            index = vec![NO_VARIABLE; max_vr + 1];
+            for (k, v) in variables.iter().enumerate() {
+                index[v.vr as usize] = k as u32;
             }
         }
         let mut table = Table {
             variables,
-            by_vr,
+            index,
             problems,
         };
         table.problems.extend(table.rule_problems());
@@ -392,13 +408,19 @@ impl<V: Variables> Table<V> {
 
     /// The variable with this value reference.
     pub fn by_vr(&self, vr: u32) -> Option<&Variable<V>> {
-        self.by_vr.get(&vr).map(|&k| &self.variables[k])
+        self.position(vr).map(|k| &self.variables[k])
     }
 
     /// Position (from 0) of the variable with this value reference in
     /// [`Table::variables`]; the XML index is this plus one.
     pub fn position(&self, vr: u32) -> Option<usize> {
-        self.by_vr.get(&vr).copied()
+        if self.index.is_empty() {
+            return self.variables.binary_search_by_key(&vr, |v| v.vr).ok();
+        }
+        match self.index.get(vr as usize) {
+            Some(&k) if k != NO_VARIABLE => Some(k as usize),
+            _ => None,
+        }
     }
 
     /// The variable with this full name.

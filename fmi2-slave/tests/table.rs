@@ -117,3 +117,54 @@ fn guid_follows_the_interface() {
         "{fp}"
     );
 }
+
+fmi2_slave::variables! {
+    /// Value references far apart: the table bisects instead of a direct index.
+    pub struct SparseVars {
+        a: f64 {
+            vr: 7, name: "a", causality: Parameter, variability: Fixed,
+            start: 1.0, description: "First",
+        },
+        b: [f64; 2] {
+            vr: 4_000_000_000, name: "b", causality: Parameter, variability: Tunable,
+            start: [2.0, 3.0], description: "Far away",
+        },
+    }
+}
+
+#[test]
+fn lookups_agree_with_a_scan_for_compact_and_sparse_references() {
+    fn agree<V: Variables>(t: &fmi2_slave::variables::Table<V>, probes: &[u32]) {
+        for &vr in probes {
+            let scan = t.variables().iter().position(|v| v.vr == vr);
+            assert_eq!(t.position(vr), scan, "vr {vr}");
+            assert_eq!(t.by_vr(vr).map(|v| v.vr), scan.map(|_| vr));
+        }
+    }
+    let compact = OscillatorVars::table();
+    let all: Vec<u32> = (0..=compact.variables().last().unwrap().vr + 3).collect();
+    agree(&compact, &[&all[..], &[u32::MAX, 1 << 20]].concat());
+    let sparse = SparseVars::table();
+    sparse.check().expect("sparse table is valid");
+    agree(
+        &sparse,
+        &[
+            0,
+            6,
+            7,
+            8,
+            3_999_999_999,
+            4_000_000_000,
+            4_000_000_001,
+            4_000_000_002,
+            u32::MAX,
+        ],
+    );
+    assert_eq!(sparse.by_vr(4_000_000_001).unwrap().name, "b[2]");
+    // duplicates are still reported
+    assert!(BadVars::table()
+        .check()
+        .unwrap_err()
+        .iter()
+        .any(|p| p.contains("value reference 0 is used twice")));
+}
