@@ -56,8 +56,9 @@ l_MT the musculotendon lengths, I_a the forearm's inertia about the elbow axis. 
 fmi2ExitInitializationMode from theta_start, theta_dot_start and the start excitations.</p>
 <p>Integration over a communication step [t, t + h]: the inputs are held; a linearly implicit Rosenbrock W-method
 (second order, third-order error estimate, step-size control; the fibre dynamics are stiff) whose last step lands
-exactly on t + h. Its Jacobian (analytic muscle partials) is built from the state and inputs at the start of every
-integrator step and kept nowhere else, so an FMU state (also serialized) continues exactly like the original. An integrator failure gives fmi2Discard with a message (the state is left at
+exactly on t + h. Its Jacobian (analytic muscle partials) comes with the evaluation at the start of every
+integrator step; the first one of a communication step reuses the previous step's last evaluation when the state
+is unchanged (the same bits as recomputing it), so an FMU state (also serialized) continues exactly like the original. An integrator failure gives fmi2Discard with a message (the state is left at
 t).</p>
 <p>The elbow is <b>not clamped</b> (OpenSim does not clamp <code>r_elbow_flex</code> either): theta may leave its nominal
 range 0..2.269 rad. A warning (category logStatusWarning, when the master enables it) is logged once each time theta

@@ -760,7 +760,7 @@ mod tests {
         }
         let o1 = (errs[0] / errs[1]).log2();
         let o2 = (errs[1] / errs[2]).log2();
-        assert!(errs[2] < 5e-6, "{errs:?}");
+        assert!(errs[2] < 1e-7, "{errs:?}");
         assert!(o1 > 1.6 && o2 > 1.6, "observed orders {o1} {o2} ({errs:?})");
     }
 

@@ -13,8 +13,10 @@
 //! balanced coordinates ([`crate::scaling`]): the paper's gains reach `2e5`. When the
 //! vertices differ only in columns the output measures (`A_i - A_0 = K_i C`, the paper's
 //! elbow: the premise multiplies the measured angle), `L_i = L_0 + K_i` makes every
-//! `A_i - L_i C` the same matrix and one LMI (19) is solved instead of one per vertex,
-//! without loss (see [`crate::pdc`]).
+//! `A_i - L_i C` the same matrix and one LMI (19) decides feasibility instead of one per
+//! vertex: the bisections for the largest feasible decay use that; the gains returned
+//! come from the full problem, whose regularised optimum that form would restrict (see
+//! [`crate::pdc`]).
 //!
 //! The returned gains are re-verified: `P` is checked by eigenvalues against
 //! `A_i - L_i C` built from the returned `L_i` ([`crate::check::decay_with`]).

@@ -30,7 +30,8 @@
 //! fitted alongside and reported; they remove most of the bias, not all of it. In a
 //! co-simulation against a musculoskeletal model the muscles' moment is known (the
 //! plant outputs it, as OpenSim's inverse dynamics would), and adding it to `torque`
-//! identifies the rigid body exactly.
+//! leaves only the discretization's O(h²) error (`tests/paper.rs` finds arm26's forearm
+//! to 0.2 % at 1 ms).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -395,7 +396,7 @@ mod tests {
 
     /// A pendulum simulated finely (RK4 at h/100) under a torque held over each step
     /// of h: the discretization of the fit is exact to O(h²), so I and G come back to
-    /// a few parts in 1e6.
+    /// a few parts in 1e6 (measured: 2.7e-6 and 3e-7 at h = 1 ms).
     fn simulate(i: f64, g_t: f64, h: f64, n: usize, tau: impl Fn(f64) -> f64) -> [Vec<f64>; 4] {
         let (mut th, mut om) = (0.4, 0.0);
         let mut out: [Vec<f64>; 4] = Default::default();
@@ -441,8 +442,8 @@ mod tests {
             9.81,
         )
         .unwrap();
-        assert!((id.inertia / i - 1.0).abs() < 1e-4, "{id:?}");
-        assert!((id.gravity_torque / g_t - 1.0).abs() < 1e-4, "{id:?}");
+        assert!((id.inertia / i - 1.0).abs() < 1e-5, "{id:?}");
+        assert!((id.gravity_torque / g_t - 1.0).abs() < 1e-5, "{id:?}");
         // m and l reproduce I and G.
         assert!((id.mass * id.length.powi(2) / id.inertia - 1.0).abs() < 1e-12);
         assert!((id.mass * 9.81 * id.length / id.gravity_torque - 1.0).abs() < 1e-12);
@@ -467,8 +468,8 @@ mod tests {
             u.push(drive);
             let dt = h / 100.0;
             for _ in 0..100 {
-                // Semi-implicit Euler at h/100 (the fit is only O(h²) consistent, so
-                // the tolerance below is loose enough for either integrator).
+                // Semi-implicit Euler at h/100: its error and the fit's O(h²) one stay
+                // below the tolerances below by a factor of five or more.
                 let acc = (drive - g_t * f64::sin(th) - (k0 + k1 * th) - b * om) / i;
                 om += dt * acc;
                 th += dt * om;
@@ -476,15 +477,17 @@ mod tests {
         }
         let all = [Nuisance::Viscous, Nuisance::LinearSpring];
         let id = fit_rigid_pendulum(&t, &q, &w, &u, &Window::ALL, &all, 9.81).unwrap();
-        assert!((id.inertia / i - 1.0).abs() < 1e-2, "{id:?}");
-        assert!((id.gravity_torque / g_t - 1.0).abs() < 1e-2, "{id:?}");
-        assert!((id.damping.unwrap() - b).abs() < 1e-2, "{id:?}");
-        assert!((id.spring_stiffness.unwrap() - k1).abs() < 5e-2, "{id:?}");
+        // measured: inertia 2e-5 and G 3e-6 relative, b 1.3e-5, k0 and k1 3e-6 absolute
+        assert!((id.inertia / i - 1.0).abs() < 1e-4, "{id:?}");
+        assert!((id.gravity_torque / g_t - 1.0).abs() < 1e-4, "{id:?}");
+        assert!((id.damping.unwrap() - b).abs() < 1e-4, "{id:?}");
+        assert!((id.spring_stiffness.unwrap() - k1).abs() < 1e-4, "{id:?}");
+        assert!((id.spring_offset.unwrap() - k0).abs() < 1e-4, "{id:?}");
         // Without them the same data give a biased rigid body.
-        let biased = fit_rigid_pendulum(&t, &q, &w, &u, &Window::ALL, &[], 9.81);
+        let biased = fit_rigid_pendulum(&t, &q, &w, &u, &Window::ALL, &[], 9.81).unwrap();
         assert!(
-            biased.map_or(true, |b| (b.gravity_torque / g_t - 1.0).abs() > 0.05),
-            "the hidden spring should bias a fit without nuisance terms"
+            (biased.gravity_torque / g_t - 1.0).abs() > 0.05,
+            "the hidden spring should bias a fit without nuisance terms: {biased:?}"
         );
     }
 

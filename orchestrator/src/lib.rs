@@ -6,7 +6,8 @@
 //! loads FMUs, [`model_description`] reads `modelDescription.xml`, [`scenario`] reads
 //! scenario files, [`plan`] checks a scenario against the FMUs, [`signal`] evaluates
 //! sources, [`record`] streams the CSV, [`metrics`] and [`plot`] turn results into
-//! numbers and figures, and [`runner`] ties a whole scenario together.
+//! numbers and figures, [`identify`] fits a joint's inertia and gravity torque to a
+//! recorded run, and [`runner`] ties a whole scenario together.
 #![warn(missing_docs)]
 
 pub mod error;

@@ -71,7 +71,8 @@ fn paper_scenario_reproduces_the_papers_claims() {
     );
     assert!(num("torque_estimate_rel_err_p50") < 0.005, "{summary}");
     // The paper's trajectory crosses the path jumps (about -0.034 and 2.534 rad)
-    // every period: two per period of 2 pi s, so a dozen after 0.5 s of 20 s.
+    // each twice per period of 2 pi s (going and coming back): four per period, about
+    // a dozen after 0.5 s of 20 s.
     let jumps = num("torque_jumps");
     assert!((8.0..=14.0).contains(&jumps), "{summary}");
     for k in [

@@ -417,7 +417,7 @@ fn syevr_values_only_match_nalgebra_on_hard_cases() {
             let r = rand_mat(n, n, 100 * n as u64 + seed);
             let sym = &r + r.transpose();
             check(&sym, "random");
-            // graded entries over twelve decades
+            // graded entries, 10^-(i + j): up to 30 decades at n = 16
             let g = DMatrix::from_fn(n, n, |i, j| sym[(i, j)] * 10f64.powi(-((i + j) as i32)));
             check(&g, "graded");
             // extreme scales (the path rescales by the largest entry)
@@ -494,8 +494,8 @@ fn syevr_values_only_ranges_select_like_lapack() {
     close(run(b'I', 0.0, 0.0, 2, 4), &[2.0, 3.0, 4.0]);
 }
 
-/// Clarabel's SVD input near the optimum: `L2^T L1` with singular values over twelve
-/// decades. Orthonormal factors, reconstruction and the values to `1e-14 ||A||`.
+/// Clarabel's SVD input near the optimum: `L2^T L1` with singular values over up to ten
+/// decades (n = 8). Orthonormal factors, reconstruction and the values to `1e-14 ||A||`.
 #[test]
 fn svd_of_a_graded_product_keeps_orthonormal_factors_and_small_values() {
     for n in [2, 3, 5, 8] {

@@ -55,8 +55,9 @@ pub(crate) fn sym_eigenvalues<T: Real>(n: usize, a: &mut [T], w: &mut [T]) -> Op
     assert!(n <= MAX_N && a.len() >= n * n && w.len() >= n);
     let two = T::one() + T::one();
     let d = &mut w[..n];
-    // scale to max |a_ij| = 1, so that sums of squares can neither overflow nor lose
-    // everything to underflow; the eigenvalues scale back linearly
+    // scale by a power of two to max |a_ij| in [1/2, 2], so that sums of squares can
+    // neither overflow nor lose everything to underflow; the eigenvalues scale back
+    // linearly
     let amax = a[..n * n]
         .iter()
         .fold(T::zero(), |m, &x| if x.abs() > m { x.abs() } else { m });
