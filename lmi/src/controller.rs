@@ -20,7 +20,10 @@ use nalgebra::DMatrix;
 
 use crate::check::{controller_conditions, decay_with, spectral_abscissa};
 use crate::error::LmiError;
-use crate::pdc::{synthesize, CoreFailure, Disk, Pairing, Spec, ATTEMPT_TOLERANCES};
+use crate::pdc::{
+    first_settled, largest_feasible, synthesize, CoreFailure, Disk, Pairing, Spec,
+    ATTEMPT_TOLERANCES,
+};
 use crate::ts::TsModel;
 
 /// What to optimise.
@@ -144,16 +147,9 @@ impl ControllerProblem {
         tolerances: &[f64],
         feasibility_only: bool,
     ) -> Result<ControllerDesign, Option<LmiError>> {
-        let mut last = Err(Some(LmiError::InvalidInput(
-            "no tolerance to solve to".into(),
-        )));
-        for &tolerance in tolerances {
-            last = self.attempt_with(decay, tolerance, feasibility_only);
-            if !matches!(last, Err(Some(_))) {
-                break;
-            }
-        }
-        last
+        first_settled(tolerances, |tol| {
+            self.attempt_with(decay, tol, feasibility_only)
+        })
     }
 
     fn attempt_with(
@@ -210,20 +206,6 @@ impl ControllerProblem {
         })
     }
 
-    /// Largest feasible decay in `[lo, hi]` with `lo` feasible (bisection by feasibility
-    /// probes, 1e-3 rel.).
-    fn bisect(&self, mut lo: f64, mut hi: f64) -> f64 {
-        while hi - lo > 1e-3 * hi.max(1e-3) {
-            let mid = 0.5 * (lo + hi);
-            if self.feasible(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        lo
-    }
-
     /// Solve the problem.
     pub fn solve(&self) -> Result<ControllerDesign, LmiError> {
         self.validate()?;
@@ -235,7 +217,7 @@ impl ControllerProblem {
                 let achievable = if self.feasible(0.0) {
                     format!(
                         "largest feasible decay rate is about {:.4} rad/s",
-                        self.bisect(0.0, self.decay)
+                        largest_feasible(0.0, self.decay, |d| self.feasible(d))
                     )
                 } else {
                     "not even plain stability (decay 0) is feasible with these constraints"
@@ -259,7 +241,7 @@ impl ControllerProblem {
                     }
                     hi = (hi * 2.0).min(max_decay);
                 }
-                let best = if lo < hi { self.bisect(lo, hi) } else { lo };
+                let best = largest_feasible(lo, hi, |d| self.feasible(d));
                 if best <= self.decay {
                     return Ok(first);
                 }

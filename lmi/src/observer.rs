@@ -25,7 +25,9 @@ use nalgebra::DMatrix;
 
 use crate::check::{decay_with, observer_conditions};
 use crate::error::{check_finite, LmiError};
-use crate::pdc::{synthesize, CoreFailure, Pairing, Spec, ATTEMPT_TOLERANCES};
+use crate::pdc::{
+    first_settled, largest_feasible, synthesize, CoreFailure, Pairing, Spec, ATTEMPT_TOLERANCES,
+};
 
 /// An observer synthesis problem.
 #[derive(Debug, Clone, PartialEq)]
@@ -117,16 +119,9 @@ impl ObserverProblem {
         tolerances: &[f64],
         feasibility_only: bool,
     ) -> Result<ObserverDesign, Option<LmiError>> {
-        let mut last = Err(Some(LmiError::InvalidInput(
-            "no tolerance to solve to".into(),
-        )));
-        for &tolerance in tolerances {
-            last = self.attempt_with(decay, tolerance, feasibility_only);
-            if !matches!(last, Err(Some(_))) {
-                break;
-            }
-        }
-        last
+        first_settled(tolerances, |tol| {
+            self.attempt_with(decay, tol, feasibility_only)
+        })
     }
 
     fn attempt_with(
@@ -188,15 +183,7 @@ impl ObserverProblem {
             Err(Some(e)) => Err(e),
             Err(None) => {
                 let achievable = if self.feasible(0.0) {
-                    let (mut lo, mut hi) = (0.0, self.decay);
-                    while hi - lo > 1e-3 * hi {
-                        let mid = 0.5 * (lo + hi);
-                        if self.feasible(mid) {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
+                    let lo = largest_feasible(0.0, self.decay, |d| self.feasible(d));
                     format!("largest feasible decay rate is about {lo:.4} rad/s")
                 } else {
                     "the pair (A_i, C) admits no common quadratic observer even for decay 0 \

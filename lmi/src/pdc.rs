@@ -23,14 +23,12 @@
 //! are written `F_k = F_0 - K_k` (`M_k = M_0 - K_k X`): every pair then has the same
 //! closed loop and only the LMI of pair `(0, 0)` is imposed. That is exact: the full
 //! problem is feasible iff this one is (its pair `(0, 0)` is one of the full problem's
-//! LMIs). It is exact for feasibility only: restricting the gains to that form changes
-//! the regulariser's optimum (below), so it is used only by feasibility probes (the
-//! bisections for the largest feasible decay), whose gains are not returned. The gains a
-//! design returns come from the full problem: for the paper's observer the restricted
-//! optimum puts every pole of both vertices at exactly `-alpha`, and the NRMSE of its
-//! torque estimate outside the path jumps in the paper's co-simulation is 1.09 % against
-//! the full problem's 0.91 %. It is never used with a gain
-//! bound or the minimal-norm objective, which constrain each gain separately.
+//! LMIs). But restricting the gains to that form changes the regulariser's optimum
+//! (below): for the paper's observer it puts every pole of both vertices at exactly
+//! `-alpha`, a slower and less accurate estimator than the full problem's. So only
+//! feasibility probes use it (`Spec::feasibility_only`: the bisections for the largest
+//! feasible decay), whose gains are not returned, and never with a gain bound or the
+//! minimal-norm objective, which constrain each gain separately.
 //!
 //! Optional constraints:
 //! * disk pole region `|s - c| < r` (Chilali-Gahinet), per vertex pair, relaxed the same
@@ -47,6 +45,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::error::LmiError;
 use crate::linexpr::{Affine, LinMat};
 use crate::scaling::Scaling;
 use crate::sdp::{Sdp, SdpOutcome, TIGHT_TOLERANCE};
@@ -89,6 +88,39 @@ pub(crate) struct Spec {
 /// The tolerances a synthesis tries in turn: a fast solve, then, if it fails numerically
 /// or its gains do not pass the re-verification, a tight one.
 pub(crate) const ATTEMPT_TOLERANCES: [f64; 2] = [FAST_TOLERANCE, TIGHT_TOLERANCE];
+
+/// Runs `attempt` (solve and re-verify, `Err(None)`: infeasible) at each of `tolerances`
+/// in turn while it fails numerically or in verification (`Err(Some(_))`); the last
+/// result is returned.
+pub(crate) fn first_settled<T>(
+    tolerances: &[f64],
+    mut attempt: impl FnMut(f64) -> Result<T, Option<LmiError>>,
+) -> Result<T, Option<LmiError>> {
+    let mut last = Err(Some(LmiError::InvalidInput(
+        "no tolerance to solve to".into(),
+    )));
+    for &tolerance in tolerances {
+        last = attempt(tolerance);
+        if !matches!(last, Err(Some(_))) {
+            break;
+        }
+    }
+    last
+}
+
+/// The largest decay rate in `[lo, hi]` that `feasible` accepts, `lo` being accepted
+/// (bisection to 1e-3 relative).
+pub(crate) fn largest_feasible(mut lo: f64, mut hi: f64, feasible: impl Fn(f64) -> bool) -> f64 {
+    while hi - lo > 1e-3 * hi.max(1e-3) {
+        let mid = 0.5 * (lo + hi);
+        if feasible(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
 
 /// Clarabel's tolerance for a fast solve: the residuals of the LMIs stay ten times
 /// below their margin [`EPS`], so the strict inequalities still hold; what is lost is

@@ -4,13 +4,16 @@
 use lmi::check::{certify, controller_conditions, observer_conditions};
 use lmi::elbow::{ElbowDesign, ObserverOutput};
 use lmi::pdc::Pairing;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, SMatrix};
+
+/// The paper's controller gains F0, F1.
+const PAPER_F: [[f64; 2]; 2] = [[-358.19, -13.40], [-399.66, -13.87]];
 
 fn paper_f() -> Vec<DMatrix<f64>> {
-    vec![
-        DMatrix::from_row_slice(1, 2, &[-358.19, -13.40]),
-        DMatrix::from_row_slice(1, 2, &[-399.66, -13.87]),
-    ]
+    PAPER_F
+        .iter()
+        .map(|r| DMatrix::from_row_slice(1, 2, r))
+        .collect()
 }
 
 fn paper_l() -> Vec<DMatrix<f64>> {
@@ -32,6 +35,39 @@ fn paper_l() -> Vec<DMatrix<f64>> {
             ],
         ),
     ]
+}
+
+/// The paper's observer gains as the fixed-size matrices [`ElbowDesign::sampled_loop`]
+/// takes.
+fn paper_l_fixed() -> [SMatrix<f64, 5, 2>; 2] {
+    let pl = paper_l();
+    [0, 1].map(|k| SMatrix::from_fn(|i, j| pl[k][(i, j)]))
+}
+
+/// The elbow with arm26's forearm: mass 1.534315 kg, centre of mass 0.181479 m, gravity
+/// 9.8066.
+fn arm26_design() -> ElbowDesign {
+    ElbowDesign {
+        m: 1.534315,
+        l: 0.181479,
+        g: 9.8066,
+        ..ElbowDesign::default()
+    }
+}
+
+/// The observer's error matrices `A_i - L_i C` at both vertices (angle and velocity
+/// measured), for one explicit-Euler observer step per communication step.
+fn observer_loops(d: &ElbowDesign, l: &[DMatrix<f64>]) -> Vec<DMatrix<f64>> {
+    let ao = d.observer_vertices_with(d.inv_inertia());
+    let c = ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity);
+    (0..2).map(|i| &ao[i] - &l[i] * &c).collect()
+}
+
+/// Synthesized observer gains as dynamic matrices.
+fn dynamic(l: &[SMatrix<f64, 5, 2>; 2]) -> Vec<DMatrix<f64>> {
+    l.iter()
+        .map(|x| DMatrix::from_fn(5, 2, |i, j| x[(i, j)]))
+        .collect()
 }
 
 #[test]
@@ -95,10 +131,7 @@ fn synthesized_gains_meet_their_requested_decay_rates() {
     ))
     .unwrap();
     assert!(cert.decay >= d.controller_decay * 0.999);
-    let l: Vec<_> =
-        g.l.iter()
-            .map(|x| DMatrix::from_fn(5, 2, |i, j| x[(i, j)]))
-            .collect();
+    let l = dynamic(&g.l);
     let c = ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity);
     let cert = certify(&observer_conditions(
         &d.observer_vertices_with(d.inv_inertia()),
@@ -111,13 +144,7 @@ fn synthesized_gains_meet_their_requested_decay_rates() {
 
 #[test]
 fn sampled_data_arm26_observer_decay_15_limits() {
-    // arm26 forearm: mass 1.534315 kg, centre of mass 0.181479 m, gravity 9.8066
-    let d = ElbowDesign {
-        m: 1.534315,
-        l: 0.181479,
-        g: 9.8066,
-        ..ElbowDesign::default()
-    };
+    let d = arm26_design();
     let g = d.synthesize().unwrap();
     let lp = d
         .sampled_loop(&g.f, &g.l, ObserverOutput::AngleAndVelocity)
@@ -131,24 +158,18 @@ fn sampled_data_arm26_observer_decay_15_limits() {
     assert!(hmax.unwrap() > 1e-3);
     // one forward-Euler observer step per communication step: stable at 1 ms as well
     // (the issue's "unstable at 10 ms" is not reproduced by either model for these gains)
-    let ao = d.observer_vertices_with(d.inv_inertia());
-    let c = ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity);
-    let hs: Vec<_> = (0..2)
-        .map(|i| &ao[i] - DMatrix::from_fn(5, 2, |r, k| g.l[i][(r, k)]) * &c)
-        .collect();
-    let h_euler = lmi::sampled::forward_euler_max_step(&hs);
+    let h_euler = lmi::sampled::forward_euler_max_step(&observer_loops(&d, &dynamic(&g.l)));
     eprintln!("arm26: forward-Euler observer limit {h_euler} s, rho(10 ms) exact {r10}");
     assert!(h_euler > 1e-3, "{h_euler}");
+    // even beyond 10 ms (smaller gains than the paper's, see below)
+    assert!(h_euler > 1e-2, "{h_euler}");
 }
 
 #[test]
 fn sampled_data_paper_gains() {
     let d = ElbowDesign::default();
-    let f = [[-358.19, -13.40], [-399.66, -13.87]];
-    let pl = paper_l();
-    let l = [0, 1].map(|k| nalgebra::SMatrix::<f64, 5, 2>::from_fn(|i, j| pl[k][(i, j)]));
     let lp = d
-        .sampled_loop(&f, &l, ObserverOutput::AngleAndVelocity)
+        .sampled_loop(&PAPER_F, &paper_l_fixed(), ObserverOutput::AngleAndVelocity)
         .unwrap();
     let r1 = lp.spectral_radius(1e-3);
     let hmax = lmi::sampled::max_stable_step(&lp, 1e-5, 1.0).unwrap();
@@ -160,39 +181,26 @@ fn sampled_data_paper_gains() {
 #[test]
 fn issue_10_ms_claim_holds_for_a_forward_euler_observer_with_the_paper_gains_only() {
     // Issue 4 item 5 says an observer designed for decay 15 is stable at 1 ms and
-    // unstable at 10 ms with arm26's parameters (forearm 1.534315 kg, centre of mass
-    // 0.181479 m, gravity 9.8066). What holds, for the paper's gains:
-    let d = ElbowDesign {
-        m: 1.534315,
-        l: 0.181479,
-        g: 9.8066,
-        ..ElbowDesign::default()
-    };
-    let f = [[-358.19, -13.40], [-399.66, -13.87]];
-    let pl = paper_l();
-    let l = [0, 1].map(|k| nalgebra::SMatrix::<f64, 5, 2>::from_fn(|i, j| pl[k][(i, j)]));
-    let ao = d.observer_vertices_with(d.inv_inertia());
-    let c = ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity);
-    let hs: Vec<_> = (0..2).map(|i| &ao[i] - &pl[i] * &c).collect();
+    // unstable at 10 ms with arm26's parameters. What holds, for the paper's gains:
+    let d = arm26_design();
     // one explicit-Euler observer step per communication step: stable at 1 ms, unstable
-    // at 10 ms (vertex poles reach -59 +- 137i)
-    let h_euler = lmi::sampled::forward_euler_max_step(&hs);
-    assert!(h_euler > 1e-3 && h_euler < 1e-2, "{h_euler}");
+    // at 10 ms
+    let h_euler = lmi::sampled::forward_euler_max_step(&observer_loops(&d, &paper_l()));
     // the controller FMU integrates its observer exactly over the held step: the
     // coupled plant + controller + observer loop is still stable at 10 ms, barely
     let lp = d
-        .sampled_loop(&f, &l, ObserverOutput::AngleAndVelocity)
+        .sampled_loop(&PAPER_F, &paper_l_fixed(), ObserverOutput::AngleAndVelocity)
         .unwrap();
-    assert!(lp.spectral_radius(1e-3) < 1.0);
     let r10 = lp.spectral_radius(1e-2);
-    assert!(r10 < 1.0 && r10 > 0.95, "{r10}");
     let hmax = lmi::sampled::max_stable_step(&lp, 1e-5, 1.0).unwrap();
+    eprintln!(
+        "paper gains, arm26: forward-Euler observer limit {h_euler} s; exact observer: \
+         rho(10 ms) = {r10}, max step {hmax} s"
+    );
+    assert!(h_euler > 1e-3 && h_euler < 1e-2, "{h_euler}");
+    assert!(lp.spectral_radius(1e-3) < 1.0);
+    assert!(r10 < 1.0 && r10 > 0.95, "{r10}");
     assert!(hmax > 1e-2 && hmax < 1.1e-2, "{hmax}");
-    // our synthesized gains (smaller, slowest observer poles at real part -15 to -19)
-    // keep even a forward-Euler observer stable beyond 10 ms
-    let g = d.synthesize().unwrap();
-    let ours: Vec<_> = (0..2)
-        .map(|i| &ao[i] - DMatrix::from_fn(5, 2, |r, k| g.l[i][(r, k)]) * &c)
-        .collect();
-    assert!(lmi::sampled::forward_euler_max_step(&ours) > 1e-2);
+    // (our synthesized gains keep even a forward-Euler observer stable beyond 10 ms:
+    // sampled_data_arm26_observer_decay_15_limits)
 }
