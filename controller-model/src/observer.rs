@@ -32,8 +32,11 @@
 //! exp( h [[M, v], [0, 0]] ) = [[Phi, Gamma], [0, 1]],    x(t + h) = Phi x(t) + Gamma
 //! ```
 //!
-//! with the 6x6 matrix exponential of nalgebra (scaling and squaring with Pade
-//! approximants, Al-Mohy and Higham 2009), on fixed-size matrices: no allocation.
+//! with the 6x6 matrix exponential of [`crate::expm`] (scaling and squaring with Pade
+//! approximants, Higham 2005), on fixed-size matrices: no allocation. Its gains make
+//! `M` badly scaled (entries up to `1e5`, poles near `-100`), so the exponential is taken
+//! of `D^-1 M D` with a diagonal `D` of powers of two found once from both vertices
+//! (exact in floating point), which lets it use a low-degree approximant.
 //!
 //! Stability for any step: the observer LMI (19) asks for one Lyapunov matrix `P` for
 //! both vertices, so every blend `M` is then Hurwitz with the designed decay rate and
@@ -42,6 +45,7 @@
 //! the measurement is up to one step old, and the estimate error grows like `h^2`
 //! (about 0.3 % relative RMS error of `tau_h` at 1 ms in the tests, 35 % at 10 ms).
 
+use crate::expm::{expm, Balance};
 use crate::gains::Gains;
 use crate::nominal::NominalModel;
 use crate::premise::{Memberships, PremiseBounds};
@@ -62,6 +66,8 @@ pub struct TsObserver {
     l: [SMatrix<f64, 5, 2>; 2],
     /// `B`: only its second entry, `1/(m l^2)`, is non-zero.
     b: State,
+    /// Balances every blend of `closed` for [`expm`].
+    balance: Balance<5>,
     x: State,
 }
 
@@ -93,11 +99,14 @@ impl TsObserver {
         let closed = [0, 1].map(|i| vertex_matrix(model, vertices[i]) - gains.l[i] * c);
         let mut b = State::zeros();
         b[1] = 1.0 / model.inertia();
+        // |sum w_i M_i| <= max_i |M_i| entrywise, so one scaling serves every blend.
+        let envelope = closed[0].abs().sup(&closed[1].abs());
         TsObserver {
             bounds,
             closed,
             l: gains.l,
             b,
+            balance: Balance::of(&envelope),
             x: x0,
         }
     }
@@ -137,11 +146,36 @@ impl TsObserver {
         let (m, l) = self.blend(&w);
         let v = self.b * tau_r + l * SVector::<f64, 2>::from(y);
         // xi = (x, 1): xi' = [[M, v], [0, 0]] xi, so xi(h) = exp(h [[M, v], [0, 0]]) xi(0).
+        // In balanced coordinates x = D xb, and the constant 1 scaled by a power of two
+        // `c` that keeps the last column from dominating the norm (its row is zero, so
+        // any `c` is a similarity): exp(h [[Mb, vb / c], [0, 0]]) = [[Phi_b, Gamma_b / c], [0, 1]].
+        let mb = self.balance.apply(&(m * h));
+        let vb = self.balance.to_balanced(&(v * h));
+        let col = vb.abs().sum();
+        let norm = mb.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
+        let c = if col > norm && norm > 0.0 {
+            2f64.powi((col / norm).log2().ceil() as i32)
+        } else {
+            1.0
+        };
         let mut aug = SMatrix::<f64, 6, 6>::zeros();
-        aug.fixed_view_mut::<5, 5>(0, 0).copy_from(&(m * h));
-        aug.fixed_view_mut::<5, 1>(0, 5).copy_from(&(v * h));
-        let e = aug.exp();
-        self.x = e.fixed_view::<5, 5>(0, 0) * self.x + e.fixed_view::<5, 1>(0, 5);
+        aug.fixed_view_mut::<5, 5>(0, 0).copy_from(&mb);
+        aug.fixed_view_mut::<5, 1>(0, 5).copy_from(&(vb / c));
+        match expm(&aug) {
+            Some(e) => {
+                let xb = self.balance.to_balanced(&self.x);
+                let next = e.fixed_view::<5, 5>(0, 0) * xb + e.fixed_view::<5, 1>(0, 5) * c;
+                self.x = self.balance.from_balanced(&next);
+            }
+            None => {
+                // Non-finite inputs: the general exponential propagates them as before.
+                let mut aug = SMatrix::<f64, 6, 6>::zeros();
+                aug.fixed_view_mut::<5, 5>(0, 0).copy_from(&(m * h));
+                aug.fixed_view_mut::<5, 1>(0, 5).copy_from(&(v * h));
+                let e = aug.exp();
+                self.x = e.fixed_view::<5, 5>(0, 0) * self.x + e.fixed_view::<5, 1>(0, 5);
+            }
+        }
         w
     }
 }

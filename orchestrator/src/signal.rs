@@ -157,6 +157,11 @@ impl Signal {
             } => {
                 // d^n/dt^n sin(w t + p) = w^n sin(w t + p + n pi/2).
                 let n = *derivative;
+                if n == 0 {
+                    // The same value as the general formula (w^0 = 1 and + 0 are exact),
+                    // without the call to powi: this runs at every step.
+                    return *offset + *amplitude * (*omega * t + *phase).sin();
+                }
                 let arg = *omega * t + *phase + n as f64 * std::f64::consts::FRAC_PI_2;
                 let base = if n == 0 { *offset } else { 0.0 };
                 base + *amplitude * omega.powi(n as i32) * arg.sin()
