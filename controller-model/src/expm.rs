@@ -21,7 +21,7 @@ use nalgebra::SMatrix;
 /// `theta_m` of Higham 2005 (Table 2.3) for the degrees tried in turn.
 const THETA: [(usize, f64); 4] = [
     (3, 1.495_585_217_958_292e-2),
-    (5, 2.539_398_330_063_230e-1),
+    (5, 2.539_398_330_063_23e-1),
     (7, 9.504_178_996_162_932e-1),
     (9, 2.097_847_961_257_068e0),
 ];
