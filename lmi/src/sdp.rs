@@ -12,7 +12,9 @@
 //! `min q^T x  s.t.  A x + s = b,  s in K`; an LMI `E0 + sum_v x_v E_v >= 0` becomes one
 //! PSD-triangle cone with `s = svec(E(x))`, i.e. `b = svec(E0)`, `A[:, v] = -svec(E_v)`,
 //! where `svec` stacks the upper triangle column by column and multiplies off-diagonal
-//! entries by `sqrt(2)` (Clarabel's convention, which makes `svec` an isometry).
+//! entries by `sqrt(2)` (Clarabel's convention, which makes `svec` an isometry). A 2x2
+//! LMI is the exception: it becomes the equivalent second-order cone (see
+//! [`Sdp::solve_to`]).
 //!
 //! [`Sdp::solve`] checks the solver status: only `Solved` is accepted as a solution and
 //! `AlmostSolved` is accepted too but flagged, because the callers re-verify every
@@ -23,11 +25,14 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 
-use crate::linexpr::LinMat;
+use crate::linexpr::{Affine, LinMat};
 
 /// Tolerance of [`Sdp::solve`]: every result is re-verified with a margin, so `1e-7` is
 /// plenty.
 pub const TIGHT_TOLERANCE: f64 = 1e-7;
+
+/// Tolerances below this get Clarabel's iterative refinement (see [`Sdp::solve_to`]).
+pub const REFINE_BELOW: f64 = 1e-6;
 
 /// The decision variables and LMIs of one SDP.
 #[derive(Debug, Clone, Default)]
@@ -134,6 +139,17 @@ impl Sdp {
     /// primal and dual residuals are below `tolerance` (Clarabel's `tol_gap_abs`,
     /// `tol_gap_rel`, `tol_feas`; its infeasibility tolerances stay at their defaults, so
     /// [`SdpOutcome::Infeasible`] means the same at any `tolerance`).
+    ///
+    /// Below [`REFINE_BELOW`] Clarabel refines each solution of its linear systems
+    /// iteratively (to `1e-13`, its default); a looser solve skips that (a fifth of the
+    /// instructions of the two elbow designs), since the interior-point iteration itself stops orders
+    /// of magnitude above what refinement buys (the callers re-verify every result and
+    /// fall back to a tight solve).
+    ///
+    /// A 2x2 block `[[a, b], [b, c]] >= 0` goes to Clarabel as the second-order cone
+    /// `a + c >= ||(a - c, 2 b)||`, the same set (`(a + c)^2 - (a - c)^2 - 4 b^2 = 4 det`)
+    /// with the same barrier up to a constant, at a fraction of a PSD cone's cost per
+    /// iteration (the PDC controller's LMIs on two states are all 2x2).
     pub fn solve_to(&self, tolerance: f64) -> SdpOutcome {
         let sqrt2 = std::f64::consts::SQRT_2;
         let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
@@ -153,7 +169,20 @@ impl Sdp {
         if !self.nonneg.is_empty() {
             cones.push(SupportedConeT::NonnegativeConeT(self.nonneg.len()));
         }
-        for cone in &self.soc {
+        let two_by_two: Vec<Vec<Affine>> = self
+            .blocks
+            .iter()
+            .filter(|e| e.nrows() == 2)
+            .map(|e| {
+                let (a, b, c) = (e.at(0, 0), e.at(0, 1), e.at(1, 1));
+                vec![
+                    a.plus(c, 1.0),
+                    a.plus(c, -1.0),
+                    Affine::new(0.0, &[]).plus(b, 2.0),
+                ]
+            })
+            .collect();
+        for cone in self.soc.iter().chain(&two_by_two) {
             for a in cone {
                 let row = b.len();
                 b.push(a.constant);
@@ -167,7 +196,7 @@ impl Sdp {
             }
             cones.push(SupportedConeT::SecondOrderConeT(cone.len()));
         }
-        for e in &self.blocks {
+        for e in self.blocks.iter().filter(|e| e.nrows() != 2) {
             let n = e.nrows();
             for c in 0..n {
                 for r in 0..=c {
@@ -194,6 +223,7 @@ impl Sdp {
             .tol_gap_abs(tolerance)
             .tol_gap_rel(tolerance)
             .tol_feas(tolerance)
+            .iterative_refinement_enable(tolerance < REFINE_BELOW)
             .build()
         {
             Ok(s) => s,
@@ -265,6 +295,34 @@ mod tests {
         let xv = x.eval(&v);
         let want: f64 = d.iter().map(|&di| di.max(1.0)).sum();
         assert!((xv.trace() - want).abs() < 1e-5, "{} vs {want}", xv.trace());
+    }
+
+    /// 2x2 blocks go to Clarabel as second-order cones: the same optimum (`lambda_max`
+    /// of a 2x2 matrix, with an off-diagonal entry so that the cone's `2 b` matters),
+    /// and the same verdict on an infeasible pair.
+    #[test]
+    fn two_by_two_blocks_as_second_order_cones_keep_optimum_and_infeasibility() {
+        let s = DMatrix::from_row_slice(2, 2, &[1.0, 2.5, 2.5, -3.0]);
+        let mut sdp = Sdp::new();
+        let t = sdp.vars(1);
+        sdp.cost(t, 1.0);
+        sdp.psd(LinMat::scalar_identity(2, t, 1.0).add_scaled(&LinMat::constant(&s), -1.0));
+        let SdpOutcome::Solved { x, .. } = sdp.solve() else {
+            panic!("not solved");
+        };
+        let lmax = s.symmetric_eigenvalues().max();
+        assert!(
+            (x[t] - lmax).abs() < 1e-6 * lmax.abs(),
+            "{} vs {lmax}",
+            x[t]
+        );
+        // X >= I and X <= 0.5 I on 2x2
+        let mut sdp = Sdp::new();
+        let x = sdp.sym(2);
+        let i2 = LinMat::constant(&DMatrix::identity(2, 2));
+        sdp.psd(x.add_scaled(&i2, -1.0));
+        sdp.psd(i2.scale(0.5).add_scaled(&x, -1.0));
+        assert_eq!(sdp.solve(), SdpOutcome::Infeasible);
     }
 
     #[test]

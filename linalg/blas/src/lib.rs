@@ -210,38 +210,57 @@ type SquareArgs<'a, T> = (
 );
 
 /// `gemm` for `m = n = k = N` (the cones' products: Clarabel multiplies `n x n` matrices
-/// for an `n x n` PSD cone), `alpha != 0`: `op(A)` is copied by rows and `op(B)` by
-/// columns into fixed-size arrays, so that each entry of `C` is one fully unrolled dot
-/// product. Always returns true (a `bool` so the size dispatch reads as a `match`).
+/// for an `n x n` PSD cone), `alpha != 0`. `op(A)` is copied by columns into a
+/// fixed-size array; each column of `C` is then `sum_l op(A)[:, l] op(B)[l, j]`, `N`
+/// scaled column additions the compiler unrolls and vectorises across the rows (the
+/// dot-product form it replaces kept one scalar chain per entry). The sum runs over
+/// `l` in the same order as before, so results are unchanged to the bit. Always
+/// returns true (a `bool` so the size dispatch reads as a `match`).
 fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
-    let mut rows = [[T::ZERO; N]; N]; // rows[i][l] = op(A)[i, l]
-    let mut cols = [[T::ZERO; N]; N]; // cols[j][l] = op(B)[l, j]
-    for (i, row) in rows.iter_mut().enumerate() {
-        for (l, x) in row.iter_mut().enumerate() {
-            *x = if ta { a[l + i * lda] } else { a[i + l * lda] };
-        }
-    }
-    for (j, col) in cols.iter_mut().enumerate() {
-        for (l, x) in col.iter_mut().enumerate() {
-            *x = if tb { b[j + l * ldb] } else { b[l + j * ldb] };
-        }
-    }
-    for (j, col) in cols.iter().enumerate() {
-        let cj = &mut c[j * ldc..j * ldc + N];
-        for (cij, row) in cj.iter_mut().zip(&rows) {
-            let mut acc = T::ZERO;
-            for l in 0..N {
-                acc += row[l] * col[l];
+    // Both operands into fixed-size arrays first (bounds checked once per column), so
+    // the product itself runs on arrays of known size.
+    let mut ac = [[T::ZERO; N]; N]; // ac[l][i] = op(A)[i, l]
+    let mut bc = [[T::ZERO; N]; N]; // bc[j][l] = op(B)[l, j]
+    load_op::<T, N>(ta, a, lda, &mut ac);
+    load_op::<T, N>(tb, b, ldb, &mut bc);
+    let mut prod = [[T::ZERO; N]; N]; // prod[j][i] = (op(A) op(B))[i, j]
+    for (pj, bj) in prod.iter_mut().zip(&bc) {
+        for (col, &blj) in ac.iter().zip(bj) {
+            for (s, &x) in pj.iter_mut().zip(col) {
+                *s += x * blj;
             }
-            *cij = if beta == T::ZERO {
-                alpha * acc
-            } else {
-                alpha * acc + beta * *cij
-            };
+        }
+    }
+    for (j, pj) in prod.iter().enumerate() {
+        let cj = &mut c[j * ldc..j * ldc + N];
+        if beta == T::ZERO {
+            for (cij, &s) in cj.iter_mut().zip(pj) {
+                *cij = alpha * s;
+            }
+        } else {
+            for (cij, &s) in cj.iter_mut().zip(pj) {
+                *cij = alpha * s + beta * *cij;
+            }
         }
     }
     true
+}
+
+/// Copies the columns of `op(X)` (`N x N`, leading dimension `ld`) into `out`.
+#[inline(always)]
+fn load_op<T: Scalar, const N: usize>(t: bool, x: &[T], ld: usize, out: &mut [[T; N]; N]) {
+    for (l, col) in out.iter_mut().enumerate() {
+        if t {
+            // column l of X^T is row l of X
+            let row = &x[l..l + (N - 1) * ld + 1];
+            for (i, v) in col.iter_mut().enumerate() {
+                *v = row[i * ld];
+            }
+        } else {
+            col.copy_from_slice(&x[l * ld..l * ld + N]);
+        }
+    }
 }
 
 /// General matrix-vector product: `y <- alpha * op(A) * x + beta * y`, `A` being `m x n`.
