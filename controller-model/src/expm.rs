@@ -150,11 +150,6 @@ pub struct Balance<const N: usize> {
 }
 
 impl<const N: usize> Balance<N> {
-    /// No scaling.
-    pub fn identity() -> Self {
-        Balance { d: [1.0; N] }
-    }
-
     /// The scaling that balances `|a|`, the entrywise largest magnitudes of the family
     /// (Osborne's iteration as in LAPACK's `dgebal`, on powers of two: row and column
     /// `i` of `D^-1 |a| D` are brought to within a factor of two of each other).
