@@ -12,9 +12,9 @@
 //! `-100` rad/s. So [`Balance`] first applies a diagonal similarity `D^-1 A D`
 //! (`exp(D^-1 A D) = D^-1 exp(A) D`) with powers of two, which are exact in floating
 //! point, found once for a family of matrices. For the observer at 1 ms that brings
-//! `||A||_1` from about 100 (Padé 13 and five squarings) to below one (Padé 7, no
-//! squaring): the step costs about a third of nalgebra's general `exp`, which estimates
-//! norms of matrix powers to decide the same thing for any matrix.
+//! `||A||_1` from about 100 (Padé 13 and five squarings) to about 0.2 (Padé 5, no
+//! squaring): 4.9k instructions instead of the 8k of nalgebra's general `exp`, which
+//! estimates norms of matrix powers to decide the same thing for any matrix.
 
 use nalgebra::SMatrix;
 
@@ -320,8 +320,8 @@ mod tests {
             assert_eq!(d, 2f64.powi(d.log2().round() as i32), "not a power of two");
         }
         // exp(D^-1 A D) = D^-1 exp(A) D
-        let back =
-            SMatrix::<f64, 6, 6>::from_fn(|i, j| expm(&ab).unwrap()[(i, j)] * b.d[i] / b.d[j]);
+        let eb = expm(&ab).unwrap();
+        let back = M6::from_fn(|i, j| eb[(i, j)] * b.d[i] / b.d[j]);
         assert!(rel(&back, &a.exp()) < 1e-12);
         // and a column round trip is exact
         let v = SMatrix::<f64, 6, 1>::from_fn(|i, _| i as f64 + 0.3);

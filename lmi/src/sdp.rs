@@ -142,9 +142,9 @@ impl Sdp {
     ///
     /// Below [`REFINE_BELOW`] Clarabel refines each solution of its linear systems
     /// iteratively (to `1e-13`, its default); a looser solve skips that (a fifth of the
-    /// instructions of the two elbow designs), since the interior-point iteration itself stops orders
-    /// of magnitude above what refinement buys (the callers re-verify every result and
-    /// fall back to a tight solve).
+    /// instructions of the two elbow designs), since its interior-point iteration stops
+    /// orders of magnitude above what refinement buys (the callers re-verify every
+    /// result and fall back to a tight solve).
     ///
     /// A 2x2 block `[[a, b], [b, c]] >= 0` goes to Clarabel as the second-order cone
     /// `a + c >= ||(a - c, 2 b)||`, the same set (`(a + c)^2 - (a - c)^2 - 4 b^2 = 4 det`)

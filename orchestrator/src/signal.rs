@@ -163,8 +163,7 @@ impl Signal {
                     return *offset + *amplitude * (*omega * t + *phase).sin();
                 }
                 let arg = *omega * t + *phase + n as f64 * std::f64::consts::FRAC_PI_2;
-                let base = if n == 0 { *offset } else { 0.0 };
-                base + *amplitude * omega.powi(n as i32) * arg.sin()
+                *amplitude * omega.powi(n as i32) * arg.sin()
             }
             Signal::MultiSine {
                 terms,
