@@ -125,9 +125,9 @@ pub(crate) fn largest_feasible(mut lo: f64, mut hi: f64, feasible: impl Fn(f64) 
 /// Clarabel's tolerance for a fast solve: the residuals of the LMIs stay ten times
 /// below their margin [`EPS`], so the strict inequalities still hold; what is lost is
 /// precision in the regulariser's optimum, which is flat: at this tolerance the gains
-/// depend on Clarabel's path to about 1e-3 relative (posting the controller's 2x2 LMIs
-/// as second-order cones moved its `F_k` by 2e-4; switching Clarabel's equilibration
-/// off would move the observer's `L_i` by 0.8 %). Saves two of fourteen iterations on
+/// depend on Clarabel's path (posting the controller's 2x2 LMIs as second-order cones
+/// moved its `F_k` by 2e-4 relative: `lmi design lmi/examples/elbow.toml` before and
+/// after commit 77ea7a1). Saves two of fourteen iterations on
 /// the elbow observer (and its loose solve skips iterative refinement, see
 /// [`crate::sdp::Sdp::solve_to`]).
 pub(crate) const FAST_TOLERANCE: f64 = 1e-5;

@@ -253,27 +253,32 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
-    /// Largest eigenvalue of a symmetric matrix as an SDP with known optimum:
-    /// `min t  s.t.  t I - S >= 0` has optimum `lambda_max(S)`. Size 5 exercises
-    /// Clarabel's BLAS/LAPACK path (cones of size >= 4), i.e. the linalg crates.
+    /// `min t  s.t.  t I - S >= 0`, whose optimum is `lambda_max(S)`.
+    fn lambda_max_by_sdp(s: &DMatrix<f64>) -> f64 {
+        let n = s.nrows();
+        let mut sdp = Sdp::new();
+        let t = sdp.vars(1);
+        sdp.cost(t, 1.0);
+        sdp.psd(LinMat::scalar_identity(n, t, 1.0).add_scaled(&LinMat::constant(s), -1.0));
+        let SdpOutcome::Solved { x, .. } = sdp.solve() else {
+            panic!("not solved");
+        };
+        x[t]
+    }
+
+    /// Largest eigenvalue of a symmetric matrix as an SDP with known optimum. Size 5
+    /// exercises Clarabel's BLAS/LAPACK path (cones of size >= 4), i.e. the linalg
+    /// crates.
     #[test]
     fn lambda_max_sdp_matches_eigenvalues() {
         let s = DMatrix::from_fn(5, 5, |i, j| {
             ((i * 7 + j * 3) % 5) as f64 + (i + j) as f64 * 0.1
         });
         let s = &s + s.transpose();
-        let mut sdp = Sdp::new();
-        let t = sdp.vars(1);
-        sdp.cost(t, 1.0);
-        sdp.psd(LinMat::scalar_identity(5, t, 1.0).add_scaled(&LinMat::constant(&s), -1.0));
-        let SdpOutcome::Solved { x, .. } = sdp.solve() else {
-            panic!("not solved");
-        };
-        let lmax = s.symmetric_eigenvalues().max();
+        let (got, lmax) = (lambda_max_by_sdp(&s), s.symmetric_eigenvalues().max());
         assert!(
-            (x[t] - lmax).abs() < 1e-6 * lmax.abs().max(1.0),
-            "{} vs {lmax}",
-            x[t]
+            (got - lmax).abs() < 1e-6 * lmax.abs().max(1.0),
+            "{got} vs {lmax}"
         );
     }
 
@@ -297,42 +302,26 @@ mod tests {
         assert!((xv.trace() - want).abs() < 1e-5, "{} vs {want}", xv.trace());
     }
 
-    /// 2x2 blocks go to Clarabel as second-order cones: the same optimum (`lambda_max`
-    /// of a 2x2 matrix, with an off-diagonal entry so that the cone's `2 b` matters),
-    /// and the same verdict on an infeasible pair.
+    /// A 2x2 block goes to Clarabel as a second-order cone: the same optimum
+    /// (`lambda_max` of a 2x2 matrix, with an off-diagonal entry so that the cone's
+    /// `2 b` matters).
     #[test]
-    fn two_by_two_blocks_as_second_order_cones_keep_optimum_and_infeasibility() {
+    fn two_by_two_block_as_a_second_order_cone_keeps_the_optimum() {
         let s = DMatrix::from_row_slice(2, 2, &[1.0, 2.5, 2.5, -3.0]);
-        let mut sdp = Sdp::new();
-        let t = sdp.vars(1);
-        sdp.cost(t, 1.0);
-        sdp.psd(LinMat::scalar_identity(2, t, 1.0).add_scaled(&LinMat::constant(&s), -1.0));
-        let SdpOutcome::Solved { x, .. } = sdp.solve() else {
-            panic!("not solved");
-        };
-        let lmax = s.symmetric_eigenvalues().max();
-        assert!(
-            (x[t] - lmax).abs() < 1e-6 * lmax.abs(),
-            "{} vs {lmax}",
-            x[t]
-        );
-        // X >= I and X <= 0.5 I on 2x2
-        let mut sdp = Sdp::new();
-        let x = sdp.sym(2);
-        let i2 = LinMat::constant(&DMatrix::identity(2, 2));
-        sdp.psd(x.add_scaled(&i2, -1.0));
-        sdp.psd(i2.scale(0.5).add_scaled(&x, -1.0));
-        assert_eq!(sdp.solve(), SdpOutcome::Infeasible);
+        let (got, lmax) = (lambda_max_by_sdp(&s), s.symmetric_eigenvalues().max());
+        assert!((got - lmax).abs() < 1e-6 * lmax.abs(), "{got} vs {lmax}");
     }
 
     #[test]
     fn infeasible_lmi_is_reported() {
-        // X >= I and X <= 0.5 I
-        let mut sdp = Sdp::new();
-        let x = sdp.sym(4);
-        let i4 = LinMat::constant(&DMatrix::identity(4, 4));
-        sdp.psd(x.add_scaled(&i4, -1.0));
-        sdp.psd(i4.scale(0.5).add_scaled(&x, -1.0));
-        assert_eq!(sdp.solve(), SdpOutcome::Infeasible);
+        // X >= I and X <= 0.5 I, as second-order cones (2x2) and as PSD cones (4x4)
+        for n in [2, 4] {
+            let mut sdp = Sdp::new();
+            let x = sdp.sym(n);
+            let eye = LinMat::constant(&DMatrix::identity(n, n));
+            sdp.psd(x.add_scaled(&eye, -1.0));
+            sdp.psd(eye.scale(0.5).add_scaled(&x, -1.0));
+            assert_eq!(sdp.solve(), SdpOutcome::Infeasible, "size {n}");
+        }
     }
 }
