@@ -18,12 +18,12 @@
 
 use nalgebra::SMatrix;
 
-/// `theta_m` of Higham 2005 (Table 2.3) for the degrees tried in turn.
-const THETA: [(usize, f64); 4] = [
-    (3, 1.495_585_217_958_292e-2),
-    (5, 2.539_398_330_063_23e-1),
-    (7, 9.504_178_996_162_932e-1),
-    (9, 2.097_847_961_257_068e0),
+/// `theta_m` of Higham 2005 (Table 2.3) for the degrees `m` = 3, 5, 7, 9 tried in turn.
+const THETA: [f64; 4] = [
+    1.495_585_217_958_292e-2,
+    2.539_398_330_063_23e-1,
+    9.504_178_996_162_932e-1,
+    2.097_847_961_257_068e0,
 ];
 /// `theta_13`: above it the matrix is scaled by `2^-s`.
 const THETA_13: f64 = 5.371_920_351_148_152;
@@ -63,8 +63,8 @@ const B13: [f64; 14] = [
     1.0,
 ];
 
-/// The 1-norm (largest column sum of absolute values).
-fn norm1<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
+/// The 1-norm (largest column sum of absolute values), which picks the degree.
+pub fn norm1<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
     a.column_iter()
         .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
         .fold(0.0, f64::max)
@@ -84,10 +84,10 @@ pub fn expm(a: &Matrix6) -> Option<Matrix6> {
     let eye = Matrix6::identity();
     let a2 = a * a;
     // U (odd part) and V (even part) of the approximant r = (V - U)^-1 (V + U).
-    let (u, v, s) = if norm <= THETA[0].1 {
+    let (u, v, s) = if norm <= THETA[0] {
         let b = &B3;
         (a * (a2 * b[3] + eye * b[1]), a2 * b[2] + eye * b[0], 0)
-    } else if norm <= THETA[1].1 {
+    } else if norm <= THETA[1] {
         let b = &B5;
         let a4 = a2 * a2;
         (
@@ -95,7 +95,7 @@ pub fn expm(a: &Matrix6) -> Option<Matrix6> {
             a4 * b[4] + a2 * b[2] + eye * b[0],
             0,
         )
-    } else if norm <= THETA[2].1 {
+    } else if norm <= THETA[2] {
         let b = &B7;
         let a4 = a2 * a2;
         let a6 = a4 * a2;
@@ -104,7 +104,7 @@ pub fn expm(a: &Matrix6) -> Option<Matrix6> {
             a6 * b[6] + a4 * b[4] + a2 * b[2] + eye * b[0],
             0,
         )
-    } else if norm <= THETA[3].1 {
+    } else if norm <= THETA[3] {
         let b = &B9;
         let a4 = a2 * a2;
         let a6 = a4 * a2;
@@ -215,7 +215,7 @@ impl<const N: usize> Balance<N> {
 mod tests {
     use super::*;
 
-    type M6 = SMatrix<f64, 6, 6>;
+    type M6 = Matrix6;
 
     fn rel(a: &M6, b: &M6) -> f64 {
         (a - b).norm() / b.norm()

@@ -45,7 +45,7 @@
 //! the measurement is up to one step old, and the estimate error grows like `h^2`
 //! (about 0.3 % relative RMS error of `tau_h` at 1 ms in the tests, 35 % at 10 ms).
 
-use crate::expm::{expm, Balance};
+use crate::expm::{expm, norm1, Balance, Matrix6};
 use crate::gains::Gains;
 use crate::nominal::NominalModel;
 use crate::premise::{Memberships, PremiseBounds};
@@ -151,31 +151,20 @@ impl TsObserver {
         // any `c` is a similarity): exp(h [[Mb, vb / c], [0, 0]]) = [[Phi_b, Gamma_b / c], [0, 1]].
         let mb = self.balance.apply(&(m * h));
         let vb = self.balance.to_balanced(&(v * h));
-        let col = vb.abs().sum();
-        let norm = mb.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
+        let (col, norm) = (vb.abs().sum(), norm1(&mb));
         let c = if col > norm && norm > 0.0 {
             2f64.powi((col / norm).log2().ceil() as i32)
         } else {
             1.0
         };
-        let mut aug = SMatrix::<f64, 6, 6>::zeros();
+        let mut aug = Matrix6::zeros();
         aug.fixed_view_mut::<5, 5>(0, 0).copy_from(&mb);
         aug.fixed_view_mut::<5, 1>(0, 5).copy_from(&(vb / c));
-        match expm(&aug) {
-            Some(e) => {
-                let xb = self.balance.to_balanced(&self.x);
-                let next = e.fixed_view::<5, 5>(0, 0) * xb + e.fixed_view::<5, 1>(0, 5) * c;
-                self.x = self.balance.from_balanced(&next);
-            }
-            None => {
-                // Non-finite inputs: the general exponential propagates them as before.
-                let mut aug = SMatrix::<f64, 6, 6>::zeros();
-                aug.fixed_view_mut::<5, 5>(0, 0).copy_from(&(m * h));
-                aug.fixed_view_mut::<5, 1>(0, 5).copy_from(&(v * h));
-                let e = aug.exp();
-                self.x = e.fixed_view::<5, 5>(0, 0) * self.x + e.fixed_view::<5, 1>(0, 5);
-            }
-        }
+        // Non-finite inputs: the general exponential propagates them, as it always did.
+        let e = expm(&aug).unwrap_or_else(|| aug.exp());
+        let xb = self.balance.to_balanced(&self.x);
+        let next = e.fixed_view::<5, 5>(0, 0) * xb + e.fixed_view::<5, 1>(0, 5) * c;
+        self.x = self.balance.from_balanced(&next);
         w
     }
 }

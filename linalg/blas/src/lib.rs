@@ -210,16 +210,13 @@ type SquareArgs<'a, T> = (
 );
 
 /// `gemm` for `m = n = k = N` (the cones' products: Clarabel multiplies `n x n` matrices
-/// for an `n x n` PSD cone), `alpha != 0`. `op(A)` is copied by columns into a
-/// fixed-size array; each column of `C` is then `sum_l op(A)[:, l] op(B)[l, j]`, `N`
-/// scaled column additions the compiler unrolls and vectorises across the rows (the
-/// dot-product form it replaces kept one scalar chain per entry). The sum runs over
-/// `l` in the same order as before, so results are unchanged to the bit. Always
-/// returns true (a `bool` so the size dispatch reads as a `match`).
+/// for an `n x n` PSD cone), `alpha != 0`. `op(A)` and `op(B)` are copied by columns
+/// into fixed-size arrays; each column of `C` is then `sum_l op(A)[:, l] op(B)[l, j]`,
+/// `N` scaled column additions over arrays of known size, summed over `l` in order (as
+/// a dot product over `l` would). Always returns true (a `bool` so the size dispatch
+/// reads as a `match`).
 fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
-    // Both operands into fixed-size arrays first (bounds checked once per column), so
-    // the product itself runs on arrays of known size.
     let mut ac = [[T::ZERO; N]; N]; // ac[l][i] = op(A)[i, l]
     let mut bc = [[T::ZERO; N]; N]; // bc[j][l] = op(B)[l, j]
     load_op::<T, N>(ta, a, lda, &mut ac);
