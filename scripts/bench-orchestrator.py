@@ -7,8 +7,9 @@ columns. The Rust time is the run's wall time from summary.json (first fmi2Insta
 to last fmi2Terminate); the Python time is the same span of the master in
 tests/python/test_orchestrator_fmpy_master.py. Both are divided by steps x FMUs.
 
-The orchestrator formats and writes its CSV on a second thread, so its wall time per
-step can be less than the CPU time it spends per step. The CPU time of both threads is
+The orchestrator formats and writes its CSV on a second thread (and when that writer
+is behind, the step thread formats queued chunks instead of waiting), so its wall time
+per step can be less than the CPU time it spends per step. The CPU time of both threads is
 printed too: the orchestrator process's user + system time for a long run minus that
 for a short run of the same scenario (which removes unpacking, loading and startup),
 divided by the extra steps x FMUs; for fmpy, the Python process's CPU time over the
@@ -16,7 +17,9 @@ same span as its wall time.
 
 With --callgrind, the orchestrator's instruction counts per step per FMU are printed
 instead (valgrind's callgrind, the difference of two run lengths, per thread): unlike
-times they repeat exactly on a loaded machine.
+times they repeat exactly on a loaded machine. How the formatting splits between the two
+threads depends on scheduling (valgrind runs one thread at a time, so there the step
+thread formats most chunks); the total over both threads does not.
 """
 
 import json
@@ -117,7 +120,8 @@ def callgrind(tmp: Path, fmu: Path):
         total += x
         name = {"01": "step thread", "02": "CSV writer thread"}.get(thread, f"thread {thread}")
         print(f"  {name:20s} {x:8.1f}")
-    print(f"  {'all threads':20s} {total:8.1f}   (FMU code and libm included)")
+    print(f"  {'all threads':20s} {total:8.1f}   (FMU code and libm included; the split "
+          "between threads depends on scheduling, the total does not)")
 
 
 def main():

@@ -7,10 +7,14 @@
 //! into the chunk being filled ([`Recorder::real`] and friends); a chunk holding
 //! complete rows goes to a writer thread, which formats it and writes it to the file,
 //! then hands the emptied chunk back. A fixed ring of [`CHUNKS`] chunks is allocated
-//! up front and recycled, so a steady run does not allocate (string fields reuse their
-//! chunk's byte arena, which grows to its steady size the first time each chunk is
-//! used). When all chunks are in flight the step thread waits for the writer, so
-//! memory stays bounded whatever the relative speeds.
+//! up front and recycled, so a steady run does not allocate (string fields and the
+//! text reuse their chunk's byte buffers, which grow to their steady size the first
+//! time each chunk is used). When all chunks are in flight, the writer is the slower
+//! thread: rather than wait for it, the step thread formats the newest queued chunk
+//! itself (the writer then only writes it), so on small FMUs the two threads share the
+//! formatting; it waits only when every queued chunk is formatted or being formatted.
+//! Memory stays bounded whatever the relative speeds, and chunks reach the file in
+//! the order recorded (only the writer writes, from the front of the queue).
 //!
 //! Nothing recorded is lost: [`Recorder::flush`] (also called when the recorder is
 //! dropped, e.g. after an FMU failed mid-run) hands over every complete row and waits
@@ -30,8 +34,8 @@ use crate::error::{Error, Result};
 pub const CHUNKS: usize = 4;
 /// Fields (plus one row end each) a chunk holds before it is handed to the writer.
 const CHUNK_CELLS: usize = 8192;
-/// Formatted bytes the writer collects before one `write` system call.
-const WRITE_AT: usize = 1 << 16;
+/// Longest text of a number field with its separator (`-2.2250738585072014e-308,`).
+const MAX_NUMBER_TEXT: usize = 25;
 
 /// One recorded field, unformatted.
 #[derive(Clone, Copy, Debug)]
@@ -48,11 +52,13 @@ enum Cell {
     End,
 }
 
-/// Complete rows of fields, as the step thread recorded them.
+/// Complete rows of fields, as the step thread recorded them, and once formatted
+/// their text.
 #[derive(Debug, Default)]
 struct Chunk {
     cells: Vec<Cell>,
     strings: Vec<u8>,
+    text: Vec<u8>,
 }
 
 impl Chunk {
@@ -60,20 +66,35 @@ impl Chunk {
         Self {
             cells: Vec::with_capacity(cells),
             strings: Vec::new(),
+            // room for the longest number of each cell, so only string fields can
+            // make the text grow
+            text: Vec::with_capacity(cells * MAX_NUMBER_TEXT),
         }
     }
 
     fn clear(&mut self) {
         self.cells.clear();
         self.strings.clear();
+        self.text.clear();
     }
+}
+
+/// A chunk in the writer's queue.
+#[derive(Debug)]
+enum Queued {
+    /// Recorded, not formatted yet.
+    Raw(Chunk),
+    /// Being formatted by the recording thread (at most one chunk at a time).
+    Formatting,
+    /// Formatted: its `text` is ready to be written.
+    Text(Chunk),
 }
 
 /// What the step thread and the writer share, under one lock.
 #[derive(Debug)]
 struct State {
     /// Chunks to write, oldest first.
-    full: VecDeque<Chunk>,
+    full: VecDeque<Queued>,
     /// Written chunks, ready to be filled again.
     empty: Vec<Chunk>,
     /// Flushes asked for; the writer has done `flushed` of them.
@@ -90,7 +111,8 @@ struct State {
 #[derive(Debug)]
 struct Shared {
     state: Mutex<State>,
-    /// Signalled when the writer has work (a chunk, a flush or the close).
+    /// Signalled when the writer has work (a chunk, a formatted chunk, a flush or the
+    /// close).
     to_writer: Condvar,
     /// Signalled when the writer has returned a chunk or finished a flush.
     to_recorder: Condvar,
@@ -127,6 +149,10 @@ pub struct Recorder {
     rows: u64,
     /// A write error was already reported; later calls report that it happened.
     failed: bool,
+    /// Formats queued chunks while the writer is behind (see [`Recorder::end_row`]).
+    fmt: RowFormatter,
+    /// Chunks formatted on the recording thread so far.
+    formatted_here: u64,
 }
 
 impl Recorder {
@@ -134,9 +160,9 @@ impl Recorder {
     /// thread.
     pub fn create(path: &Path, columns: &[String]) -> Result<Self> {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
-        // The header is the writer's first text, so that an error writing it is
-        // reported as any other.
-        let mut header = Vec::with_capacity(2 * WRITE_AT);
+        // The writer writes the header first, so that an error writing it is reported
+        // as any other.
+        let mut header = Vec::new();
         put_string(&mut header, b"time");
         for c in columns {
             put_string(&mut header, c.as_bytes());
@@ -175,6 +201,8 @@ impl Recorder {
             path: path.to_owned(),
             rows: 0,
             failed: false,
+            fmt: RowFormatter::new(),
+            formatted_here: 0,
         })
     }
 
@@ -265,6 +293,12 @@ impl Recorder {
         &self.path
     }
 
+    /// Chunks of rows this (the recording) thread formatted itself because the writer
+    /// thread was behind, instead of waiting for it; a diagnostic.
+    pub fn chunks_formatted_here(&self) -> u64 {
+        self.formatted_here
+    }
+
     /// Sends the complete rows of the current chunk to the writer (keeping a row in
     /// progress) and takes an empty chunk, waiting for one if all are in flight.
     #[cold]
@@ -288,6 +322,25 @@ impl Recorder {
             return Err(self.writer_gone());
         }
         while st.empty.is_empty() && !st.stopped {
+            // The writer is behind: rather than wait, format the newest queued chunk
+            // (the last the writer will reach), outside the lock.
+            if let Some(i) = st.full.iter().rposition(|q| matches!(q, Queued::Raw(_))) {
+                let Queued::Raw(mut c) = std::mem::replace(&mut st.full[i], Queued::Formatting)
+                else {
+                    unreachable!("position of a raw chunk")
+                };
+                drop(st);
+                self.fmt.chunk(&mut c);
+                self.formatted_here += 1;
+                st = self.shared.lock();
+                // The writer only pops from the front, so the placeholder moved, but it
+                // is the only one.
+                if let Some(slot) = st.full.iter_mut().find(|q| matches!(q, Queued::Formatting)) {
+                    *slot = Queued::Text(c);
+                }
+                self.shared.to_writer.notify_one();
+                continue;
+            }
             st = self
                 .shared
                 .to_recorder
@@ -322,7 +375,8 @@ impl Recorder {
             self.chunk.cells.truncate(first_open);
             self.chunk.strings.truncate(strings_from);
         }
-        st.full.push_back(std::mem::replace(&mut self.chunk, next));
+        st.full
+            .push_back(Queued::Raw(std::mem::replace(&mut self.chunk, next)));
         self.complete = 0;
         drop(st);
         self.shared.to_writer.notify_one();
@@ -357,7 +411,12 @@ impl Drop for Recorder {
         // Best effort: an error here has no one left to hear it (callers that care
         // call `flush` first, which reports it).
         let _ = self.hand_over();
-        self.shared.lock().closing = true;
+        let mut st = self.shared.lock();
+        // A placeholder left here means formatting it unwound (a panic on this
+        // thread): its rows are lost, but the writer must not wait for them.
+        st.full.retain(|q| !matches!(q, Queued::Formatting));
+        st.closing = true;
+        drop(st);
         self.shared.to_writer.notify_one();
         if let Some(w) = self.writer.take() {
             let _ = w.join();
@@ -367,20 +426,33 @@ impl Drop for Recorder {
 
 /// The writer thread: writes `header`, then formats and writes chunks in order until
 /// the recorder closes.
-fn write_chunks(shared: Arc<Shared>, file: File, header: Vec<u8>) {
+fn write_chunks(shared: Arc<Shared>, mut file: File, header: Vec<u8>) {
     let _stop = StopGuard(shared.clone());
-    let mut w = Formatter {
-        file,
-        text: header,
-        real: zmij::Buffer::new(),
-        int: itoa::Buffer::new(),
-    };
+    let mut fmt = RowFormatter::new();
     let mut failed = false;
+    let header_written = file.write_all(&header);
     let mut st = shared.lock();
+    // An error writing the header is reported as any other.
+    if let Err(e) = header_written {
+        failed = true;
+        st.error.get_or_insert(e);
+    }
     loop {
-        if let Some(mut chunk) = st.full.pop_front() {
+        if matches!(st.full.front(), Some(Queued::Raw(_) | Queued::Text(_))) {
+            let (mut chunk, formatted) = match st.full.pop_front() {
+                Some(Queued::Raw(c)) => (c, false),
+                Some(Queued::Text(c)) => (c, true),
+                _ => unreachable!("the front was checked"),
+            };
             drop(st);
-            let r = if failed { Ok(()) } else { w.chunk(&chunk) };
+            let r = if failed {
+                Ok(())
+            } else {
+                if !formatted {
+                    fmt.chunk(&mut chunk);
+                }
+                file.write_all(&chunk.text)
+            };
             chunk.clear();
             st = shared.lock();
             if let Err(e) = r {
@@ -389,10 +461,13 @@ fn write_chunks(shared: Arc<Shared>, file: File, header: Vec<u8>) {
             }
             st.empty.push(chunk);
             shared.to_recorder.notify_one();
+        } else if st.full.front().is_some() {
+            // The recording thread is formatting the oldest chunk: wait for it.
+            st = shared.to_writer.wait(st).unwrap_or_else(|e| e.into_inner());
         } else if st.flushed < st.flush_asked {
             let asked = st.flush_asked;
             drop(st);
-            let r = if failed { Ok(()) } else { w.flush() };
+            let r = if failed { Ok(()) } else { file.flush() };
             st = shared.lock();
             if let Err(e) = r {
                 failed = true;
@@ -403,7 +478,7 @@ fn write_chunks(shared: Arc<Shared>, file: File, header: Vec<u8>) {
         } else if st.closing {
             drop(st);
             if !failed {
-                let _ = w.flush();
+                let _ = file.flush();
             }
             return;
         } else {
@@ -412,53 +487,43 @@ fn write_chunks(shared: Arc<Shared>, file: File, header: Vec<u8>) {
     }
 }
 
-/// The writer's formatting state: text collected for the next write.
-struct Formatter {
-    file: File,
-    text: Vec<u8>,
+/// Formatting state: number buffers, one per thread that formats.
+struct RowFormatter {
     real: zmij::Buffer,
     int: itoa::Buffer,
 }
 
-impl Formatter {
-    fn chunk(&mut self, c: &Chunk) -> io::Result<()> {
+impl RowFormatter {
+    fn new() -> Self {
+        Self {
+            real: zmij::Buffer::new(),
+            int: itoa::Buffer::new(),
+        }
+    }
+
+    /// Formats the rows of `c` into its (empty) `text`.
+    fn chunk(&mut self, c: &mut Chunk) {
+        let text = &mut c.text;
         for cell in &c.cells {
             match *cell {
                 Cell::Real(x) => {
-                    self.text.extend_from_slice(self.real.format(x).as_bytes());
-                    self.text.push(b',');
+                    text.extend_from_slice(self.real.format(x).as_bytes());
+                    text.push(b',');
                 }
                 Cell::Integer(i) => {
-                    self.text.extend_from_slice(self.int.format(i).as_bytes());
-                    self.text.push(b',');
+                    text.extend_from_slice(self.int.format(i).as_bytes());
+                    text.push(b',');
                 }
                 Cell::Boolean(b) => {
-                    self.text.extend_from_slice(if b { b"1," } else { b"0," });
+                    text.extend_from_slice(if b { b"1," } else { b"0," });
                 }
                 Cell::Str { start, len } => {
                     let s = &c.strings[start as usize..(start + len) as usize];
-                    put_string(&mut self.text, s);
+                    put_string(text, s);
                 }
-                Cell::End => {
-                    end_row(&mut self.text);
-                    if self.text.len() >= WRITE_AT {
-                        self.write_out()?;
-                    }
-                }
+                Cell::End => end_row(text),
             }
         }
-        Ok(())
-    }
-
-    fn write_out(&mut self) -> io::Result<()> {
-        let r = self.file.write_all(&self.text);
-        self.text.clear();
-        r
-    }
-
-    fn flush(&mut self) -> io::Result<()> {
-        self.write_out()?;
-        self.file.flush()
     }
 }
 

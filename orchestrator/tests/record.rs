@@ -2,8 +2,9 @@
 //! complete row reaches the file exactly (through many recycled chunks), nothing
 //! recorded is lost when the recorder is dropped without a flush (as after an FMU
 //! failed mid-run), a row in progress is not written half, and a write error names
-//! the file; and an FMU failing mid-run after many chunks were written keeps every
-//! completed row.
+//! the file; chunks the recording thread formats while the writer is behind reach the
+//! file in order; and an FMU failing mid-run after many chunks were written keeps
+//! every completed row.
 
 mod common;
 
@@ -129,6 +130,56 @@ fn flush_writes_complete_rows_and_a_row_in_progress_continues() {
     rec.flush().unwrap();
     assert_eq!(lines(&path), ["time,c0", "1.0,\"x,y\"", "2.0,z"]);
     assert_eq!(rec.rows(), 2);
+}
+
+#[test]
+fn a_slow_writer_gets_chunks_formatted_by_the_recording_thread_in_order() {
+    // The CSV is a FIFO whose reader waits before reading: the writer thread blocks in
+    // `write` with the pipe full, every chunk fills up, and the recording thread formats
+    // queued chunks itself instead of waiting. The text must still arrive whole and in
+    // the order recorded.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fifo.csv");
+    let made = std::process::Command::new("mkfifo").arg(&path).status();
+    if !matches!(made, Ok(s) if s.success()) {
+        eprintln!("no mkfifo on this system; skipped");
+        return;
+    }
+    let reader = {
+        let path = path.clone();
+        std::thread::spawn(move || {
+            let mut f = std::fs::File::open(&path).unwrap();
+            std::thread::sleep(std::time::Duration::from_millis(300));
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut f, &mut text).unwrap();
+            text
+        })
+    };
+    let n = 60_000u64;
+    let mut rec = Recorder::create(&path, &columns(2)).unwrap();
+    for k in 0..n {
+        rec.real(k as f64 * 0.001).unwrap();
+        rec.integer(k as i32).unwrap();
+        rec.string(format!("s{k}").as_bytes()).unwrap();
+        rec.end_row().unwrap();
+    }
+    rec.flush().unwrap();
+    let here = rec.chunks_formatted_here();
+    drop(rec);
+    let text = reader.join().unwrap();
+    assert!(here > 0, "the recording thread formatted no chunk");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time,c0,c1"));
+    let mut k = 0u64;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 3, "row {k}: {line}");
+        assert_eq!(f[0].parse::<f64>().unwrap(), k as f64 * 0.001, "row {k}");
+        assert_eq!(f[1], k.to_string(), "row {k}");
+        assert_eq!(f[2], format!("s{k}"), "row {k}");
+        k += 1;
+    }
+    assert_eq!(k, n);
 }
 
 #[test]
