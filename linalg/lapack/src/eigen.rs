@@ -104,24 +104,10 @@ fn syevr<T: Real>(
         return;
     }
     let lda = lda as usize;
-    let sym = |k: usize| {
-        let (i, j) = (k % nu, k / nu);
-        let (r, c) = if (i <= j) == up { (i, j) } else { (j, i) };
-        a[r + c * lda]
-    };
     if !vectors && nu <= tridiagonal::MAX_N {
         // values only (Clarabel's case): tridiagonal QL on the stack, no allocation
-        const CAP: usize = tridiagonal::MAX_N;
-        let mut full = [T::zero(); CAP * CAP];
-        for (k, x) in full[..nu * nu].iter_mut().enumerate() {
-            *x = sym(k);
-        }
-        if full[..nu * nu].iter().any(|x| !x.is_finite()) {
-            *info = 1;
-            return;
-        }
-        let mut values = [T::zero(); CAP];
-        if tridiagonal::sym_eigenvalues(nu, &mut full, &mut values).is_some() {
+        let mut values = [T::zero(); tridiagonal::MAX_N];
+        if tridiagonal::sym_eigenvalues(nu, a, lda, up, &mut values).is_some() {
             let values = &mut values[..nu];
             values.sort_unstable_by(|p, q| p.partial_cmp(q).unwrap_or(core::cmp::Ordering::Equal));
             let (first, last) = match range {
@@ -142,8 +128,13 @@ fn syevr<T: Real>(
             *m = (last - first) as i32;
             return;
         }
-        // not converged (never seen): the general path below decides
+        // not finite or not converged (never seen): the general path below decides
     }
+    let sym = |k: usize| {
+        let (i, j) = (k % nu, k / nu);
+        let (r, c) = if (i <= j) == up { (i, j) } else { (j, i) };
+        a[r + c * lda]
+    };
     let full: Vec<T> = (0..nu * nu).map(sym).collect();
     if full.iter().any(|x| !x.is_finite()) {
         *info = 1;

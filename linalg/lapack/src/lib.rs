@@ -46,17 +46,25 @@ pub use svd::{dgesdd, dgesvd, sgesdd, sgesvd};
 pub trait Real: nalgebra::RealField + Copy {
     /// Conversion of a workspace size to the scalar stored in `work[0]`.
     fn workspace_size(n: usize) -> Self;
+    /// The smallest positive normal number (LAPACK's `safe minimum`).
+    fn safe_min() -> Self;
 }
 
 impl Real for f64 {
     fn workspace_size(n: usize) -> Self {
         n as f64
     }
+    fn safe_min() -> Self {
+        f64::MIN_POSITIVE
+    }
 }
 
 impl Real for f32 {
     fn workspace_size(n: usize) -> Self {
         n as f32
+    }
+    fn safe_min() -> Self {
+        f32::MIN_POSITIVE
     }
 }
 

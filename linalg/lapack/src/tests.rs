@@ -522,3 +522,66 @@ fn svd_of_a_graded_product_keeps_orthonormal_factors_and_small_values() {
         }
     }
 }
+
+/// The values-only path reads exactly the `uplo` triangle through a padded leading
+/// dimension (the rest is NaN) for every size it takes, and reports a non-finite entry of
+/// that triangle as `info = 1`.
+#[test]
+fn syevr_values_only_reads_its_triangle_through_lda_and_rejects_non_finite() {
+    let run = |s: &mut [f64], n: usize, lda: usize, uplo: u8| {
+        let (mut w, mut z, mut isuppz) = (vec![0.0; n], vec![0.0; 1], vec![0; 2 * n]);
+        let (mut work, mut iwork) = (vec![0.0; 26 * n], vec![0; 10 * n]);
+        let (mut m, mut info) = (0, 0);
+        dsyevr(
+            b'N',
+            b'A',
+            uplo,
+            n as i32,
+            s,
+            lda as i32,
+            0.0,
+            0.0,
+            0,
+            0,
+            -1.0,
+            &mut m,
+            &mut w,
+            &mut z,
+            1,
+            &mut isuppz,
+            &mut work,
+            26 * n as i32,
+            &mut iwork,
+            10 * n as i32,
+            &mut info,
+        );
+        (info, m, w)
+    };
+    for n in 1..=16 {
+        let r = rand_mat(n, n, 40 + n as u64);
+        let a = &r + r.transpose();
+        let mut want: Vec<f64> = a.symmetric_eigenvalues().iter().copied().collect();
+        want.sort_by(|p, q| p.partial_cmp(q).unwrap());
+        let lda = n + 2;
+        for uplo in [b'U', b'L'] {
+            let mut s = vec![f64::NAN; lda * n];
+            for j in 0..n {
+                for i in 0..n {
+                    if (uplo == b'U' && i <= j) || (uplo == b'L' && i >= j) {
+                        s[i + j * lda] = a[(i, j)];
+                    }
+                }
+            }
+            let (info, m, w) = run(&mut s, n, lda, uplo);
+            assert_eq!((info, m), (0, n as i32));
+            for (x, y) in w.iter().zip(&want) {
+                assert!((x - y).abs() < 1e-13 * n as f64 * a.abs().max());
+            }
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut t = s.clone();
+                t[(n - 1) / 2 + (n - 1) * lda * usize::from(uplo == b'U')] = bad;
+                assert_eq!(run(&mut t, n, lda, uplo).0, 1, "n = {n}, {bad}");
+            }
+        }
+    }
+}

@@ -6,19 +6,29 @@
 //! interior-point iteration). It costs about `4/3 n^3` flops for the reduction and
 //! `O(n^2)` for the iterations, where cyclic Jacobi needs several sweeps of `O(n^3)` each;
 //! both are backward stable (eigenvalues exact for a matrix within `O(eps ||A||)`), which
-//! is also LAPACK's guarantee for `?syevr`.
+//! is also LAPACK's guarantee for `?syevr`. The matrix is copied once from the caller's
+//! triangle into a fixed-size array (the code is instantiated for every `n <= 16`, so the
+//! loops have constant bounds), and nothing is allocated.
 //!
 //! * Scaling: the matrix is multiplied by a power of two that brings its largest entry
 //!   into `[1/2, 2]` (sums of squares then neither overflow nor underflow entirely; the
 //!   scaling rounds nothing) and the eigenvalues are divided by it at the end.
-//! * Reduction: for `k = 0 .. n-3`, the reflector `H = I - 2 v v^T` that maps column `k`
-//!   below the diagonal onto `-sign(x_0) ||x|| e_1` is applied from both sides to the
-//!   trailing block as a rank-2 update `A <- A - 2 (v w^T + w v^T)`, `w = p - (v^T p) v`,
-//!   `p = A v`. The diagonal is `d`, the sub-diagonal `e`.
+//! * Reduction: for `k = 0 .. n-3`, the reflector `H = I - tau v v^T`, `v = x - alpha e_1`,
+//!   `tau = 2 / ||v||^2 = 1 / (||x|| (||x|| + |x_0|))`, that maps column `k` below the
+//!   diagonal onto `alpha e_1`, `alpha = -sign(x_0) ||x||`, is applied from both sides to
+//!   the trailing block as a rank-2 update `A <- A - (v w^T + w v^T)`,
+//!   `w = p - (tau/2) (v^T p) v`, `p = tau A v` (LAPACK's `?sytd2`). A column whose sum of
+//!   squares is below `safe_min / eps` (norm about `1e-146` for `f64`, against
+//!   `||A|| >= 1/2` after the scaling) is taken as already reduced: its entries below the
+//!   sub-diagonal are dropped, a backward error far below `eps ||A||`, and `tau` cannot
+//!   overflow. The diagonal is `d`, the sub-diagonal `e`.
 //! * QL: for each leading index `l`, while the sub-diagonal `e[l]` is not negligible
 //!   (`|e[m]| <= eps (|d[m]| + |d[m+1]|)` splits the matrix), one implicit QL step with the
 //!   Wilkinson shift from the leading 2 x 2 block is chased from the bottom of the
-//!   unreduced block `l..=m` up to `l` by plane rotations.
+//!   unreduced block `l..=m` up to `l` by plane rotations. After the scaling no quantity
+//!   of the iteration can overflow, so the rotation lengths are plain `sqrt(f^2 + g^2)`,
+//!   with an overflow/underflow-safe `hypot` only when the sum of squares is below
+//!   `safe_min / eps` (where it would lose accuracy to underflow).
 
 use crate::Real;
 
@@ -28,6 +38,7 @@ pub(crate) const MAX_N: usize = 16;
 const MAX_QL_STEPS_PER_VALUE: usize = 60;
 
 /// `|a| * sign(b)`.
+#[inline(always)]
 fn with_sign<T: Real>(a: T, b: T) -> T {
     if b >= T::zero() {
         a.abs()
@@ -37,6 +48,8 @@ fn with_sign<T: Real>(a: T, b: T) -> T {
 }
 
 /// `sqrt(a^2 + b^2)` without overflow or underflow.
+#[cold]
+#[inline(never)]
 fn hypot<T: Real>(a: T, b: T) -> T {
     let (a, b) = (a.abs(), b.abs());
     let (big, small) = if a >= b { (a, b) } else { (b, a) };
@@ -48,27 +61,69 @@ fn hypot<T: Real>(a: T, b: T) -> T {
     }
 }
 
-/// The eigenvalues (unsorted) of the symmetric `n x n` column-major matrix `a` (full
-/// storage, `n <= MAX_N`; overwritten), written to `w[..n]`. `None` if the QL iteration
-/// did not converge.
-pub(crate) fn sym_eigenvalues<T: Real>(n: usize, a: &mut [T], w: &mut [T]) -> Option<()> {
-    assert!(n <= MAX_N && a.len() >= n * n && w.len() >= n);
-    let two = T::one() + T::one();
-    let d = &mut w[..n];
-    // scale by a power of two to max |a_ij| in [1/2, 2], so that sums of squares can
-    // neither overflow nor lose everything to underflow; the eigenvalues scale back
-    // linearly
-    let amax = a[..n * n]
-        .iter()
-        .fold(T::zero(), |m, &x| if x.abs() > m { x.abs() } else { m });
-    if amax == T::zero() {
-        d.fill(T::zero());
-        return Some(());
+/// The eigenvalues (unsorted) of the symmetric `n x n` (`n <= MAX_N`) column-major
+/// matrix of which the `upper` (or lower) triangle is stored in `a` with leading
+/// dimension `lda` (not modified), written to `w[..n]`. `None` if an entry is not
+/// finite or the QL iteration did not converge.
+pub(crate) fn sym_eigenvalues<T: Real>(
+    n: usize,
+    a: &[T],
+    lda: usize,
+    upper: bool,
+    w: &mut [T],
+) -> Option<()> {
+    let w = &mut w[..n];
+    match n {
+        0 => Some(()),
+        1 => fixed::<T, 1>(a, lda, upper, w),
+        2 => fixed::<T, 2>(a, lda, upper, w),
+        3 => fixed::<T, 3>(a, lda, upper, w),
+        4 => fixed::<T, 4>(a, lda, upper, w),
+        5 => fixed::<T, 5>(a, lda, upper, w),
+        6 => fixed::<T, 6>(a, lda, upper, w),
+        7 => fixed::<T, 7>(a, lda, upper, w),
+        8 => fixed::<T, 8>(a, lda, upper, w),
+        9 => fixed::<T, 9>(a, lda, upper, w),
+        10 => fixed::<T, 10>(a, lda, upper, w),
+        11 => fixed::<T, 11>(a, lda, upper, w),
+        12 => fixed::<T, 12>(a, lda, upper, w),
+        13 => fixed::<T, 13>(a, lda, upper, w),
+        14 => fixed::<T, 14>(a, lda, upper, w),
+        15 => fixed::<T, 15>(a, lda, upper, w),
+        16 => fixed::<T, 16>(a, lda, upper, w),
+        _ => panic!("sym_eigenvalues: n = {n} > {MAX_N}"),
     }
-    if !amax.is_finite() {
+}
+
+/// [`sym_eigenvalues`] for `n = N`; `w.len() == N`.
+fn fixed<T: Real, const N: usize>(a: &[T], lda: usize, upper: bool, w: &mut [T]) -> Option<()> {
+    let two = T::one() + T::one();
+    // full symmetric copy, m[j][i] = A[i, j], from the stored triangle; largest entry and
+    // finiteness on the way
+    let mut m = [[T::zero(); N]; N];
+    let (mut amax, mut finite) = (T::zero(), true);
+    for j in 0..N {
+        let col = &a[j * lda..j * lda + N];
+        let (lo, hi) = if upper { (0, j + 1) } else { (j, N) };
+        for i in lo..hi {
+            let x = col[i];
+            m[j][i] = x;
+            m[i][j] = x;
+            finite &= x.is_finite();
+            if x.abs() > amax {
+                amax = x.abs();
+            }
+        }
+    }
+    if !finite {
         return None;
     }
-    // a power of two, so that the scaling itself rounds nothing
+    if amax == T::zero() {
+        w.fill(T::zero());
+        return Some(());
+    }
+    // a power of two bringing amax into [1/2, 2], so that the scaling itself rounds
+    // nothing
     let (big, small): (T, T) = (
         nalgebra::convert(2f64.powi(32)),
         nalgebra::convert(2f64.powi(-32)),
@@ -86,99 +141,109 @@ pub(crate) fn sym_eigenvalues<T: Real>(n: usize, a: &mut [T], w: &mut [T]) -> Op
     while amax * scale < T::one() / two {
         scale *= two;
     }
-    for x in &mut a[..n * n] {
-        *x *= scale;
-    }
-    let mut e = [T::zero(); MAX_N];
-    // Householder reduction; `v` and `p` live in the rows k+1..n
-    let mut v = [T::zero(); MAX_N];
-    let mut p = [T::zero(); MAX_N];
-    for k in 0..n.saturating_sub(2) {
-        let col = &a[k * n..(k + 1) * n];
-        let norm = col[k + 1..]
-            .iter()
-            .fold(T::zero(), |s, &x| s + x * x)
-            .sqrt();
-        if norm == T::zero() {
-            e[k] = T::zero();
-            continue;
-        }
-        let alpha = -with_sign(norm, col[k + 1]);
-        // v = x - alpha e_1, normalised
-        v[k + 1..n].copy_from_slice(&col[k + 1..n]);
-        v[k + 1] -= alpha;
-        let vnorm = v[k + 1..n].iter().fold(T::zero(), |s, &x| s + x * x).sqrt();
-        e[k] = alpha;
-        if vnorm == T::zero() {
-            continue;
-        }
-        for x in &mut v[k + 1..n] {
-            *x /= vnorm;
-        }
-        // p = A22 v, K = v^T p, w = p - K v (stored in p)
-        for i in k + 1..n {
-            let mut s = T::zero();
-            for j in k + 1..n {
-                s += a[i + j * n] * v[j];
-            }
-            p[i] = s;
-        }
-        let kk = (k + 1..n).fold(T::zero(), |s, i| s + v[i] * p[i]);
-        for i in k + 1..n {
-            p[i] -= kk * v[i];
-        }
-        for j in k + 1..n {
-            for i in k + 1..n {
-                a[i + j * n] -= two * (v[i] * p[j] + p[i] * v[j]);
+    if scale != T::one() {
+        for col in m.iter_mut() {
+            for x in col.iter_mut() {
+                *x *= scale;
             }
         }
     }
-    for (i, di) in d.iter_mut().enumerate() {
-        *di = a[i + i * n];
-    }
-    if n >= 2 {
-        e[n - 2] = a[(n - 1) + (n - 2) * n];
-    }
-    // implicit QL; e[i] couples d[i] and d[i + 1], e[n - 1] = 0
     let eps = T::default_epsilon();
-    for l in 0..n {
+    // sums of squares at least this large lost nothing to underflow
+    let safe: T = T::safe_min() / eps;
+    let mut e = [T::zero(); N];
+    // Householder reduction; `v` and `p` live in the rows k+1..N
+    let mut v = [T::zero(); N];
+    let mut p = [T::zero(); N];
+    for k in 0..N.saturating_sub(2) {
+        let x = &m[k][k + 1..];
+        let norm2 = x.iter().fold(T::zero(), |s, &y| s + y * y);
+        let x0 = x[0];
+        if norm2 < safe {
+            // negligible (and its squares lose accuracy to underflow): already reduced
+            e[k] = x0;
+            continue;
+        }
+        let norm = norm2.sqrt();
+        let alpha = -with_sign(norm, x0);
+        let tau = T::one() / (norm * (norm + x0.abs()));
+        e[k] = alpha;
+        v[k + 1..].copy_from_slice(x);
+        v[k + 1] -= alpha;
+        // p = tau A22 v, by columns of A22
+        p[k + 1..].fill(T::zero());
+        for j in k + 1..N {
+            let vj = tau * v[j];
+            for (pi, &aij) in p[k + 1..].iter_mut().zip(&m[j][k + 1..]) {
+                *pi += aij * vj;
+            }
+        }
+        // w = p - (tau/2) (v^T p) v, stored in p
+        let vp = v[k + 1..]
+            .iter()
+            .zip(&p[k + 1..])
+            .fold(T::zero(), |s, (&vi, &pi)| s + vi * pi);
+        let kk = tau * vp / two;
+        for (pi, &vi) in p[k + 1..].iter_mut().zip(&v[k + 1..]) {
+            *pi -= kk * vi;
+        }
+        // A22 -= v w^T + w v^T
+        for j in k + 1..N {
+            let (vj, pj) = (v[j], p[j]);
+            for ((aij, &vi), &pi) in m[j][k + 1..].iter_mut().zip(&v[k + 1..]).zip(&p[k + 1..]) {
+                *aij -= vi * pj + pi * vj;
+            }
+        }
+    }
+    let d = w;
+    for (i, di) in d.iter_mut().enumerate() {
+        *di = m[i][i];
+    }
+    if N >= 2 {
+        e[N - 2] = m[N - 2][N - 1];
+    }
+    // implicit QL; e[i] couples d[i] and d[i + 1], e[N - 1] = 0
+    for l in 0..N {
         let mut steps = 0;
         loop {
-            let mut m = l;
-            while m + 1 < n {
-                let dd = d[m].abs() + d[m + 1].abs();
-                if e[m].abs() <= eps * dd {
+            let mut mm = l;
+            while mm + 1 < N {
+                let dd = d[mm].abs() + d[mm + 1].abs();
+                if e[mm].abs() <= eps * dd {
                     break;
                 }
-                m += 1;
+                mm += 1;
             }
-            if m == l {
+            if mm == l {
                 break;
             }
             steps += 1;
             if steps > MAX_QL_STEPS_PER_VALUE {
                 return None;
             }
-            // Wilkinson shift from the leading 2 x 2 block of l..=m
+            // Wilkinson shift from the leading 2 x 2 block of l..=mm; e[l] is not
+            // negligible, so |g| < 1 / (2 eps) and g^2 + 1 cannot overflow
             let mut g = (d[l + 1] - d[l]) / (two * e[l]);
-            let mut r = hypot(g, T::one());
-            g = d[m] - d[l] + e[l] / (g + with_sign(r, g));
+            let mut r = (g * g + T::one()).sqrt();
+            g = d[mm] - d[l] + e[l] / (g + with_sign(r, g));
             let (mut s, mut c, mut shift) = (T::one(), T::one(), T::zero());
             let mut deflated = false;
-            for i in (l..m).rev() {
+            for i in (l..mm).rev() {
                 let f = s * e[i];
                 let b = c * e[i];
-                r = hypot(f, g);
+                let r2 = f * f + g * g;
+                r = if r2 >= safe { r2.sqrt() } else { hypot(f, g) };
                 e[i + 1] = r;
                 if r == T::zero() {
                     // underflow: the block splits at i + 1
                     d[i + 1] -= shift;
-                    e[m] = T::zero();
+                    e[mm] = T::zero();
                     deflated = true;
                     break;
                 }
-                s = f / r;
-                c = g / r;
+                let inv = T::one() / r;
+                s = f * inv;
+                c = g * inv;
                 g = d[i + 1] - shift;
                 r = (d[i] - g) * s + two * c * b;
                 shift = s * r;
@@ -190,11 +255,14 @@ pub(crate) fn sym_eigenvalues<T: Real>(n: usize, a: &mut [T], w: &mut [T]) -> Op
             }
             d[l] -= shift;
             e[l] = g;
-            e[m] = T::zero();
+            e[mm] = T::zero();
         }
     }
-    for x in d.iter_mut() {
-        *x /= scale;
+    if scale != T::one() {
+        let inv = T::one() / scale;
+        for x in d.iter_mut() {
+            *x *= inv;
+        }
     }
     Some(())
 }
