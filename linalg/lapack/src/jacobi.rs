@@ -14,6 +14,9 @@
 //! * SVD (`m >= n`): rotate pairs of columns of `U = A` (and `V = I`) until all are
 //!   mutually orthogonal (to `sqrt(m) eps` relative, LAPACK's `?gesvj` criterion); then `s_j = ||U[:, j]||`, `U[:, j] /= s_j`. Columns with
 //!   `s_j <= max(m, n) eps s_max` count as zero and are completed to an orthonormal set by Gram-Schmidt on unit vectors.
+//! * Square SVD up to 8 x 8 ([`svd_square`], Clarabel's `?gesdd` calls): the same method
+//!   on fixed-size stack arrays, with column norms carried through the rotations within a
+//!   sweep, and the sorted result written straight into the caller's outputs.
 
 use crate::Real;
 
@@ -203,6 +206,242 @@ fn complete_column<T: Real>(m: usize, j: usize, u: &mut [T], ncols: usize) {
             for k in 0..m {
                 u[k + j * m] = w[k] / nrm;
             }
+            return;
+        }
+    }
+}
+
+/// Largest square size of [`svd_square`] (fixed-size arrays, loops of constant length).
+pub(crate) const SQUARE_MAX_N: usize = 8;
+
+/// Where [`svd_square`] writes: `s` (descending), and optionally `U` and `V^T` as
+/// `(slice, leading dimension)`, LAPACK layout.
+pub(crate) struct SvdOut<'a, T> {
+    /// Singular values, descending.
+    pub s: &'a mut [T],
+    /// Left singular vectors by columns.
+    pub u: Option<(&'a mut [T], usize)>,
+    /// Right singular vectors by rows.
+    pub vt: Option<(&'a mut [T], usize)>,
+}
+
+/// One-sided Jacobi SVD of the square `n x n` (`n <= SQUARE_MAX_N`) column-major `a`
+/// (leading dimension `lda`, not modified), sorted and written to `out`. The same
+/// rotations, convergence test and rank threshold as [`svd_tall`], on stack arrays, with
+/// two savings: the matrix is first scaled by a power of two bringing its largest entry
+/// into `[1/2, 2]` (so squared column norms neither overflow nor, for columns that
+/// matter, underflow; undone exactly at the end), and within a sweep the squared column
+/// norms are updated through each rotation (`|u_p|^2 - t g`, `|u_q|^2 + t g`, Rutishauser)
+/// instead of recomputed. They are recomputed at the start of every sweep, so the final
+/// sweep, which rotates nothing and ends the iteration, tests orthogonality with exact
+/// norms. `None` if an entry is not finite or the iteration did not converge; `out` is then
+/// untouched.
+pub(crate) fn svd_square<T: Real>(n: usize, a: &[T], lda: usize, out: SvdOut<'_, T>) -> Option<()> {
+    match n {
+        0 => Some(()),
+        1 => square::<T, 1>(a, lda, out),
+        2 => square::<T, 2>(a, lda, out),
+        3 => square::<T, 3>(a, lda, out),
+        4 => square::<T, 4>(a, lda, out),
+        5 => square::<T, 5>(a, lda, out),
+        6 => square::<T, 6>(a, lda, out),
+        7 => square::<T, 7>(a, lda, out),
+        8 => square::<T, 8>(a, lda, out),
+        _ => panic!("svd_square: n = {n} > {SQUARE_MAX_N}"),
+    }
+}
+
+/// `x . y`.
+#[inline(always)]
+fn dot<T: Real, const N: usize>(x: &[T; N], y: &[T; N]) -> T {
+    let mut s = T::zero();
+    for k in 0..N {
+        s += x[k] * y[k];
+    }
+    s
+}
+
+/// `(x, y) <- (c x - s y, s x + c y)`.
+#[inline(always)]
+fn rotate<T: Real, const N: usize>(x: &mut [T; N], y: &mut [T; N], c: T, s: T) {
+    for k in 0..N {
+        let (a, b) = (x[k], y[k]);
+        x[k] = c * a - s * b;
+        y[k] = s * a + c * b;
+    }
+}
+
+/// [`svd_square`] for `n = N`.
+fn square<T: Real, const N: usize>(a: &[T], lda: usize, out: SvdOut<'_, T>) -> Option<()> {
+    let two = T::one() + T::one();
+    // u[j] = column j of A; largest entry and finiteness on the way
+    let mut u = [[T::zero(); N]; N];
+    let (mut amax, mut finite) = (T::zero(), true);
+    for (j, col) in u.iter_mut().enumerate() {
+        col.copy_from_slice(&a[j * lda..j * lda + N]);
+        for &x in col.iter() {
+            finite &= x.is_finite();
+            if x.abs() > amax {
+                amax = x.abs();
+            }
+        }
+    }
+    if !finite {
+        return None;
+    }
+    let mut scale = T::one();
+    if amax > T::zero() {
+        let (big, small): (T, T) = (
+            nalgebra::convert(2f64.powi(32)),
+            nalgebra::convert(2f64.powi(-32)),
+        );
+        while amax * scale >= big {
+            scale *= small;
+        }
+        while amax * scale < small {
+            scale *= big;
+        }
+        while amax * scale > two {
+            scale /= two;
+        }
+        while amax * scale < T::one() / two {
+            scale *= two;
+        }
+        if scale != T::one() {
+            for x in u.iter_mut().flatten() {
+                *x *= scale;
+            }
+        }
+    }
+    let mut v = [[T::zero(); N]; N];
+    for (j, col) in v.iter_mut().enumerate() {
+        col[j] = T::one();
+    }
+    let eps = T::default_epsilon();
+    // as svd_tall: |u_p . u_q| <= sqrt(n) eps ||u_p|| ||u_q||
+    let tol = T::workspace_size(N).sqrt() * eps;
+    // beyond this |zeta|, t = 1 / (2 zeta) to working precision (and zeta^2 could overflow)
+    let big_zeta = T::one() / eps.sqrt();
+    let mut nrm2 = [T::zero(); N];
+    let mut converged = false;
+    for _ in 0..MAX_SWEEPS {
+        for (x, col) in nrm2.iter_mut().zip(&u) {
+            *x = dot(col, col);
+        }
+        let mut rotated = false;
+        for q in 1..N {
+            for p in 0..q {
+                let ga = dot(&u[p], &u[q]);
+                let (al, be) = (nrm2[p], nrm2[q]);
+                if ga == T::zero() || ga.abs() <= tol * (al * be).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (be - al) / (two * ga);
+                let t = if zeta == T::zero() {
+                    T::one()
+                } else if zeta.abs() > big_zeta {
+                    T::one() / (two * zeta)
+                } else {
+                    zeta.signum() / (zeta.abs() + (T::one() + zeta * zeta).sqrt())
+                };
+                let c = T::one() / (T::one() + t * t).sqrt();
+                let sn = c * t;
+                let (left, right) = u.split_at_mut(q);
+                rotate(&mut left[p], &mut right[0], c, sn);
+                let (left, right) = v.split_at_mut(q);
+                rotate(&mut left[p], &mut right[0], c, sn);
+                nrm2[p] = al - t * ga;
+                nrm2[q] = be + t * ga;
+            }
+        }
+        if !rotated {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return None;
+    }
+    // the last sweep rotated nothing: nrm2 holds the exact squared norms
+    let mut s = [T::zero(); N];
+    for (x, &y) in s.iter_mut().zip(&nrm2) {
+        *x = y.sqrt();
+    }
+    let smax = s.iter().fold(T::zero(), |a, &b| if b > a { b } else { a });
+    let threshold = T::workspace_size(N) * eps * smax;
+    let mut zero = [false; N];
+    for ((sj, uj), zj) in s.iter_mut().zip(u.iter_mut()).zip(zero.iter_mut()) {
+        // numerical rank threshold, as LAPACK: max(m, n) eps s_max
+        if *sj > threshold && *sj > T::zero() {
+            for x in uj.iter_mut() {
+                *x /= *sj;
+            }
+        } else {
+            *sj = T::zero();
+            *uj = [T::zero(); N];
+            *zj = true;
+        }
+    }
+    // normalise first, then complete: the completion must see the final columns
+    for (j, &zj) in zero.iter().enumerate() {
+        if zj {
+            complete_fixed(j, &mut u);
+        }
+    }
+    // descending order (stable, so ties keep the column order)
+    let mut order = [0usize; N];
+    for (k, o) in order.iter_mut().enumerate() {
+        *o = k;
+    }
+    for i in 1..N {
+        let mut k = i;
+        while k > 0 && s[order[k - 1]] < s[order[k]] {
+            order.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+    let inv = T::one() / scale;
+    for (o, &p) in order.iter().enumerate() {
+        out.s[o] = s[p] * inv;
+    }
+    if let Some((uo, ldu)) = out.u {
+        for (o, &p) in order.iter().enumerate() {
+            uo[o * ldu..o * ldu + N].copy_from_slice(&u[p]);
+        }
+    }
+    if let Some((vto, ldvt)) = out.vt {
+        for (o, &p) in order.iter().enumerate() {
+            for (j, &x) in v[p].iter().enumerate() {
+                vto[o + j * ldvt] = x;
+            }
+        }
+    }
+    Some(())
+}
+
+/// [`complete_column`] on the fixed-size columns of [`square`].
+fn complete_fixed<T: Real, const N: usize>(j: usize, u: &mut [[T; N]; N]) {
+    let half = T::one() / (T::one() + T::one());
+    for e in 0..N {
+        let mut w = [T::zero(); N];
+        w[e] = T::one();
+        for _ in 0..2 {
+            for (c, col) in u.iter().enumerate() {
+                if c != j {
+                    let d = dot(&w, col);
+                    for (x, &y) in w.iter_mut().zip(col) {
+                        *x -= d * y;
+                    }
+                }
+            }
+        }
+        let nrm = dot(&w, &w).sqrt();
+        if nrm > half {
+            for x in w.iter_mut() {
+                *x /= nrm;
+            }
+            u[j] = w;
             return;
         }
     }

@@ -1,7 +1,8 @@
 //! `?gesdd` and `?gesvd`: singular value decomposition `A = U diag(s) V^T`.
 //!
-//! Both are computed by one-sided Jacobi up to 16 columns ([`crate::jacobi`]) or with
-//! `nalgebra::SVD` (bidiagonalization and implicit QR) beyond; the two
+//! Both are computed by one-sided Jacobi up to 16 columns ([`crate::jacobi`]; square
+//! matrices up to 8 x 8, Clarabel's case, on fixed-size stack arrays without allocation)
+//! or with `nalgebra::SVD` (bidiagonalization and implicit QR) beyond; the two
 //! LAPACK drivers differ only in their algorithm, not in their result, so they share one
 //! implementation. Singular values are returned in descending order with the matching
 //! columns of `U` and rows of `V^T`, as LAPACK does.
@@ -47,6 +48,18 @@ fn svd<T: Real>(
     *info = 0;
     if k == 0 {
         return;
+    }
+    if m == n && n <= jacobi::SQUARE_MAX_N {
+        // Clarabel's case: fixed-size Jacobi on the stack, written straight to the outputs
+        let out = jacobi::SvdOut {
+            s: &mut *s,
+            u: want_u.then_some((&mut *u, ldu)),
+            vt: want_vt.then_some((&mut *vt, ldvt)),
+        };
+        if jacobi::svd_square(n, a, lda, out).is_some() {
+            return;
+        }
+        // not finite or not converged: the general path below decides
     }
     if (0..n).any(|j| (0..m).any(|i| !a[i + j * lda].is_finite())) {
         *info = 1;

@@ -585,3 +585,83 @@ fn syevr_values_only_reads_its_triangle_through_lda_and_rejects_non_finite() {
         }
     }
 }
+
+/// The fixed-size square SVD path (every n it takes, padded leading dimensions) against
+/// nalgebra's singular values and the defining identities, on random, rank-deficient,
+/// graded, repeated-value, zero and extreme-scale matrices; a non-finite entry is
+/// `info = 1`.
+#[test]
+fn square_svd_fast_path_matches_nalgebra_on_hard_cases() {
+    let run = |a: &DMatrix<f64>, jobz: u8| {
+        let n = a.nrows();
+        let ld = n + 3;
+        let mut s_a = vec![f64::NAN; ld * n];
+        for j in 0..n {
+            for i in 0..n {
+                s_a[i + j * ld] = a[(i, j)];
+            }
+        }
+        let (mut s, mut u, mut vt) = (vec![0.0; n], vec![7.0; ld * n], vec![7.0; ld * n]);
+        let (mut work, mut iwork, mut info) = (vec![0.0; 1000], vec![0; 8 * n], 0);
+        dgesdd(
+            jobz, n as i32, n as i32, &mut s_a, ld as i32, &mut s, &mut u, ld as i32, &mut vt,
+            ld as i32, &mut work, 1000, &mut iwork, &mut info,
+        );
+        let u = DMatrix::from_fn(n, n, |i, j| u[i + j * ld]);
+        let vt = DMatrix::from_fn(n, n, |i, j| vt[i + j * ld]);
+        (info, s, u, vt)
+    };
+    let check = |a: &DMatrix<f64>, what: &str| {
+        let n = a.nrows();
+        let (info, s, u, vt) = run(a, b'A');
+        assert_eq!(info, 0, "{what}");
+        let scale = a.abs().max().max(f64::MIN_POSITIVE);
+        let want = a.clone().singular_values();
+        for (x, y) in s.iter().zip(want.iter()) {
+            assert!(
+                (x - y).abs() <= 1e-14 * n as f64 * scale,
+                "{what} (n = {n}): {s:?}"
+            );
+        }
+        assert!(s.windows(2).all(|p| p[0] >= p[1]), "{what}: {s:?}");
+        let eye = DMatrix::<f64>::identity(n, n);
+        assert!((u.transpose() * &u - &eye).abs().max() < 1e-13, "{what}: U");
+        assert!(
+            (&vt * vt.transpose() - &eye).abs().max() < 1e-13,
+            "{what}: V"
+        );
+        let rebuilt = &u * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s.clone())) * &vt;
+        assert!(
+            (rebuilt - a).abs().max() <= 1e-14 * n as f64 * scale,
+            "{what} (n = {n}): reconstruction"
+        );
+        // values only agree with the full job
+        let (info, s_only, _, _) = run(a, b'N');
+        assert_eq!((info, &s_only), (0, &s), "{what}: values only");
+    };
+    for n in 1..=8 {
+        for seed in 0..10 {
+            let r = rand_mat(n, n, 300 + 10 * n as u64 + seed);
+            check(&r, "random");
+            check(&(&r * 1e200), "huge");
+            check(&(&r * 1e-200), "tiny");
+            let g = DMatrix::from_fn(n, n, |i, j| r[(i, j)] * 10f64.powi(-2 * j as i32));
+            check(&g, "graded columns");
+            let g = DMatrix::from_fn(n, n, |i, j| r[(i, j)] * 10f64.powi(-((i + j) as i32)));
+            check(&g, "graded");
+            if n > 1 {
+                let low = rand_mat(n, n / 2, seed) * rand_mat(n / 2, n, seed + 1);
+                check(&low, "rank deficient");
+            }
+        }
+        check(&DMatrix::zeros(n, n), "zero");
+        check(&DMatrix::identity(n, n), "identity");
+        let q = rand_mat(n, n, 5).qr().q();
+        check(&(&q * 3.0), "repeated values");
+        let mut bad = rand_mat(n, n, 6);
+        bad[(n / 2, n - 1)] = f64::NAN;
+        assert_eq!(run(&bad, b'A').0, 1);
+        bad[(n / 2, n - 1)] = f64::INFINITY;
+        assert_eq!(run(&bad, b'A').0, 1);
+    }
+}
