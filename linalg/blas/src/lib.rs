@@ -54,7 +54,24 @@ fn upper(routine: &str, flag: u8) -> bool {
 }
 
 /// Check a column-major `rows x cols` operand with leading dimension `ld` fits in `len`.
+/// One combined test on the hot path; the message is built in [`matrix_error`].
+#[inline(always)]
 fn check_matrix(routine: &str, name: &str, rows: i32, cols: i32, ld: i32, len: usize) {
+    // len >= (cols - 1) ld + rows, in u64 (products of clamped i32 values cannot wrap)
+    let (r, c, l) = (rows.max(0) as u64, cols.max(0) as u64, ld.max(0) as u64);
+    let ok = (rows >= 0)
+        & (cols >= 0)
+        & (ld >= rows.max(1))
+        & ((r == 0) | (c == 0) | (len as u64 + l >= c * l + r));
+    if !ok {
+        matrix_error(routine, name, rows, cols, ld, len);
+    }
+}
+
+/// The panic of a failed [`check_matrix`], naming the routine and the argument.
+#[cold]
+#[inline(never)]
+fn matrix_error(routine: &str, name: &str, rows: i32, cols: i32, ld: i32, len: usize) -> ! {
     assert!(
         rows >= 0 && cols >= 0,
         "{routine}: negative dimension for {name}"
@@ -63,13 +80,8 @@ fn check_matrix(routine: &str, name: &str, rows: i32, cols: i32, ld: i32, len: u
         ld >= rows.max(1),
         "{routine}: leading dimension of {name} ({ld}) smaller than its rows ({rows})"
     );
-    if rows > 0 && cols > 0 {
-        let needed = (cols as usize - 1) * ld as usize + rows as usize;
-        assert!(
-            len >= needed,
-            "{routine}: {name} has {len} elements, needs {needed}"
-        );
-    }
+    let needed = (cols as usize - 1) * ld as usize + rows as usize;
+    panic!("{routine}: {name} has {len} elements, needs {needed}");
 }
 
 /// Index of element `k` (0-based) of a strided BLAS vector of length `n`.
@@ -210,53 +222,68 @@ type SquareArgs<'a, T> = (
 );
 
 /// `gemm` for `m = n = k = N` (the cones' products: Clarabel multiplies `n x n` matrices
-/// for an `n x n` PSD cone), `alpha != 0`. `op(A)` and `op(B)` are copied by columns
-/// into fixed-size arrays; each column of `C` is then `sum_l op(A)[:, l] op(B)[l, j]`,
-/// `N` scaled column additions over arrays of known size, summed over `l` in order (as
-/// a dot product over `l` would). Always returns true (a `bool` so the size dispatch
-/// reads as a `match`).
+/// for an `n x n` PSD cone), `alpha != 0`. An operand used as stored is read in place,
+/// a transposed one is first copied by columns into a fixed-size array; each column of
+/// `C` is then `sum_l op(A)[:, l] op(B)[l, j]`, `N` scaled column additions over arrays
+/// of known size, summed over `l` in order (as a dot product over `l` would), and
+/// written once. Always returns true (a `bool` so the size dispatch reads as a `match`).
 fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
-    let mut ac = [[T::ZERO; N]; N]; // ac[l][i] = op(A)[i, l]
-    let mut bc = [[T::ZERO; N]; N]; // bc[j][l] = op(B)[l, j]
-    load_op::<T, N>(ta, a, lda, &mut ac);
-    load_op::<T, N>(tb, b, ldb, &mut bc);
-    let mut prod = [[T::ZERO; N]; N]; // prod[j][i] = (op(A) op(B))[i, j]
-    for (pj, bj) in prod.iter_mut().zip(&bc) {
-        for (col, &blj) in ac.iter().zip(bj) {
-            for (s, &x) in pj.iter_mut().zip(col) {
-                *s += x * blj;
+    let (mut at, mut bt) = ([[T::ZERO; N]; N], [[T::ZERO; N]; N]);
+    let acol = columns::<T, N>(ta, a, lda, &mut at); // acol[l][i] = op(A)[i, l]
+    let bcol = columns::<T, N>(tb, b, ldb, &mut bt); // bcol[j][l] = op(B)[l, j]
+    for (j, bj) in bcol.iter().enumerate() {
+        let mut s = [T::ZERO; N];
+        for (col, &blj) in acol.iter().zip(bj.iter()) {
+            for i in 0..N {
+                s[i] += col[i] * blj;
             }
         }
-    }
-    for (j, pj) in prod.iter().enumerate() {
-        let cj = &mut c[j * ldc..j * ldc + N];
+        let cj: &mut [T; N] = (&mut c[j * ldc..j * ldc + N])
+            .try_into()
+            .expect("a slice of length N");
         if beta == T::ZERO {
-            for (cij, &s) in cj.iter_mut().zip(pj) {
-                *cij = alpha * s;
+            for i in 0..N {
+                cj[i] = alpha * s[i];
             }
         } else {
-            for (cij, &s) in cj.iter_mut().zip(pj) {
-                *cij = alpha * s + beta * *cij;
+            for i in 0..N {
+                cj[i] = alpha * s[i] + beta * cj[i];
             }
         }
     }
     true
 }
 
-/// Copies the columns of `op(X)` (`N x N`, leading dimension `ld`) into `out`.
+/// The columns of `op(X)` (`N x N`, leading dimension `ld`): those of `X` in place, or
+/// for `X^T` its rows, copied into `buf`.
 #[inline(always)]
-fn load_op<T: Scalar, const N: usize>(t: bool, x: &[T], ld: usize, out: &mut [[T; N]; N]) {
-    for (l, col) in out.iter_mut().enumerate() {
-        if t {
-            // column l of X^T is row l of X
-            let row = &x[l..l + (N - 1) * ld + 1];
-            for (i, v) in col.iter_mut().enumerate() {
-                *v = row[i * ld];
+fn columns<'a, T: Scalar, const N: usize>(
+    t: bool,
+    x: &'a [T],
+    ld: usize,
+    buf: &'a mut [[T; N]; N],
+) -> [&'a [T; N]; N] {
+    let x = &x[..(N - 1) * ld + N];
+    if t {
+        for (i, row_i) in x.chunks(ld).take(N).enumerate() {
+            for (l, col) in buf.iter_mut().enumerate() {
+                col[i] = row_i[l];
             }
-        } else {
-            col.copy_from_slice(&x[l * ld..l * ld + N]);
         }
+        let buf: &'a [[T; N]; N] = buf;
+        let mut out = [&buf[0]; N];
+        for (o, col) in out.iter_mut().zip(buf.iter()) {
+            *o = col;
+        }
+        out
+    } else {
+        let first: &'a [T; N] = x[..N].try_into().expect("a slice of length N");
+        let mut out = [first; N];
+        for (o, src) in out.iter_mut().zip(x.chunks(ld)) {
+            *o = src[..N].try_into().expect("a slice of length N");
+        }
+        out
     }
 }
 

@@ -343,3 +343,19 @@ fn too_small_leading_dimension_is_rejected() {
     let mut y = [0.0; 2];
     dgemv(b'N', 2, 2, 1.0, &a, 1, &[1.0, 1.0], 1, 0.0, &mut y, 1);
 }
+
+#[test]
+#[should_panic(expected = "gemm: B has 24 elements, needs 25")]
+fn too_short_operand_is_rejected_on_the_square_path() {
+    let a = [0.0; 25];
+    let mut c = [0.0; 25];
+    dgemm(b'N', b'T', 5, 5, 5, 1.0, &a, 5, &a[..24], 5, 0.0, &mut c, 5);
+}
+
+#[test]
+#[should_panic(expected = "gemm: negative dimension for A")]
+fn negative_dimension_is_rejected() {
+    let a = [0.0; 4];
+    let mut c = [0.0; 4];
+    dgemm(b'N', b'N', -1, 2, 2, 1.0, &a, 2, &a, 2, 0.0, &mut c, 2);
+}
