@@ -116,6 +116,23 @@ fn scale_vector<T: Scalar>(n: usize, beta: T, y: &mut [T], incy: i32) {
     }
 }
 
+/// Runs `f::<N>` for `n = N` in `1..=8`; false for other `n`.
+macro_rules! square_dispatch {
+    ($f:ident, $T:ty, $n:expr, $args:expr) => {
+        match $n {
+            1 => $f::<$T, 1>($args),
+            2 => $f::<$T, 2>($args),
+            3 => $f::<$T, 3>($args),
+            4 => $f::<$T, 4>($args),
+            5 => $f::<$T, 5>($args),
+            6 => $f::<$T, 6>($args),
+            7 => $f::<$T, 7>($args),
+            8 => $f::<$T, 8>($args),
+            _ => false,
+        }
+    };
+}
+
 /// General matrix product: `C <- alpha * op(A) * op(B) + beta * C`, `C` being `m x n`
 /// and the inner dimension `k`.
 ///
@@ -153,17 +170,7 @@ fn gemm<T: Scalar>(
     }
     if m == n && n == k && alpha != T::ZERO {
         let args = (ta, tb, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
-        let done = match n {
-            1 => gemm_square::<T, 1>(args),
-            2 => gemm_square::<T, 2>(args),
-            3 => gemm_square::<T, 3>(args),
-            4 => gemm_square::<T, 4>(args),
-            5 => gemm_square::<T, 5>(args),
-            6 => gemm_square::<T, 6>(args),
-            7 => gemm_square::<T, 7>(args),
-            8 => gemm_square::<T, 8>(args),
-            _ => false,
-        };
+        let done = square_dispatch!(gemm_square, T, n, args);
         if done {
             return;
         }
@@ -229,29 +236,108 @@ type SquareArgs<'a, T> = (
 /// written once. Always returns true (a `bool` so the size dispatch reads as a `match`).
 fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
-    let (mut at, mut bt) = ([[T::ZERO; N]; N], [[T::ZERO; N]; N]);
-    let acol = columns::<T, N>(ta, a, lda, &mut at); // acol[l][i] = op(A)[i, l]
-    let bcol = columns::<T, N>(tb, b, ldb, &mut bt); // bcol[j][l] = op(B)[l, j]
-    for (j, bj) in bcol.iter().enumerate() {
-        let mut s = [T::ZERO; N];
-        for (col, &blj) in acol.iter().zip(bj.iter()) {
-            for i in 0..N {
-                s[i] += col[i] * blj;
-            }
-        }
+    let p = square_product::<T, N>(ta, a, lda, tb, b, ldb);
+    for (j, pj) in p.iter().enumerate() {
         let cj: &mut [T; N] = (&mut c[j * ldc..j * ldc + N])
             .try_into()
             .expect("a slice of length N");
         if beta == T::ZERO {
             for i in 0..N {
-                cj[i] = alpha * s[i];
+                cj[i] = alpha * pj[i];
             }
         } else {
             for i in 0..N {
-                cj[i] = alpha * s[i] + beta * cj[i];
+                cj[i] = alpha * pj[i] + beta * cj[i];
             }
         }
     }
+    true
+}
+
+/// `op(X) op(Y)` for `N x N` operands, by columns (`p[j][i]` is entry `(i, j)`): each
+/// column is `sum_l op(X)[:, l] op(Y)[l, j]`, `N` scaled column additions over arrays of
+/// known size, summed over `l` in order (as a dot product over `l` would).
+#[inline(always)]
+fn square_product<T: Scalar, const N: usize>(
+    tx: bool,
+    x: &[T],
+    ldx: usize,
+    ty: bool,
+    y: &[T],
+    ldy: usize,
+) -> [[T; N]; N] {
+    let (mut xt, mut yt) = ([[T::ZERO; N]; N], [[T::ZERO; N]; N]);
+    let xcol = columns::<T, N>(tx, x, ldx, &mut xt); // xcol[l][i] = op(X)[i, l]
+    let ycol = columns::<T, N>(ty, y, ldy, &mut yt); // ycol[j][l] = op(Y)[l, j]
+    let mut p = [[T::ZERO; N]; N];
+    for (pj, yj) in p.iter_mut().zip(ycol.iter()) {
+        let mut s = [T::ZERO; N];
+        for (col, &ylj) in xcol.iter().zip(yj.iter()) {
+            for i in 0..N {
+                s[i] += col[i] * ylj;
+            }
+        }
+        *pj = s;
+    }
+    p
+}
+
+/// Writes the `upper` (or lower) triangle of `C <- alpha P + beta C` from `q(i, j)`
+/// (`P[i, j]`), without reading `C` when `beta == 0`.
+#[inline(always)]
+fn write_triangle<T: Scalar, const N: usize>(
+    up: bool,
+    alpha: T,
+    q: impl Fn(usize, usize) -> T,
+    beta: T,
+    c: &mut [T],
+    ldc: usize,
+) {
+    for j in 0..N {
+        let cj: &mut [T; N] = (&mut c[j * ldc..j * ldc + N])
+            .try_into()
+            .expect("a slice of length N");
+        let (lo, hi) = if up { (0, j + 1) } else { (j, N) };
+        for (i, cij) in cj.iter_mut().enumerate().take(hi).skip(lo) {
+            *cij = if beta == T::ZERO {
+                alpha * q(i, j)
+            } else {
+                alpha * q(i, j) + beta * *cij
+            };
+        }
+    }
+}
+
+/// Arguments of [`syr2k_square`] (and of [`syrk_square`], which ignores `b`):
+/// `(up, t, alpha, a, lda, b, ldb, beta, c, ldc)`.
+type RankArgs<'a, T> = (
+    bool,
+    bool,
+    T,
+    &'a [T],
+    usize,
+    &'a [T],
+    usize,
+    T,
+    &'a mut [T],
+    usize,
+);
+
+/// `syrk` for `n = k = N`, `alpha != 0`: `op(A) op(A)^T` by [`square_product`] (the
+/// same products summed in the same order as the general loop), then its triangle.
+fn syrk_square<T: Scalar, const N: usize>(args: RankArgs<'_, T>) -> bool {
+    let (up, t, alpha, a, lda, _, _, beta, c, ldc) = args;
+    let p = square_product::<T, N>(t, a, lda, !t, a, lda);
+    write_triangle::<T, N>(up, alpha, |i, j| p[j][i], beta, c, ldc);
+    true
+}
+
+/// `syr2k` for `n = k = N`, `alpha != 0`: `P = op(A) op(B)^T` by [`square_product`],
+/// then the triangle of `P + P^T`.
+fn syr2k_square<T: Scalar, const N: usize>(args: RankArgs<'_, T>) -> bool {
+    let (up, t, alpha, a, lda, b, ldb, beta, c, ldc) = args;
+    let p = square_product::<T, N>(t, a, lda, !t, b, ldb);
+    write_triangle::<T, N>(up, alpha, |i, j| p[j][i] + p[i][j], beta, c, ldc);
     true
 }
 
@@ -401,6 +487,12 @@ fn syrk<T: Scalar>(
     check_matrix("syrk", "A", ar, ac, lda, a.len());
     check_matrix("syrk", "C", n, n, ldc, c.len());
     let (n, k, lda, ldc) = (n as usize, k as usize, lda as usize, ldc as usize);
+    if n == k && alpha != T::ZERO {
+        let args = (up, t, alpha, a, lda, a, lda, beta, &mut *c, ldc);
+        if square_dispatch!(syrk_square, T, n, args) {
+            return;
+        }
+    }
     // op(A)(i, l): row i of the n x k factor
     let f = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
     for j in 0..n {
@@ -450,6 +542,12 @@ fn syr2k<T: Scalar>(
     check_matrix("syr2k", "C", n, n, ldc, c.len());
     let (n, k) = (n as usize, k as usize);
     let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
+    if n == k && alpha != T::ZERO {
+        let args = (up, t, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
+        if square_dispatch!(syr2k_square, T, n, args) {
+            return;
+        }
+    }
     let fa = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
     let fb = |i: usize, l: usize| if t { b[l + i * ldb] } else { b[i + l * ldb] };
     for j in 0..n {

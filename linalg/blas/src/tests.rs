@@ -359,3 +359,82 @@ fn negative_dimension_is_rejected() {
     let mut c = [0.0; 4];
     dgemm(b'N', b'N', -1, 2, 2, 1.0, &a, 2, &a, 2, 0.0, &mut c, 2);
 }
+
+/// The square (`n = k <= 8`) rank-k and rank-2k fast paths, and the general loop at
+/// `n = k = 9`, against nalgebra: both `trans`, both triangles, padded leading
+/// dimensions, `beta = 0` with NaN in `C` (not read) and `beta != 0`; the other triangle
+/// and the padding stay untouched.
+#[test]
+fn square_syrk_and_syr2k_match_nalgebra_for_every_size() {
+    for n in 1..=9 {
+        for trans in [b'N', b'T'] {
+            let a = rand_mat(n, n, 40 + n as u64);
+            let b = rand_mat(n, n, 60 + n as u64);
+            let (opa, opb) = if trans == b'N' {
+                (a.clone(), b.clone())
+            } else {
+                (a.transpose(), b.transpose())
+            };
+            let c0 = rand_mat(n, n, 80 + n as u64);
+            let (lda, ldc) = (n + 1, n + 2);
+            for uplo in [b'U', b'L'] {
+                for beta in [0.0, 1.5] {
+                    let fill = |m: &DMatrix<f64>| {
+                        let mut v = store(m, ldc);
+                        if beta == 0.0 {
+                            v.iter_mut().for_each(|x| *x = f64::NAN);
+                        }
+                        v
+                    };
+                    let mut cs = fill(&c0);
+                    dsyrk(
+                        uplo,
+                        trans,
+                        n as i32,
+                        n as i32,
+                        0.7,
+                        &store(&a, lda),
+                        lda as i32,
+                        beta,
+                        &mut cs,
+                        ldc as i32,
+                    );
+                    let mut cs2 = fill(&c0);
+                    dsyr2k(
+                        uplo,
+                        trans,
+                        n as i32,
+                        n as i32,
+                        -0.4,
+                        &store(&a, lda),
+                        lda as i32,
+                        &store(&b, lda),
+                        lda as i32,
+                        beta,
+                        &mut cs2,
+                        ldc as i32,
+                    );
+                    let base = &c0 * beta;
+                    let want = &opa * opa.transpose() * 0.7 + &base;
+                    let want2 = (&opa * opb.transpose() + &opb * opa.transpose()) * -0.4 + &base;
+                    for j in 0..n {
+                        for i in 0..ldc {
+                            let inside = i < n && if uplo == b'U' { i <= j } else { i >= j };
+                            let (got, got2) = (cs[i + j * ldc], cs2[i + j * ldc]);
+                            if inside {
+                                assert!((got - want[(i, j)]).abs() < 1e-12, "syrk n = {n}");
+                                assert!((got2 - want2[(i, j)]).abs() < 1e-12, "syr2k n = {n}");
+                            } else if beta == 0.0 || i >= n {
+                                // NaN fill or NaN padding of `store`
+                                assert!(got.is_nan() && got2.is_nan(), "n = {n}: wrote outside");
+                            } else {
+                                let keep = c0[(i, j)];
+                                assert!(got == keep && got2 == keep, "n = {n}: wrote outside");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
