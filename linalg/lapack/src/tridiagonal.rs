@@ -152,13 +152,16 @@ fn fixed<T: Real, const N: usize>(a: &[T], lda: usize, upper: bool, w: &mut [T])
     // sums of squares at least this large lost nothing to underflow
     let safe: T = T::safe_min() / eps;
     let mut e = [T::zero(); N];
-    // Householder reduction; `v` and `p` live in the rows k+1..N
+    // Householder reduction. `v` and `p` are full-length with zeros in the rows 0..=k, so
+    // that every loop runs over 0..N (constant bounds, unrolled); the zero rows add exact
+    // zeros, and the rank-2 update leaves the rows and columns 0..=k unchanged
     let mut v = [T::zero(); N];
-    let mut p = [T::zero(); N];
     for k in 0..N.saturating_sub(2) {
-        let x = &m[k][k + 1..];
-        let norm2 = x.iter().fold(T::zero(), |s, &y| s + y * y);
-        let x0 = x[0];
+        for (i, vi) in v.iter_mut().enumerate() {
+            *vi = if i > k { m[k][i] } else { T::zero() };
+        }
+        let norm2 = v.iter().fold(T::zero(), |s, &y| s + y * y);
+        let x0 = v[k + 1];
         if norm2 < safe {
             // negligible (and its squares lose accuracy to underflow): already reduced
             e[k] = x0;
@@ -168,29 +171,32 @@ fn fixed<T: Real, const N: usize>(a: &[T], lda: usize, upper: bool, w: &mut [T])
         let alpha = -with_sign(norm, x0);
         let tau = T::one() / (norm * (norm + x0.abs()));
         e[k] = alpha;
-        v[k + 1..].copy_from_slice(x);
         v[k + 1] -= alpha;
-        // p = tau A22 v, by columns of A22
-        p[k + 1..].fill(T::zero());
-        for j in k + 1..N {
-            let vj = tau * v[j];
-            for (pi, &aij) in p[k + 1..].iter_mut().zip(&m[j][k + 1..]) {
+        // p = tau A v, by columns, restricted to the rows k+1..N
+        let mut p = [T::zero(); N];
+        for (col, &vj) in m.iter().zip(&v) {
+            let vj = tau * vj;
+            for (pi, &aij) in p.iter_mut().zip(col) {
                 *pi += aij * vj;
             }
         }
+        for (i, pi) in p.iter_mut().enumerate() {
+            if i <= k {
+                *pi = T::zero();
+            }
+        }
         // w = p - (tau/2) (v^T p) v, stored in p
-        let vp = v[k + 1..]
+        let vp = v
             .iter()
-            .zip(&p[k + 1..])
+            .zip(&p)
             .fold(T::zero(), |s, (&vi, &pi)| s + vi * pi);
         let kk = tau * vp / two;
-        for (pi, &vi) in p[k + 1..].iter_mut().zip(&v[k + 1..]) {
+        for (pi, &vi) in p.iter_mut().zip(&v) {
             *pi -= kk * vi;
         }
         // A22 -= v w^T + w v^T
-        for j in k + 1..N {
-            let (vj, pj) = (v[j], p[j]);
-            for ((aij, &vi), &pi) in m[j][k + 1..].iter_mut().zip(&v[k + 1..]).zip(&p[k + 1..]) {
+        for (col, (&vj, &pj)) in m.iter_mut().zip(v.iter().zip(&p)) {
+            for ((aij, &vi), &pi) in col.iter_mut().zip(&v).zip(&p) {
                 *aij -= vi * pj + pi * vj;
             }
         }
