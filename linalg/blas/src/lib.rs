@@ -54,7 +54,24 @@ fn upper(routine: &str, flag: u8) -> bool {
 }
 
 /// Check a column-major `rows x cols` operand with leading dimension `ld` fits in `len`.
+/// One combined test on the hot path; the message is built in [`matrix_error`].
+#[inline(always)]
 fn check_matrix(routine: &str, name: &str, rows: i32, cols: i32, ld: i32, len: usize) {
+    // len >= (cols - 1) ld + rows, in u64 (products of clamped i32 values cannot wrap)
+    let (r, c, l) = (rows.max(0) as u64, cols.max(0) as u64, ld.max(0) as u64);
+    let ok = (rows >= 0)
+        & (cols >= 0)
+        & (ld >= rows.max(1))
+        & ((r == 0) | (c == 0) | (len as u64 + l >= c * l + r));
+    if !ok {
+        matrix_error(routine, name, rows, cols, ld, len);
+    }
+}
+
+/// The panic of a failed [`check_matrix`], naming the routine and the argument.
+#[cold]
+#[inline(never)]
+fn matrix_error(routine: &str, name: &str, rows: i32, cols: i32, ld: i32, len: usize) -> ! {
     assert!(
         rows >= 0 && cols >= 0,
         "{routine}: negative dimension for {name}"
@@ -63,13 +80,8 @@ fn check_matrix(routine: &str, name: &str, rows: i32, cols: i32, ld: i32, len: u
         ld >= rows.max(1),
         "{routine}: leading dimension of {name} ({ld}) smaller than its rows ({rows})"
     );
-    if rows > 0 && cols > 0 {
-        let needed = (cols as usize - 1) * ld as usize + rows as usize;
-        assert!(
-            len >= needed,
-            "{routine}: {name} has {len} elements, needs {needed}"
-        );
-    }
+    let needed = (cols as usize - 1) * ld as usize + rows as usize;
+    panic!("{routine}: {name} has {len} elements, needs {needed}");
 }
 
 /// Index of element `k` (0-based) of a strided BLAS vector of length `n`.
@@ -102,6 +114,23 @@ fn scale_vector<T: Scalar>(n: usize, beta: T, y: &mut [T], incy: i32) {
             beta * y[i]
         };
     }
+}
+
+/// Runs `f::<N>` for `n = N` in `1..=8`; false for other `n`.
+macro_rules! square_dispatch {
+    ($f:ident, $T:ty, $n:expr, $args:expr) => {
+        match $n {
+            1 => $f::<$T, 1>($args),
+            2 => $f::<$T, 2>($args),
+            3 => $f::<$T, 3>($args),
+            4 => $f::<$T, 4>($args),
+            5 => $f::<$T, 5>($args),
+            6 => $f::<$T, 6>($args),
+            7 => $f::<$T, 7>($args),
+            8 => $f::<$T, 8>($args),
+            _ => false,
+        }
+    };
 }
 
 /// General matrix product: `C <- alpha * op(A) * op(B) + beta * C`, `C` being `m x n`
@@ -141,17 +170,7 @@ fn gemm<T: Scalar>(
     }
     if m == n && n == k && alpha != T::ZERO {
         let args = (ta, tb, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
-        let done = match n {
-            1 => gemm_square::<T, 1>(args),
-            2 => gemm_square::<T, 2>(args),
-            3 => gemm_square::<T, 3>(args),
-            4 => gemm_square::<T, 4>(args),
-            5 => gemm_square::<T, 5>(args),
-            6 => gemm_square::<T, 6>(args),
-            7 => gemm_square::<T, 7>(args),
-            8 => gemm_square::<T, 8>(args),
-            _ => false,
-        };
+        let done = square_dispatch!(gemm_square, T, n, args);
         if done {
             return;
         }
@@ -210,53 +229,147 @@ type SquareArgs<'a, T> = (
 );
 
 /// `gemm` for `m = n = k = N` (the cones' products: Clarabel multiplies `n x n` matrices
-/// for an `n x n` PSD cone), `alpha != 0`. `op(A)` and `op(B)` are copied by columns
-/// into fixed-size arrays; each column of `C` is then `sum_l op(A)[:, l] op(B)[l, j]`,
-/// `N` scaled column additions over arrays of known size, summed over `l` in order (as
-/// a dot product over `l` would). Always returns true (a `bool` so the size dispatch
-/// reads as a `match`).
+/// for an `n x n` PSD cone), `alpha != 0`. An operand used as stored is read in place,
+/// a transposed one is first copied by columns into a fixed-size array; each column of
+/// `C` is then `sum_l op(A)[:, l] op(B)[l, j]`, `N` scaled column additions over arrays
+/// of known size, summed over `l` in order (as a dot product over `l` would), and
+/// written once. Always returns true (a `bool` so the size dispatch reads as a `match`).
 fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
-    let mut ac = [[T::ZERO; N]; N]; // ac[l][i] = op(A)[i, l]
-    let mut bc = [[T::ZERO; N]; N]; // bc[j][l] = op(B)[l, j]
-    load_op::<T, N>(ta, a, lda, &mut ac);
-    load_op::<T, N>(tb, b, ldb, &mut bc);
-    let mut prod = [[T::ZERO; N]; N]; // prod[j][i] = (op(A) op(B))[i, j]
-    for (pj, bj) in prod.iter_mut().zip(&bc) {
-        for (col, &blj) in ac.iter().zip(bj) {
-            for (s, &x) in pj.iter_mut().zip(col) {
-                *s += x * blj;
-            }
-        }
-    }
-    for (j, pj) in prod.iter().enumerate() {
-        let cj = &mut c[j * ldc..j * ldc + N];
+    let p = square_product::<T, N>(ta, a, lda, tb, b, ldb);
+    for (j, pj) in p.iter().enumerate() {
+        let cj: &mut [T; N] = (&mut c[j * ldc..j * ldc + N])
+            .try_into()
+            .expect("a slice of length N");
         if beta == T::ZERO {
-            for (cij, &s) in cj.iter_mut().zip(pj) {
-                *cij = alpha * s;
+            for i in 0..N {
+                cj[i] = alpha * pj[i];
             }
         } else {
-            for (cij, &s) in cj.iter_mut().zip(pj) {
-                *cij = alpha * s + beta * *cij;
+            for i in 0..N {
+                cj[i] = alpha * pj[i] + beta * cj[i];
             }
         }
     }
     true
 }
 
-/// Copies the columns of `op(X)` (`N x N`, leading dimension `ld`) into `out`.
+/// `op(X) op(Y)` for `N x N` operands, by columns (`p[j][i]` is entry `(i, j)`): each
+/// column is `sum_l op(X)[:, l] op(Y)[l, j]`, `N` scaled column additions over arrays of
+/// known size, summed over `l` in order (as a dot product over `l` would).
 #[inline(always)]
-fn load_op<T: Scalar, const N: usize>(t: bool, x: &[T], ld: usize, out: &mut [[T; N]; N]) {
-    for (l, col) in out.iter_mut().enumerate() {
-        if t {
-            // column l of X^T is row l of X
-            let row = &x[l..l + (N - 1) * ld + 1];
-            for (i, v) in col.iter_mut().enumerate() {
-                *v = row[i * ld];
+fn square_product<T: Scalar, const N: usize>(
+    tx: bool,
+    x: &[T],
+    ldx: usize,
+    ty: bool,
+    y: &[T],
+    ldy: usize,
+) -> [[T; N]; N] {
+    let (mut xt, mut yt) = ([[T::ZERO; N]; N], [[T::ZERO; N]; N]);
+    let xcol = columns::<T, N>(tx, x, ldx, &mut xt); // xcol[l][i] = op(X)[i, l]
+    let ycol = columns::<T, N>(ty, y, ldy, &mut yt); // ycol[j][l] = op(Y)[l, j]
+    let mut p = [[T::ZERO; N]; N];
+    for (pj, yj) in p.iter_mut().zip(ycol.iter()) {
+        let mut s = [T::ZERO; N];
+        for (col, &ylj) in xcol.iter().zip(yj.iter()) {
+            for i in 0..N {
+                s[i] += col[i] * ylj;
             }
-        } else {
-            col.copy_from_slice(&x[l * ld..l * ld + N]);
         }
+        *pj = s;
+    }
+    p
+}
+
+/// Writes the `upper` (or lower) triangle of `C <- alpha P + beta C` from `q(i, j)`
+/// (`P[i, j]`), without reading `C` when `beta == 0`.
+#[inline(always)]
+fn write_triangle<T: Scalar, const N: usize>(
+    up: bool,
+    alpha: T,
+    q: impl Fn(usize, usize) -> T,
+    beta: T,
+    c: &mut [T],
+    ldc: usize,
+) {
+    for j in 0..N {
+        let cj: &mut [T; N] = (&mut c[j * ldc..j * ldc + N])
+            .try_into()
+            .expect("a slice of length N");
+        let (lo, hi) = if up { (0, j + 1) } else { (j, N) };
+        for (i, cij) in cj.iter_mut().enumerate().take(hi).skip(lo) {
+            *cij = if beta == T::ZERO {
+                alpha * q(i, j)
+            } else {
+                alpha * q(i, j) + beta * *cij
+            };
+        }
+    }
+}
+
+/// Arguments of [`syr2k_square`] (and of [`syrk_square`], which ignores `b`):
+/// `(up, t, alpha, a, lda, b, ldb, beta, c, ldc)`.
+type RankArgs<'a, T> = (
+    bool,
+    bool,
+    T,
+    &'a [T],
+    usize,
+    &'a [T],
+    usize,
+    T,
+    &'a mut [T],
+    usize,
+);
+
+/// `syrk` for `n = k = N`, `alpha != 0`: `op(A) op(A)^T` by [`square_product`] (the
+/// same products summed in the same order as the general loop), then its triangle.
+fn syrk_square<T: Scalar, const N: usize>(args: RankArgs<'_, T>) -> bool {
+    let (up, t, alpha, a, lda, _, _, beta, c, ldc) = args;
+    let p = square_product::<T, N>(t, a, lda, !t, a, lda);
+    write_triangle::<T, N>(up, alpha, |i, j| p[j][i], beta, c, ldc);
+    true
+}
+
+/// `syr2k` for `n = k = N`, `alpha != 0`: `P = op(A) op(B)^T` by [`square_product`],
+/// then the triangle of `P + P^T`.
+fn syr2k_square<T: Scalar, const N: usize>(args: RankArgs<'_, T>) -> bool {
+    let (up, t, alpha, a, lda, b, ldb, beta, c, ldc) = args;
+    let p = square_product::<T, N>(t, a, lda, !t, b, ldb);
+    write_triangle::<T, N>(up, alpha, |i, j| p[j][i] + p[i][j], beta, c, ldc);
+    true
+}
+
+/// The columns of `op(X)` (`N x N`, leading dimension `ld`): those of `X` in place, or
+/// for `X^T` its rows, copied into `buf`.
+#[inline(always)]
+fn columns<'a, T: Scalar, const N: usize>(
+    t: bool,
+    x: &'a [T],
+    ld: usize,
+    buf: &'a mut [[T; N]; N],
+) -> [&'a [T; N]; N] {
+    let x = &x[..(N - 1) * ld + N];
+    if t {
+        for (i, row_i) in x.chunks(ld).take(N).enumerate() {
+            for (l, col) in buf.iter_mut().enumerate() {
+                col[i] = row_i[l];
+            }
+        }
+        let buf: &'a [[T; N]; N] = buf;
+        let mut out = [&buf[0]; N];
+        for (o, col) in out.iter_mut().zip(buf.iter()) {
+            *o = col;
+        }
+        out
+    } else {
+        let first: &'a [T; N] = x[..N].try_into().expect("a slice of length N");
+        let mut out = [first; N];
+        for (o, src) in out.iter_mut().zip(x.chunks(ld)) {
+            *o = src[..N].try_into().expect("a slice of length N");
+        }
+        out
     }
 }
 
@@ -374,6 +487,12 @@ fn syrk<T: Scalar>(
     check_matrix("syrk", "A", ar, ac, lda, a.len());
     check_matrix("syrk", "C", n, n, ldc, c.len());
     let (n, k, lda, ldc) = (n as usize, k as usize, lda as usize, ldc as usize);
+    if n == k && alpha != T::ZERO {
+        let args = (up, t, alpha, a, lda, a, lda, beta, &mut *c, ldc);
+        if square_dispatch!(syrk_square, T, n, args) {
+            return;
+        }
+    }
     // op(A)(i, l): row i of the n x k factor
     let f = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
     for j in 0..n {
@@ -423,6 +542,12 @@ fn syr2k<T: Scalar>(
     check_matrix("syr2k", "C", n, n, ldc, c.len());
     let (n, k) = (n as usize, k as usize);
     let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
+    if n == k && alpha != T::ZERO {
+        let args = (up, t, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
+        if square_dispatch!(syr2k_square, T, n, args) {
+            return;
+        }
+    }
     let fa = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
     let fb = |i: usize, l: usize| if t { b[l + i * ldb] } else { b[i + l * ldb] };
     for j in 0..n {
