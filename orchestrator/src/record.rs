@@ -300,7 +300,8 @@ impl Recorder {
     }
 
     /// Sends the complete rows of the current chunk to the writer (keeping a row in
-    /// progress) and takes an empty chunk, waiting for one if all are in flight.
+    /// progress) and takes an empty chunk; if all are in flight, formats queued chunks
+    /// meanwhile, and waits only when none is left to format.
     #[cold]
     #[inline(never)]
     fn hand_over(&mut self) -> Result<()> {
