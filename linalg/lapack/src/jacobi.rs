@@ -18,7 +18,7 @@
 //!   on fixed-size stack arrays, with column norms carried through the rotations within a
 //!   sweep, and the sorted result written straight into the caller's outputs.
 
-use crate::Real;
+use crate::{pow2_scale, Real};
 
 /// Largest size handled here; larger matrices use nalgebra.
 pub(crate) const MAX_N: usize = 16;
@@ -289,28 +289,14 @@ fn square<T: Real, const N: usize>(a: &[T], lda: usize, out: SvdOut<'_, T>) -> O
     if !finite {
         return None;
     }
-    let mut scale = T::one();
-    if amax > T::zero() {
-        let (big, small): (T, T) = (
-            nalgebra::convert(2f64.powi(32)),
-            nalgebra::convert(2f64.powi(-32)),
-        );
-        while amax * scale >= big {
-            scale *= small;
-        }
-        while amax * scale < small {
-            scale *= big;
-        }
-        while amax * scale > two {
-            scale /= two;
-        }
-        while amax * scale < T::one() / two {
-            scale *= two;
-        }
-        if scale != T::one() {
-            for x in u.iter_mut().flatten() {
-                *x *= scale;
-            }
+    let scale = if amax > T::zero() {
+        pow2_scale(amax)
+    } else {
+        T::one()
+    };
+    if scale != T::one() {
+        for x in u.iter_mut().flatten() {
+            *x *= scale;
         }
     }
     let mut v = [[T::zero(); N]; N];

@@ -68,6 +68,31 @@ impl Real for f32 {
     }
 }
 
+/// The power of two that brings `amax` (finite, `> 0`) into `[1/2, 2]`. Scaling a matrix
+/// whose largest entry is `amax` by it rounds nothing, and sums of squares of the scaled
+/// entries neither overflow nor lose everything to underflow.
+pub(crate) fn pow2_scale<T: Real>(amax: T) -> T {
+    let two = T::one() + T::one();
+    let (big, small): (T, T) = (
+        nalgebra::convert(2f64.powi(32)),
+        nalgebra::convert(2f64.powi(-32)),
+    );
+    let mut scale = T::one();
+    while amax * scale >= big {
+        scale *= small;
+    }
+    while amax * scale < small {
+        scale *= big;
+    }
+    while amax * scale > two {
+        scale /= two;
+    }
+    while amax * scale < T::one() / two {
+        scale *= two;
+    }
+    scale
+}
+
 /// Parse a `uplo` flag: `Some(true)` upper, `Some(false)` lower, `None` invalid.
 pub(crate) fn parse_uplo(flag: u8) -> Option<bool> {
     match flag.to_ascii_uppercase() {

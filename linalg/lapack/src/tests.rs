@@ -202,57 +202,10 @@ fn syevr_eigenpairs_ascending_and_orthonormal() {
 fn syevr_index_and_value_ranges() {
     let a = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![3.0, -1.0, 2.0, 5.0]));
     let mut s = a.as_slice().to_vec();
-    let (mut w, mut z, mut isuppz) = (vec![0.0; 4], vec![0.0; 16], vec![0; 8]);
-    let (mut work, mut iwork) = (vec![0.0; 104], vec![0; 40]);
-    let (mut m, mut info) = (0, 0);
-    dsyevr(
-        b'N',
-        b'I',
-        b'L',
-        4,
-        &mut s,
-        4,
-        0.0,
-        0.0,
-        2,
-        3,
-        0.0,
-        &mut m,
-        &mut w,
-        &mut z,
-        4,
-        &mut isuppz,
-        &mut work,
-        104,
-        &mut iwork,
-        40,
-        &mut info,
-    );
+    let (info, m, w) = syevr_values(&mut s, 4, 4, b'L', (b'I', 0.0, 0.0, 2, 3));
     assert_eq!((info, m), (0, 2));
     assert_eq!(&w[..2], &[2.0, 3.0]);
-    dsyevr(
-        b'N',
-        b'V',
-        b'L',
-        4,
-        &mut s,
-        4,
-        2.0,
-        5.0,
-        0,
-        0,
-        0.0,
-        &mut m,
-        &mut w,
-        &mut z,
-        4,
-        &mut isuppz,
-        &mut work,
-        104,
-        &mut iwork,
-        40,
-        &mut info,
-    );
+    let (info, m, w) = syevr_values(&mut s, 4, 4, b'L', (b'V', 2.0, 5.0, 0, 0));
     assert_eq!((info, m), (0, 2));
     assert_eq!(&w[..2], &[3.0, 5.0]);
 }
@@ -443,6 +396,44 @@ fn syevr_values_only_match_nalgebra_on_hard_cases() {
     }
 }
 
+/// `dsyevr` with `jobz = 'N'` on the `n x n` matrix in `s` (leading dimension `lda`),
+/// `range = (range, vl, vu, il, iu)`: `(info, m, w)`.
+fn syevr_values(
+    s: &mut [f64],
+    n: usize,
+    lda: usize,
+    uplo: u8,
+    (range, vl, vu, il, iu): (u8, f64, f64, i32, i32),
+) -> (i32, i32, Vec<f64>) {
+    let (mut w, mut z, mut isuppz) = (vec![0.0; n], vec![0.0; 1], vec![0; 2 * n]);
+    let (mut work, mut iwork) = (vec![0.0; 26 * n], vec![0; 10 * n]);
+    let (mut m, mut info) = (0, 0);
+    dsyevr(
+        b'N',
+        range,
+        uplo,
+        n as i32,
+        s,
+        lda as i32,
+        vl,
+        vu,
+        il,
+        iu,
+        -1.0,
+        &mut m,
+        &mut w,
+        &mut z,
+        1,
+        &mut isuppz,
+        &mut work,
+        26 * n as i32,
+        &mut iwork,
+        10 * n as i32,
+        &mut info,
+    );
+    (info, m, w)
+}
+
 #[test]
 fn syevr_values_only_ranges_select_like_lapack() {
     // eigenvalues 1..=6
@@ -452,32 +443,7 @@ fn syevr_values_only_ranges_select_like_lapack() {
     let a = &q * DMatrix::from_diagonal(&d) * q.transpose();
     let run = |range: u8, vl: f64, vu: f64, il: i32, iu: i32| {
         let mut s = a.as_slice().to_vec();
-        let (mut w, mut z, mut isuppz) = (vec![0.0; n], vec![0.0; 1], vec![0; 2 * n]);
-        let (mut work, mut iwork) = (vec![0.0; 26 * n], vec![0; 10 * n]);
-        let (mut m, mut info) = (0, 0);
-        dsyevr(
-            b'N',
-            range,
-            b'L',
-            n as i32,
-            &mut s,
-            n as i32,
-            vl,
-            vu,
-            il,
-            iu,
-            -1.0,
-            &mut m,
-            &mut w,
-            &mut z,
-            1,
-            &mut isuppz,
-            &mut work,
-            26 * n as i32,
-            &mut iwork,
-            10 * n as i32,
-            &mut info,
-        );
+        let (info, m, w) = syevr_values(&mut s, n, n, b'L', (range, vl, vu, il, iu));
         assert_eq!(info, 0);
         w[..m as usize].to_vec()
     };
@@ -529,33 +495,7 @@ fn svd_of_a_graded_product_keeps_orthonormal_factors_and_small_values() {
 #[test]
 fn syevr_values_only_reads_its_triangle_through_lda_and_rejects_non_finite() {
     let run = |s: &mut [f64], n: usize, lda: usize, uplo: u8| {
-        let (mut w, mut z, mut isuppz) = (vec![0.0; n], vec![0.0; 1], vec![0; 2 * n]);
-        let (mut work, mut iwork) = (vec![0.0; 26 * n], vec![0; 10 * n]);
-        let (mut m, mut info) = (0, 0);
-        dsyevr(
-            b'N',
-            b'A',
-            uplo,
-            n as i32,
-            s,
-            lda as i32,
-            0.0,
-            0.0,
-            0,
-            0,
-            -1.0,
-            &mut m,
-            &mut w,
-            &mut z,
-            1,
-            &mut isuppz,
-            &mut work,
-            26 * n as i32,
-            &mut iwork,
-            10 * n as i32,
-            &mut info,
-        );
-        (info, m, w)
+        syevr_values(s, n, lda, uplo, (b'A', 0.0, 0.0, 0, 0))
     };
     for n in 1..=16 {
         let r = rand_mat(n, n, 40 + n as u64);

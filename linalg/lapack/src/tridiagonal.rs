@@ -30,7 +30,7 @@
 //!   with an overflow/underflow-safe `hypot` only when the sum of squares is below
 //!   `safe_min / eps` (where it would lose accuracy to underflow).
 
-use crate::Real;
+use crate::{pow2_scale, Real};
 
 /// Largest size handled here (stack storage); larger matrices use nalgebra.
 pub(crate) const MAX_N: usize = 16;
@@ -122,25 +122,7 @@ fn fixed<T: Real, const N: usize>(a: &[T], lda: usize, upper: bool, w: &mut [T])
         w.fill(T::zero());
         return Some(());
     }
-    // a power of two bringing amax into [1/2, 2], so that the scaling itself rounds
-    // nothing
-    let (big, small): (T, T) = (
-        nalgebra::convert(2f64.powi(32)),
-        nalgebra::convert(2f64.powi(-32)),
-    );
-    let mut scale = T::one();
-    while amax * scale >= big {
-        scale *= small;
-    }
-    while amax * scale < small {
-        scale *= big;
-    }
-    while amax * scale > two {
-        scale /= two;
-    }
-    while amax * scale < T::one() / two {
-        scale *= two;
-    }
+    let scale = pow2_scale(amax);
     if scale != T::one() {
         for col in m.iter_mut() {
             for x in col.iter_mut() {
