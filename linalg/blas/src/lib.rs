@@ -214,7 +214,9 @@ fn gemm<T: Scalar>(
     }
 }
 
-/// Arguments of [`gemm_square`]: `(ta, tb, alpha, a, lda, b, ldb, beta, c, ldc)`.
+/// Arguments of the square fast paths: `(ta, tb, alpha, a, lda, b, ldb, beta, c, ldc)`
+/// for [`gemm_square`]; for [`syrk_square`] and [`syr2k_square`] the two flags are
+/// `(upper, trans)` (and `syrk_square` ignores `b`).
 type SquareArgs<'a, T> = (
     bool,
     bool,
@@ -237,20 +239,7 @@ type SquareArgs<'a, T> = (
 fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
     let p = square_product::<T, N>(ta, a, lda, tb, b, ldb);
-    for (j, pj) in p.iter().enumerate() {
-        let cj: &mut [T; N] = (&mut c[j * ldc..j * ldc + N])
-            .try_into()
-            .expect("a slice of length N");
-        if beta == T::ZERO {
-            for i in 0..N {
-                cj[i] = alpha * pj[i];
-            }
-        } else {
-            for i in 0..N {
-                cj[i] = alpha * pj[i] + beta * cj[i];
-            }
-        }
-    }
+    write_scaled::<T, N>(Part::All, alpha, |i, j| p[j][i], beta, c, ldc);
     true
 }
 
@@ -282,11 +271,30 @@ fn square_product<T: Scalar, const N: usize>(
     p
 }
 
-/// Writes the `upper` (or lower) triangle of `C <- alpha P + beta C` from `q(i, j)`
-/// (`P[i, j]`), without reading `C` when `beta == 0`.
+/// The entries of `C` a square fast path writes.
+#[derive(Clone, Copy)]
+enum Part {
+    All,
+    Upper,
+    Lower,
+}
+
+impl Part {
+    /// The triangle `uplo` selects.
+    fn triangle(up: bool) -> Self {
+        if up {
+            Part::Upper
+        } else {
+            Part::Lower
+        }
+    }
+}
+
+/// Writes `part` of `C <- alpha P + beta C` from `q(i, j)` (`P[i, j]`), without reading
+/// `C` when `beta == 0`.
 #[inline(always)]
-fn write_triangle<T: Scalar, const N: usize>(
-    up: bool,
+fn write_scaled<T: Scalar, const N: usize>(
+    part: Part,
     alpha: T,
     q: impl Fn(usize, usize) -> T,
     beta: T,
@@ -297,47 +305,40 @@ fn write_triangle<T: Scalar, const N: usize>(
         let cj: &mut [T; N] = (&mut c[j * ldc..j * ldc + N])
             .try_into()
             .expect("a slice of length N");
-        let (lo, hi) = if up { (0, j + 1) } else { (j, N) };
-        for (i, cij) in cj.iter_mut().enumerate().take(hi).skip(lo) {
-            *cij = if beta == T::ZERO {
-                alpha * q(i, j)
-            } else {
-                alpha * q(i, j) + beta * *cij
-            };
+        let (lo, hi) = match part {
+            Part::All => (0, N),
+            Part::Upper => (0, j + 1),
+            Part::Lower => (j, N),
+        };
+        // `beta` tested outside the loop, which then has constant bounds for `All`
+        if beta == T::ZERO {
+            for (i, cij) in cj[lo..hi].iter_mut().enumerate() {
+                *cij = alpha * q(lo + i, j);
+            }
+        } else {
+            for (i, cij) in cj[lo..hi].iter_mut().enumerate() {
+                *cij = alpha * q(lo + i, j) + beta * *cij;
+            }
         }
     }
 }
 
-/// Arguments of [`syr2k_square`] (and of [`syrk_square`], which ignores `b`):
-/// `(up, t, alpha, a, lda, b, ldb, beta, c, ldc)`.
-type RankArgs<'a, T> = (
-    bool,
-    bool,
-    T,
-    &'a [T],
-    usize,
-    &'a [T],
-    usize,
-    T,
-    &'a mut [T],
-    usize,
-);
-
 /// `syrk` for `n = k = N`, `alpha != 0`: `op(A) op(A)^T` by [`square_product`] (the
 /// same products summed in the same order as the general loop), then its triangle.
-fn syrk_square<T: Scalar, const N: usize>(args: RankArgs<'_, T>) -> bool {
+fn syrk_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (up, t, alpha, a, lda, _, _, beta, c, ldc) = args;
     let p = square_product::<T, N>(t, a, lda, !t, a, lda);
-    write_triangle::<T, N>(up, alpha, |i, j| p[j][i], beta, c, ldc);
+    write_scaled::<T, N>(Part::triangle(up), alpha, |i, j| p[j][i], beta, c, ldc);
     true
 }
 
 /// `syr2k` for `n = k = N`, `alpha != 0`: `P = op(A) op(B)^T` by [`square_product`],
 /// then the triangle of `P + P^T`.
-fn syr2k_square<T: Scalar, const N: usize>(args: RankArgs<'_, T>) -> bool {
+fn syr2k_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
     let (up, t, alpha, a, lda, b, ldb, beta, c, ldc) = args;
     let p = square_product::<T, N>(t, a, lda, !t, b, ldb);
-    write_triangle::<T, N>(up, alpha, |i, j| p[j][i] + p[i][j], beta, c, ldc);
+    let part = Part::triangle(up);
+    write_scaled::<T, N>(part, alpha, |i, j| p[j][i] + p[i][j], beta, c, ldc);
     true
 }
 
