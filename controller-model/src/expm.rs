@@ -147,6 +147,9 @@ pub fn expm(a: &Matrix6) -> Option<Matrix6> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Balance<const N: usize> {
     d: [f64; N],
+    /// `d_j / d_i` (exact: powers of two), so that [`Balance::apply`], which runs at
+    /// every observer step, multiplies only.
+    ratio: SMatrix<f64, N, N>,
 }
 
 impl<const N: usize> Balance<N> {
@@ -192,12 +195,15 @@ impl<const N: usize> Balance<N> {
                 break;
             }
         }
-        Balance { d }
+        Balance {
+            d,
+            ratio: SMatrix::from_fn(|i, j| d[j] / d[i]),
+        }
     }
 
     /// `D^-1 a D`.
     pub fn apply(&self, a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
-        SMatrix::from_fn(|i, j| a[(i, j)] * (self.d[j] / self.d[i]))
+        a.component_mul(&self.ratio)
     }
 
     /// `D^-1 b` (a column in the balanced coordinates).
