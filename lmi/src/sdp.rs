@@ -154,17 +154,21 @@ impl Sdp {
         let sqrt2 = std::f64::consts::SQRT_2;
         let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::new();
-        let mut cones = Vec::with_capacity(self.blocks.len() + 1);
-        for a in &self.nonneg {
+        // one row `s a(x)` of `s = b - A x`: `b = s a0`, `A[row, v] = -s a_v`
+        let mut push_row = |a: &Affine, s: f64| {
             let row = b.len();
-            b.push(a.constant);
+            b.push(s * a.constant);
             for &(v, coef) in &a.terms {
                 if coef != 0.0 {
                     ri.push(row);
                     ci.push(v);
-                    vals.push(-coef);
+                    vals.push(-s * coef);
                 }
             }
+        };
+        let mut cones = Vec::with_capacity(self.blocks.len() + 1);
+        for a in &self.nonneg {
+            push_row(a, 1.0);
         }
         if !self.nonneg.is_empty() {
             cones.push(SupportedConeT::NonnegativeConeT(self.nonneg.len()));
@@ -184,15 +188,7 @@ impl Sdp {
             .collect();
         for cone in self.soc.iter().chain(&two_by_two) {
             for a in cone {
-                let row = b.len();
-                b.push(a.constant);
-                for &(v, coef) in &a.terms {
-                    if coef != 0.0 {
-                        ri.push(row);
-                        ci.push(v);
-                        vals.push(-coef);
-                    }
-                }
+                push_row(a, 1.0);
             }
             cones.push(SupportedConeT::SecondOrderConeT(cone.len()));
         }
@@ -200,17 +196,7 @@ impl Sdp {
             let n = e.nrows();
             for c in 0..n {
                 for r in 0..=c {
-                    let s = if r == c { 1.0 } else { sqrt2 };
-                    let a = e.at(r, c);
-                    let row = b.len();
-                    b.push(s * a.constant);
-                    for &(v, coef) in &a.terms {
-                        if coef != 0.0 {
-                            ri.push(row);
-                            ci.push(v);
-                            vals.push(-s * coef);
-                        }
-                    }
+                    push_row(e.at(r, c), if r == c { 1.0 } else { sqrt2 });
                 }
             }
             cones.push(SupportedConeT::PSDTriangleConeT(n));
