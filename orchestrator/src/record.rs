@@ -90,6 +90,19 @@ enum Queued {
     Text(Chunk),
 }
 
+impl Queued {
+    /// Takes a raw chunk out, leaving the placeholder; anything else stays as it is.
+    fn take_raw(&mut self) -> Option<Chunk> {
+        match std::mem::replace(self, Queued::Formatting) {
+            Queued::Raw(c) => Some(c),
+            other => {
+                *self = other;
+                None
+            }
+        }
+    }
+}
+
 /// What the step thread and the writer share, under one lock.
 #[derive(Debug)]
 struct State {
@@ -325,11 +338,7 @@ impl Recorder {
         while st.empty.is_empty() && !st.stopped {
             // The writer is behind: rather than wait, format the newest queued chunk
             // (the last the writer will reach), outside the lock.
-            if let Some(i) = st.full.iter().rposition(|q| matches!(q, Queued::Raw(_))) {
-                let Queued::Raw(mut c) = std::mem::replace(&mut st.full[i], Queued::Formatting)
-                else {
-                    unreachable!("position of a raw chunk")
-                };
+            if let Some(mut c) = st.full.iter_mut().rev().find_map(Queued::take_raw) {
                 drop(st);
                 self.fmt.chunk(&mut c);
                 self.formatted_here += 1;
@@ -439,12 +448,18 @@ fn write_chunks(shared: Arc<Shared>, mut file: File, header: Vec<u8>) {
         st.error.get_or_insert(e);
     }
     loop {
-        if matches!(st.full.front(), Some(Queued::Raw(_) | Queued::Text(_))) {
-            let (mut chunk, formatted) = match st.full.pop_front() {
-                Some(Queued::Raw(c)) => (c, false),
-                Some(Queued::Text(c)) => (c, true),
-                _ => unreachable!("the front was checked"),
-            };
+        let next = match st.full.pop_front() {
+            Some(Queued::Raw(c)) => Some((c, false)),
+            Some(Queued::Text(c)) => Some((c, true)),
+            Some(Queued::Formatting) => {
+                // The recording thread is formatting the oldest chunk: wait for it.
+                st.full.push_front(Queued::Formatting);
+                st = shared.to_writer.wait(st).unwrap_or_else(|e| e.into_inner());
+                continue;
+            }
+            None => None,
+        };
+        if let Some((mut chunk, formatted)) = next {
             drop(st);
             let r = if failed {
                 Ok(())
@@ -462,9 +477,6 @@ fn write_chunks(shared: Arc<Shared>, mut file: File, header: Vec<u8>) {
             }
             st.empty.push(chunk);
             shared.to_recorder.notify_one();
-        } else if st.full.front().is_some() {
-            // The recording thread is formatting the oldest chunk: wait for it.
-            st = shared.to_writer.wait(st).unwrap_or_else(|e| e.into_inner());
         } else if st.flushed < st.flush_asked {
             let asked = st.flush_asked;
             drop(st);
