@@ -307,7 +307,7 @@ pub(crate) fn synthesize(
             let mut cone = vec![Affine::new(0.0, &[(t, 1.0)])];
             for c in 0..n {
                 for r in 0..m {
-                    cone.push(mkk.at(r, c).clone());
+                    cone.push(mkk.at(r, c));
                 }
             }
             sdp.soc(cone);

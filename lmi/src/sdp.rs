@@ -96,8 +96,8 @@ impl Sdp {
     /// Add the objective `trace(E)` of a matrix expression.
     pub fn cost_trace(&mut self, e: &LinMat) {
         for i in 0..e.nrows().min(e.ncols()) {
-            for &(v, c) in &e.at(i, i).terms {
-                self.cost[v] += c;
+            for (cost, &c) in self.cost.iter_mut().zip(e.coefficients(i, i).1) {
+                *cost += c;
             }
         }
     }
@@ -107,6 +107,10 @@ impl Sdp {
     /// symmetric blocks).
     pub fn psd(&mut self, e: LinMat) {
         assert_eq!(e.nrows(), e.ncols(), "an LMI must be square");
+        assert!(
+            e.width() <= self.nvars,
+            "an LMI in variables not reserved here"
+        );
         self.blocks.push(e);
     }
 
@@ -152,56 +156,45 @@ impl Sdp {
     /// iteration (the PDC controller's LMIs on two states are all 2x2).
     pub fn solve_to(&self, tolerance: f64) -> SdpOutcome {
         let sqrt2 = std::f64::consts::SQRT_2;
-        let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
-        let mut b = Vec::new();
-        // one row `s a(x)` of `s = b - A x`: `b = s a0`, `A[row, v] = -s a_v`
-        let mut push_row = |a: &Affine, s: f64| {
-            let row = b.len();
-            b.push(s * a.constant);
-            for &(v, coef) in &a.terms {
-                if coef != 0.0 {
-                    ri.push(row);
-                    ci.push(v);
-                    vals.push(-s * coef);
-                }
-            }
-        };
+        let mut rows = Rows::new(self.nvars);
         let mut cones = Vec::with_capacity(self.blocks.len() + 1);
         for a in &self.nonneg {
-            push_row(a, 1.0);
+            rows.push_affine(a);
         }
         if !self.nonneg.is_empty() {
             cones.push(SupportedConeT::NonnegativeConeT(self.nonneg.len()));
         }
-        let two_by_two: Vec<Vec<Affine>> = self
-            .blocks
-            .iter()
-            .filter(|e| e.nrows() == 2)
-            .map(|e| {
-                let (a, b, c) = (e.at(0, 0), e.at(0, 1), e.at(1, 1));
-                vec![
-                    a.plus(c, 1.0),
-                    a.plus(c, -1.0),
-                    Affine::new(0.0, &[]).plus(b, 2.0),
-                ]
-            })
-            .collect();
-        for cone in self.soc.iter().chain(&two_by_two) {
+        for cone in &self.soc {
             for a in cone {
-                push_row(a, 1.0);
+                rows.push_affine(a);
             }
             cones.push(SupportedConeT::SecondOrderConeT(cone.len()));
+        }
+        // [[a, b], [b, c]] >= 0  as  (a + c, a - c, 2 b) in the second-order cone
+        for e in self.blocks.iter().filter(|e| e.nrows() == 2) {
+            let ((a0, a), (b0, b), (c0, c)) = (
+                e.coefficients(0, 0),
+                e.coefficients(0, 1),
+                e.coefficients(1, 1),
+            );
+            let w = e.width();
+            rows.push_with(a0 + c0, w, |v| a[v] + c[v]);
+            rows.push_with(a0 - c0, w, |v| a[v] - c[v]);
+            rows.push_with(2.0 * b0, w, |v| 2.0 * b[v]);
+            cones.push(SupportedConeT::SecondOrderConeT(3));
         }
         for e in self.blocks.iter().filter(|e| e.nrows() != 2) {
             let n = e.nrows();
             for c in 0..n {
                 for r in 0..=c {
-                    push_row(e.at(r, c), if r == c { 1.0 } else { sqrt2 });
+                    let (c0, coefs) = e.coefficients(r, c);
+                    let s = if r == c { 1.0 } else { sqrt2 };
+                    rows.push_with(s * c0, e.width(), |v| s * coefs[v]);
                 }
             }
             cones.push(SupportedConeT::PSDTriangleConeT(n));
         }
-        let a = CscMatrix::new_from_triplets(b.len(), self.nvars, ri, ci, vals);
+        let (a, b) = rows.into_clarabel();
         let p = CscMatrix::zeros((self.nvars, self.nvars));
         let settings = match DefaultSettingsBuilder::default()
             .verbose(false)
@@ -231,6 +224,64 @@ impl Sdp {
             }
             other => SdpOutcome::Failed(format!("Clarabel status {other:?}")),
         }
+    }
+}
+
+/// The rows of Clarabel's `A x + s = b` as they are built, dense and row-major: a row
+/// `s = r(x)` of an affine `r(x) = r0 + sum_v r_v x_v` is `b = r0`, `A[row, v] = -r_v`.
+struct Rows {
+    nvars: usize,
+    /// `m x nvars`, row-major: `-r_v` of every row.
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Rows {
+    fn new(nvars: usize) -> Self {
+        Rows {
+            nvars,
+            a: Vec::new(),
+            b: Vec::new(),
+        }
+    }
+
+    /// A row with constant `r0` and coefficient `coef(v)` for each variable `v` below
+    /// `width` (the others have none).
+    fn push_with(&mut self, r0: f64, width: usize, coef: impl Fn(usize) -> f64) {
+        let start = self.a.len();
+        self.a.resize(start + self.nvars, 0.0);
+        self.b.push(r0);
+        for (v, x) in self.a[start..start + width].iter_mut().enumerate() {
+            *x = -coef(v);
+        }
+    }
+
+    fn push_affine(&mut self, r: &Affine) {
+        let start = self.a.len();
+        self.a.resize(start + self.nvars, 0.0);
+        self.b.push(r.constant);
+        for &(v, c) in &r.terms {
+            self.a[start + v] = -c;
+        }
+    }
+
+    /// `A` in compressed columns (zeros dropped) and `b`.
+    fn into_clarabel(self) -> (CscMatrix<f64>, Vec<f64>) {
+        let (n, m) = (self.nvars, self.b.len());
+        let mut colptr = Vec::with_capacity(n + 1);
+        let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+        colptr.push(0);
+        for v in 0..n {
+            for r in 0..m {
+                let x = self.a[r * n + v];
+                if x != 0.0 {
+                    rowval.push(r);
+                    nzval.push(x);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        (CscMatrix::new(m, n, colptr, rowval, nzval), self.b)
     }
 }
 
