@@ -21,8 +21,8 @@ use nalgebra::DMatrix;
 use crate::check::{controller_conditions, decay_with, spectral_abscissa};
 use crate::error::LmiError;
 use crate::pdc::{
-    first_settled, largest_feasible, synthesize, CoreFailure, Disk, Pairing, Spec,
-    ATTEMPT_TOLERANCES,
+    first_settled, largest_feasible, synthesize, Accuracy, CoreFailure, Disk, Pairing, Spec,
+    ATTEMPTS,
 };
 use crate::ts::TsModel;
 
@@ -103,13 +103,13 @@ impl ControllerProblem {
         Ok(())
     }
 
-    fn spec(&self, decay: f64, tolerance: f64, feasibility_only: bool) -> Spec {
+    fn spec(&self, decay: f64, accuracy: Accuracy, feasibility_only: bool) -> Spec {
         Spec {
             decay,
             disk: self.disk,
             gain_bound: self.gain_bound,
             min_gain_norm: self.objective == Objective::MinGainNorm,
-            tolerance,
+            accuracy,
             feasibility_only,
         }
     }
@@ -129,37 +129,36 @@ impl ControllerProblem {
     /// solve comes first; if it fails numerically or its gains do not pass the
     /// verification, the problem is solved again to the tight tolerance.
     fn attempt(&self, decay: f64) -> Result<ControllerDesign, Option<LmiError>> {
-        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, false)
+        self.attempt_each(decay, &ATTEMPTS, false)
     }
 
     /// Whether `decay` is feasible (the gains found on the way are not the design's: the
     /// probe may solve the one-LMI reduction, see [`crate::pdc`]).
     fn feasible(&self, decay: f64) -> bool {
-        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, true)
-            .is_ok()
+        self.attempt_each(decay, &ATTEMPTS, true).is_ok()
     }
 
-    /// [`Self::attempt`] with the given tolerances, tried in turn while the solve fails
+    /// [`Self::attempt`] with the given accuracies, tried in turn while the solve fails
     /// numerically or its gains fail the verification (the last error is returned).
-    fn attempt_tolerances(
+    fn attempt_each(
         &self,
         decay: f64,
-        tolerances: &[f64],
+        attempts: &[Accuracy],
         feasibility_only: bool,
     ) -> Result<ControllerDesign, Option<LmiError>> {
-        first_settled(tolerances, |tol| {
-            self.attempt_with(decay, tol, feasibility_only)
+        first_settled(attempts, |accuracy| {
+            self.attempt_with(decay, accuracy, feasibility_only)
         })
     }
 
     fn attempt_with(
         &self,
         decay: f64,
-        tolerance: f64,
+        accuracy: Accuracy,
         feasibility_only: bool,
     ) -> Result<ControllerDesign, Option<LmiError>> {
         let m = &self.model;
-        let spec = self.spec(decay, tolerance, feasibility_only);
+        let spec = self.spec(decay, accuracy, feasibility_only);
         let sol = match synthesize(&m.a, &m.b, Pairing::Tanaka, &spec) {
             Ok(s) => s,
             Err(CoreFailure::Infeasible) => return Err(None),
@@ -262,13 +261,13 @@ impl ControllerProblem {
 mod tests {
     use super::*;
     use crate::elbow::ElbowDesign;
-    use crate::sdp::TIGHT_TOLERANCE;
+    use crate::pdc::TIGHT;
 
     #[test]
     fn the_fast_solve_is_verified_like_the_tight_one() {
         let p = ElbowDesign::default().controller_problem().unwrap();
-        let fast = p.attempt_with(30.0, ATTEMPT_TOLERANCES[0], false).unwrap();
-        let tight = p.attempt_with(30.0, TIGHT_TOLERANCE, false).unwrap();
+        let fast = p.attempt_with(30.0, ATTEMPTS[0], false).unwrap();
+        let tight = p.attempt_with(30.0, TIGHT, false).unwrap();
         for d in [&fast, &tight] {
             assert!(d.certified_decay >= 30.0 * (1.0 - 1e-6), "{d:?}");
         }

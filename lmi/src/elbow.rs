@@ -25,8 +25,8 @@
 //! -32 and -166 rad/s), so 30 rad/s gives the same guaranteed convergence of the
 //! tracking error (time constant 33 ms, thirty times faster than the 1 rad/s reference
 //! `1.57 sin(t + 1.5 pi) + 1.5`, hence a tracking lag of a few hundredths of a radian)
-//! with gains about three times smaller than the paper's (`F_0 ~ [-128.7, -4.16]`,
-//! `F_1 ~ [-121.5, -4.05]`, poles `-30.8 +- 30.8i` and `-30 +- 30.8i`), because the
+//! with gains about three times smaller than the paper's (`F_0 ~ [-128.6, -4.16]`,
+//! `F_1 ~ [-121.3, -4.05]`, poles `-30.8 +- 30.8i` and `-30 +- 30.8i`), because the
 //! regularised feasibility problem does not push a fast pole out to -166 rad/s as the
 //! paper's gains do. (Gains differing by exactly what cancels the premise's effect,
 //! `F_1 - F_0 = (g/l)(z_max - z_min) m l^2` on the angle, would make both vertex loops

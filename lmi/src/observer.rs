@@ -26,7 +26,7 @@ use nalgebra::DMatrix;
 use crate::check::{decay_with, observer_conditions};
 use crate::error::{check_finite, LmiError};
 use crate::pdc::{
-    first_settled, largest_feasible, synthesize, CoreFailure, Pairing, Spec, ATTEMPT_TOLERANCES,
+    first_settled, largest_feasible, synthesize, Accuracy, CoreFailure, Pairing, Spec, ATTEMPTS,
 };
 
 /// An observer synthesis problem.
@@ -101,33 +101,32 @@ impl ObserverProblem {
     /// solve comes first; if it fails numerically or its gains do not pass the
     /// verification, the problem is solved again to the tight tolerance.
     fn attempt(&self, decay: f64) -> Result<ObserverDesign, Option<LmiError>> {
-        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, false)
+        self.attempt_each(decay, &ATTEMPTS, false)
     }
 
     /// Whether `decay` is feasible (the gains found on the way are not the design's: the
     /// probe may solve the one-LMI reduction, see [`crate::pdc`]).
     fn feasible(&self, decay: f64) -> bool {
-        self.attempt_tolerances(decay, &ATTEMPT_TOLERANCES, true)
-            .is_ok()
+        self.attempt_each(decay, &ATTEMPTS, true).is_ok()
     }
 
-    /// [`Self::attempt`] with the given tolerances, tried in turn while the solve fails
+    /// [`Self::attempt`] with the given accuracies, tried in turn while the solve fails
     /// numerically or its gains fail the verification (the last error is returned).
-    fn attempt_tolerances(
+    fn attempt_each(
         &self,
         decay: f64,
-        tolerances: &[f64],
+        attempts: &[Accuracy],
         feasibility_only: bool,
     ) -> Result<ObserverDesign, Option<LmiError>> {
-        first_settled(tolerances, |tol| {
-            self.attempt_with(decay, tol, feasibility_only)
+        first_settled(attempts, |accuracy| {
+            self.attempt_with(decay, accuracy, feasibility_only)
         })
     }
 
     fn attempt_with(
         &self,
         decay: f64,
-        tolerance: f64,
+        accuracy: Accuracy,
         feasibility_only: bool,
     ) -> Result<ObserverDesign, Option<LmiError>> {
         let at: Vec<_> = self.a.iter().map(|a| a.transpose()).collect();
@@ -137,7 +136,7 @@ impl ObserverProblem {
             disk: None,
             gain_bound: None,
             min_gain_norm: false,
-            tolerance,
+            accuracy,
             feasibility_only,
         };
         let sol = match synthesize(&at, &ct, Pairing::Matched, &spec) {
@@ -203,7 +202,7 @@ impl ObserverProblem {
 mod tests {
     use super::*;
     use crate::elbow::{ElbowDesign, ObserverOutput};
-    use crate::sdp::TIGHT_TOLERANCE;
+    use crate::pdc::{FAST, TIGHT};
 
     #[test]
     fn loose_solves_that_fail_verification_fall_back_to_a_tight_solve() {
@@ -211,19 +210,45 @@ mod tests {
             .observer_problem(ObserverOutput::AngleAndVelocity)
             .unwrap();
         // at 1e-2 Clarabel stops early and the checker rejects the gains (14.9992 < 15)
+        let loose = Accuracy {
+            feasibility: 1e-2,
+            gap: 1e-2,
+            decay_margin: 0.0,
+        };
         assert!(matches!(
-            p.attempt_with(15.0, 1e-2, false),
+            p.attempt_with(15.0, loose, false),
             Err(Some(LmiError::Numerical { .. }))
         ));
-        let tight = p.attempt_with(15.0, TIGHT_TOLERANCE, false).unwrap();
-        let fallback = p
-            .attempt_tolerances(15.0, &[1e-2, TIGHT_TOLERANCE], false)
-            .unwrap();
+        let tight = p.attempt_with(15.0, TIGHT, false).unwrap();
+        let fallback = p.attempt_each(15.0, &[loose, TIGHT], false).unwrap();
         assert_eq!(fallback, tight);
         assert!(fallback.certified_decay >= 15.0 * (1.0 - 1e-6));
-        // the default pair: the fast solve passes on its own here
-        let fast = p.attempt_with(15.0, ATTEMPT_TOLERANCES[0], false).unwrap();
+        // the default pair: the fast solve passes on its own here, in fewer iterations
+        let fast = p.attempt_with(15.0, FAST, false).unwrap();
         assert!(fast.certified_decay >= 15.0 * (1.0 - 1e-6));
         assert!(fast.solver_iterations < tight.solver_iterations);
+        assert_eq!(p.solve().unwrap(), fast);
+    }
+
+    #[test]
+    fn the_fast_solve_needs_its_decay_margin() {
+        let p = ElbowDesign::default()
+            .observer_problem(ObserverOutput::AngleAndVelocity)
+            .unwrap();
+        // stopped as early as the fast solve stops, without the margin the iterate
+        // misses the requested rate and the verification says so
+        let no_margin = Accuracy {
+            decay_margin: 0.0,
+            ..FAST
+        };
+        match p.attempt_with(15.0, no_margin, false) {
+            Err(Some(LmiError::Numerical { detail, .. })) => {
+                assert!(detail.contains("certifies only decay 14.99"), "{detail}")
+            }
+            other => panic!("expected a failed verification, got {other:?}"),
+        }
+        // with it, the certificate covers the request with room to spare
+        let fast = p.attempt_with(15.0, FAST, false).unwrap();
+        assert!(fast.certified_decay > 15.0 * (1.0 + 0.5 * FAST.decay_margin));
     }
 }

@@ -75,32 +75,75 @@ pub(crate) struct Spec {
     pub disk: Option<Disk>,
     pub gain_bound: Option<f64>,
     pub min_gain_norm: bool,
-    /// Clarabel's tolerance ([`crate::sdp::Sdp::solve_to`]); [`TIGHT_TOLERANCE`] is
-    /// used instead with a gain bound or the minimal-norm objective, whose proven bound
-    /// is read from the solution. Callers try [`ATTEMPT_TOLERANCES`] in turn, re-verifying
-    /// the gains after each solve.
-    pub tolerance: f64,
+    /// How accurately to solve ([`Accuracy`]); [`TIGHT`] is used instead with a gain
+    /// bound or the minimal-norm objective, whose proven bound is read from the solution.
+    /// Callers try [`ATTEMPTS`] in turn, re-verifying the gains after each solve.
+    pub accuracy: Accuracy,
     /// A feasibility probe: only whether the LMIs are feasible matters, not which gains
     /// come back, so the one-LMI reduction of input-matched vertices may be used.
     pub feasibility_only: bool,
 }
 
-/// The tolerances a synthesis tries in turn: a fast solve, then, if it fails numerically
-/// or its gains do not pass the re-verification, a tight one.
-pub(crate) const ATTEMPT_TOLERANCES: [f64; 2] = [FAST_TOLERANCE, TIGHT_TOLERANCE];
+/// How one solve of a synthesis goes: Clarabel's stopping tolerances and a margin on
+/// the requested decay rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Accuracy {
+    /// Clarabel's `tol_feas`: the primal and dual residuals at which it may stop.
+    pub feasibility: f64,
+    /// Clarabel's `tol_gap_abs` and `tol_gap_rel`: how near the regulariser's optimum.
+    pub gap: f64,
+    /// The LMIs are posed for the decay rate `decay (1 + decay_margin)`, so that a solve
+    /// stopped early still certifies `decay` when its gains are re-verified.
+    pub decay_margin: f64,
+}
 
-/// Runs `attempt` (solve and re-verify, `Err(None)`: infeasible) at each of `tolerances`
+/// The accurate solve: every tolerance at [`TIGHT_TOLERANCE`], no decay margin. Its
+/// verdict on feasibility is final.
+pub(crate) const TIGHT: Accuracy = Accuracy {
+    feasibility: TIGHT_TOLERANCE,
+    gap: TIGHT_TOLERANCE,
+    decay_margin: 0.0,
+};
+
+/// The fast solve, tried first.
+///
+/// * Residuals to `1e-5`: the LMIs' residuals stay ten times below their margin [`EPS`].
+/// * The regulariser to `3e-4` of its optimum. It only picks one point of the feasible
+///   set, and its optimum is flat: the gains already depended on Clarabel's path at
+///   `1e-5` (posting the controller's 2x2 LMIs as second-order cones moved its `F_k` by
+///   2e-4 relative, commit 77ea7a1; equivalent rescalings of the observer problem moved
+///   the small entries of `L_i` by a few per cent).
+/// * The decay rate asked with a relative margin of `3e-4`: an iterate stopped that
+///   early misses the requested rate by about 1e-4 relative (the elbow observer certified
+///   14.9991 of 15), which the margin covers (it certifies 15.0036).
+///
+/// On the elbow problem this saves one iteration of each design (controller 7 -> 6,
+/// observer 12 -> 11); a loose solve also skips iterative refinement (see
+/// [`crate::sdp::Sdp::solve_with`]). If it is infeasible (the margin may be what makes
+/// it so) or its gains fail the verification, the [`TIGHT`] solve decides.
+pub(crate) const FAST: Accuracy = Accuracy {
+    feasibility: 1e-5,
+    gap: 3e-4,
+    decay_margin: 3e-4,
+};
+
+/// The solves a synthesis tries in turn: a fast one, then, if it fails numerically, is
+/// infeasible with its margin, or its gains do not pass the re-verification, a tight
+/// one.
+pub(crate) const ATTEMPTS: [Accuracy; 2] = [FAST, TIGHT];
+
+/// Runs `attempt` (solve and re-verify, `Err(None)`: infeasible) at each of `attempts`
 /// in turn while it fails numerically or in verification (`Err(Some(_))`); the last
 /// result is returned.
 pub(crate) fn first_settled<T>(
-    tolerances: &[f64],
-    mut attempt: impl FnMut(f64) -> Result<T, Option<LmiError>>,
+    attempts: &[Accuracy],
+    mut attempt: impl FnMut(Accuracy) -> Result<T, Option<LmiError>>,
 ) -> Result<T, Option<LmiError>> {
     let mut last = Err(Some(LmiError::InvalidInput(
-        "no tolerance to solve to".into(),
+        "no accuracy to solve to".into(),
     )));
-    for &tolerance in tolerances {
-        last = attempt(tolerance);
+    for &accuracy in attempts {
+        last = attempt(accuracy);
         if !matches!(last, Err(Some(_))) {
             break;
         }
@@ -121,16 +164,6 @@ pub(crate) fn largest_feasible(mut lo: f64, mut hi: f64, feasible: impl Fn(f64) 
     }
     lo
 }
-
-/// Clarabel's tolerance for a fast solve: the residuals of the LMIs stay ten times
-/// below their margin [`EPS`], so the strict inequalities still hold; what is lost is
-/// precision in the regulariser's optimum, which is flat: at this tolerance the gains
-/// depend on Clarabel's path (posting the controller's 2x2 LMIs as second-order cones
-/// moved its `F_k` by 2e-4 relative: `lmi design lmi/examples/elbow.toml` before and
-/// after commit 77ea7a1). Saves two of fourteen iterations on
-/// the elbow observer (and its loose solve skips iterative refinement, see
-/// [`crate::sdp::Sdp::solve_to`]).
-pub(crate) const FAST_TOLERANCE: f64 = 1e-5;
 
 /// Solution in physical coordinates.
 #[derive(Debug, Clone)]
@@ -211,10 +244,11 @@ pub(crate) fn synthesize(
     let w = scaling.omega;
     let at: Vec<_> = a.iter().map(|x| scaling.state_matrix(x)).collect();
     let bt: Vec<_> = b.iter().map(|x| scaling.input_matrix(x)).collect();
-    let alpha = spec.decay / w;
+    let bounded = spec.gain_bound.is_some() || spec.min_gain_norm;
+    let accuracy = if bounded { TIGHT } else { spec.accuracy };
+    let alpha = spec.decay * (1.0 + accuracy.decay_margin) / w;
     let eye = |k: usize| LinMat::constant(&DMatrix::identity(k, k));
 
-    let bounded = spec.gain_bound.is_some() || spec.min_gain_norm;
     // Vertices that differ only in the range of a common input matrix need one LMI, not
     // one per pair (see `input_matched_offsets`); gain bounds are per gain, so then every
     // gain keeps its own variable and every pair its LMI.
@@ -314,15 +348,16 @@ pub(crate) fn synthesize(
         }
     }
 
-    let tolerance = if bounded {
-        TIGHT_TOLERANCE
-    } else {
-        spec.tolerance
-    };
-    let (sol, iterations) = match sdp.solve_to(tolerance) {
+    let (sol, iterations) = match sdp.solve_with(accuracy.feasibility, accuracy.gap) {
         SdpOutcome::Solved {
             x: v, iterations, ..
         } => (v, iterations),
+        SdpOutcome::Infeasible if accuracy.decay_margin > 0.0 => {
+            return Err(CoreFailure::Failed(format!(
+                "infeasible with the fast solve's decay margin (decay {})",
+                spec.decay * (1.0 + accuracy.decay_margin)
+            )))
+        }
         SdpOutcome::Infeasible => return Err(CoreFailure::Infeasible),
         SdpOutcome::Failed(s) => return Err(CoreFailure::Failed(s)),
     };
@@ -360,7 +395,7 @@ mod tests {
             disk: None,
             gain_bound: None,
             min_gain_norm: false,
-            tolerance: TIGHT_TOLERANCE,
+            accuracy: TIGHT,
             feasibility_only: false,
         }
     }
@@ -372,6 +407,42 @@ mod tests {
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         let a1 = &a0 + &b * DMatrix::from_row_slice(1, 2, &[3.0, 0.5]);
         (vec![a0, a1], vec![b.clone(), b])
+    }
+
+    #[test]
+    fn a_request_only_the_fast_margin_makes_infeasible_is_settled_by_the_tight_solve() {
+        // the largest decay is 2: at 1.9997 the fast solve's margin asks 2.0003
+        let (a, b) = stabilisable_pair();
+        let solve = |decay: f64| {
+            first_settled(&ATTEMPTS, |accuracy| {
+                let s = Spec {
+                    accuracy,
+                    ..spec(decay)
+                };
+                match synthesize(&a, &b, Pairing::Tanaka, &s) {
+                    Ok(sol) => Ok((accuracy, sol)),
+                    Err(CoreFailure::Infeasible) => Err(None),
+                    Err(CoreFailure::Failed(d)) => Err(Some(LmiError::InvalidInput(d))),
+                }
+            })
+        };
+        let fast_alone = synthesize(
+            &a,
+            &b,
+            Pairing::Tanaka,
+            &Spec {
+                accuracy: FAST,
+                ..spec(1.9997)
+            },
+        );
+        match fast_alone {
+            Err(CoreFailure::Failed(d)) => assert!(d.contains("decay margin"), "{d}"),
+            other => panic!("expected the margin to make it infeasible: {other:?}"),
+        }
+        let (accuracy, _) = solve(1.9997).expect("feasible without the margin");
+        assert_eq!(accuracy, TIGHT);
+        // beyond 2 the tight solve's infeasibility is the answer
+        assert!(matches!(solve(2.01), Err(None)));
     }
 
     #[test]

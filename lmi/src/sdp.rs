@@ -139,22 +139,28 @@ impl Sdp {
         self.solve_to(TIGHT_TOLERANCE)
     }
 
-    /// Solve with Clarabel (quiet), stopping when the relative duality gap and the
-    /// primal and dual residuals are below `tolerance` (Clarabel's `tol_gap_abs`,
-    /// `tol_gap_rel`, `tol_feas`; its infeasibility tolerances stay at their defaults, so
-    /// [`SdpOutcome::Infeasible`] means the same at any `tolerance`).
+    /// [`Self::solve_with`] with every tolerance at `tolerance`.
+    pub fn solve_to(&self, tolerance: f64) -> SdpOutcome {
+        self.solve_with(tolerance, tolerance)
+    }
+
+    /// Solve with Clarabel (quiet), stopping when the primal and dual residuals are
+    /// below `feasibility` (Clarabel's `tol_feas`) and the duality gap, absolute or
+    /// relative, below `gap` (`tol_gap_abs`, `tol_gap_rel`). Its infeasibility tolerances
+    /// stay at their defaults, so [`SdpOutcome::Infeasible`] means the same at any
+    /// tolerance.
     ///
-    /// Below [`REFINE_BELOW`] Clarabel refines each solution of its linear systems
-    /// iteratively (to `1e-13`, its default); a looser solve skips that (a fifth of the
-    /// instructions of the two elbow designs), since its interior-point iteration stops
-    /// orders of magnitude above what refinement buys (the callers re-verify every
-    /// result and fall back to a tight solve).
+    /// Below [`REFINE_BELOW`] (of `feasibility`) Clarabel refines each solution of its
+    /// linear systems iteratively (to `1e-13`, its default); a looser solve skips that (a
+    /// fifth of the instructions of the two elbow designs), since its interior-point
+    /// iteration stops orders of magnitude above what refinement buys (the callers
+    /// re-verify every result and fall back to a tight solve).
     ///
     /// A 2x2 block `[[a, b], [b, c]] >= 0` goes to Clarabel as the second-order cone
     /// `a + c >= ||(a - c, 2 b)||`, the same set (`(a + c)^2 - (a - c)^2 - 4 b^2 = 4 det`)
     /// with the same barrier up to a constant, at a fraction of a PSD cone's cost per
     /// iteration (the PDC controller's LMIs on two states are all 2x2).
-    pub fn solve_to(&self, tolerance: f64) -> SdpOutcome {
+    pub fn solve_with(&self, feasibility: f64, gap: f64) -> SdpOutcome {
         let sqrt2 = std::f64::consts::SQRT_2;
         let mut rows = Rows::new(self.nvars);
         let mut cones = Vec::with_capacity(self.blocks.len() + 1);
@@ -199,10 +205,10 @@ impl Sdp {
         let settings = match DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(200)
-            .tol_gap_abs(tolerance)
-            .tol_gap_rel(tolerance)
-            .tol_feas(tolerance)
-            .iterative_refinement_enable(tolerance < REFINE_BELOW)
+            .tol_gap_abs(gap)
+            .tol_gap_rel(gap)
+            .tol_feas(feasibility)
+            .iterative_refinement_enable(feasibility < REFINE_BELOW)
             .build()
         {
             Ok(s) => s,
