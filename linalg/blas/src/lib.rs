@@ -116,7 +116,38 @@ fn scale_vector<T: Scalar>(n: usize, beta: T, y: &mut [T], incy: i32) {
     }
 }
 
-/// Runs `f::<N>` for `n = N` in `1..=8`; false for other `n`.
+/// A `trans` flag as `Some(transposed)`, or `None` if invalid. For the hot paths: one OR
+/// and compares, where [`transposed`] also builds a panic. `flag | 0x20` is the lower case
+/// of a letter, and only `'N'`/`'n'` (`'T'`/`'t'`, `'C'`/`'c'`) map to `'n'` (`'t'`, `'c'`).
+#[inline(always)]
+fn trans_of(flag: u8) -> Option<bool> {
+    match flag | 0x20 {
+        b'n' => Some(false),
+        b't' | b'c' => Some(true),
+        _ => None,
+    }
+}
+
+/// A `uplo` flag as `Some(upper)`, or `None` if invalid (as [`trans_of`]).
+#[inline(always)]
+fn uplo_of(flag: u8) -> Option<bool> {
+    match flag | 0x20 {
+        b'u' => Some(true),
+        b'l' => Some(false),
+        _ => None,
+    }
+}
+
+/// Whether an `n x n` operand (`1 <= n <= 8`) with leading dimension `ld` fits in `len`:
+/// the whole [`check_matrix`] for the square fast paths, which run only when this holds
+/// (otherwise the general path checks again and panics with the message).
+#[inline(always)]
+fn square_fits(n: usize, ld: i32, len: usize) -> bool {
+    // in u64: (n - 1) ld <= 7 (2^31 - 1) cannot wrap
+    (ld >= n as i32) & ((n as u64 - 1) * ld.max(0) as u64 + n as u64 <= len as u64)
+}
+
+/// Runs `f::<N>` for `n = N` in `1..=8`; `n` must be in that range.
 macro_rules! square_dispatch {
     ($f:ident, $T:ty, $n:expr, $args:expr) => {
         match $n {
@@ -127,8 +158,7 @@ macro_rules! square_dispatch {
             5 => $f::<$T, 5>($args),
             6 => $f::<$T, 6>($args),
             7 => $f::<$T, 7>($args),
-            8 => $f::<$T, 8>($args),
-            _ => false,
+            _ => $f::<$T, 8>($args),
         }
     };
 }
@@ -136,10 +166,12 @@ macro_rules! square_dispatch {
 /// General matrix product: `C <- alpha * op(A) * op(B) + beta * C`, `C` being `m x n`
 /// and the inner dimension `k`.
 ///
-/// Column by column of `C`: first `C[:, j] *= beta`, then with `A` as stored the columns
-/// of `A` are accumulated into it (`C[:, j] += A[:, l] * alpha op(B)[l, j]`), with `A^T` each
-/// entry is a dot product of two stored columns, so every inner loop runs over
-/// contiguous memory (Clarabel's products are 5 x 5 and come in all four forms).
+/// Square products up to 8 x 8 with valid arguments (Clarabel's, 5 x 5 in all four
+/// forms) go to [`gemm_square`] after the few checks they need. Otherwise, column by
+/// column of `C`: first `C[:, j] *= beta`, then with `A` as stored the columns of `A` are
+/// accumulated into it (`C[:, j] += A[:, l] * alpha op(B)[l, j]`), with `A^T` each entry
+/// is a dot product of two stored columns, so every inner loop runs over contiguous
+/// memory.
 #[allow(clippy::too_many_arguments)]
 fn gemm<T: Scalar>(
     transa: u8,
@@ -156,6 +188,20 @@ fn gemm<T: Scalar>(
     c: &mut [T],
     ldc: i32,
 ) {
+    if m == n && n == k && (1..=8).contains(&n) && alpha != T::ZERO {
+        if let (Some(ta), Some(tb)) = (trans_of(transa), trans_of(transb)) {
+            let nu = n as usize;
+            if square_fits(nu, lda, a.len())
+                & square_fits(nu, ldb, b.len())
+                & square_fits(nu, ldc, c.len())
+            {
+                let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
+                let args = (ta, tb, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
+                square_dispatch!(gemm_square, T, nu, args);
+                return;
+            }
+        }
+    }
     let ta = transposed("gemm", transa);
     let tb = transposed("gemm", transb);
     let (ar, ac) = if ta { (k, m) } else { (m, k) };
@@ -167,13 +213,6 @@ fn gemm<T: Scalar>(
     let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
     if m == 0 {
         return;
-    }
-    if m == n && n == k && alpha != T::ZERO {
-        let args = (ta, tb, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
-        let done = square_dispatch!(gemm_square, T, n, args);
-        if done {
-            return;
-        }
     }
     let opb = |l: usize, j: usize| if tb { b[j + l * ldb] } else { b[l + j * ldb] };
     for j in 0..n {
@@ -216,7 +255,7 @@ fn gemm<T: Scalar>(
 
 /// Arguments of the square fast paths: `(ta, tb, alpha, a, lda, b, ldb, beta, c, ldc)`
 /// for [`gemm_square`]; for [`syrk_square`] and [`syr2k_square`] the two flags are
-/// `(upper, trans)` (and `syrk_square` ignores `b`).
+/// `(upper, trans)` (and `syrk_square` ignores `b`). The operands are known to fit.
 type SquareArgs<'a, T> = (
     bool,
     bool,
@@ -231,44 +270,85 @@ type SquareArgs<'a, T> = (
 );
 
 /// `gemm` for `m = n = k = N` (the cones' products: Clarabel multiplies `n x n` matrices
-/// for an `n x n` PSD cone), `alpha != 0`. An operand used as stored is read in place,
-/// a transposed one is first copied by columns into a fixed-size array; each column of
-/// `C` is then `sum_l op(A)[:, l] op(B)[l, j]`, `N` scaled column additions over arrays
-/// of known size, summed over `l` in order (as a dot product over `l` would), and
-/// written once. Always returns true (a `bool` so the size dispatch reads as a `match`).
-fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
+/// for an `n x n` PSD cone), `alpha != 0`. The product is formed by columns
+/// ([`square_product`]) with `X = op(A)` read by columns and `op(B)` by entries, then
+/// written once. `B` is used in place whether transposed or not; so is `A` when not
+/// transposed, and `A^T` is first copied to columns. Each of the four forms is its own
+/// straight-line code. Inlined into `gemm`, where the arguments are still in registers
+/// (measured: 20 instructions per call fewer than a call).
+#[inline(always)]
+fn gemm_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) {
     let (ta, tb, alpha, a, lda, b, ldb, beta, c, ldc) = args;
-    let p = square_product::<T, N>(ta, a, lda, tb, b, ldb);
-    write_scaled::<T, N>(Part::All, alpha, |i, j| p[j][i], beta, c, ldc);
-    true
+    let acol = columns::<T, N>(a, lda);
+    let bcol = columns::<T, N>(b, ldb);
+    match (ta, tb) {
+        (false, false) => {
+            let p = square_product(&acol, |l, j| bcol[j][l]);
+            write_scaled::<T, N>(Part::All, alpha, |i, j| p[j][i], beta, c, ldc);
+        }
+        (false, true) => {
+            let p = square_product(&acol, |l, j| bcol[l][j]);
+            write_scaled::<T, N>(Part::All, alpha, |i, j| p[j][i], beta, c, ldc);
+        }
+        (true, false) => {
+            let p = square_product(&transpose(&acol).each_ref(), |l, j| bcol[j][l]);
+            write_scaled::<T, N>(Part::All, alpha, |i, j| p[j][i], beta, c, ldc);
+        }
+        (true, true) => {
+            let p = square_product(&transpose(&acol).each_ref(), |l, j| bcol[l][j]);
+            write_scaled::<T, N>(Part::All, alpha, |i, j| p[j][i], beta, c, ldc);
+        }
+    }
 }
 
-/// `op(X) op(Y)` for `N x N` operands, by columns (`p[j][i]` is entry `(i, j)`): each
-/// column is `sum_l op(X)[:, l] op(Y)[l, j]`, `N` scaled column additions over arrays of
-/// known size, summed over `l` in order (as a dot product over `l` would).
+/// `X Y` for `N x N` operands, from the columns of `X` and the entries `y(l, j)` of
+/// `Y`, by columns (`p[j][i]` is entry `(i, j)`; see [`product_column`]).
 #[inline(always)]
 fn square_product<T: Scalar, const N: usize>(
-    tx: bool,
-    x: &[T],
-    ldx: usize,
-    ty: bool,
-    y: &[T],
-    ldy: usize,
+    xcol: &[&[T; N]; N],
+    y: impl Fn(usize, usize) -> T,
 ) -> [[T; N]; N] {
-    let (mut xt, mut yt) = ([[T::ZERO; N]; N], [[T::ZERO; N]; N]);
-    let xcol = columns::<T, N>(tx, x, ldx, &mut xt); // xcol[l][i] = op(X)[i, l]
-    let ycol = columns::<T, N>(ty, y, ldy, &mut yt); // ycol[j][l] = op(Y)[l, j]
     let mut p = [[T::ZERO; N]; N];
-    for (pj, yj) in p.iter_mut().zip(ycol.iter()) {
-        let mut s = [T::ZERO; N];
-        for (col, &ylj) in xcol.iter().zip(yj.iter()) {
-            for i in 0..N {
-                s[i] += col[i] * ylj;
-            }
-        }
-        *pj = s;
+    for (j, pj) in p.iter_mut().enumerate() {
+        *pj = product_column(xcol, |l| y(l, j));
     }
     p
+}
+
+/// Column `j` of `X Y` for `N x N` operands, from the columns of `X` and the entries
+/// `y(l) = Y[l, j]`: `sum_l X[:, l] y(l)`, `N` scaled column additions over arrays of
+/// known size, summed over `l` in order (as a dot product over `l` would). The sum starts
+/// from the first product rather than from zero (which would only turn an all `-0` sum
+/// into `+0`).
+#[inline(always)]
+fn product_column<T: Scalar, const N: usize>(
+    xcol: &[&[T; N]; N],
+    y: impl Fn(usize) -> T,
+) -> [T; N] {
+    let y0 = y(0);
+    let mut s = *xcol[0];
+    for x in s.iter_mut() {
+        *x = *x * y0;
+    }
+    for (l, col) in xcol.iter().enumerate().skip(1) {
+        let yl = y(l);
+        for i in 0..N {
+            s[i] += col[i] * yl;
+        }
+    }
+    s
+}
+
+/// The transpose of the `N x N` matrix with columns `x`, by columns.
+#[inline(always)]
+fn transpose<T: Scalar, const N: usize>(x: &[&[T; N]; N]) -> [[T; N]; N] {
+    let mut t = [[T::ZERO; N]; N];
+    for (l, tl) in t.iter_mut().enumerate() {
+        for (i, til) in tl.iter_mut().enumerate() {
+            *til = x[i][l];
+        }
+    }
+    t
 }
 
 /// The entries of `C` a square fast path writes.
@@ -291,7 +371,7 @@ impl Part {
 }
 
 /// Writes `part` of `C <- alpha P + beta C` from `q(i, j)` (`P[i, j]`), without reading
-/// `C` when `beta == 0`.
+/// `C` when `beta == 0`. `C` is `N x N` with leading dimension `ldc` and known to fit.
 #[inline(always)]
 fn write_scaled<T: Scalar, const N: usize>(
     part: Part,
@@ -325,53 +405,60 @@ fn write_scaled<T: Scalar, const N: usize>(
 
 /// `syrk` for `n = k = N`, `alpha != 0`: `op(A) op(A)^T` by [`square_product`] (the
 /// same products summed in the same order as the general loop), then its triangle.
-fn syrk_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
+fn syrk_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) {
     let (up, t, alpha, a, lda, _, _, beta, c, ldc) = args;
-    let p = square_product::<T, N>(t, a, lda, !t, a, lda);
+    let acol = columns::<T, N>(a, lda);
+    let p = if t {
+        // A^T A
+        square_product(&transpose(&acol).each_ref(), |l, j| acol[j][l])
+    } else {
+        // A A^T
+        square_product(&acol, |l, j| acol[l][j])
+    };
     write_scaled::<T, N>(Part::triangle(up), alpha, |i, j| p[j][i], beta, c, ldc);
-    true
 }
 
 /// `syr2k` for `n = k = N`, `alpha != 0`: `P = op(A) op(B)^T` by [`square_product`],
 /// then the triangle of `P + P^T`.
-fn syr2k_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) -> bool {
+fn syr2k_square<T: Scalar, const N: usize>(args: SquareArgs<'_, T>) {
     let (up, t, alpha, a, lda, b, ldb, beta, c, ldc) = args;
-    let p = square_product::<T, N>(t, a, lda, !t, b, ldb);
+    let (acol, bcol) = (columns::<T, N>(a, lda), columns::<T, N>(b, ldb));
+    let p = if t {
+        // A^T B
+        square_product(&transpose(&acol).each_ref(), |l, j| bcol[j][l])
+    } else {
+        // A B^T
+        square_product(&acol, |l, j| bcol[l][j])
+    };
     let part = Part::triangle(up);
     write_scaled::<T, N>(part, alpha, |i, j| p[j][i] + p[i][j], beta, c, ldc);
-    true
 }
 
-/// The columns of `op(X)` (`N x N`, leading dimension `ld`): those of `X` in place, or
-/// for `X^T` its rows, copied into `buf`.
+/// The columns of the `N x N` matrix `x` (leading dimension `ld`, known to fit), in
+/// place. Contiguous columns (`ld == N`, Clarabel's case) cost one length check in all.
 #[inline(always)]
-fn columns<'a, T: Scalar, const N: usize>(
-    t: bool,
-    x: &'a [T],
-    ld: usize,
-    buf: &'a mut [[T; N]; N],
-) -> [&'a [T; N]; N] {
-    let x = &x[..(N - 1) * ld + N];
-    if t {
-        for (i, row_i) in x.chunks(ld).take(N).enumerate() {
-            for (l, col) in buf.iter_mut().enumerate() {
-                col[i] = row_i[l];
-            }
-        }
-        let buf: &'a [[T; N]; N] = buf;
-        let mut out = [&buf[0]; N];
-        for (o, col) in out.iter_mut().zip(buf.iter()) {
-            *o = col;
+fn columns<T: Scalar, const N: usize>(x: &[T], ld: usize) -> [&[T; N]; N] {
+    // (no `core::array::from_fn` in these kernels: its closure is not always inlined)
+    let cols = |x, ld| {
+        let mut out = [column(x, ld, 0); N];
+        for (j, o) in out.iter_mut().enumerate().skip(1) {
+            *o = column(x, ld, j);
         }
         out
+    };
+    if ld == N {
+        cols(&x[..N * N], N)
     } else {
-        let first: &'a [T; N] = x[..N].try_into().expect("a slice of length N");
-        let mut out = [first; N];
-        for (o, src) in out.iter_mut().zip(x.chunks(ld)) {
-            *o = src[..N].try_into().expect("a slice of length N");
-        }
-        out
+        cols(x, ld)
     }
+}
+
+/// Column `j` of `x` (leading dimension `ld`) as an array reference.
+#[inline(always)]
+fn column<T: Scalar, const N: usize>(x: &[T], ld: usize, j: usize) -> &[T; N] {
+    x[j * ld..j * ld + N]
+        .try_into()
+        .expect("a slice of length N")
 }
 
 /// General matrix-vector product: `y <- alpha * op(A) * x + beta * y`, `A` being `m x n`.
@@ -482,18 +569,24 @@ fn syrk<T: Scalar>(
     c: &mut [T],
     ldc: i32,
 ) {
+    if n == k && (1..=8).contains(&n) && alpha != T::ZERO {
+        // the square fast path after the checks it needs (see `gemm`)
+        if let (Some(up), Some(t)) = (uplo_of(uplo), trans_of(trans)) {
+            let nu = n as usize;
+            if square_fits(nu, lda, a.len()) & square_fits(nu, ldc, c.len()) {
+                let (lda, ldc) = (lda as usize, ldc as usize);
+                let args = (up, t, alpha, a, lda, a, lda, beta, &mut *c, ldc);
+                square_dispatch!(syrk_square, T, nu, args);
+                return;
+            }
+        }
+    }
     let up = upper("syrk", uplo);
     let t = transposed("syrk", trans);
     let (ar, ac) = if t { (k, n) } else { (n, k) };
     check_matrix("syrk", "A", ar, ac, lda, a.len());
     check_matrix("syrk", "C", n, n, ldc, c.len());
     let (n, k, lda, ldc) = (n as usize, k as usize, lda as usize, ldc as usize);
-    if n == k && alpha != T::ZERO {
-        let args = (up, t, alpha, a, lda, a, lda, beta, &mut *c, ldc);
-        if square_dispatch!(syrk_square, T, n, args) {
-            return;
-        }
-    }
     // op(A)(i, l): row i of the n x k factor
     let f = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
     for j in 0..n {
@@ -535,6 +628,21 @@ fn syr2k<T: Scalar>(
     c: &mut [T],
     ldc: i32,
 ) {
+    if n == k && (1..=8).contains(&n) && alpha != T::ZERO {
+        // the square fast path after the checks it needs (see `gemm`)
+        if let (Some(up), Some(t)) = (uplo_of(uplo), trans_of(trans)) {
+            let nu = n as usize;
+            if square_fits(nu, lda, a.len())
+                & square_fits(nu, ldb, b.len())
+                & square_fits(nu, ldc, c.len())
+            {
+                let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
+                let args = (up, t, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
+                square_dispatch!(syr2k_square, T, nu, args);
+                return;
+            }
+        }
+    }
     let up = upper("syr2k", uplo);
     let t = transposed("syr2k", trans);
     let (r, cl) = if t { (k, n) } else { (n, k) };
@@ -543,12 +651,6 @@ fn syr2k<T: Scalar>(
     check_matrix("syr2k", "C", n, n, ldc, c.len());
     let (n, k) = (n as usize, k as usize);
     let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
-    if n == k && alpha != T::ZERO {
-        let args = (up, t, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
-        if square_dispatch!(syr2k_square, T, n, args) {
-            return;
-        }
-    }
     let fa = |i: usize, l: usize| if t { a[l + i * lda] } else { a[i + l * lda] };
     let fb = |i: usize, l: usize| if t { b[l + i * ldb] } else { b[i + l * ldb] };
     for j in 0..n {

@@ -438,3 +438,110 @@ fn square_syrk_and_syr2k_match_nalgebra_for_every_size() {
         }
     }
 }
+
+/// The square fast paths with contiguous operands (`ld = n`, Clarabel's layout, which
+/// takes the one-length-check column split), mixed with a padded one, against nalgebra:
+/// `gemm` in all four forms and `syrk`/`syr2k` in both, for every fast-path size.
+#[test]
+fn square_fast_paths_with_contiguous_operands_match_nalgebra() {
+    for n in 1..=8 {
+        let (a, b, c0) = (
+            rand_mat(n, n, 100 + n as u64),
+            rand_mat(n, n, 200 + n as u64),
+            rand_mat(n, n, 300 + n as u64),
+        );
+        let ni = n as i32;
+        for (ta, tb) in [(b'N', b'N'), (b'T', b'N'), (b'n', b't'), (b'C', b'T')] {
+            let opa = if ta | 0x20 == b'n' {
+                a.clone()
+            } else {
+                a.transpose()
+            };
+            let opb = if tb | 0x20 == b'n' {
+                b.clone()
+            } else {
+                b.transpose()
+            };
+            for (alpha, beta, ldb) in [(1.0, 0.0, n), (-0.6, 0.9, n), (2.0, 0.0, n + 1)] {
+                let expect = &opa * &opb * alpha + &c0 * beta;
+                let mut c = store(&c0, n);
+                dgemm(
+                    ta,
+                    tb,
+                    ni,
+                    ni,
+                    ni,
+                    alpha,
+                    &store(&a, n),
+                    ni,
+                    &store(&b, ldb),
+                    ldb as i32,
+                    beta,
+                    &mut c,
+                    ni,
+                );
+                close(&load(&c, n, n, n), &expect);
+            }
+        }
+        for trans in [b'N', b'T'] {
+            let (opa, opb) = if trans == b'N' {
+                (a.clone(), b.clone())
+            } else {
+                (a.transpose(), b.transpose())
+            };
+            for uplo in [b'U', b'l'] {
+                let mut cs = store(&c0, n);
+                dsyrk(
+                    uplo,
+                    trans,
+                    ni,
+                    ni,
+                    0.7,
+                    &store(&a, n),
+                    ni,
+                    0.5,
+                    &mut cs,
+                    ni,
+                );
+                let mut cs2 = store(&c0, n);
+                let (sa, sb) = (store(&a, n), store(&b, n));
+                dsyr2k(
+                    uplo, trans, ni, ni, 1.0, &sa, ni, &sb, ni, 0.0, &mut cs2, ni,
+                );
+                let want = &opa * opa.transpose() * 0.7 + &c0 * 0.5;
+                let want2 = &opa * opb.transpose() + &opb * opa.transpose();
+                for j in 0..n {
+                    for i in 0..n {
+                        let (got, got2) = (cs[i + j * n], cs2[i + j * n]);
+                        if (i <= j) == (uplo == b'U') || i == j {
+                            assert!((got - want[(i, j)]).abs() < 1e-12, "syrk n = {n}");
+                            assert!((got2 - want2[(i, j)]).abs() < 1e-12, "syr2k n = {n}");
+                        } else {
+                            assert_eq!(got, c0[(i, j)], "syrk n = {n}: wrote outside");
+                            assert_eq!(got2, c0[(i, j)], "syr2k n = {n}: wrote outside");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A bad flag on an otherwise valid square call still panics as reference BLAS's
+/// `xerbla` would (the fast path declines it and the general checks report it).
+#[test]
+#[should_panic(expected = "gemm: invalid trans flag 'X'")]
+fn invalid_flag_is_rejected_on_the_square_path() {
+    let a = [0.0; 25];
+    let mut c = [0.0; 25];
+    dgemm(b'N', b'X', 5, 5, 5, 1.0, &a, 5, &a, 5, 0.0, &mut c, 5);
+}
+
+/// The same for `uplo` of the square `syrk`.
+#[test]
+#[should_panic(expected = "syrk: invalid uplo flag 'M'")]
+fn invalid_uplo_is_rejected_on_the_square_path() {
+    let a = [0.0; 25];
+    let mut c = [0.0; 25];
+    dsyrk(b'M', b'N', 5, 5, 1.0, &a, 5, 0.0, &mut c, 5);
+}
