@@ -8,13 +8,16 @@
 #        scripts/bench-lmi.sh --callgrind   instructions per design under callgrind
 #                                            (repeatable on a noisy machine)
 #
+# The Rust side is built with the `dist` profile, the one the FMUs ship with (release with
+# whole-program LTO; see the workspace Cargo.toml).
+#
 # The Rust figures include the re-verification of every returned gain by the checker
 # (lmi::check::decay_with and the vertex eigenvalues); the cvxpy figures do not verify.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ "${1:-}" == "--callgrind" ]]; then
-    cargo build --release -q -p lmi --example bench
-    bin="${CARGO_TARGET_DIR:-target}/release/examples/bench"
+    cargo build --profile dist -q -p lmi --example bench
+    bin="${CARGO_TARGET_DIR:-target}/dist/examples/bench"
     count() { # instructions of `bench run $1 $2`
         valgrind --tool=callgrind --callgrind-out-file=/dev/null "$bin" run "$1" "$2" 2>&1 \
             | sed -n 's/.*Collected : *\([0-9]*\).*/\1/p'
@@ -29,7 +32,7 @@ if [[ "${1:-}" == "--callgrind" ]]; then
 fi
 REPS="${1:-200}"
 PY="${EXO_COSIM_PYTHON:-$(scripts/python-env.sh)/bin/python}"
-rust_json="$(cargo run --release -q -p lmi --example bench -- "$REPS")"
+rust_json="$(cargo run --profile dist -q -p lmi --example bench -- "$REPS")"
 py_json="$("$PY" scripts/bench-lmi.py "$(( REPS < 50 ? REPS : 50 ))")"
 "$PY" - "$rust_json" "$py_json" "$(cut -d' ' -f1-3 /proc/loadavg)" <<'PYEOF'
 import json, sys

@@ -56,14 +56,15 @@ pub fn target_dir() -> PathBuf {
     }
 }
 
-/// Path of the release binary of `fmu`. Panics (a test failure, not a skip) with the
-/// command to run if it is missing.
+/// Path of the shipped binary of `fmu`, as `cargo fmu` builds it: with the workspace's
+/// `dist` profile (`xtask::PROFILE`), so the tests check the binaries that get packaged.
+/// Panics (a test failure, not a skip) with the command to run if it is missing.
 pub fn library(fmu: Fmu) -> PathBuf {
-    let p = target_dir().join("release").join(fmu.library_file());
+    let p = target_dir().join("dist").join(fmu.library_file());
     assert!(
         p.is_file(),
-        "the {} FMU binary {} does not exist: run `cargo fmu` (or `cargo build --release -p \
-         fmu-{}`) before the tests",
+        "the {} FMU binary {} does not exist: run `cargo fmu` (or `cargo build --profile \
+         dist -p fmu-{}`) before the tests",
         fmu.name(),
         p.display(),
         fmu.name()

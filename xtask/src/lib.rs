@@ -6,4 +6,4 @@
 pub mod documentation;
 pub mod package;
 
-pub use package::{fmu_specs, package_fmu, workspace_root, FmuSpec};
+pub use package::{fmu_specs, package_fmu, workspace_root, FmuSpec, PROFILE};

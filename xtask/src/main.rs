@@ -1,6 +1,7 @@
 //! Project tasks, run through cargo aliases (`.cargo/config.toml`):
 //!
-//! - `cargo fmu`: builds `fmu-controller` and `fmu-arm` in release and writes
+//! - `cargo fmu`: builds `fmu-controller` and `fmu-arm` with the `dist` profile (release
+//!   with whole-program LTO, see the workspace `Cargo.toml`) and writes
 //!   `<target>/fmu/controller.fmu` and `<target>/fmu/arm.fmu`;
 //! - `cargo xtask model-description`: rewrites `modelDescription/controller.xml` and
 //!   `modelDescription/arm.xml` from the variable tables (a test fails when they differ).
@@ -15,7 +16,7 @@ use xtask::{fmu_specs, package_fmu, workspace_root, FmuSpec};
 fn usage() -> &'static str {
     "usage: cargo xtask <command>\n\
      commands:\n  \
-       fmu                 build both FMUs in release and write <target>/fmu/{controller,arm}.fmu\n  \
+       fmu                 build both FMUs (profile dist) and write <target>/fmu/{controller,arm}.fmu\n  \
        model-description   rewrite modelDescription/{controller,arm}.xml from the variable tables"
 }
 
@@ -46,7 +47,7 @@ fn build_fmus(specs: &[FmuSpec], target: &Path) -> Result<(), String> {
     // The target directory is passed explicitly so that the libraries are built where
     // they are then packaged from, however xtask was started.
     cmd.current_dir(workspace_root())
-        .args(["build", "--release", "--target-dir"])
+        .args(["build", "--profile", xtask::PROFILE, "--target-dir"])
         .arg(target);
     for s in specs {
         cmd.args(["-p", s.package]);
@@ -69,7 +70,7 @@ fn fmu() -> Result<(), String> {
     std::fs::create_dir_all(&out_dir)
         .map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
     for s in &specs {
-        let library = target.join("release").join(s.library_file());
+        let library = target.join(xtask::PROFILE).join(s.library_file());
         let fmu = out_dir.join(format!("{}.fmu", s.model_identifier));
         package_fmu(s, &library, &fmu)?;
         println!("wrote {}", fmu.display());

@@ -9,6 +9,10 @@ use zip::{CompressionMethod, DateTime, ZipWriter};
 
 use crate::documentation::index_html;
 
+/// The cargo profile the FMU libraries are built with (`<target>/<PROFILE>/lib*.so`):
+/// release with whole-program LTO, defined in the workspace `Cargo.toml`.
+pub const PROFILE: &str = "dist";
+
 /// One FMU to package.
 #[derive(Debug, Clone)]
 pub struct FmuSpec {
@@ -78,7 +82,8 @@ pub fn workspace_root() -> PathBuf {
 pub fn package_fmu(spec: &FmuSpec, library: &Path, out: &Path) -> Result<(), String> {
     let so = std::fs::read(library).map_err(|e| {
         format!(
-            "reading {} ({e}): build it with `cargo build --release -p {}` (or run `cargo fmu`)",
+            "reading {} ({e}): build it with `cargo build --profile {PROFILE} -p {}` (or run \
+             `cargo fmu`)",
             library.display(),
             spec.package
         )

@@ -54,7 +54,7 @@ fn missing_library_says_how_to_build_it() {
     )
     .unwrap_err();
     assert!(
-        err.contains("cargo build --release -p fmu-controller"),
+        err.contains("cargo build --profile dist -p fmu-controller"),
         "{err}"
     );
 }
