@@ -605,3 +605,93 @@ fn square_svd_fast_path_matches_nalgebra_on_hard_cases() {
         assert_eq!(run(&bad, b'A').0, 1);
     }
 }
+
+/// The closed-form 2 x 2 eigenvalues of the values-only path (`n = 2`, and the last
+/// unreduced 2 x 2 block of any larger matrix) against the exact ones, to a few ulps of
+/// the larger: sums of either sign and zero, equal diagonals, a dominant off-diagonal,
+/// nearly repeated values, a singular block.
+#[test]
+fn syevr_values_only_closes_2x2_blocks_exactly_enough() {
+    let exact = |a: f64, b: f64, c: f64| {
+        // in extended form: mean +- sqrt(((a - c) / 2)^2 + b^2), both roots
+        let (m, h) = ((a + c) / 2.0, ((a - c) / 2.0).hypot(b));
+        [m - h, m + h]
+    };
+    let cases = [
+        (1.0, 0.5, 2.0),
+        (-1.0, 0.5, -2.0),
+        (1.0, 0.75, -1.0),
+        (0.3, 1.0, 0.3),
+        (1.0, 1e-7, 1.0 + 1e-9),
+        (1.0, 1e-3, -1e-12),
+        (4.0, 2.0, 1.0),
+        (1e-3, 1.0, 1e3),
+        (-7.5, 3.25, 7.5),
+    ];
+    for &(a, b, c) in &cases {
+        for scale in [1.0, 3.0e200, 5.0e-200] {
+            let (a, b, c) = (a * scale, b * scale, c * scale);
+            let want = exact(a, b, c);
+            let top = want[0].abs().max(want[1].abs());
+            for uplo in [b'U', b'L'] {
+                let mut s = [a, b, b, c];
+                let (info, m, w) = syevr_values(&mut s, 2, 2, uplo, (b'A', 0.0, 0.0, 0, 0));
+                assert_eq!((info, m), (0, 2));
+                for (x, y) in w.iter().zip(&want) {
+                    assert!(
+                        (x - y).abs() <= 4.0 * f64::EPSILON * top,
+                        "{a} {b} {c}: {w:?} vs {want:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A decoupled 2 x 2 block of entries near `1e-150` next to a value of order 1: the block
+/// stays unreduced (its coupling is not negligible against its own diagonal), and its
+/// squares underflow the plain formula, so the closed form takes its underflow-safe
+/// branch; the tiny eigenvalues still come out to working precision relative to
+/// themselves. Entries near the overflow threshold are finite and must not be mistaken
+/// for non-finite ones.
+#[test]
+fn syevr_values_only_tiny_blocks_and_near_overflow_entries() {
+    let t = 1e-150;
+    // eigenvalues t (3 -+ sqrt 5) / 2 and 1
+    #[rustfmt::skip]
+    let a = [
+        t, t, 0.0,
+        t, 2.0 * t, 0.0,
+        0.0, 0.0, 1.0,
+    ];
+    let want = [
+        t * (3.0 - 5f64.sqrt()) / 2.0,
+        t * (3.0 + 5f64.sqrt()) / 2.0,
+        1.0,
+    ];
+    let (info, m, w) = syevr_values(&mut a.clone(), 3, 3, b'U', (b'A', 0.0, 0.0, 0, 0));
+    assert_eq!((info, m), (0, 3));
+    for (x, y) in w.iter().zip(&want) {
+        assert!((x - y).abs() <= 8.0 * f64::EPSILON * y.abs(), "{w:?}");
+    }
+    for n in [2, 5, 9] {
+        let r = rand_mat(n, n, 77 + n as u64);
+        let big = (&r + r.transpose()) * 1e306;
+        let mut s = big.as_slice().to_vec();
+        let (info, m, w) = syevr_values(&mut s, n, n, b'L', (b'A', 0.0, 0.0, 0, 0));
+        assert_eq!((info, m), (0, n as i32), "n = {n}");
+        let mut want: Vec<f64> = (&big / 1e306)
+            .symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
+        want.sort_by(|p, q| p.partial_cmp(q).unwrap());
+        let top = (&big / 1e306).abs().max();
+        for (x, y) in w.iter().zip(&want) {
+            assert!(
+                (x / 1e306 - y).abs() <= 1e-13 * n as f64 * top,
+                "n = {n}: {w:?}"
+            );
+        }
+    }
+}
