@@ -14,7 +14,7 @@
 //! where `svec` stacks the upper triangle column by column and multiplies off-diagonal
 //! entries by `sqrt(2)` (Clarabel's convention, which makes `svec` an isometry). A 2x2
 //! LMI is the exception: it becomes the equivalent second-order cone (see
-//! [`Sdp::solve_to`]).
+//! [`Sdp::solve_with`]).
 //!
 //! [`Sdp::solve`] checks the solver status: only `Solved` is accepted as a solution and
 //! `AlmostSolved` is accepted too but flagged, because the callers re-verify every
@@ -31,7 +31,8 @@ use crate::linexpr::{Affine, LinMat};
 /// plenty.
 pub const TIGHT_TOLERANCE: f64 = 1e-7;
 
-/// Tolerances below this get Clarabel's iterative refinement (see [`Sdp::solve_to`]).
+/// Feasibility tolerances below this get Clarabel's iterative refinement (see
+/// [`Sdp::solve_with`]).
 pub const REFINE_BELOW: f64 = 1e-6;
 
 /// The decision variables and LMIs of one SDP.
