@@ -147,6 +147,17 @@ fn square_fits(n: usize, ld: i32, len: usize) -> bool {
     (ld >= n as i32) & ((n as u64 - 1) * ld.max(0) as u64 + n as u64 <= len as u64)
 }
 
+/// The leading dimensions `[lda, ldb, ldc]` as `usize` if the three `n x n` operands,
+/// each given as `(ld, len)`, fit ([`square_fits`]); `None` sends the call to the general
+/// path, which checks again and names what is wrong.
+#[inline(always)]
+fn square_operands(n: usize, ops: [(i32, usize); 3]) -> Option<[usize; 3]> {
+    let fit = ops
+        .iter()
+        .fold(true, |ok, &(ld, len)| ok & square_fits(n, ld, len));
+    fit.then(|| ops.map(|(ld, _)| ld as usize))
+}
+
 /// Runs `f::<N>` for `n = N` in `1..=8`; `n` must be in that range.
 macro_rules! square_dispatch {
     ($f:ident, $T:ty, $n:expr, $args:expr) => {
@@ -189,17 +200,14 @@ fn gemm<T: Scalar>(
     ldc: i32,
 ) {
     if m == n && n == k && (1..=8).contains(&n) && alpha != T::ZERO {
-        if let (Some(ta), Some(tb)) = (trans_of(transa), trans_of(transb)) {
-            let nu = n as usize;
-            if square_fits(nu, lda, a.len())
-                & square_fits(nu, ldb, b.len())
-                & square_fits(nu, ldc, c.len())
-            {
-                let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
-                let args = (ta, tb, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
-                square_dispatch!(gemm_square, T, nu, args);
-                return;
-            }
+        let nu = n as usize;
+        let ops = [(lda, a.len()), (ldb, b.len()), (ldc, c.len())];
+        if let (Some(ta), Some(tb), Some([lda, ldb, ldc])) =
+            (trans_of(transa), trans_of(transb), square_operands(nu, ops))
+        {
+            let args = (ta, tb, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
+            square_dispatch!(gemm_square, T, nu, args);
+            return;
         }
     }
     let ta = transposed("gemm", transa);
@@ -630,17 +638,14 @@ fn syr2k<T: Scalar>(
 ) {
     if n == k && (1..=8).contains(&n) && alpha != T::ZERO {
         // the square fast path after the checks it needs (see `gemm`)
-        if let (Some(up), Some(t)) = (uplo_of(uplo), trans_of(trans)) {
-            let nu = n as usize;
-            if square_fits(nu, lda, a.len())
-                & square_fits(nu, ldb, b.len())
-                & square_fits(nu, ldc, c.len())
-            {
-                let (lda, ldb, ldc) = (lda as usize, ldb as usize, ldc as usize);
-                let args = (up, t, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
-                square_dispatch!(syr2k_square, T, nu, args);
-                return;
-            }
+        let nu = n as usize;
+        let ops = [(lda, a.len()), (ldb, b.len()), (ldc, c.len())];
+        if let (Some(up), Some(t), Some([lda, ldb, ldc])) =
+            (uplo_of(uplo), trans_of(trans), square_operands(nu, ops))
+        {
+            let args = (up, t, alpha, a, lda, b, ldb, beta, &mut *c, ldc);
+            square_dispatch!(syr2k_square, T, nu, args);
+            return;
         }
     }
     let up = upper("syr2k", uplo);

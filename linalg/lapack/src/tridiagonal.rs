@@ -64,18 +64,12 @@ fn hypot_inline<T: Real>(a: T, b: T) -> T {
     }
 }
 
-/// `sqrt(a^2 + b^2)` without overflow or underflow.
+/// [`hypot_inline`] out of line, for the rare branches where inlining it would only
+/// cost the hot path registers.
 #[cold]
 #[inline(never)]
 fn hypot<T: Real>(a: T, b: T) -> T {
-    let (a, b) = (a.abs(), b.abs());
-    let (big, small) = if a >= b { (a, b) } else { (b, a) };
-    if big == T::zero() {
-        T::zero()
-    } else {
-        let r = small / big;
-        big * (T::one() + r * r).sqrt()
-    }
+    hypot_inline(a, b)
 }
 
 /// The eigenvalues (unsorted) of the symmetric `n x n` (`n <= MAX_N`) column-major
