@@ -35,22 +35,26 @@ mod scalar;
 
 pub use scalar::Scalar;
 
-/// Whether `op(A)` is `A` (false) or `A^T` (true), from a BLAS `trans` flag.
+/// Whether `op(A)` is `A` (false) or `A^T` (true), from a BLAS `trans` flag; panics,
+/// naming `routine`, on an invalid one.
 fn transposed(routine: &str, flag: u8) -> bool {
-    match flag.to_ascii_uppercase() {
-        b'N' => false,
-        b'T' | b'C' => true,
-        other => panic!("{routine}: invalid trans flag {:?}", other as char),
-    }
+    trans_of(flag).unwrap_or_else(|| {
+        panic!(
+            "{routine}: invalid trans flag {:?}",
+            flag.to_ascii_uppercase() as char
+        )
+    })
 }
 
-/// Whether the upper triangle is meant (true) or the lower (false), from a `uplo` flag.
+/// Whether the upper triangle is meant (true) or the lower (false), from a `uplo` flag;
+/// panics, naming `routine`, on an invalid one.
 fn upper(routine: &str, flag: u8) -> bool {
-    match flag.to_ascii_uppercase() {
-        b'U' => true,
-        b'L' => false,
-        other => panic!("{routine}: invalid uplo flag {:?}", other as char),
-    }
+    uplo_of(flag).unwrap_or_else(|| {
+        panic!(
+            "{routine}: invalid uplo flag {:?}",
+            flag.to_ascii_uppercase() as char
+        )
+    })
 }
 
 /// Check a column-major `rows x cols` operand with leading dimension `ld` fits in `len`.
@@ -116,9 +120,10 @@ fn scale_vector<T: Scalar>(n: usize, beta: T, y: &mut [T], incy: i32) {
     }
 }
 
-/// A `trans` flag as `Some(transposed)`, or `None` if invalid. For the hot paths: one OR
-/// and compares, where [`transposed`] also builds a panic. `flag | 0x20` is the lower case
-/// of a letter, and only `'N'`/`'n'` (`'T'`/`'t'`, `'C'`/`'c'`) map to `'n'` (`'t'`, `'c'`).
+/// A `trans` flag as `Some(transposed)`, or `None` if invalid (the square fast paths
+/// then leave the call to the general path, whose [`transposed`] panics). One OR and
+/// compares: `flag | 0x20` is the lower case of a letter, and only `'N'`/`'n'`
+/// (`'T'`/`'t'`, `'C'`/`'c'`) map to `'n'` (`'t'`, `'c'`).
 #[inline(always)]
 fn trans_of(flag: u8) -> Option<bool> {
     match flag | 0x20 {
@@ -147,11 +152,11 @@ fn square_fits(n: usize, ld: i32, len: usize) -> bool {
     (ld >= n as i32) & ((n as u64 - 1) * ld.max(0) as u64 + n as u64 <= len as u64)
 }
 
-/// The leading dimensions `[lda, ldb, ldc]` as `usize` if the three `n x n` operands,
-/// each given as `(ld, len)`, fit ([`square_fits`]); `None` sends the call to the general
-/// path, which checks again and names what is wrong.
+/// The leading dimensions as `usize` if the `n x n` operands, each given as
+/// `(ld, len)`, fit ([`square_fits`]); `None` sends the call to the general path, which
+/// checks again and names what is wrong.
 #[inline(always)]
-fn square_operands(n: usize, ops: [(i32, usize); 3]) -> Option<[usize; 3]> {
+fn square_operands<const K: usize>(n: usize, ops: [(i32, usize); K]) -> Option<[usize; K]> {
     let fit = ops
         .iter()
         .fold(true, |ok, &(ld, len)| ok & square_fits(n, ld, len));
@@ -579,14 +584,14 @@ fn syrk<T: Scalar>(
 ) {
     if n == k && (1..=8).contains(&n) && alpha != T::ZERO {
         // the square fast path after the checks it needs (see `gemm`)
-        if let (Some(up), Some(t)) = (uplo_of(uplo), trans_of(trans)) {
-            let nu = n as usize;
-            if square_fits(nu, lda, a.len()) & square_fits(nu, ldc, c.len()) {
-                let (lda, ldc) = (lda as usize, ldc as usize);
-                let args = (up, t, alpha, a, lda, a, lda, beta, &mut *c, ldc);
-                square_dispatch!(syrk_square, T, nu, args);
-                return;
-            }
+        let nu = n as usize;
+        let ops = [(lda, a.len()), (ldc, c.len())];
+        if let (Some(up), Some(t), Some([lda, ldc])) =
+            (uplo_of(uplo), trans_of(trans), square_operands(nu, ops))
+        {
+            let args = (up, t, alpha, a, lda, a, lda, beta, &mut *c, ldc);
+            square_dispatch!(syrk_square, T, nu, args);
+            return;
         }
     }
     let up = upper("syrk", uplo);
