@@ -25,6 +25,37 @@ pub(crate) const MAX_N: usize = 16;
 
 const MAX_SWEEPS: usize = 60;
 
+/// The tangent `t` of the Jacobi rotation for `zeta = cot(2 theta)`: the root of smaller
+/// magnitude of `t^2 + 2 zeta t - 1 = 0`, `sign(zeta) / (|zeta| + sqrt(1 + zeta^2))`,
+/// and `1` for `zeta = 0`. Beyond `big_zeta = 1 / sqrt(eps)` it is `1 / (2 zeta)`, the
+/// same to working precision, where `zeta^2` could overflow (and the rotation stall).
+#[inline(always)]
+fn jacobi_tangent<T: Real>(zeta: T, big_zeta: T) -> T {
+    let one = T::one();
+    if zeta == T::zero() {
+        one
+    } else if zeta.abs() > big_zeta {
+        one / ((one + one) * zeta)
+    } else {
+        zeta.signum() / (zeta.abs() + (one + zeta * zeta).sqrt())
+    }
+}
+
+/// `1 / sqrt(eps)`: see [`jacobi_tangent`].
+fn big_zeta<T: Real>() -> T {
+    T::one() / T::default_epsilon().sqrt()
+}
+
+/// `(x, y) <- (c x - s y, s x + c y)`, elementwise.
+#[inline(always)]
+fn rotate<T: Real>(x: &mut [T], y: &mut [T], c: T, s: T) {
+    for (a, b) in x.iter_mut().zip(y.iter_mut()) {
+        let (p, q) = (*a, *b);
+        *a = c * p - s * q;
+        *b = s * p + c * q;
+    }
+}
+
 /// Eigen-decomposition of the symmetric `n x n` column-major `a` (full storage,
 /// overwritten). On success returns the eigenvalues (unsorted, `a`'s diagonal) and, if
 /// `v` is given, writes the eigenvectors into its columns. `None` if not converged.
@@ -39,6 +70,7 @@ pub(crate) fn sym_eigen<T: Real>(n: usize, a: &mut [T], mut v: Option<&mut [T]>)
     let frob2: T = a.iter().fold(T::zero(), |s, &x| s + x * x);
     let eps = T::default_epsilon();
     let tol = eps * eps * frob2;
+    let big = big_zeta::<T>();
     for _ in 0..MAX_SWEEPS {
         let mut off = T::zero();
         for q in 1..n {
@@ -57,14 +89,13 @@ pub(crate) fn sym_eigen<T: Real>(n: usize, a: &mut [T], mut v: Option<&mut [T]>)
                 }
                 let two = T::one() + T::one();
                 let theta = (a[q + q * n] - a[p + p * n]) / (two * apq);
-                let t = theta.signum() / (theta.abs() + (theta * theta + T::one()).sqrt());
-                let t = if theta == T::zero() { T::one() } else { t };
+                let t = jacobi_tangent(theta, big);
                 let c = T::one() / (t * t + T::one()).sqrt();
                 let s = t * c;
-                for k in 0..n {
-                    let (akp, akq) = (a[k + p * n], a[k + q * n]);
-                    a[k + p * n] = c * akp - s * akq;
-                    a[k + q * n] = s * akp + c * akq;
+                {
+                    // columns p < q as two disjoint slices
+                    let (left, right) = a.split_at_mut(q * n);
+                    rotate(&mut left[p * n..p * n + n], &mut right[..n], c, s);
                 }
                 for k in 0..n {
                     let (apk, aqk) = (a[p + k * n], a[q + k * n]);
@@ -74,11 +105,8 @@ pub(crate) fn sym_eigen<T: Real>(n: usize, a: &mut [T], mut v: Option<&mut [T]>)
                 a[p + q * n] = T::zero();
                 a[q + p * n] = T::zero();
                 if let Some(v) = v.as_deref_mut() {
-                    for k in 0..n {
-                        let (vkp, vkq) = (v[k + p * n], v[k + q * n]);
-                        v[k + p * n] = c * vkp - s * vkq;
-                        v[k + q * n] = s * vkp + c * vkq;
-                    }
+                    let (left, right) = v.split_at_mut(q * n);
+                    rotate(&mut left[p * n..p * n + n], &mut right[..n], c, s);
                 }
             }
         }
@@ -106,6 +134,7 @@ pub(crate) fn svd_tall<T: Real>(
     // |u_p . u_q| <= sqrt(m) eps ||u_p|| ||u_q||
     let tol = T::workspace_size(m).sqrt() * eps;
     let two = T::one() + T::one();
+    let big = big_zeta::<T>();
     let mut converged = false;
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
@@ -125,22 +154,12 @@ pub(crate) fn svd_tall<T: Real>(
                 }
                 rotated = true;
                 let zeta = (be - al) / (two * ga);
-                let t = zeta.signum() / (zeta.abs() + (T::one() + zeta * zeta).sqrt());
-                let t = if zeta == T::zero() { T::one() } else { t };
+                let t = jacobi_tangent(zeta, big);
                 let c = T::one() / (T::one() + t * t).sqrt();
                 let sn = c * t;
-                for (x, y) in up.iter_mut().zip(uq.iter_mut()) {
-                    let (a, b) = (*x, *y);
-                    *x = c * a - sn * b;
-                    *y = sn * a + c * b;
-                }
+                rotate(up, uq, c, sn);
                 let (left, right) = v.split_at_mut(q * n);
-                let (vp, vq) = (&mut left[p * n..p * n + n], &mut right[..n]);
-                for (x, y) in vp.iter_mut().zip(vq.iter_mut()) {
-                    let (a, b) = (*x, *y);
-                    *x = c * a - sn * b;
-                    *y = sn * a + c * b;
-                }
+                rotate(&mut left[p * n..p * n + n], &mut right[..n], c, sn);
             }
         }
         if !rotated {
@@ -261,16 +280,6 @@ fn dot<T: Real, const N: usize>(x: &[T; N], y: &[T; N]) -> T {
     s
 }
 
-/// `(x, y) <- (c x - s y, s x + c y)`.
-#[inline(always)]
-fn rotate<T: Real, const N: usize>(x: &mut [T; N], y: &mut [T; N], c: T, s: T) {
-    for k in 0..N {
-        let (a, b) = (x[k], y[k]);
-        x[k] = c * a - s * b;
-        y[k] = s * a + c * b;
-    }
-}
-
 /// [`svd_square`] for `n = N`.
 fn square<T: Real, const N: usize>(a: &[T], lda: usize, out: SvdOut<'_, T>) -> Option<()> {
     let two = T::one() + T::one();
@@ -306,8 +315,7 @@ fn square<T: Real, const N: usize>(a: &[T], lda: usize, out: SvdOut<'_, T>) -> O
     let eps = T::default_epsilon();
     // as svd_tall: |u_p . u_q| <= sqrt(n) eps ||u_p|| ||u_q||
     let tol = T::workspace_size(N).sqrt() * eps;
-    // beyond this |zeta|, t = 1 / (2 zeta) to working precision (and zeta^2 could overflow)
-    let big_zeta = T::one() / eps.sqrt();
+    let big = big_zeta::<T>();
     let mut nrm2 = [T::zero(); N];
     let mut converged = false;
     for _ in 0..MAX_SWEEPS {
@@ -324,13 +332,7 @@ fn square<T: Real, const N: usize>(a: &[T], lda: usize, out: SvdOut<'_, T>) -> O
                 }
                 rotated = true;
                 let zeta = (be - al) / (two * ga);
-                let t = if zeta == T::zero() {
-                    T::one()
-                } else if zeta.abs() > big_zeta {
-                    T::one() / (two * zeta)
-                } else {
-                    zeta.signum() / (zeta.abs() + (T::one() + zeta * zeta).sqrt())
-                };
+                let t = jacobi_tangent(zeta, big);
                 let c = T::one() / (T::one() + t * t).sqrt();
                 let sn = c * t;
                 let (left, right) = u.split_at_mut(q);
