@@ -36,16 +36,6 @@ impl Affine {
         }
     }
 
-    fn add_scaled(&mut self, other: &Affine, s: f64) {
-        if s == 0.0 {
-            return;
-        }
-        self.constant += s * other.constant;
-        for &(v, c) in &other.terms {
-            self.add_term(v, s * c);
-        }
-    }
-
     /// The affine function `c + sum coef * x_var`.
     pub fn new(constant: f64, terms: &[(usize, f64)]) -> Self {
         let mut a = Affine {
@@ -55,13 +45,6 @@ impl Affine {
         for &(v, c) in terms {
             a.add_term(v, c);
         }
-        a
-    }
-
-    /// `self + s * other`.
-    pub fn plus(&self, other: &Affine, s: f64) -> Affine {
-        let mut a = self.clone();
-        a.add_scaled(other, s);
         a
     }
 

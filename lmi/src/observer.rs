@@ -204,11 +204,16 @@ mod tests {
     use crate::elbow::{ElbowDesign, ObserverOutput};
     use crate::pdc::{FAST, TIGHT};
 
+    /// The paper's observer problem (angle and velocity measured).
+    fn elbow_observer() -> ObserverProblem {
+        ElbowDesign::default()
+            .observer_problem(ObserverOutput::AngleAndVelocity)
+            .unwrap()
+    }
+
     #[test]
     fn loose_solves_that_fail_verification_fall_back_to_a_tight_solve() {
-        let p = ElbowDesign::default()
-            .observer_problem(ObserverOutput::AngleAndVelocity)
-            .unwrap();
+        let p = elbow_observer();
         // at 1e-2 Clarabel stops early and the checker rejects the gains (14.9992 < 15)
         let loose = Accuracy {
             feasibility: 1e-2,
@@ -232,9 +237,7 @@ mod tests {
 
     #[test]
     fn the_fast_solve_needs_its_decay_margin() {
-        let p = ElbowDesign::default()
-            .observer_problem(ObserverOutput::AngleAndVelocity)
-            .unwrap();
+        let p = elbow_observer();
         // stopped as early as the fast solve stops, without the margin the iterate
         // misses the requested rate and the verification says so
         let no_margin = Accuracy {
