@@ -41,6 +41,21 @@ fn jacobi_tangent<T: Real>(zeta: T, big_zeta: T) -> T {
     }
 }
 
+/// The one-sided Jacobi rotation of a pair of columns with squared norms `al`, `be` and
+/// inner product `ga`: `None` if they are already orthogonal to `tol`
+/// (`|ga| <= tol sqrt(al be)`, LAPACK's `?gesvj` criterion), else `(t, c, s)`, the
+/// tangent, cosine and sine that make them orthogonal.
+#[inline(always)]
+fn column_rotation<T: Real>(al: T, be: T, ga: T, tol: T, big_zeta: T) -> Option<(T, T, T)> {
+    if ga == T::zero() || ga.abs() <= tol * (al * be).sqrt() {
+        return None;
+    }
+    let zeta = (be - al) / ((T::one() + T::one()) * ga);
+    let t = jacobi_tangent(zeta, big_zeta);
+    let c = T::one() / (T::one() + t * t).sqrt();
+    Some((t, c, c * t))
+}
+
 /// `1 / sqrt(eps)`: see [`jacobi_tangent`].
 fn big_zeta<T: Real>() -> T {
     T::one() / T::default_epsilon().sqrt()
@@ -133,7 +148,6 @@ pub(crate) fn svd_tall<T: Real>(
     // LAPACK's ?gesvj criterion: columns p, q count as orthogonal once
     // |u_p . u_q| <= sqrt(m) eps ||u_p|| ||u_q||
     let tol = T::workspace_size(m).sqrt() * eps;
-    let two = T::one() + T::one();
     let big = big_zeta::<T>();
     let mut converged = false;
     for _ in 0..MAX_SWEEPS {
@@ -149,14 +163,10 @@ pub(crate) fn svd_tall<T: Real>(
                     be += y * y;
                     ga += x * y;
                 }
-                if ga == T::zero() || ga.abs() <= tol * (al * be).sqrt() {
+                let Some((_, c, sn)) = column_rotation(al, be, ga, tol, big) else {
                     continue;
-                }
+                };
                 rotated = true;
-                let zeta = (be - al) / (two * ga);
-                let t = jacobi_tangent(zeta, big);
-                let c = T::one() / (T::one() + t * t).sqrt();
-                let sn = c * t;
                 rotate(up, uq, c, sn);
                 let (left, right) = v.split_at_mut(q * n);
                 rotate(&mut left[p * n..p * n + n], &mut right[..n], c, sn);
@@ -282,7 +292,6 @@ fn dot<T: Real, const N: usize>(x: &[T; N], y: &[T; N]) -> T {
 
 /// [`svd_square`] for `n = N`.
 fn square<T: Real, const N: usize>(a: &[T], lda: usize, out: SvdOut<'_, T>) -> Option<()> {
-    let two = T::one() + T::one();
     // u[j] = column j of A; largest entry and finiteness on the way
     let mut u = [[T::zero(); N]; N];
     let (mut amax, mut finite) = (T::zero(), true);
@@ -327,14 +336,10 @@ fn square<T: Real, const N: usize>(a: &[T], lda: usize, out: SvdOut<'_, T>) -> O
             for p in 0..q {
                 let ga = dot(&u[p], &u[q]);
                 let (al, be) = (nrm2[p], nrm2[q]);
-                if ga == T::zero() || ga.abs() <= tol * (al * be).sqrt() {
+                let Some((t, c, sn)) = column_rotation(al, be, ga, tol, big) else {
                     continue;
-                }
+                };
                 rotated = true;
-                let zeta = (be - al) / (two * ga);
-                let t = jacobi_tangent(zeta, big);
-                let c = T::one() / (T::one() + t * t).sqrt();
-                let sn = c * t;
                 let (left, right) = u.split_at_mut(q);
                 rotate(&mut left[p], &mut right[0], c, sn);
                 let (left, right) = v.split_at_mut(q);
