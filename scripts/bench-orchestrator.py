@@ -124,6 +124,28 @@ def callgrind(tmp: Path, fmu: Path):
           "between threads depends on scheduling, the total does not)")
 
 
+def scenario_runs(tmp: Path, path: Path, needs: list, fmus: Path, target: str):
+    """Runs a project scenario REPS times and prints each run's co-simulation wall time
+    (summary.json: first fmi2Instantiate to last fmi2Terminate), the medians."""
+    missing = [n for n in needs if not (fmus / f"{n}.fmu").exists()]
+    if missing:
+        print(f"{path.name}: FMUs {missing} not built in {fmus} (run `cargo fmu`); skipped")
+        return
+    walls, procs, per_run = [], [], {}
+    for i in range(REPS):
+        t0 = time.perf_counter()
+        summ, _ = rust_run(path, tmp / f"{path.stem}{i}")
+        procs.append(time.perf_counter() - t0)
+        walls.append(summ["wall_time_s"])
+        for r in summ["runs"]:
+            per_run.setdefault(r["name"], (r["steps"], r["step_size"], []))[2].append(r["wall_time_s"])
+    print(f"{path.name} ({len(summ['runs'])} runs, {summ['steps']} steps in all; target: {target})")
+    for name, (n, h, w) in per_run.items():
+        print(f"  run {name:22s} {n * h:4g} s at {h * 1e3:g} ms: co-simulation wall time median {statistics.median(w):.4f} s")
+    print(f"  all runs: co-simulation wall time  median {statistics.median(walls):.4f} s")
+    print(f"  whole process (unpack, identification, CSV, metrics, figures)  median {statistics.median(procs):.4f} s")
+
+
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -156,25 +178,13 @@ def main():
         print(f"                        CPU  median {pc * 1e9:9.1f} ns   (all: {ns(py_cpu)} ns)")
         print(f"  ratio fmpy / orchestrator: wall {p / r:.1f}x, CPU {pc / rc:.1f}x   (target: orchestrator < 100 ns)")
 
-        paper = ROOT / "scenarios" / "paper.toml"
         fmus = target_dir() / "fmu"
-        if (fmus / "arm.fmu").exists() and (fmus / "controller.fmu").exists():
-            walls, procs, per_run = [], [], {}
-            for i in range(REPS):
-                t0 = time.perf_counter()
-                summ, _ = rust_run(paper, tmp / f"paper{i}")
-                procs.append(time.perf_counter() - t0)
-                walls.append(summ["wall_time_s"])
-                for r in summ["runs"]:
-                    per_run.setdefault(r["name"], (r["steps"], r["step_size"], []))[2].append(r["wall_time_s"])
-            steps = summ["steps"]
-            print(f"paper scenario ({len(summ['runs'])} runs, {steps} steps in all; target: a 20 s run at 1 ms under 0.2 s)")
-            for name, (n, h, w) in per_run.items():
-                print(f"  run {name:22s} {n * h:4g} s at {h * 1e3:g} ms: co-simulation wall time median {statistics.median(w):.4f} s")
-            print(f"  all runs: co-simulation wall time  median {statistics.median(walls):.4f} s")
-            print(f"  whole process (unpack, identification, CSV, metrics, figures)  median {statistics.median(procs):.4f} s")
-        else:
-            print(f"paper scenario: FMUs not built in {fmus} (run `cargo fmu`); skipped")
+        scenario_runs(tmp, ROOT / "scenarios" / "paper.toml", ["arm", "controller"], fmus,
+                      "a 20 s run at 1 ms under 0.2 s")
+        # The patient in the loop (issue 14): patient, arm and controller FMUs, every run
+        # of the four presets alone and assisted.
+        scenario_runs(tmp, ROOT / "scenarios" / "patient.toml", ["patient", "arm", "controller"], fmus,
+                      "a 20 s run of the three FMUs at 1 ms under 0.3 s")
         print(f"machine load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
 
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Master overhead per communication step per FMU: the Rust orchestrator against an
 # fmpy (FMU2Slave) Python master with the same algorithm, over the same FMUs and
-# scenario, measured side by side in one run; then the paper scenario's wall time.
+# scenario, measured side by side in one run; then the wall times of the paper
+# scenario (arm and controller) and of the patient scenario (patient, arm, controller).
 # Prints medians (wall time, and CPU time of all threads) and the ratios.
 # Usage: scripts/bench-orchestrator.sh [repetitions]
 #        scripts/bench-orchestrator.sh --callgrind   (instructions per step, per thread)

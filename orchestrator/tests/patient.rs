@@ -8,12 +8,17 @@ use orchestrator::paper;
 use orchestrator::runner::{run_scenario, Options};
 use orchestrator::scenario::Scenario;
 
-fn run(file: &str) -> (tempfile::TempDir, serde_json::Value) {
+/// Held while `cargo fmu` may run, so that two tests never build at once.
+fn run_lock() -> std::sync::MutexGuard<'static, ()> {
     static BUILD: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    BUILD.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn run(file: &str) -> (tempfile::TempDir, serde_json::Value) {
     let path = paper::paper_scenario().parent().unwrap().join(file);
     let scenario = Scenario::load(&path).unwrap();
     {
-        let _guard = BUILD.lock().unwrap_or_else(|p| p.into_inner());
+        let _guard = run_lock();
         paper::ensure_fmus(&scenario, true).unwrap();
     }
     let dir = tempfile::tempdir().unwrap();
@@ -100,4 +105,73 @@ fn the_stretch_test_separates_spastic_from_healthy() {
         assert!(x[3] - x[0] > 3.0 * spread(&healthy), "{x:?} vs {healthy:?}");
         assert!(x[0] > 2.0 * healthy[0], "{x:?} vs {healthy:?}");
     }
+}
+
+/// `orchestrator run` (the binary) of patient.toml's `healthy_assisted` run alone,
+/// 2 s long, with the patient's motor noise and seed given; returns its folder and the
+/// bytes of the run's CSV.
+fn noisy_run(noise: f64, seed: i64) -> (tempfile::TempDir, Vec<u8>) {
+    let base_path = paper::paper_scenario()
+        .parent()
+        .unwrap()
+        .join("patient.toml");
+    {
+        let _guard = run_lock();
+        paper::ensure_fmus(&Scenario::load(&base_path).unwrap(), true).unwrap();
+    }
+    let base: toml::Table = toml::from_str(&std::fs::read_to_string(&base_path).unwrap()).unwrap();
+    let mut r = base["run"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"].as_str() == Some("healthy_assisted"))
+        .expect("patient.toml has a run healthy_assisted")
+        .as_table()
+        .unwrap()
+        .clone();
+    let mut params = toml::Table::new();
+    params.insert("patient.noise".into(), noise.into());
+    params.insert("patient.seed".into(), seed.into());
+    r.insert("parameters".into(), params.into());
+    let mut child = toml::Table::new();
+    child.insert("extends".into(), base_path.to_str().unwrap().into());
+    child.insert("figure".into(), toml::Value::Array(Vec::new()));
+    let mut experiment = toml::Table::new();
+    experiment.insert("stop".into(), 2.0.into());
+    child.insert("experiment".into(), experiment.into());
+    child.insert("run".into(), toml::Value::Array(vec![r.into()]));
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("noisy.toml");
+    std::fs::write(&file, toml::to_string(&child).unwrap()).unwrap();
+    let out = dir.path().join("out");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_orchestrator"))
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "orchestrator run failed:\n{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let csv = std::fs::read(out.join("healthy_assisted.csv")).unwrap();
+    (dir, csv)
+}
+
+#[test]
+fn motor_noise_with_a_seed_repeats_bit_for_bit_through_the_binary() {
+    let (_a, first) = noisy_run(0.1, 7);
+    let (_b, again) = noisy_run(0.1, 7);
+    let (_c, other) = noisy_run(0.1, 8);
+    let (_d, quiet) = noisy_run(0.0, 7);
+    assert!(first.len() > 1000, "a CSV of {} bytes", first.len());
+    assert!(first == again, "the same seed gave two different CSVs");
+    // The noise acts, and the seed chooses it.
+    assert!(first != quiet, "noise 0.1 gave the noise-free run");
+    assert!(first != other, "seeds 7 and 8 gave the same run");
 }

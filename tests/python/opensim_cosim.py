@@ -55,8 +55,23 @@ CONNECTIONS = {
     ("arm.theta_dot", "controller.theta_dot"),
     ("controller.tau_robot", "arm.tau_robot"),
 }
-# The arm parameters OpenSim can mirror (anything else would be silently ignored).
+# The patient in the loop (scenarios/patient.toml): the patient drives the six
+# excitations from what it senses and is asked; the controller watches and, when
+# `controller.tau_robot -> arm.tau_robot` is connected, assists (otherwise a source
+# holds arm.tau_robot).
+PATIENT_CONNECTIONS = (
+    {(f"patient.excitation.{m}", f"arm.excitation.{m}") for m in MUSCLES}
+    | {(f"arm.{q}.{m}", f"patient.{q}.{m}") for q in ("fiber_length", "fiber_velocity") for m in MUSCLES}
+    | {("arm.theta", "patient.theta"), ("arm.theta_dot", "patient.theta_dot"),
+       ("controller.theta_d", "patient.theta_d"), ("controller.theta_d_dot", "patient.theta_d_dot"),
+       ("arm.theta", "controller.theta"), ("arm.theta_dot", "controller.theta_dot")}
+)
+ROBOT_CONNECTION = ("controller.tau_robot", "arm.tau_robot")
+# The arm parameters OpenSim can mirror (anything else would be silently ignored):
+# the model and start state, and each muscle's strength (its maximal isometric force
+# scaled in the .osim model). A load in the hand is not mirrored, so only 0 is taken.
 ARM_PARAMETERS = {"model", "theta_start", "theta_dot_start"}
+ARM_SUBJECT_PARAMETERS = {f"strength.{m}" for m in MUSCLES} | {"hand_load_mass"}
 # Recorded columns, named as in the orchestrator's CSV.
 COLUMNS = [
     "arm.theta",
@@ -69,6 +84,18 @@ COLUMNS = [
     "controller.theta_dot_hat",
 ]
 CONTROLLER_OUTPUTS = ["tau_robot", "tau_human_hat", "theta_d", "theta_hat", "theta_dot_hat"]
+# With the patient in the loop: what the patient is asked and what it sends, recorded
+# too (the orchestrator's patient.toml records these columns).
+PATIENT_CONTROLLER_OUTPUTS = ["tau_robot", "tau_human_hat", "theta_d", "theta_d_dot"]
+PATIENT_OUTPUTS = ["voluntary_torque", "effort"] + [f"excitation.{m}" for m in MUSCLES]
+PATIENT_COLUMNS = [
+    "arm.theta",
+    "arm.theta_dot",
+    "arm.tau_human",
+    "controller.theta_d",
+    "controller.tau_robot",
+    "controller.tau_human_hat",
+] + [f"patient.{v}" for v in PATIENT_OUTPUTS]
 
 # Issue 6's definitions: a jump of the true human torque is a change larger than
 # 1 N.m within one communication step; 0.3 s after each is left out; relative errors
@@ -97,6 +124,15 @@ class CosimSpec:
     controller_parameters: dict  # name -> value
     controller_fmu: Path  # the scenario's controller FMU
     metrics: list = field(default_factory=list)  # the run's [[run.metric]] tables
+    # With the patient in the loop (excitation is then empty):
+    patient_fmu: Path = None
+    patient_parameters: dict = field(default_factory=dict)
+    strength: list = None  # per muscle, MUSCLES order (None: arm26's forces)
+    tau_robot: Signal = None  # arm.tau_robot's source when the robot is not connected
+
+    @property
+    def columns(self):
+        return PATIENT_COLUMNS if self.patient_fmu is not None else COLUMNS
 
     @property
     def steps(self):
@@ -145,26 +181,35 @@ def cosim_spec(scenario_path, run_name, summary=None):
     base = path.parent
     run = _run_table(sc, run_name, path)
     instances = run.get("instances") or sorted(sc["fmu"])
-    if sorted(instances) != ["arm", "controller"]:
-        raise ValueError(f"{path}: run {run_name!r} has instances {instances}; the harness couples arm and controller")
+    with_patient = sorted(instances) == ["arm", "controller", "patient"]
+    if sorted(instances) != ["arm", "controller"] and not with_patient:
+        raise ValueError(f"{path}: run {run_name!r} has instances {instances}; the harness couples arm and "
+                         "controller, or patient, arm and controller")
     conns = set()
     for c in run.get("connections", []):
         a, b = (x.strip() for x in c.split("->"))
         conns.add((a, b))
-    if conns != CONNECTIONS:
+    if with_patient:
+        robot = ROBOT_CONNECTION in conns
+        if conns - {ROBOT_CONNECTION} != PATIENT_CONNECTIONS:
+            odd = sorted(conns ^ (PATIENT_CONNECTIONS | ({ROBOT_CONNECTION} if robot else set())))
+            raise ValueError(f"{path}: run {run_name!r} connects differently from the patient loop the harness "
+                             f"implements (differences: {odd})")
+    elif conns != CONNECTIONS:
         raise ValueError(f"{path}: run {run_name!r} connects {sorted(conns)}; the harness implements {sorted(CONNECTIONS)}")
 
     exp = dict(sc.get("experiment", {}))
     exp.update(run.get("experiment", {}))
     if exp.get("algorithm", "gauss-seidel") != "gauss-seidel":
         raise ValueError(f"{path}: run {run_name!r}: algorithm {exp['algorithm']!r}; the harness is Gauss-Seidel")
-    if "order" in exp and list(exp["order"]) != ["arm", "controller"]:
-        raise ValueError(f"{path}: run {run_name!r}: order {exp['order']}; tau_robot feeds through, so arm -> controller")
+    order = ["patient", "arm", "controller"] if with_patient else ["arm", "controller"]
+    if "order" in exp and list(exp["order"]) != order:
+        raise ValueError(f"{path}: run {run_name!r}: order {exp['order']}; the harness exchanges in the order "
+                         f"{order} (tau_robot feeds through from theta; the patient's outputs from nothing)")
 
     # Parameters: the FMU's table, then the run's "instance.variable" overrides, then
     # the identified ones (effective_run's precedence).
-    params = {"arm": flatten(sc["fmu"]["arm"].get("parameters", {})),
-              "controller": flatten(sc["fmu"]["controller"].get("parameters", {}))}
+    params = {n: flatten(sc["fmu"][n].get("parameters", {})) for n in order}
     overrides = flatten(run.get("parameters", {}))
     overrides.update(_identified_parameters(sc, run, summary, path))
     for key, value in overrides.items():
@@ -172,11 +217,15 @@ def cosim_spec(scenario_path, run_name, summary=None):
         if inst not in params:
             raise ValueError(f"{path}: run {run_name!r}: parameter {key!r} of an instance not in the run")
         params[inst][var] = value
-    unknown = set(params["arm"]) - ARM_PARAMETERS
+    unknown = set(params["arm"]) - ARM_PARAMETERS - ARM_SUBJECT_PARAMETERS
     if unknown:
         raise ValueError(f"{path}: arm parameters {sorted(unknown)}: OpenSim's arm26 cannot mirror them "
-                         f"(the harness knows {sorted(ARM_PARAMETERS)})")
-    fmus = {n: expand(sc["fmu"][n]["path"], base) for n in ("arm", "controller")}
+                         f"(the harness knows {sorted(ARM_PARAMETERS | ARM_SUBJECT_PARAMETERS)})")
+    load = float(params["arm"].get("hand_load_mass", 0.0))
+    if load != 0.0:
+        raise ValueError(f"{path}: run {run_name!r}: arm.hand_load_mass = {load}: the OpenSim side has no hand load")
+    strength = [float(params["arm"].get(f"strength.{m}", 1.0)) for m in MUSCLES]
+    fmus = {n: expand(sc["fmu"][n]["path"], base) for n in order}
     for n, p in fmus.items():
         if not p.is_file():
             raise FileNotFoundError(f"{path}: [fmu.{n}] {p} does not exist: run `cargo fmu` first")
@@ -197,18 +246,26 @@ def cosim_spec(scenario_path, run_name, summary=None):
             sources.append(s)
     excitation = {}
     ctrl_sources = {}
+    tau_robot = None
     for s in sources:
         t = s["target"].strip()
         inst, _, var = t.partition(".")
-        if inst == "arm" and var.startswith("excitation."):
+        if inst == "arm" and var.startswith("excitation.") and not with_patient:
             excitation[var[len("excitation."):]] = Signal(s, base)
+        elif inst == "arm" and var == "tau_robot" and with_patient:
+            tau_robot = Signal(s, base)
         elif inst == "controller":
             ctrl_sources[var] = Signal(s, base)
         else:
             raise ValueError(f"{path}: run {run_name!r}: source on {t!r}, which the OpenSim side cannot mirror")
-    missing = [m for m in MUSCLES if m not in excitation]
-    if missing:
-        raise ValueError(f"{path}: run {run_name!r}: no excitation source for {missing}")
+    if with_patient:
+        if (tau_robot is not None) == robot:
+            raise ValueError(f"{path}: run {run_name!r}: arm.tau_robot needs exactly one of a source and the "
+                             "controller's connection")
+    else:
+        missing = [m for m in MUSCLES if m not in excitation]
+        if missing:
+            raise ValueError(f"{path}: run {run_name!r}: no excitation source for {missing}")
 
     return CosimSpec(
         scenario=path,
@@ -218,23 +275,27 @@ def cosim_spec(scenario_path, run_name, summary=None):
         step=float(exp["step"]),
         theta_start=float(arm["theta_start"]),
         theta_dot_start=float(arm["theta_dot_start"]),
-        excitation=[excitation[m] for m in MUSCLES],
+        excitation=[] if with_patient else [excitation[m] for m in MUSCLES],
         controller_sources=ctrl_sources,
         controller_parameters=params["controller"],
         controller_fmu=fmus["controller"],
         metrics=list(run.get("metric", [])),
+        patient_fmu=fmus.get("patient"),
+        patient_parameters=params.get("patient", {}),
+        strength=strength,
+        tau_robot=tau_robot,
     )
 
 
 # ------------------------------------------------------------------------ the loop
 
 
-def _set_parameters(slave, parameters):
+def _set_parameters(slave, parameters, what="controller"):
     """Sets parameters in variable order, one call per value (before initialization)."""
     f = slave.fmu
     for name, value in parameters.items():
         if name not in slave.vr:
-            raise KeyError(f"the controller FMU has no variable {name!r}")
+            raise KeyError(f"the {what} FMU has no variable {name!r}")
         ty = slave.types[name]
         if ty == "Boolean":
             f.setBoolean([slave.vr[name]], [bool(value)])
@@ -247,6 +308,8 @@ def _set_parameters(slave, parameters):
 def run_opensim_cosim(spec, accuracy=1e-5):
     """Runs the closed loop; returns {"time": ..., column: ...} sampled at t_0..t_n,
     and the wall time in "wall_time_s"."""
+    if spec.patient_fmu is not None:
+        return run_patient_cosim(spec, accuracy)
     wall0 = time.perf_counter()
     n = spec.steps
     sim = arm26_ref.Arm26(accuracy=accuracy)
@@ -296,6 +359,94 @@ def run_opensim_cosim(spec, accuracy=1e-5):
     return out
 
 
+def run_patient_cosim(spec, accuracy=1e-5):
+    """The patient loop on OpenSim: patient -> arm -> controller, as the orchestrator's
+    Gauss-Seidel exchange at each t_k (the patient's outputs depend on no input of the
+    same instant, the arm's on none, tau_robot on theta, theta_dot):
+
+    1. read the patient's outputs (its excitations, from what it sensed up to t_k-1);
+    2. read OpenSim's theta, theta_dot, the true human torque, and each muscle's fibre
+       length and velocity at t_k;
+    3. set theta, theta_dot as the controller's inputs, read tau_robot, theta_d,
+       theta_d_dot;
+    4. set what the patient senses (theta, theta_dot, fibre lengths and velocities) and
+       is asked (theta_d, theta_d_dot);
+    5. hold the excitations and tau_robot (or its source) over [t_k, t_k+1] in OpenSim
+       and step both FMUs from t_k.
+
+    Initialization mirrors the orchestrator's fixed point: the controller's theta_d at
+    t0 does not depend on theta, and the patient's start outputs depend on theta and
+    theta_d only (its FMU's documentation), so one pass gives the start excitations,
+    with which OpenSim's activations start (raised to each muscle's minimum activation,
+    as fmu-arm does) and its fibres are equilibrated."""
+    wall0 = time.perf_counter()
+    n = spec.steps
+    sim = arm26_ref.Arm26(accuracy=accuracy, strength=spec.strength)
+    osim = sim.osim
+    ctrl = Slave(spec.controller_fmu, "controller")
+    pat = Slave(spec.patient_fmu, "patient")
+    columns = spec.columns
+    data = np.empty((n + 1, 1 + len(columns)))
+    try:
+        fc, fp = ctrl.fmu, pat.fmu
+        for f in (fc, fp):
+            f.setupExperiment(startTime=spec.start, stopTime=spec.grid(n))
+        _set_parameters(ctrl, spec.controller_parameters)
+        _set_parameters(pat, spec.patient_parameters, "patient")
+        src_names = list(spec.controller_sources)
+        src_refs = ctrl.refs(src_names)
+        src_sigs = [spec.controller_sources[s] for s in src_names]
+        c_in = ctrl.refs(["theta", "theta_dot"])
+        c_out = ctrl.refs(PATIENT_CONTROLLER_OUTPUTS)
+        p_in = pat.refs(["theta", "theta_dot"] + [f"fiber_length.{m}" for m in MUSCLES]
+                        + [f"fiber_velocity.{m}" for m in MUSCLES] + ["theta_d", "theta_d_dot"])
+        p_out = pat.refs(PATIENT_OUTPUTS)
+        n_exc = len(MUSCLES)
+
+        def exchange(t, th, thd, fibers):
+            # Steps 3 and 4 of the exchange at t; returns the controller's outputs.
+            if src_refs:
+                fc.setReal(src_refs, [s.at(t) for s in src_sigs])
+            fc.setReal(c_in, [th, thd])
+            c = fc.getReal(c_out)
+            fp.setReal(p_in, [th, thd] + list(fibers[0]) + list(fibers[1]) + [c[2], c[3]])
+            return c
+
+        fc.enterInitializationMode()
+        fp.enterInitializationMode()
+        # The fibres OpenSim has before its start: anything (the patient replaces them by
+        # its internal model's rest values in initialization mode).
+        exchange(spec.start, spec.theta_start, spec.theta_dot_start, ([0.0] * n_exc, [0.0] * n_exc))
+        u0 = list(fp.getReal(p_out))[-n_exc:]
+        a_min = [osim.Thelen2003Muscle.safeDownCast(mu).get_minimum_activation() for mu in sim.muscles]
+        a0 = [max(u, lo) for u, lo in zip(u0, a_min)]
+        sim.start(spec.theta_start, u0, theta_dot0=spec.theta_dot_start, activation0=a0, t0=spec.start)
+        th, thd, _ = sim.read_joint()
+        exchange(spec.start, th, thd, sim.read_fibers())
+        fc.exitInitializationMode()
+        fp.exitInitializationMode()
+        for k in range(n + 1):
+            t = spec.grid(k)
+            p = fp.getReal(p_out)
+            th, thd, tau_h = sim.read_joint()
+            tau_r, tau_hat, th_d, _ = exchange(t, th, thd, sim.read_fibers())
+            data[k] = (t, th, thd, tau_h, th_d, tau_r, tau_hat, *p)
+            if k < n:
+                held = tau_r if spec.tau_robot is None else spec.tau_robot.at(t)
+                sim.step(spec.grid(k + 1), p[-n_exc:], held)
+                h = spec.grid(k + 1) - t
+                fp.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                fc.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    finally:
+        pat.close()
+        ctrl.close()
+    out = {"time": data[:, 0]}
+    for j, c in enumerate(columns):
+        out[c] = data[:, j + 1]
+    out["wall_time_s"] = time.perf_counter() - wall0
+    return out
+
+
 def simulate_case(scenario_path, run_name, summary, csv_out=None):
     """One OpenSim co-simulation of a scenario's run (a top-level function, so it can
     run in a worker process). Writes the record to csv_out if given."""
@@ -307,11 +458,12 @@ def simulate_case(scenario_path, run_name, summary, csv_out=None):
 
 
 def write_csv(path, rec):
+    columns = [c for c in rec if c not in ("time", "wall_time_s")]
     with open(path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
-        w.writerow(["time"] + COLUMNS)
+        w.writerow(["time"] + columns)
         for i in range(len(rec["time"])):
-            w.writerow([repr(float(rec["time"][i]))] + [repr(float(rec[c][i])) for c in COLUMNS])
+            w.writerow([repr(float(rec["time"][i]))] + [repr(float(rec[c][i])) for c in columns])
 
 
 def read_csv(path):
@@ -455,6 +607,9 @@ def evaluate_metrics(rec, metric_specs):
             v = float(np.max(np.abs(s[w]))) if w.any() else None
         elif kind == "final":
             v = float(s[w][-1]) if w.any() else None
+        elif kind == "abs_share":
+            a, b = float(np.sum(np.abs(s[w]))), float(np.sum(np.abs(r[w])))
+            v = a / (a + b) if a + b > 0 else None
         else:
             raise ValueError(f"metric {m['name']!r}: kind {kind!r} unknown to the harness")
         out[m["name"]] = v if v is None or math.isfinite(v) else None
@@ -505,8 +660,17 @@ def agreement(orch, osim):
     j_osim = jump_times(t, osim["arm.tau_human"])
     jumps = np.union1d(j_orch, j_osim)
     keep = outside_windows(t, jumps)
-    d = {c: orch[c] - osim[c] for c in COLUMNS}
-    return {
+    d = {c: orch[c] - osim[c] for c in osim if c in orch and c not in ("time", "wall_time_s")}
+    exc = [f"patient.excitation.{m}" for m in MUSCLES if f"patient.excitation.{m}" in d]
+    more = {}
+    if exc:
+        # With the patient in the loop: how differently it drives the muscles on the two
+        # plants (the largest RMS difference over the six muscles, outside the windows).
+        more = {
+            "rms_excitation_outside": max(_rms(d[c][keep]) for c in exc),
+            "rms_voluntary_torque": _rms(d["patient.voluntary_torque"]),
+        }
+    return more | {
         "jumps_orchestrator": len(j_orch),
         "jumps_opensim": len(j_osim),
         "jump_times": jumps,
@@ -564,6 +728,10 @@ def table(title, controller_parameters, range_orch, range_osim, summary_metrics,
                  f"(max {_fmt(agree['max_tau_human_outside'])}; all samples {_fmt(agree['rms_tau_human_all'])})")
     lines.append(f"{'RMS d(tau_human_hat) outside windows (N.m)':<{w}} {_fmt(agree['rms_tau_hat_outside']):>24}")
     lines.append(f"{'RMS d(tau_robot) outside windows (N.m)':<{w}} {_fmt(agree['rms_tau_robot_outside']):>24}")
+    if "rms_excitation_outside" in agree:
+        lines.append(f"{'RMS d(patient excitation), worst muscle, outside':<{w}} "
+                     f"{_fmt(agree['rms_excitation_outside']):>24}")
+        lines.append(f"{'RMS d(patient voluntary_torque) (N.m)':<{w}} {_fmt(agree['rms_voluntary_torque']):>24}")
     jt = ", ".join(f"{x:.3f}" for x in agree["jump_times"])
     lines.append(f"jumps of tau_h > 1 N.m/step: {agree['jumps_orchestrator']} (orchestrator), "
                  f"{agree['jumps_opensim']} (OpenSim); 0.3 s windows after t = [{jt}] s leave out "

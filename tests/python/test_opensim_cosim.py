@@ -18,6 +18,12 @@ human torque, estimate, the summary figures, and the differences. Targets (issue
   1 % and median relative error below 0.5 %; anatomical scenario, NRMSE below 1 %.
   With the paper's parameters the estimate's figures are reported as they are.
 
+With the patient FMU in the loop (issue 14, scenarios/patient.toml: patient, arm and
+controller, no excitation table), the same harness drives OpenSim's muscles with the
+patient FMU's excitations and feeds it OpenSim's angle, velocity, fibre lengths and
+velocities; the same agreement targets hold, and the assisted runs track within
+0.01 rad RMS on both plants.
+
 Each orchestrator run and each OpenSim run happens once (module fixture); the OpenSim
 runs go to min(2, cores) worker processes. Their CSVs stay in pytest's tmp dir (the
 path is printed).
@@ -41,6 +47,12 @@ SCENARIOS = ["paper", "anatomical"]
 RUNS = ["assisted", "assisted_identified"]
 CASES = [(s, r) for s in SCENARIOS for r in RUNS]
 IDENTIFIED = [c for c in CASES if c[1] == "assisted_identified"]
+# The patient FMU in the loop (issue 14): scenarios/patient.toml's healthy and severe
+# presets, alone (the patient's own feedback loop through the plant, no robot) and
+# assisted. The other presets lie between these two.
+PATIENT_CASES = [("patient", f"{p}_{r}") for p in ("healthy", "severe") for r in ("alone", "assisted")]
+PATIENT_ASSISTED = [c for c in PATIENT_CASES if c[1].endswith("_assisted")]
+ALL_CASES = CASES + PATIENT_CASES
 
 TRACKING_RMS = 0.01  # rad
 AGREE_THETA = 0.005  # rad
@@ -61,7 +73,7 @@ def cosim(arm_fmu, controller_fmu, tmp_path_factory):
     orchestrator run and OpenSim co-simulation once."""
     out = {}
     summaries = {}
-    for s in SCENARIOS:
+    for s in dict.fromkeys(c[0] for c in ALL_CASES):
         path = oc.ROOT / "scenarios" / f"{s}.toml"
         d = tmp_path_factory.mktemp(f"orchestrator_{s}")
         t0 = time.perf_counter()
@@ -76,7 +88,7 @@ def cosim(arm_fmu, controller_fmu, tmp_path_factory):
     jobs = {}
     workers = max(1, min(2, os.cpu_count() or 1))
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        for case in CASES:
+        for case in ALL_CASES:
             s, r = case
             if isinstance(summaries[s], Exception):
                 out[case] = summaries[s]
@@ -115,7 +127,7 @@ def _case(cosim, case):
     return c
 
 
-@pytest.mark.parametrize("case", CASES, ids=_id)
+@pytest.mark.parametrize("case", ALL_CASES, ids=_id)
 def test_side_by_side_table(cosim, case):
     """Prints the table; the harness's metric evaluator must reproduce the
     orchestrator's summary.json on the orchestrator's own CSV, so the OpenSim column
@@ -157,13 +169,25 @@ def test_tracking_rms_after_settling(cosim, case):
         assert v < TRACKING_RMS, f"{side}: {m['name']} = {v:.4g} rad (target < {TRACKING_RMS})"
 
 
-@pytest.mark.parametrize("case", CASES, ids=_id)
+@pytest.mark.parametrize("case", ALL_CASES, ids=_id)
 def test_orchestrator_and_opensim_agree(cosim, case):
     a = _case(cosim, case)["agree"]
     assert a["rms_theta"] < AGREE_THETA, f"RMS d(theta) {a['rms_theta']:.4g} rad"
     assert a["rms_tau_human_outside"] < AGREE_TAU_HUMAN, (
         f"RMS d(tau_human) outside the windows of {a['jumps_orchestrator']}+{a['jumps_opensim']} jumps "
         f"{a['rms_tau_human_outside']:.4g} N.m")
+
+
+@pytest.mark.parametrize("case", PATIENT_ASSISTED, ids=_id)
+def test_patient_assisted_tracking(cosim, case):
+    """Issue 14: with the patient FMU in the loop, the assisted runs track within
+    0.01 rad RMS over the whole run (they start at rest on the trajectory), on fmu-arm
+    and on OpenSim."""
+    c = _case(cosim, case)
+    m = oc.find_metric(c["spec"], "rms_error", signal="arm.theta", reference="controller.theta_d")
+    assert "after" not in m, f"{m['name']} should cover the whole run"
+    for side, v in _both(c, m["name"]).items():
+        assert v is not None and v < TRACKING_RMS, f"{side}: {m['name']} = {v} rad (target < {TRACKING_RMS})"
 
 
 # The torque-estimate metrics the targets name, with issue 6's definitions (a metric

@@ -30,10 +30,18 @@ class Arm26:
     """arm26 in OpenSim with the shoulder locked, a robot actuator and a
     PrescribedController whose Constant values are the held inputs."""
 
-    def __init__(self, accuracy=1e-5):
+    def __init__(self, accuracy=1e-5, strength=None):
+        """`strength`: a scale of each muscle's maximal isometric force, in MUSCLES
+        order (the arm FMU's `strength.<m>`; default arm26's own forces)."""
         osim = _osim()
         self.osim = osim
         m = osim.Model(osim_path())
+        if strength is not None:
+            if len(strength) != len(MUSCLES):
+                raise ValueError(f"strength: {len(strength)} scales for {len(MUSCLES)} muscles")
+            for n, k in zip(MUSCLES, strength):
+                mu = m.getMuscles().get(n)
+                mu.setMaxIsometricForce(float(k) * mu.getMaxIsometricForce())
         sh = m.getCoordinateSet().get("r_shoulder_elev")
         sh.setDefaultValue(0.0)
         sh.setDefaultLocked(True)
@@ -123,6 +131,15 @@ class Arm26:
         for mu in self.muscles:
             tau += mu.getGeometryPath().computeMomentArm(s, self.elbow) * mu.getTendonForce(s)
         return self.elbow.getValue(s), self.elbow.getSpeedValue(s), tau
+
+    def read_fibers(self, s=None):
+        """Fibre lengths l_M (m) and velocities l_M' (m/s, lengthening positive) in
+        MUSCLES order: what the arm FMU's fiber_length.<m>, fiber_velocity.<m> give a
+        patient's muscle spindles."""
+        s = self.cur if s is None else s
+        self.model.realizeVelocity(s)
+        return ([mu.getFiberLength(s) for mu in self.muscles],
+                [mu.getFiberVelocity(s) for mu in self.muscles])
 
     def state_now(self):
         return self.elbow.getValue(self.cur), self.elbow.getSpeedValue(self.cur)
