@@ -97,21 +97,19 @@ impl<const N: usize> History<N> {
         if t <= first.time + TIME_MATCH {
             return first.values;
         }
-        // Newest first: delays are short, the sample is near the end.
-        for k in (0..self.samples.len()).rev() {
-            let s = &self.samples[k];
-            if (s.time - t).abs() <= TIME_MATCH {
-                return s.values;
-            }
-            if s.time < t {
-                let Some(next) = self.samples.get(k + 1) else {
-                    return s.values;
-                };
-                let w = (t - s.time) / (next.time - s.time);
-                return std::array::from_fn(|i| s.values[i] + w * (next.values[i] - s.values[i]));
-            }
+        // The newest sample at or before t (within TIME_MATCH), by bisection: a history
+        // holds delay / step samples (100 at a 0.1 s delay and 1 ms steps), and times
+        // are increasing, at least TIME_MATCH apart (`push`).
+        let k = self.samples.partition_point(|s| s.time <= t + TIME_MATCH) - 1;
+        let s = &self.samples[k];
+        if (s.time - t).abs() <= TIME_MATCH {
+            return s.values;
         }
-        first.values
+        let Some(next) = self.samples.get(k + 1) else {
+            return s.values;
+        };
+        let w = (t - s.time) / (next.time - s.time);
+        std::array::from_fn(|i| s.values[i] + w * (next.values[i] - s.values[i]))
     }
 }
 
@@ -165,5 +163,59 @@ mod tests {
         assert_eq!(hist.newest().values, [-1.0]);
         assert_eq!(hist.previous().unwrap().values, [16.0]);
         assert!(History::from_samples(vec![*hist.newest(), *hist.newest()], 1.0).is_none());
+    }
+
+    /// The definition `at` implements: scanning from the newest sample back, the first
+    /// one within TIME_MATCH of t is returned as it is, the first one before t is
+    /// interpolated towards its successor.
+    fn at_by_scan<const N: usize>(h: &History<N>, t: f64) -> [f64; N] {
+        let v: Vec<_> = h.samples().copied().collect();
+        if t <= v[0].time + TIME_MATCH {
+            return v[0].values;
+        }
+        for k in (0..v.len()).rev() {
+            if (v[k].time - t).abs() <= TIME_MATCH {
+                return v[k].values;
+            }
+            if v[k].time < t {
+                let Some(next) = v.get(k + 1) else {
+                    return v[k].values;
+                };
+                let w = (t - v[k].time) / (next.time - v[k].time);
+                return std::array::from_fn(|i| {
+                    v[k].values[i] + w * (next.values[i] - v[k].values[i])
+                });
+            }
+        }
+        v[0].values
+    }
+
+    #[test]
+    fn bisection_finds_what_the_scan_from_the_newest_finds() {
+        // Uneven steps (a master's t_k+1 - t_k varies in its last bits, a variable-step
+        // master more), probed at, near and between the samples and past both ends.
+        let mut times = vec![0.0];
+        let mut x = 0.3_f64;
+        for _ in 0..300 {
+            x = (x * 3.7 * (1.0 - x)).clamp(0.05, 0.95);
+            times.push(times.last().unwrap() + 1e-3 * (0.2 + x));
+        }
+        let samples: Vec<_> = times
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| Sample {
+                time: t,
+                values: [t.sin(), k as f64],
+            })
+            .collect();
+        let hist = History::from_samples(samples, 1.0).unwrap();
+        let end = *times.last().unwrap();
+        let mut probes = vec![-1.0, end, end + 1.0];
+        for &t in &times {
+            probes.extend([t, t - 5e-10, t + 5e-10, t - 2e-9, t + 2e-9, t + 1.3e-4]);
+        }
+        for t in probes {
+            assert_eq!(hist.at(t), at_by_scan(&hist, t), "t = {t}");
+        }
     }
 }
