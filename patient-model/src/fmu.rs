@@ -65,8 +65,9 @@ parameters (f_V solved for the force: Hill's hyperbola (1 + x)/(1 - x/A_f) when 
 l_M, l_M' the newest sensed values.</p>
 <p>An internal model of the own arm (I_m = <code>model_inertia</code>, G_m = <code>model_gravity_torque</code>: arm26's forearm,
 0.0706 kg m^2 and 2.727 N m in reference/arm26.osim) gives the feedforward of the desired motion; theta_d is
-extrapolated by one communication step from the last sample, theta_d'' is the difference of the last two samples of
-theta_d_dot. Feedback of the angle and velocity errors as sensed <code>feedback_delay</code> earlier (default 0.1 s:
+extrapolated by one communication step from the last sample, plus <code>feedforward_lead</code> (s, default 0: a
+lead that makes up for the muscles' activation lag, chosen per subject, not measured), theta_d'' is the difference of
+the last two samples of theta_d_dot. Feedback of the angle and velocity errors as sensed <code>feedback_delay</code> earlier (default 0.1 s:
 transcortical / proprioceptive feedback delays of about 100 ms, Franklin and Wolpert 2011, Neuron 72:425), with gains
 <code>feedback_stiffness</code>, <code>feedback_damping</code> (defaults chosen for a stable loop with that delay on
 arm26's forearm: the largest gains found stable in the closed loop with arm26 at 1 ms, K_p = 3 N m/rad, K_d = 0.5 N m s/rad; K_p = 5 oscillates).
@@ -78,7 +79,9 @@ no co-contraction, a value to set per subject). <code>voluntary_drive</code> in 
 (weakness: 0 is a relaxed or paralysed arm).</p>
 <h3>Stretch reflex (Feldman's lambda model)</h3>
 <pre>p_m = (l_M,m / l_o,m - l_min,m) / (l_max,m - l_min,m),   p_m' = (l_M,m' / l_o,m) / (l_max,m - l_min,m)   (sensed reflex_delay earlier)
-u_r,m = min(1, k [p_m + mu p_m' - rho]^+),   rho = rho_h + s (rho_s - rho_h),   k = k_h + s (k_s - k_h),   s = spasticity</pre>
+u_r,m = min(1, k [p_m + mu p_m' - rho]^+),   rho = rho_h + s (rho_s - rho_h),   k = k_h + s (k_s - k_h)</pre>
+<p>s = <code>spasticity</code> in [0, 1] (default 0, healthy) moves the threshold and gain from the healthy values to
+the spastic ones.</p>
 <p>The form is Feldman's lambda model (Feldman 1986, J Mot Behav 18:17), whose dynamic threshold lambda* = lambda - mu v
 falls with the stretch velocity; in spasticity the tonic stretch reflex threshold moves inside the joint's range
 (Levin and Feldman 1994, Brain Res 657:23; Calota, Feldman, Levin 2008, Clin Neurophysiol 119:2329), while in healthy
@@ -856,6 +859,25 @@ mod tests {
         ] {
             assert!(table.by_name(n).is_some(), "{n}");
         }
+    }
+
+    #[test]
+    fn every_parameter_and_its_default_is_documented() {
+        // The documentation is where a parameter's default value gets its source (or
+        // is said to be chosen): each one must appear there by name.
+        let table = PatientVars::table();
+        let params: Vec<_> = table
+            .variables()
+            .iter()
+            .filter(|v| v.causality == fmi2_slave::Causality::Parameter)
+            .map(|v| v.name.as_str())
+            .collect();
+        assert!(params.len() >= 20, "{params:?}");
+        let missing: Vec<_> = params
+            .iter()
+            .filter(|n| !EQUATIONS_HTML.contains(&format!("<code>{n}</code>")))
+            .collect();
+        assert!(missing.is_empty(), "undocumented parameters: {missing:?}");
     }
 
     /// Inputs of a moving arm at time t (a smooth stand-in for the arm FMU's outputs).
