@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow arm" guid="{a2971d7c-cf1b-d78e-dc8c-c140468de96f}" description="Forearm about the elbow driven by the robot torque: OpenSim&apos;s arm26 with six Thelen 2003 muscles driven by excitations (default, the plant of Ibarra, Moussa, Lauber, ACC 2024), or the point mass of their eq. 23 with a parametric human torque (model = 2)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow arm" guid="{9adc079a-97d7-5f2f-9615-5906e29f8426}" description="Forearm about the elbow driven by the robot torque: OpenSim&apos;s arm26 with six Thelen 2003 muscles driven by excitations (default, the plant of Ibarra, Moussa, Lauber, ACC 2024), or the point mass of their eq. 23 with a parametric human torque (model = 2)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="arm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -57,6 +57,9 @@
     </SimpleType>
     <SimpleType name="MomentOfInertia">
       <Real quantity="MomentOfInertia" unit="kg.m2"/>
+    </SimpleType>
+    <SimpleType name="Time">
+      <Real quantity="Time" unit="s"/>
     </SimpleType>
     <SimpleType name="Torque">
       <Real quantity="Torque" unit="N.m"/>
@@ -253,6 +256,24 @@
     <ScalarVariable name="hand_load_mass" valueReference="100" description="Point mass held in the hand, at the forearm&apos;s end (arm26&apos;s marker r_radius_styloid; arm26 only)" causality="parameter" variability="fixed">
       <Real declaredType="Mass" unit="kg" start="0"/>
     </ScalarVariable>
+    <ScalarVariable name="theta_measured" valueReference="110" description="Elbow angle as the encoder reads it: theta quantised to encoder_counts per revolution, plus angle_noise (the true theta with the defaults)" causality="output" variability="continuous">
+      <Real declaredType="Angle" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_dot_measured" valueReference="111" description="Elbow velocity without a tachometer: the difference of two readings of theta_measured, low-pass filtered with time constant velocity_filter (the true theta_dot with the defaults)" causality="output" variability="continuous">
+      <Real declaredType="AngularVelocity" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="encoder_counts" valueReference="112" description="Encoder resolution, counts per revolution (0: an ideal angle, no quantisation)" causality="parameter" variability="fixed">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="angle_noise" valueReference="113" description="Standard deviation of the white noise added to each angle reading (0: none)" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" unit="rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="velocity_filter" valueReference="114" description="Time constant of the first-order filter of the measured velocity (0: the raw difference of two readings; unused by the ideal sensor)" causality="parameter" variability="fixed">
+      <Real declaredType="Time" unit="s" start="0.005"/>
+    </ScalarVariable>
+    <ScalarVariable name="seed" valueReference="115" description="Seed of the sensor noise generator (SplitMix64): the same seed gives the same run bit for bit" causality="parameter" variability="fixed">
+      <Integer start="1"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -289,6 +310,8 @@
       <Unknown index="49" dependencies="5"/>
       <Unknown index="50" dependencies="6"/>
       <Unknown index="51" dependencies="7"/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8" dependencies="13"/>
@@ -324,6 +347,8 @@
       <Unknown index="49" dependencies="5 13 14 15"/>
       <Unknown index="50" dependencies="6 13 14 15"/>
       <Unknown index="51" dependencies="7 13 14 15"/>
+      <Unknown index="59" dependencies="13 61 62 64"/>
+      <Unknown index="60" dependencies="14"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

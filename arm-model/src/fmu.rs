@@ -21,10 +21,11 @@ use std::sync::Arc;
 use crate::human_torque::{HumanTorqueProfile, SineTerm};
 use crate::muscle_plant::{self, MusclePlant, SAVED_LEN};
 use crate::point_mass::{PointMassArm, PointMassParams};
+use crate::sensor::{Sensor, SensorParams};
 use crate::subject::Subject;
 use arm26::{Arm26Model, Inputs, Outputs, N_MUSCLES};
 use fmi2_slave::{
-    Context, DefaultExperiment, Mode, Model, ModelError, ModelInfo, StateError, StateReader,
+    Context, DefaultExperiment, Field, Mode, Model, ModelError, ModelInfo, StateError, StateReader,
     StateWriter,
 };
 
@@ -72,6 +73,17 @@ parameters, so that populations of subjects can be drawn: <code>strength.&lt;m&g
 isometric force F_iso (atrophy; default 1), and <code>hand_load_mass</code> (kg, default 0) is a point mass at the
 forearm's end (the location of arm26's marker <code>r_radius_styloid</code> in the forearm body), added to the
 forearm's mass, centre of mass and inertia about the elbow axis. With the defaults the model is arm26's unchanged.</p>
+<h3>Sensor: what the controller reads (both plants)</h3>
+<pre>q = 2 pi / encoder_counts,   theta_measured = q round(theta / q) + angle_noise xi_k,   xi_k ~ N(0, 1)
+v_k = (theta_measured,k - theta_measured,k-1) / h_k,   theta_dot_measured,k = w_k-1 + h_k / (T + h_k) (v_k - w_k-1)</pre>
+<p>An incremental encoder of <code>encoder_counts</code> per revolution (0, the default: no quantisation) read at every
+communication point, the nearest count being reported, plus optional white noise of <code>angle_noise</code> rad RMS
+(default 0) from SplitMix64 seeded by <code>seed</code> (a seed repeats the run bit for bit). Without a tachometer the
+velocity is a difference of two readings, low-pass filtered by the backward-Euler step of T w' = v - w,
+T = <code>velocity_filter</code> (s, default 0.005: the least torque-estimate error with a 4096-count encoder at 1 ms in scenarios/robust.toml; 0 takes the raw difference). With the ideal sensor (both defaults 0)
+<code>theta_measured</code> and <code>theta_dot_measured</code> are the true <code>theta</code> and
+<code>theta_dot</code> exactly. At the start the filter holds the true start velocity. Connect the measured outputs to
+a controller to put the sensor in the loop; the true ones stay available for evaluation.</p>
 <h3>model = 2: point-mass elbow (eq. 23 of Ibarra, Moussa, Lauber, ACC 2024)</h3>
 <pre>inertia theta'' = tau_robot + tau_human(t) - gravity_torque sin(theta)
 theta(t0) = theta_start,   theta'(t0) = theta_dot_start
@@ -399,6 +411,39 @@ fmi2_slave::variables! {
             description: "Point mass held in the hand, at the forearm's end (arm26's marker r_radius_styloid; arm26 only)",
         },
 
+        theta_measured: f64 {
+            vr: 110, name: "theta_measured", causality: Output, variability: Continuous,
+            unit: "rad",
+            description: "Elbow angle as the encoder reads it: theta quantised to encoder_counts per revolution, plus angle_noise (the true theta with the defaults)",
+            depends_on: [theta_start, encoder_counts, angle_noise, seed],
+        },
+        theta_dot_measured: f64 {
+            vr: 111, name: "theta_dot_measured", causality: Output, variability: Continuous,
+            unit: "rad/s",
+            description: "Elbow velocity without a tachometer: the difference of two readings of theta_measured, low-pass filtered with time constant velocity_filter (the true theta_dot with the defaults)",
+            depends_on: [theta_dot_start],
+        },
+        encoder_counts: i32 {
+            vr: 112, name: "encoder_counts", causality: Parameter, variability: Fixed,
+            start: 0,
+            description: "Encoder resolution, counts per revolution (0: an ideal angle, no quantisation)",
+        },
+        angle_noise: f64 {
+            vr: 113, name: "angle_noise", causality: Parameter, variability: Fixed,
+            start: 0.0, unit: "rad",
+            description: "Standard deviation of the white noise added to each angle reading (0: none)",
+        },
+        velocity_filter: f64 {
+            vr: 114, name: "velocity_filter", causality: Parameter, variability: Fixed,
+            start: 0.005, unit: "s",
+            description: "Time constant of the first-order filter of the measured velocity (0: the raw difference of two readings; unused by the ideal sensor)",
+        },
+        seed: i32 {
+            vr: 115, name: "seed", causality: Parameter, variability: Fixed,
+            start: 1,
+            description: "Seed of the sensor noise generator (SplitMix64): the same seed gives the same run bit for bit",
+        },
+
     }
 }
 
@@ -507,6 +552,21 @@ impl ArmVars {
         ] = *v;
     }
 
+    /// The sensor these variables describe.
+    pub fn sensor_params(&self) -> SensorParams {
+        SensorParams {
+            encoder_counts: self.encoder_counts,
+            angle_noise: self.angle_noise,
+            velocity_filter: self.velocity_filter,
+            seed: self.seed,
+        }
+    }
+
+    fn set_reading(&mut self, [angle, velocity]: [f64; 2]) {
+        self.theta_measured = angle;
+        self.theta_dot_measured = velocity;
+    }
+
     /// The subject these variables describe (`strength.<m>`, `hand_load_mass`).
     pub fn subject(&self) -> Subject {
         Subject {
@@ -556,6 +616,8 @@ pub struct ArmFmu {
     /// The subject the current arm26 plant was built for (saved with the state).
     plant_subject: Subject,
     plant: Option<Plant>,
+    /// The sensor once initialized.
+    sensor: Option<Sensor>,
     /// Whether theta was outside its nominal range at the last communication point (the
     /// warning is logged on the way out, once per excursion).
     out_of_range: bool,
@@ -636,6 +698,11 @@ impl ArmFmu {
         }
     }
 
+    /// The sensor at the start, reading the plant's start outputs already in `vars`.
+    fn start_sensor(vars: &ArmVars, ctx: &Context<'_>) -> Result<Sensor, ModelError> {
+        Sensor::new(vars.sensor_params(), ctx.time(), vars.theta, vars.theta_dot).map_err(invalid)
+    }
+
     fn write_outputs(plant: &Plant, vars: &mut ArmVars, t: f64) {
         match plant {
             Plant::PointMass(p) => {
@@ -651,6 +718,14 @@ impl ArmFmu {
         }
     }
 }
+
+/// The bounds of a restored sensor's time and last reading (those of the plant state's
+/// time, theta and theta_dot).
+const SENSOR_FIELDS: [Field; 3] = [
+    Field::new("sensor reading time", f64::MIN, f64::MAX),
+    Field::new("theta_measured", -1e3, 1e3),
+    Field::new("theta_dot_measured", -1e4, 1e4),
+];
 
 /// The largest communication step `fmi2DoStep` takes (s): 10 s, 10,000 times the
 /// paper's 1 ms. The integrators subdivide any step, so the limit bounds the work of
@@ -687,6 +762,7 @@ impl Model for ArmFmu {
             subject_model: None,
             plant_subject: Subject::default(),
             plant: None,
+            sensor: None,
             out_of_range: false,
         }
     }
@@ -697,6 +773,10 @@ impl Model for ArmFmu {
         ctx: &Context<'_>,
     ) -> Result<(), ModelError> {
         let plant = self.start_plant(vars, ctx)?;
+        Self::write_outputs(&plant, vars, ctx.time());
+        let sensor = Self::start_sensor(vars, ctx)?;
+        vars.set_reading(sensor.reading());
+        self.sensor = Some(sensor);
         self.plant_subject = vars.subject();
         self.out_of_range = false;
         self.plant = Some(plant);
@@ -709,13 +789,19 @@ impl Model for ArmFmu {
         vars: &mut ArmVars,
         ctx: &Context<'_>,
     ) -> Result<(), ModelError> {
-        match (&self.plant, ctx.mode()) {
-            (Some(p), Mode::Step | Mode::Terminated) => Self::write_outputs(p, vars, ctx.time()),
+        match (&self.plant, &self.sensor, ctx.mode()) {
+            (Some(p), Some(s), Mode::Step | Mode::Terminated) => {
+                Self::write_outputs(p, vars, ctx.time());
+                vars.set_reading(s.reading());
+            }
             // Before initialization is over the parameters may still change: the
-            // outputs are those of a plant at its start state with the current values.
+            // outputs are those of a plant and a sensor at the start state with the
+            // current values.
             _ => {
                 let fresh = self.start_plant(vars, ctx)?;
                 Self::write_outputs(&fresh, vars, ctx.time());
+                let sensor = Self::start_sensor(vars, ctx)?;
+                vars.set_reading(sensor.reading());
             }
         }
         Ok(())
@@ -728,7 +814,8 @@ impl Model for ArmFmu {
         step: f64,
     ) -> Result<(), ModelError> {
         let t = ctx.time();
-        match self.plant.as_mut() {
+        // The true state at t + step, which the sensor reads.
+        let [theta, theta_dot] = match self.plant.as_mut() {
             None => return Err(ModelError::error("arm: do_step before initialization")),
             Some(Plant::PointMass(p)) => {
                 p.step(t, step, vars.tau_robot);
@@ -740,6 +827,7 @@ impl Model for ArmFmu {
                         vars.tau_robot
                     )));
                 }
+                [theta, theta_dot]
             }
             Some(Plant::Muscles(p)) => {
                 let u = vars.arm26_inputs();
@@ -754,8 +842,15 @@ impl Model for ArmFmu {
                     }
                 })?;
                 vars.set_arm26_outputs(&out);
+                [out.theta, out.theta_dot]
             }
-        }
+        };
+        let sensor = self
+            .sensor
+            .as_mut()
+            .ok_or_else(|| ModelError::error("arm: do_step before initialization"))?;
+        let reading = sensor.read(t + step, theta, theta_dot);
+        vars.set_reading(reading);
         self.check_range(ctx, t + step);
         Ok(())
     }
@@ -786,6 +881,17 @@ impl Model for ArmFmu {
                 out.f64s(&s.strength);
                 out.f64(s.hand_load_mass);
             }
+        }
+        // The sensor (present whenever the plant is), with the parameters it was made
+        // with.
+        if let Some(s) = &self.sensor {
+            let p = s.params();
+            out.i32(p.encoder_counts);
+            out.f64s(&[p.angle_noise, p.velocity_filter]);
+            out.i32(p.seed);
+            let (rng, values) = s.save();
+            out.u64(rng);
+            out.f64s(&values);
         }
     }
 
@@ -836,6 +942,25 @@ impl Model for ArmFmu {
                 ))
             }
             other => return Err(StateError(format!("arm state: unknown plant tag {other}"))),
+        };
+        self.sensor = match self.plant {
+            None => None,
+            Some(_) => {
+                let encoder_counts = input.i32()?;
+                let [angle_noise, velocity_filter] = input.f64_array::<2>()?;
+                let params = SensorParams {
+                    encoder_counts,
+                    angle_noise,
+                    velocity_filter,
+                    seed: input.i32()?,
+                };
+                let rng = input.u64()?;
+                let values = input.f64_array::<3>()?;
+                for (field, &v) in SENSOR_FIELDS.iter().zip(&values) {
+                    field.check(v, None)?;
+                }
+                Some(Sensor::restore(params, rng, values).map_err(StateError)?)
+            }
         };
         self.out_of_range = out_of_range;
         Ok(())

@@ -9,13 +9,16 @@
 //! - [`fmu`]: the arm FMU's variable table and model hooks ([`ArmFmu`]), exported by the
 //!   `fmu-arm` cdylib; its structural parameter `model` chooses the plant;
 //! - [`subject`]: strength per muscle and a load in the hand (`strength.<m>`,
-//!   `hand_load_mass`).
+//!   `hand_load_mass`);
+//! - [`sensor`]: what the controller reads, an encoder with noise and a filtered
+//!   difference for the velocity (`theta_measured`, `theta_dot_measured`).
 #![warn(missing_docs)]
 
 pub mod fmu;
 pub mod human_torque;
 pub mod muscle_plant;
 pub mod point_mass;
+pub mod sensor;
 pub mod subject;
 
 pub use fmu::{ArmFmu, ArmVars, MODEL_ARM26, MODEL_POINT_MASS};

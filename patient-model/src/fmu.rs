@@ -19,7 +19,7 @@ use fmi2_slave::{
 
 use crate::delay::{History, Sample};
 use crate::fatigue::Compartments;
-use crate::noise::SplitMix64;
+use noise::SplitMix64;
 use crate::patient::{
     build_muscle_model, Outputs, Patient, PatientParams, PatientState, Sensed, N_SENSED,
 };

@@ -6,7 +6,6 @@
 //!   the torque among flexors and extensors with co-contraction;
 //! - [`reflex`]: the stretch reflex (Feldman's lambda model), raised by spasticity;
 //! - [`fatigue`]: the three-compartment fatigue model of Xia and Frey Law (2008);
-//! - [`noise`]: signal-dependent motor noise and its reproducible generator;
 //! - [`delay`]: the transport delays, as a history of the sensed signals;
 //! - [`patient`]: the whole patient over a communication step (weakness, effort
 //!   adaptation or "slacking", and the parts above);
@@ -17,7 +16,6 @@
 pub mod delay;
 pub mod fatigue;
 pub mod fmu;
-pub mod noise;
 pub mod patient;
 pub mod reflex;
 pub mod voluntary;

@@ -14,7 +14,7 @@ use arm26::{Arm26Model, N_MUSCLES};
 
 use crate::delay::{History, Sample};
 use crate::fatigue::Compartments;
-use crate::noise::SplitMix64;
+use noise::SplitMix64;
 use crate::reflex::ReflexParams;
 use crate::voluntary::{MuscleModel, VoluntaryParams};
 

@@ -90,8 +90,11 @@ fn stepped_state(t: &Target) -> (Slave<'_>, Vec<u8>) {
 fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
     use tests::state_bytes::{tail_f64, with_f64};
     // The arm26 record, then its subject: a length-prefixed strength.<m> and the hand
-    // load (8 more f64 slots at the end).
+    // load (8 more f64 slots), then the sensor: encoder counts (4 bytes), noise and
+    // filter (8 + 16), seed (4), generator (8), time and last reading (8 + 24).
     let n_arm = arm_model::muscle_plant::SAVED_LEN + 8;
+    const SENSOR_BYTES: usize = 4 + 24 + 4 + 8 + 32;
+    let arm = |good: &[u8], k: usize| tail_f64(good, n_arm, k) - SENSOR_BYTES;
     for fmu in Fmu::ALL {
         let t = Target::load(fmu);
         let (s, good) = stepped_state(&t);
@@ -115,25 +118,31 @@ fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
                 ),
             ],
             Fmu::Arm => vec![
+                (arm(&good, 1), -1e308, "theta = -1e308 is outside its range"),
                 (
-                    tail_f64(&good, n_arm, 1),
-                    -1e308,
-                    "theta = -1e308 is outside its range",
-                ),
-                (
-                    tail_f64(&good, n_arm, 3),
+                    arm(&good, 3),
                     1.5,
                     "activation[0] = 1.5 is outside its range [0.0, 1.0]",
                 ),
                 (
-                    tail_f64(&good, n_arm, 3 + 6 + 2),
+                    arm(&good, 3 + 6 + 2),
                     -0.01,
                     "fiber_length[2] = -0.01 is outside",
                 ),
                 (
-                    tail_f64(&good, n_arm, 3 + 6 + 5),
+                    arm(&good, 3 + 6 + 5),
                     f64::INFINITY,
                     "fiber_length[5] = inf is not finite",
+                ),
+                (
+                    tail_f64(&good, 3, 1),
+                    -1e308,
+                    "theta_measured = -1e308 is outside",
+                ),
+                (
+                    tail_f64(&good, 3, 0),
+                    f64::NAN,
+                    "sensor reading time = NaN is not finite",
                 ),
             ],
             Fmu::Patient => {

@@ -1,10 +1,12 @@
-//! Signal-dependent motor noise (Harris and Wolpert 1998, Nature 394:780: the standard
-//! deviation of the noise in a motor command grows in proportion to the command).
+//! Seeded random numbers for the models: the patient's signal-dependent motor noise
+//! (patient-model) and the arm's sensor noise (arm-model).
 //!
 //! The random numbers come from SplitMix64 (Steele, Lea, Flood 2014, "Fast splittable
 //! pseudorandom number generators", OOPSLA), a 64-bit state advanced by a fixed
 //! constant and mixed, written here so that a seed gives the same sequence on every
 //! machine and in every version; normal deviates by the Box-Muller transform.
+
+#![warn(missing_docs)]
 
 /// The generator: its whole state is one `u64` (part of the FMU state).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

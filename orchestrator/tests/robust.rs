@@ -1,0 +1,99 @@
+//! scenarios/robust.toml end to end through the binary (issue 16): the nominal design
+//! beside the robust one on patients over +-30 % of arm26's m, l, the input bound, and
+//! the sensor in the loop (a 4096-count encoder, then with noise). The FMUs are built
+//! with `cargo fmu` when missing or stale.
+
+use std::process::Command;
+
+use orchestrator::paper;
+use orchestrator::scenario::Scenario;
+
+/// `orchestrator run scenarios/robust.toml`; summary.json.
+fn run_robust() -> serde_json::Value {
+    let path = paper::paper_scenario()
+        .parent()
+        .unwrap()
+        .join("robust.toml");
+    paper::ensure_fmus(&Scenario::load(&path).unwrap(), true).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let status = Command::new(env!("CARGO_BIN_EXE_orchestrator"))
+        .args([
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "orchestrator run failed:\n{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Metric `<what>_<run>` of the run; None when undefined.
+fn metric(s: &serde_json::Value, what: &str, run: &str) -> Option<f64> {
+    let r = s["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"] == run)
+        .unwrap_or_else(|| panic!("no run {run}"));
+    r["metrics"][format!("{what}_{run}")].as_f64()
+}
+
+#[test]
+fn robust_gains_hold_every_patient_the_bound_holds_and_the_sensor_costs_what_it_says() {
+    let s = run_robust();
+    let patients = [
+        "light_short",
+        "light_long",
+        "heavy_short",
+        "heavy_long",
+        "nominal",
+        "inside_a",
+        "inside_b",
+    ];
+    // The robust design tracks every patient of the range (after 1 s) within 1e-4 rad
+    // RMS and 1e-3 rad at most; the nominal one leaves that at the heavy, long corner.
+    for p in patients {
+        let run = format!("robust_{p}");
+        let rms = metric(&s, "tracking_rms", &run).unwrap();
+        let max = metric(&s, "tracking_max", &run).unwrap();
+        assert!(rms < 1e-4 && max < 1e-3, "{run}: rms {rms}, max {max}");
+        assert!(metric(&s, "gamma_certified", &run).unwrap() > 0.0, "{run}");
+    }
+    let nominal = metric(&s, "tracking_rms", "nominal_heavy_long");
+    assert!(
+        nominal.is_none_or(|x| x > 1.0),
+        "the nominal design at the heavy, long corner: {nominal:?}"
+    );
+    // The input bound: |tau_robot| never exceeds tau_max.
+    for (run, tau_max) in [
+        ("robust_tau_max_nominal", 3.6),
+        ("robust_tau_max_heavy_long", 5.0),
+    ] {
+        let peak = metric(&s, "tau_robot_peak", run).unwrap();
+        assert!(peak <= tau_max, "{run}: peak {peak} > {tau_max}");
+    }
+    // The sensor: an encoder costs estimation accuracy, noise on top of it more; the
+    // loop still tracks within 1e-3 rad RMS, the estimate within 10 %.
+    let ideal = metric(&s, "torque_nrmse", "nominal_nominal").unwrap();
+    let encoder = metric(&s, "torque_nrmse", "nominal_encoder_4096").unwrap();
+    let noisy = metric(&s, "torque_nrmse", "nominal_encoder_4096_noise").unwrap();
+    assert!(
+        ideal < encoder && encoder < noisy && noisy < 0.1,
+        "{ideal} {encoder} {noisy}"
+    );
+    for run in ["nominal_encoder_4096", "nominal_encoder_4096_noise"] {
+        let rms = metric(&s, "tracking_rms", run).unwrap();
+        assert!(rms < 1e-3, "{run}: {rms}");
+        // The velocity the controller reads is a filtered difference, not the truth.
+        let v = metric(&s, "velocity_error_rms", run).unwrap();
+        assert!(v > 0.01 && v < 0.5, "{run}: velocity error {v}");
+    }
+}
