@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow controller" guid="{6a92f218-22f2-7f5b-2d43-799163790ecc}" description="LMI-based computed-torque controller with PDC feedback and a Takagi-Sugeno observer of the human torque for an elbow exoskeleton (Ibarra, Moussa, Lauber, ACC 2024, section IV)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow controller" guid="{20fb1252-3f9c-1a88-6c8a-a9d73e03df87}" description="LMI-based computed-torque controller with PDC feedback and a Takagi-Sugeno observer of the human torque for an elbow exoskeleton (Ibarra, Moussa, Lauber, ACC 2024, section IV)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -426,6 +426,9 @@
     </ScalarVariable>
     <ScalarVariable name="gamma_certified" valueReference="160" description="Robust design: L2 gain (rad per N.m) from the disturbance torque to the angle error certified for F0, F1 over the parameter ranges by the bounded real lemma (re-verified from its Lyapunov matrix); 0 when the design is the nominal one (no H-infinity certificate computed)" causality="output" variability="discrete">
       <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="observer_output" valueReference="161" description="What the observer measures: 1 = angle and velocity (the paper&apos;s, default), 2 = angle only (the theta_dot input is not read; the law feeds back theta_dot_hat); 2 needs synthesize_gains and the nominal design" causality="parameter" variability="fixed">
+      <Integer start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

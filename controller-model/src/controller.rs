@@ -38,6 +38,10 @@ pub struct ControllerParams {
     /// Actuator limit: `|tau_robot|` is saturated at `tau_max` (N.m); `0`: no limit (the
     /// law's torque unchanged, bit for bit).
     pub tau_max: f64,
+    /// The observer measures the angle only (`observer_output = 2`): its gains' velocity
+    /// column is zero, the `theta_dot` input is not read, and the law feeds back the
+    /// observer's velocity `theta_dot_hat` instead.
+    pub angle_only: bool,
 }
 
 impl ControllerParams {
@@ -188,15 +192,26 @@ impl Controller {
         }
     }
 
+    /// The velocity the law feeds back: the measured one, or the observer's when it
+    /// measures the angle only.
+    fn velocity(&self, inputs: &ControllerInputs) -> f64 {
+        if self.params.angle_only {
+            self.observer.state()[1]
+        } else {
+            inputs.theta_dot
+        }
+    }
+
     /// Outputs at communication point `t` for the inputs set there.
     pub fn outputs(&self, t: f64, inputs: &ControllerInputs) -> ControllerOutputs {
         let r = self.reference(t, inputs);
         let x = self.observer.state();
         let m = &self.params.model;
         let required_torque = m.inertia() * r.theta_ddot + m.gravity_torque() * r.theta.sin();
+        let theta_dot = self.velocity(inputs);
         let (tau_robot, premise_clamped, assistance_level) = match &self.assist {
             None => {
-                let law = self.law.torque(&r, inputs.theta, inputs.theta_dot, x[2]);
+                let law = self.law.torque(&r, inputs.theta, theta_dot, x[2]);
                 (law.tau_robot, law.memberships.clamped, 1.0)
             }
             Some(a) => {
@@ -206,7 +221,7 @@ impl Controller {
                     &self.law.f,
                     &w,
                     r.theta - inputs.theta,
-                    r.theta_dot - inputs.theta_dot,
+                    r.theta_dot - theta_dot,
                 );
                 let lambda = a.state.lambda;
                 (lambda * (required_torque - u - x[2]), w.clamped, lambda)
@@ -243,8 +258,14 @@ impl Controller {
         inputs: &ControllerInputs,
     ) -> Result<ControllerOutputs, crate::expm::ExpmError> {
         let out = self.outputs(t, inputs);
+        // Angle only: the velocity input is not read (its gain column is zero anyway).
+        let measured_velocity = if self.params.angle_only {
+            0.0
+        } else {
+            inputs.theta_dot
+        };
         self.observer
-            .step([inputs.theta, inputs.theta_dot], out.tau_robot, h)?;
+            .step([inputs.theta, measured_velocity], out.tau_robot, h)?;
         if let Some(a) = &mut self.assist {
             a.step(
                 t,
@@ -288,6 +309,7 @@ mod tests {
             observer_start: [0.0; 5],
             assist: None,
             tau_max: 0.0,
+            angle_only: false,
         }
     }
 

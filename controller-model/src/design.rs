@@ -150,6 +150,54 @@ impl DesignRequest {
         })
     }
 
+    /// As [`Self::synthesize`] with an observer that measures the angle only
+    /// ([`ObserverOutput::AngleOnly`], `observer_output = 2`): its 5x1 gains are the first
+    /// column of `L0`, `L1` (the second is 0, so the observer of [`crate::observer`]
+    /// with `C = [I_2 0]` is exactly the angle-only one), and the largest certified step
+    /// is that of the loop whose law feeds back the observer's velocity.
+    pub fn synthesize_angle_only(&self) -> Result<CertifiedGains, String> {
+        self.validate()?;
+        let start = Instant::now();
+        let elbow = self.elbow();
+        let output = ObserverOutput::AngleOnly;
+        let g = elbow
+            .synthesize_with(output)
+            .map_err(|e| format!("gain synthesis (angle-only observer) failed: {e}"))?;
+        let gains = Gains { f: g.f, l: g.l };
+        gains
+            .validate()
+            .map_err(|e| format!("gain synthesis returned unusable gains: {e}"))?;
+        if gains
+            .l
+            .iter()
+            .any(|l| l.column(1).iter().any(|&x| x != 0.0))
+        {
+            return Err("the angle-only synthesis returned a velocity gain".into());
+        }
+        self.eigenvalue_guard(&gains, g.controller_decay, g.observer_decay)
+            .map_err(|e| {
+                format!(
+                    "gain synthesis returned gains whose certificate an eigenvalue check \
+                     contradicts ({e}); the solver is not trustworthy for these parameters"
+                )
+            })?;
+        let lp = elbow
+            .sampled_loop(&gains.f, &gains.l, output)
+            .map_err(|e| format!("sampled-data check failed: {e}"))?;
+        Ok(CertifiedGains {
+            gains,
+            source: GainSource::Synthesized,
+            controller_decay: g.controller_decay,
+            observer_decay: g.observer_decay,
+            max_certified_step: max_stable_step(&lp, STEP_SEARCH.0, STEP_SEARCH.1),
+            f_lambda_min: None,
+            gamma: None,
+            region: None,
+            warnings: Vec::new(),
+            elapsed: start.elapsed(),
+        })
+    }
+
     /// Proves what can be proven about user-given `gains` on this request's model: the
     /// largest certified decay rates and the largest stable step. Gains the checker
     /// cannot certify are still returned (the user asked for them), with a warning per
@@ -341,10 +389,15 @@ impl DesignRequest {
 
     /// Spectral radius of the sampled-data loop of `gains` at communication step `h`
     /// (largest over the frozen vertex pairs; above 1 means unstable), for messages.
-    pub fn spectral_radius(&self, gains: &Gains, h: f64) -> Result<f64, String> {
+    pub fn spectral_radius(
+        &self,
+        gains: &Gains,
+        h: f64,
+        output: ObserverOutput,
+    ) -> Result<f64, String> {
         let lp = self
             .elbow()
-            .sampled_loop(&gains.f, &gains.l, ObserverOutput::AngleAndVelocity)
+            .sampled_loop(&gains.f, &gains.l, output)
             .map_err(|e| e.to_string())?;
         Ok(lp.spectral_radius(h))
     }
@@ -695,8 +748,16 @@ mod tests {
         let h = d.max_certified_step.unwrap();
         assert!(h > 1e-3, "{h}");
         let r = paper_request();
-        assert!(r.spectral_radius(&d.gains, 1e-3).unwrap() < 1.0);
-        assert!(r.spectral_radius(&d.gains, h * 1.05).unwrap() >= 1.0);
+        assert!(
+            r.spectral_radius(&d.gains, 1e-3, ObserverOutput::AngleAndVelocity)
+                .unwrap()
+                < 1.0
+        );
+        assert!(
+            r.spectral_radius(&d.gains, h * 1.05, ObserverOutput::AngleAndVelocity)
+                .unwrap()
+                >= 1.0
+        );
         // An independent certificate of the synthesized gains agrees.
         let again = r.certify_user(d.gains).unwrap();
         assert!(again.controller_decay >= 30.0 * 0.99);

@@ -20,6 +20,7 @@ use fmi2_slave::{
     Context, DefaultExperiment, Field, LogCategory, Mode, Model, ModelError, ModelInfo, StateError,
     StateReader, StateWriter,
 };
+use lmi::elbow::ObserverOutput;
 
 /// The model's equations, for the FMU's `documentation/index.html`.
 pub const EQUATIONS_HTML: &str = r#"<p>Reference (built in, unless <code>reference_from_inputs</code>):</p>
@@ -46,6 +47,13 @@ is achievable). With <code>synthesize_gains = false</code> the gains are the par
 calculated parameters <code>F0[1]</code> ... <code>L1[5,2]</code>, with <code>controller_decay_certified</code>,
 <code>observer_decay_certified</code> and <code>max_certified_step</code>, the largest communication step for which the
 sampled-data loop (inputs held over the step, every vertex pair) is stable; a longer step is warned once.</p>
+<p>Angle-only observer (<code>observer_output = 2</code>; 1, the default, measures angle and velocity): y = theta,
+C = [1 0 0 0 0], the observer LMI (19) solved for 5x1 gains, written as the first column of L0, L1 (the second is
+0); the <code>theta_dot</code> input is not read and the law takes e' = theta_d' - theta_dot_hat, the observer's
+velocity. <code>max_certified_step</code> is then that of the loop in which the law feeds back the estimated velocity
+(lmi's sampled-data model). The paper's future work: a joint encoder is enough (connect the arm FMU's
+<code>theta_measured</code>). Needs <code>synthesize_gains = true</code>, the nominal design and
+<code>assistance_mode = 0</code>.</p>
 <p>Integration over a communication step [t, t + h]: the measurement y(t), the premise and tau_robot(t) are held,
 the observer is then linear over the step and is advanced exactly,
 x_hat(t + h) = Phi x_hat(t) + Gamma with [[Phi, Gamma], [0, 1]] = exp(h [[M, v], [0, 0]]),
@@ -471,6 +479,11 @@ fmi2_slave::variables! {
             start: 0.0, unit: "N.m",
             description: "Input-bound design (tau_max > 0): the part of tau_max reserved for the feedforward m l^2 theta_d'' + m g l sin(theta_d) - tau_human_hat, the feedback getting the rest; 0 (default): the feedforward's peak over the built-in sine (the human-torque estimate not reserved); required (> 0) with reference_from_inputs",
         },
+        observer_output: i32 {
+            vr: 161, name: "observer_output", causality: Parameter, variability: Fixed,
+            start: 1,
+            description: "What the observer measures: 1 = angle and velocity (the paper's, default), 2 = angle only (the theta_dot input is not read; the law feeds back theta_dot_hat); 2 needs synthesize_gains and the nominal design",
+        },
         gamma_certified: f64 {
             vr: 160, name: "gamma_certified", causality: Output, variability: Discrete,
             description: "Robust design: L2 gain (rad per N.m) from the disturbance torque to the angle error certified for F0, F1 over the parameter ranges by the bounded real lemma (re-verified from its Lyapunov matrix); 0 when the design is the nominal one (no H-infinity certificate computed)",
@@ -530,6 +543,7 @@ impl ControllerVars {
                 f_lambda_min: self.f_lambda_min,
             }),
             tau_max: self.tau_max,
+            angle_only: self.observer_output == 2,
         }
     }
 
@@ -628,6 +642,31 @@ impl ControllerVars {
             ));
         }
         AssistanceSource::from_code(self.assistance_source)?;
+        match self.observer_output {
+            1 => {}
+            2 => {
+                let not_with = if !self.synthesize_gains {
+                    Some("synthesize_gains = false (user gains are certified for both outputs)")
+                } else if self.assistance_mode == 1 {
+                    Some("assistance_mode = 1")
+                } else if self.is_robust() {
+                    Some("the robust design (m_min ... l_max, hinf_gamma or tau_max)")
+                } else {
+                    None
+                };
+                if let Some(what) = not_with {
+                    return Err(format!(
+                        "observer_output = 2 (angle only) is not available with {what}: \
+                         the angle-only observer is synthesized for the nominal design"
+                    ));
+                }
+            }
+            other => {
+                return Err(format!(
+                    "observer_output must be 1 (angle and velocity) or 2 (angle only), got {other}"
+                ))
+            }
+        }
         if self.is_robust() {
             if self.assistance_mode == 1 {
                 return Err(
@@ -720,6 +759,7 @@ impl ControllerVars {
         if self.assistance_mode == 1 {
             key.push(self.lambda_min);
         }
+        key.push(f64::from(self.observer_output));
         key.extend([
             self.m_min,
             self.m_max,
@@ -831,6 +871,7 @@ impl ControllerFmu {
         }
         let request = vars.design_request();
         let r = match (vars.synthesize_gains, vars.assistance_mode == 1) {
+            _ if vars.observer_output == 2 => request.synthesize_angle_only(),
             _ if vars.is_robust() => vars
                 .robust_request()
                 .and_then(|robust| request.synthesize_robust(&robust)),
@@ -1013,7 +1054,12 @@ impl Model for ControllerFmu {
                 controller_decay: vars.controller_decay_rate,
                 observer_decay: vars.observer_decay_rate,
             };
-            let rho = match request.spectral_radius(&p.gains, step) {
+            let output = if p.angle_only {
+                ObserverOutput::AngleOnly
+            } else {
+                ObserverOutput::AngleAndVelocity
+            };
+            let rho = match request.spectral_radius(&p.gains, step, output) {
                 Ok(r) => format!("{r:.6}"),
                 Err(e) => format!("not computed: {e}"),
             };
@@ -1158,6 +1204,7 @@ fn write_params(out: &mut StateWriter, p: &ControllerParams) {
             ]);
         }
     }
+    out.bool(p.angle_only);
 }
 
 fn read_params(input: &mut StateReader<'_>) -> Result<ControllerParams, StateError> {
@@ -1211,6 +1258,7 @@ fn read_params(input: &mut StateReader<'_>) -> Result<ControllerParams, StateErr
         } else {
             None
         },
+        angle_only: input.bool()?,
     })
 }
 
@@ -1382,6 +1430,105 @@ mod tests {
         let ctx = Context::new(0.0, Mode::Initialization, logger);
         m.exit_initialization(vars, &ctx).unwrap();
         m
+    }
+
+    #[test]
+    fn the_angle_only_observer_never_reads_the_velocity_input() {
+        let logger = Logger::silent("test");
+        let mut vars = ControllerVars {
+            observer_output: 2,
+            theta: 0.15,
+            ..Default::default()
+        };
+        let mut m = init(&mut vars, &logger);
+        // Gains: the velocity column is zero, the certificates hold.
+        for l in [&vars.l0, &vars.l1] {
+            assert!(l.iter().all(|row| row[1] == 0.0), "{l:?}");
+            assert!(l.iter().any(|row| row[0] != 0.0), "{l:?}");
+        }
+        assert!(vars.observer_decay_certified >= 15.0 * 0.999);
+        assert!(vars.controller_decay_certified >= 30.0 * 0.999);
+        assert!(vars.max_certified_step > 1e-3);
+        // Two copies stepped with the same angles and different velocity inputs give
+        // the same outputs, bit for bit.
+        let mut other_vars = vars.clone();
+        let mut other = m.clone();
+        for k in 0..500 {
+            let t = k as f64 * 1e-3;
+            let ctx = Context::new(t, Mode::Step, &logger);
+            let theta = 0.15 + 0.3 * (2.0 * t).sin();
+            (vars.theta, vars.theta_dot) = (theta, 0.0);
+            (other_vars.theta, other_vars.theta_dot) = (theta, 1e3 * (k as f64).cos());
+            m.calculate_values(&mut vars, &ctx).unwrap();
+            other.calculate_values(&mut other_vars, &ctx).unwrap();
+            assert_eq!(
+                vars.tau_robot.to_bits(),
+                other_vars.tau_robot.to_bits(),
+                "t = {t}"
+            );
+            assert_eq!(
+                vars.tau_human_hat.to_bits(),
+                other_vars.tau_human_hat.to_bits()
+            );
+            m.do_step(&mut vars, &ctx, 1e-3).unwrap();
+            other.do_step(&mut other_vars, &ctx, 1e-3).unwrap();
+        }
+        // With angle and velocity measured, the velocity input matters.
+        let mut both = ControllerVars {
+            theta: 0.15,
+            ..Default::default()
+        };
+        let mut mb = init(&mut both, &logger);
+        let ctx = Context::new(0.0, Mode::Step, &logger);
+        mb.calculate_values(&mut both, &ctx).unwrap();
+        let at_rest = both.tau_robot;
+        both.theta_dot = 1.0;
+        mb.calculate_values(&mut both, &ctx).unwrap();
+        assert_ne!(at_rest, both.tau_robot);
+    }
+
+    #[test]
+    fn observer_output_is_checked_and_its_limits_named() {
+        let logger = Logger::silent("test");
+        for (vars, needle) in [
+            (
+                ControllerVars {
+                    observer_output: 3,
+                    ..Default::default()
+                },
+                "observer_output must be 1 (angle and velocity) or 2 (angle only), got 3",
+            ),
+            (
+                ControllerVars {
+                    observer_output: 2,
+                    synthesize_gains: false,
+                    ..Default::default()
+                },
+                "not available with synthesize_gains = false",
+            ),
+            (
+                ControllerVars {
+                    observer_output: 2,
+                    assistance_mode: 1,
+                    ..Default::default()
+                },
+                "not available with assistance_mode = 1",
+            ),
+            (
+                ControllerVars {
+                    observer_output: 2,
+                    tau_max: 50.0,
+                    ..Default::default()
+                },
+                "not available with the robust design",
+            ),
+        ] {
+            let mut vars = vars;
+            let mut m = ControllerFmu::new(&vars);
+            let ctx = Context::new(0.0, Mode::Initialization, &logger);
+            let e = m.exit_initialization(&mut vars, &ctx).unwrap_err();
+            assert!(e.message.contains(needle), "{}", e.message);
+        }
     }
 
     #[test]

@@ -359,6 +359,8 @@ impl ElbowDesign {
                 .collect(),
             s: DMatrix::from_fn(p, 2, |i, j| if i == j { -1.0 } else { 0.0 }),
             tau_index: 2,
+            // Angle only: the law's velocity error is the observer's (state 1).
+            estimated_velocity: (output == ObserverOutput::AngleOnly).then_some((1, 1)),
         })
     }
 

@@ -47,6 +47,12 @@ pub struct SampledLoop {
     pub s: DMatrix<f64>,
     /// Index of `tau_h` in the observer state.
     pub tau_index: usize,
+    /// With an observer that measures the angle only, the law feeds back the observer's
+    /// velocity instead of a measured one: `(component of e_bar, index in e_o)` of that
+    /// velocity. The control is then `F_i (e_bar + E e_o)(t_k)`, `E` putting `e_o[k]` in
+    /// that component (`e_bar = th_d - th`, `e_o = x - x_hat`, so the law's velocity
+    /// error `th_d' - th_hat'` is `e_bar[c] + e_o[k]`). `None`: the velocity is measured.
+    pub estimated_velocity: Option<(usize, usize)>,
 }
 
 impl SampledLoop {
@@ -67,6 +73,9 @@ impl SampledLoop {
             .copy_from(&(&self.b[i] * &self.f[i]));
         for r in 0..n {
             big[(r, nz + n + self.tau_index)] = self.b[i][(r, 0)];
+            if let Some((c, k)) = self.estimated_velocity {
+                big[(r, nz + n + k)] += self.b[i][(r, 0)] * self.f[i][(0, c)];
+            }
         }
         big.view_mut((n, nz), (no, n)).copy_from(&ls);
         let e = (big * h).exp();

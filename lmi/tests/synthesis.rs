@@ -232,3 +232,56 @@ fn absurd_premise_bounds_never_yield_unstable_certified_gains() {
         }
     }
 }
+
+/// The sampled-data step map against a direct integration of the model it states, for
+/// both observer outputs: with the angle only, the law feeds back the observer's
+/// velocity, `F_i (e_bar + E e_o)(t_k)` (lmi::sampled's `estimated_velocity`).
+#[test]
+fn the_sampled_step_map_is_the_integral_of_its_model() {
+    use nalgebra::DMatrix;
+    let d = ElbowDesign::default();
+    for output in [ObserverOutput::AngleAndVelocity, ObserverOutput::AngleOnly] {
+        let g = d.synthesize_with(output).unwrap();
+        let lp = d.sampled_loop(&g.f, &g.l, output).unwrap();
+        let (n, no) = (2, 5);
+        let h = 4e-3;
+        let z0 = DMatrix::from_fn(n + no, 1, |r, _| ((r as f64 + 1.0) * 0.7).sin() * 1e-2);
+        for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            // The held control: F_i (e_bar + E e_o)(t_k) + e_tau(t_k).
+            let (eb0, eo0) = (z0.rows(0, n).clone_owned(), z0.rows(n, no).clone_owned());
+            let mut fb = eb0.clone();
+            if output == ObserverOutput::AngleOnly {
+                fb[1] += eo0[1];
+            }
+            let u = (&lp.f[i] * &fb)[0] + eo0[lp.tau_index];
+            let aol = &lp.ao[j] - &lp.l[j] * &lp.c;
+            let rhs = |z: &DMatrix<f64>| {
+                let eb = z.rows(0, n).clone_owned();
+                let eo = z.rows(n, no).clone_owned();
+                let deb = &lp.a[i] * &eb + &lp.b[i] * u;
+                let deo = &aol * &eo - &lp.l[j] * (&lp.s * (&eb - &eb0));
+                let mut out = DMatrix::zeros(n + no, 1);
+                out.rows_mut(0, n).copy_from(&deb);
+                out.rows_mut(n, no).copy_from(&deo);
+                out
+            };
+            // Classical RK4, 4000 substeps: far below the tolerance asked.
+            let mut z = z0.clone();
+            let k = 4000;
+            let dt = h / k as f64;
+            for _ in 0..k {
+                let k1 = rhs(&z);
+                let k2 = rhs(&(&z + &k1 * (dt / 2.0)));
+                let k3 = rhs(&(&z + &k2 * (dt / 2.0)));
+                let k4 = rhs(&(&z + &k3 * dt));
+                z += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+            }
+            let mapped = lp.step_map(i, j, h) * &z0;
+            let err = (&mapped - &z).amax() / z.amax();
+            assert!(
+                err < 1e-9,
+                "{output:?} vertices {i},{j}: relative error {err}"
+            );
+        }
+    }
+}

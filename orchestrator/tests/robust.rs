@@ -89,6 +89,26 @@ fn robust_gains_hold_every_patient_the_bound_holds_and_the_sensor_costs_what_it_
         ideal < encoder && encoder < noisy && noisy < 0.1,
         "{ideal} {encoder} {noisy}"
     );
+    // The angle-only observer (observer_output = 2, no velocity connected): through the
+    // same encoder it estimates better than the filtered difference does, and the loop
+    // still tracks.
+    let angle_only = metric(&s, "torque_nrmse", "angle_only_encoder_4096").unwrap();
+    let angle_only_noisy = metric(&s, "torque_nrmse", "angle_only_encoder_4096_noise").unwrap();
+    let angle_only_ideal = metric(&s, "torque_nrmse", "angle_only_ideal").unwrap();
+    assert!(
+        angle_only_ideal < angle_only && angle_only < angle_only_noisy && angle_only < encoder,
+        "{angle_only_ideal} {angle_only} {angle_only_noisy} vs {encoder}"
+    );
+    for run in [
+        "angle_only_ideal",
+        "angle_only_encoder_4096",
+        "angle_only_encoder_4096_noise",
+    ] {
+        let rms = metric(&s, "tracking_rms", run).unwrap();
+        assert!(rms < 1e-3, "{run}: {rms}");
+        let h = metric(&s, "max_certified_step", run).unwrap();
+        assert!(h > 1e-3, "{run}: certified step {h} below the run's 1 ms");
+    }
     for run in ["nominal_encoder_4096", "nominal_encoder_4096_noise"] {
         let rms = metric(&s, "tracking_rms", run).unwrap();
         assert!(rms < 1e-3, "{run}: {rms}");

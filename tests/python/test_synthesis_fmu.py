@@ -143,10 +143,12 @@ def vertex_models(m, l, g, z_min, z_max):
     return a, b, ao, c
 
 
-def common_lyapunov_status(hs, alpha):
+def common_lyapunov_status(hs, alpha, verify_inaccurate=False):
     """Is there P = P^T > 0 with H^T P + P H + 2 alpha P < 0 for every H? cvxpy with
     Clarabel, after a common diagonal similarity that balances the matrices (the
-    observer's gains reach 1e5; the similarity does not change feasibility)."""
+    observer's gains reach 1e5; the similarity does not change feasibility).
+    `verify_inaccurate`: a P that Clarabel returns as "optimal_inaccurate" still proves
+    the rate if it meets the inequalities, checked here by eigenvalues (then "optimal")."""
     n = hs[0].shape[0]
     s = np.sum([np.abs(h) for h in hs], axis=0) + np.eye(n)
     d = np.ones(n)
@@ -175,6 +177,12 @@ def common_lyapunov_status(hs, alpha):
         prob.solve(solver=cp.CLARABEL)
     except cp.error.SolverError as e:
         return f"solver error: {e}"
+    if verify_inaccurate and prob.status == cp.OPTIMAL_INACCURATE and p.value is not None:
+        pv = (p.value + p.value.T) / 2
+        sym = lambda q: (q + q.T) / 2  # noqa: E731
+        if np.min(np.linalg.eigvalsh(pv)) > 0 and all(
+                np.max(np.linalg.eigvalsh(sym(h.T @ pv + pv @ h + 2 * a * pv))) < 0 for h in hb):
+            return cp.OPTIMAL
     return prob.status
 
 
@@ -228,6 +236,36 @@ def test_default_gains_are_synthesized_and_independently_certified(controller):
     assert common_lyapunov_status(hs_o, 1.05 * slowest_o) in refused
     slowest_c = min(-np.max(np.linalg.eigvals(h).real) for h in hs_c)
     assert common_lyapunov_status(hs_c, 1.05 * slowest_c) == cp.INFEASIBLE
+
+
+def test_angle_only_gains_are_independently_certified(controller):
+    """observer_output = 2: the FMU's 5x1 observer gains (first column of L0, L1; the
+    second must be 0) certified with C = [1 0 0 0 0] by cvxpy: a common Lyapunov matrix
+    for the observer decay rate 15, and none for a rate past the slowest pole."""
+    c = controller()
+    c.initialize({"observer_output": 2})
+    m, l, g, z_min, z_max = c.get(["m", "l", "g", "z_min", "z_max"])
+    f, lg = read_gains(c)
+    cert_o, h_max = c.get(["observer_decay_certified", "max_certified_step"])
+    print(f"\nangle-only L0 = {lg[0][:, 0].tolist()}\nL1 = {lg[1][:, 0].tolist()}"
+          f"\ncertified {cert_o:.4f} 1/s, max step {1e3 * h_max:.3f} ms")
+    assert np.all(lg[:, :, 1] == 0.0), lg
+    assert cert_o >= 15.0 * 0.999 and h_max > 1e-3
+    a, b, ao, _ = vertex_models(m, l, g, z_min, z_max)
+    c1 = np.zeros((1, 5))
+    c1[0, 0] = 1.0
+    hs_o = [ao[i] - lg[i][:, :1] @ c1 for i in (0, 1)]
+    # Designed at the rate itself: the slowest vertex pole sits at -15.0046, so a
+    # common P 0.1 % below the rate is nearly degenerate (Clarabel: "inaccurate", and
+    # its P misses by rounding); 0.2 % below, cvxpy proves it (a P that is returned
+    # inaccurate is checked directly).
+    assert common_lyapunov_status(hs_o, 15.0 * 0.998, verify_inaccurate=True) == cp.OPTIMAL
+    # The check can fail: no P for a rate past the slowest vertex pole (at 1.02-1.1
+    # times it Clarabel stops with a numerical failure, at 1.5 it reports infeasibility).
+    slowest_o = min(-np.max(np.linalg.eigvals(h).real) for h in hs_o)
+    assert common_lyapunov_status(hs_o, 1.5 * slowest_o) in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE)
+    # The controller gains are the nominal design's.
+    assert common_lyapunov_status(tanaka_conditions(a, b, f), 30.0 * 0.999) == cp.OPTIMAL
 
 
 def test_paper_gains_set_by_the_user_are_used_and_certified(controller):
