@@ -119,35 +119,7 @@ impl DesignRequest {
     /// infeasible request gives the solver's message: what was asked and what is
     /// achievable.
     pub fn synthesize(&self) -> Result<CertifiedGains, String> {
-        self.validate()?;
-        let start = Instant::now();
-        let g = self
-            .elbow()
-            .design()
-            .map_err(|e| format!("gain synthesis failed: {e}"))?;
-        let gains = Gains { f: g.f, l: g.l };
-        gains
-            .validate()
-            .map_err(|e| format!("gain synthesis returned unusable gains: {e}"))?;
-        self.eigenvalue_guard(&gains, g.controller_decay, g.observer_decay)
-            .map_err(|e| {
-                format!(
-                    "gain synthesis returned gains whose certificate an eigenvalue check \
-                     contradicts ({e}); the solver is not trustworthy for these parameters"
-                )
-            })?;
-        Ok(CertifiedGains {
-            gains,
-            source: GainSource::Synthesized,
-            controller_decay: g.controller_decay,
-            observer_decay: g.observer_decay,
-            max_certified_step: g.max_certified_step,
-            f_lambda_min: None,
-            gamma: None,
-            region: None,
-            warnings: Vec::new(),
-            elapsed: start.elapsed(),
-        })
+        self.synthesize_for(ObserverOutput::AngleAndVelocity)
     }
 
     /// As [`Self::synthesize`] with an observer that measures the angle only
@@ -156,21 +128,25 @@ impl DesignRequest {
     /// with `C = [I_2 0]` is exactly the angle-only one), and the largest certified step
     /// is that of the loop whose law feeds back the observer's velocity.
     pub fn synthesize_angle_only(&self) -> Result<CertifiedGains, String> {
+        self.synthesize_for(ObserverOutput::AngleOnly)
+    }
+
+    fn synthesize_for(&self, output: ObserverOutput) -> Result<CertifiedGains, String> {
         self.validate()?;
         let start = Instant::now();
         let elbow = self.elbow();
-        let output = ObserverOutput::AngleOnly;
         let g = elbow
             .synthesize_with(output)
-            .map_err(|e| format!("gain synthesis (angle-only observer) failed: {e}"))?;
+            .map_err(|e| format!("gain synthesis failed: {e}"))?;
         let gains = Gains { f: g.f, l: g.l };
         gains
             .validate()
             .map_err(|e| format!("gain synthesis returned unusable gains: {e}"))?;
-        if gains
-            .l
-            .iter()
-            .any(|l| l.column(1).iter().any(|&x| x != 0.0))
+        if output == ObserverOutput::AngleOnly
+            && gains
+                .l
+                .iter()
+                .any(|l| l.column(1).iter().any(|&x| x != 0.0))
         {
             return Err("the angle-only synthesis returned a velocity gain".into());
         }

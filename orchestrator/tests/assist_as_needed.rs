@@ -25,7 +25,8 @@
 //! below start at 60 s, nearly ten cycles in.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+mod common;
 
 use orchestrator::paper;
 use orchestrator::scenario::Scenario;
@@ -72,17 +73,9 @@ fn pick<'a>(from: &'a str, name: &'a str, parameters: &'a [(&'a str, toml::Value
 fn run(picks: &[Pick], stop: f64) -> (tempfile::TempDir, serde_json::Value) {
     ensure_fmus();
     let base_path = scenario_path();
-    let base: toml::Table = toml::from_str(&std::fs::read_to_string(&base_path).unwrap()).unwrap();
-    let runs = base["run"].as_array().unwrap();
     let mut kept = Vec::new();
     for p in picks {
-        let mut r = runs
-            .iter()
-            .find(|r| r["name"].as_str() == Some(p.from))
-            .unwrap_or_else(|| panic!("no run {} in the scenario", p.from))
-            .as_table()
-            .unwrap()
-            .clone();
+        let mut r = common::run_table(&base_path, p.from);
         r.insert("name".into(), p.name.into());
         let params = r
             .entry("parameters")
@@ -98,37 +91,11 @@ fn run(picks: &[Pick], stop: f64) -> (tempfile::TempDir, serde_json::Value) {
             let n = m["name"].as_str().unwrap().replacen(p.from, p.name, 1);
             m.insert("name".into(), n.into());
         }
-        kept.push(toml::Value::Table(r));
+        kept.push(r);
     }
-    let mut child = toml::Table::new();
-    child.insert("extends".into(), base_path.to_str().unwrap().into());
-    child.insert("figure".into(), toml::Value::Array(Vec::new()));
-    let mut experiment = toml::Table::new();
-    experiment.insert("stop".into(), stop.into());
-    child.insert("experiment".into(), experiment.into());
-    child.insert("run".into(), toml::Value::Array(kept));
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("assist-short.toml");
-    std::fs::write(&file, toml::to_string(&child).unwrap()).unwrap();
-    let out = dir.path().join("out");
-    let status = Command::new(env!("CARGO_BIN_EXE_orchestrator"))
-        .args([
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "orchestrator run failed:\n{}\n{}",
-        String::from_utf8_lossy(&status.stdout),
-        String::from_utf8_lossy(&status.stderr)
-    );
-    let summary =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let file = common::shortened(&base_path, kept, stop, dir.path(), "assist-short.toml");
+    let summary = common::run_binary(&file, &dir.path().join("out"));
     (dir, summary)
 }
 

@@ -4,6 +4,8 @@
 
 use std::path::Path;
 
+mod common;
+
 use orchestrator::paper;
 use orchestrator::runner::{run_scenario, Options};
 use orchestrator::scenario::Scenario;
@@ -119,46 +121,15 @@ fn noisy_run(noise: f64, seed: i64) -> (tempfile::TempDir, Vec<u8>) {
         let _guard = run_lock();
         paper::ensure_fmus(&Scenario::load(&base_path).unwrap(), true).unwrap();
     }
-    let base: toml::Table = toml::from_str(&std::fs::read_to_string(&base_path).unwrap()).unwrap();
-    let mut r = base["run"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|r| r["name"].as_str() == Some("healthy_assisted"))
-        .expect("patient.toml has a run healthy_assisted")
-        .as_table()
-        .unwrap()
-        .clone();
+    let mut r = common::run_table(&base_path, "healthy_assisted");
     let mut params = toml::Table::new();
     params.insert("patient.noise".into(), noise.into());
     params.insert("patient.seed".into(), seed.into());
     r.insert("parameters".into(), params.into());
-    let mut child = toml::Table::new();
-    child.insert("extends".into(), base_path.to_str().unwrap().into());
-    child.insert("figure".into(), toml::Value::Array(Vec::new()));
-    let mut experiment = toml::Table::new();
-    experiment.insert("stop".into(), 2.0.into());
-    child.insert("experiment".into(), experiment.into());
-    child.insert("run".into(), toml::Value::Array(vec![r.into()]));
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("noisy.toml");
-    std::fs::write(&file, toml::to_string(&child).unwrap()).unwrap();
+    let file = common::shortened(&base_path, vec![r], 2.0, dir.path(), "noisy.toml");
     let out = dir.path().join("out");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_orchestrator"))
-        .args([
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "orchestrator run failed:\n{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    common::run_binary(&file, &out);
     let csv = std::fs::read(out.join("healthy_assisted.csv")).unwrap();
     (dir, csv)
 }

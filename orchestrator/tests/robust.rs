@@ -3,7 +3,7 @@
 //! the sensor in the loop (a 4096-count encoder, then with noise). The FMUs are built
 //! with `cargo fmu` when missing or stale.
 
-use std::process::Command;
+mod common;
 
 use orchestrator::paper;
 use orchestrator::scenario::Scenario;
@@ -16,23 +16,7 @@ fn run_robust() -> serde_json::Value {
         .join("robust.toml");
     paper::ensure_fmus(&Scenario::load(&path).unwrap(), true).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let status = Command::new(env!("CARGO_BIN_EXE_orchestrator"))
-        .args([
-            "run",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "orchestrator run failed:\n{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    common::run_binary(&path, &dir.path().join("out"))
 }
 
 /// Metric `<what>_<run>` of the run; None when undefined.

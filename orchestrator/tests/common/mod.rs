@@ -106,3 +106,63 @@ pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, rows)
 }
+
+/// `orchestrator run FILE --out OUT --quiet` through the binary; its summary.json
+/// (the test fails with the binary's output when the run fails).
+pub fn run_binary(file: &Path, out: &Path) -> serde_json::Value {
+    let status = Command::new(env!("CARGO_BIN_EXE_orchestrator"))
+        .arg("run")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "orchestrator run {} failed:\n{}\n{}",
+        file.display(),
+        String::from_utf8_lossy(&status.stdout),
+        String::from_utf8_lossy(&status.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// The `[[run]]` table named `name` of the scenario file `path` (its own runs, not
+/// those it extends).
+pub fn run_table(path: &Path, name: &str) -> toml::Table {
+    let base: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    base["run"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"].as_str() == Some(name))
+        .unwrap_or_else(|| panic!("no run {name} in {}", path.display()))
+        .as_table()
+        .unwrap()
+        .clone()
+}
+
+/// Writes `dir/name` extending `base` with only `runs`, `stop` seconds long and no
+/// figures (a short version of a project scenario); returns its path.
+pub fn shortened(
+    base: &Path,
+    runs: Vec<toml::Table>,
+    stop: f64,
+    dir: &Path,
+    name: &str,
+) -> PathBuf {
+    let mut child = toml::Table::new();
+    child.insert("extends".into(), base.to_str().unwrap().into());
+    child.insert("figure".into(), toml::Value::Array(Vec::new()));
+    let mut experiment = toml::Table::new();
+    experiment.insert("stop".into(), stop.into());
+    child.insert("experiment".into(), experiment.into());
+    child.insert(
+        "run".into(),
+        toml::Value::Array(runs.into_iter().map(toml::Value::Table).collect()),
+    );
+    let file = dir.join(name);
+    std::fs::write(&file, toml::to_string(&child).unwrap()).unwrap();
+    file
+}
