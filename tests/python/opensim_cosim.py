@@ -88,14 +88,8 @@ CONTROLLER_OUTPUTS = ["tau_robot", "tau_human_hat", "theta_d", "theta_hat", "the
 # too (the orchestrator's patient.toml records these columns).
 PATIENT_CONTROLLER_OUTPUTS = ["tau_robot", "tau_human_hat", "theta_d", "theta_d_dot"]
 PATIENT_OUTPUTS = ["voluntary_torque", "effort"] + [f"excitation.{m}" for m in MUSCLES]
-PATIENT_COLUMNS = [
-    "arm.theta",
-    "arm.theta_dot",
-    "arm.tau_human",
-    "controller.theta_d",
-    "controller.tau_robot",
-    "controller.tau_human_hat",
-] + [f"patient.{v}" for v in PATIENT_OUTPUTS]
+# (COLUMNS without the observer's angle and velocity, which patient.toml does not record.)
+PATIENT_COLUMNS = COLUMNS[:6] + [f"patient.{v}" for v in PATIENT_OUTPUTS]
 
 # Issue 6's definitions: a jump of the true human torque is a change larger than
 # 1 N.m within one communication step; 0.3 s after each is left out; relative errors
