@@ -19,12 +19,12 @@ use fmi2_slave::{
 
 use crate::delay::{History, Sample};
 use crate::fatigue::Compartments;
-use noise::SplitMix64;
 use crate::patient::{
     build_muscle_model, Outputs, Patient, PatientParams, PatientState, Sensed, N_SENSED,
 };
 use crate::reflex::ReflexParams;
 use crate::voluntary::{MuscleModel, VoluntaryParams};
+use noise::SplitMix64;
 
 /// Transcortical (voluntary, proprioceptive) feedback delay, s: about 100 ms
 /// (Franklin and Wolpert 2011, Neuron 72:425, "Computational mechanisms of

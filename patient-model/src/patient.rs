@@ -14,9 +14,9 @@ use arm26::{Arm26Model, N_MUSCLES};
 
 use crate::delay::{History, Sample};
 use crate::fatigue::Compartments;
-use noise::SplitMix64;
 use crate::reflex::ReflexParams;
 use crate::voluntary::{MuscleModel, VoluntaryParams};
+use noise::SplitMix64;
 
 /// Number of sensed signals: theta, theta_dot, theta_d, theta_d_dot, then the fibre
 /// lengths and the fibre velocities of the six muscles.
