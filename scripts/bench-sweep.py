@@ -1,4 +1,5 @@
-"""Cases per second of one small sweep, three ways, side by side (scripts/bench-sweep.sh):
+"""Cases per second of one small sweep three ways, and a sweep's peak memory against its
+case count (scripts/bench-sweep.sh). Cases per second, side by side:
 
 1. `orchestrator sweep --jobs 1`;
 2. `orchestrator sweep --jobs N` (N = every core);
@@ -15,13 +16,24 @@ Every way runs the same cases; medians of REPEATS timed repetitions are printed,
 the ratios and the load average (the machine is shared: a loaded machine lowers the
 parallel ratio). Not run in CI.
 
+Then the memory of a sweep against its case count (issue 17: "peak memory of a
+10,000-case sweep stays flat in the case count"): the same loop over MEMORY_STOP
+seconds (10 steps by default, so a case costs little more than instantiating its FMUs
+and synthesizing the gains), a sweep of each of MEMORY_CASES cases (1,000 and 10,000) in
+a fresh folder with every core and its figures, and the peak resident set size of
+each `orchestrator sweep` process (its ru_maxrss from wait4, through GNU time: see
+sweep_peak_rss). Printed: both peaks, their ratio and the target (<= 1.2).
+
     python scripts/bench-sweep.py [--cases 16] [--stop 10] [--repeats 3] [--fmpy-cases 4]
+                                  [--memory-cases 1000,10000] [--memory-stop 0.01]
+                                  [--only speed|memory]
 """
 
 import argparse
 import csv
 import math
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -96,6 +108,70 @@ def orchestrator_cases_per_s(exe, sweep, out, jobs, env):
     if bad:
         sys.exit(f"bench-sweep: {len(bad)} case(s) failed: {bad[0]['error']}")
     return len(rows) / seconds, rows
+
+
+#: GNU time, which reports the peak RSS of the one process it runs.
+GNU_TIME = Path("/usr/bin/time")
+
+
+def sweep_peak_rss(exe, sweep, out, jobs, env):
+    """Runs the sweep into a fresh `out` with `jobs` threads and its figures:
+    (peak RSS of that process in MiB, seconds, cases, failed cases).
+
+    The peak is the orchestrator's own ru_maxrss, as wait4 gives it for that child, read
+    through GNU time: a process started straight from this one would count this
+    process's resident set at the fork in its peak (Linux keeps the larger of the two
+    across exec), and this one is the bigger once dask is imported. Without GNU time,
+    wait4 here, and the peak is only an upper bound (said so)."""
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = [str(exe), "--quiet", "sweep", str(sweep), "--out", str(out), "--jobs", str(jobs)]
+    rss_file = out.with_suffix(".rss")
+    if GNU_TIME.is_file():
+        cmd = [str(GNU_TIME), "-f", "%M", "-o", str(rss_file)] + cmd
+    t = time.perf_counter()
+    p = subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL)
+    _, status, usage = os.wait4(p.pid, 0)
+    p.returncode = os.waitstatus_to_exitcode(status)
+    seconds = time.perf_counter() - t
+    if p.returncode != 0:
+        sys.exit(f"bench-sweep: the {sweep.name} sweep exited with {p.returncode}")
+    if GNU_TIME.is_file():
+        kib = int(rss_file.read_text().split()[-1])
+    else:
+        kib = usage.ru_maxrss  # Linux: KiB
+        own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        print(f"  (no {GNU_TIME}: the peak is at least this process's {own / 1024:.1f} MiB, "
+              "an upper bound)", flush=True)
+    with open(out / "cases.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    failed = sum(r["status"] != "ok" for r in rows)
+    return kib / 1024, seconds, len(rows), failed
+
+
+def memory_table(exe, env, tmp, counts, stop, cores):
+    """Peak RSS of a sweep of each of `counts` cheap cases; prints the table and the
+    ratio of the largest count's peak to the smallest's."""
+    print(f"bench-sweep memory: point_mass `assisted` over {stop:g} s at 1 ms "
+          f"({int(round(stop / 1e-3))} steps) per case, --jobs {cores}, figures drawn; "
+          f"load average before: {loadavg()}", flush=True)
+    table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
+    peaks = {}
+    for n in counts:
+        sweep = tmp / f"memory-{n}.toml"
+        sweep.write_text(SWEEP.format(fmus=Path(env["CARGO_TARGET_DIR"]) / "fmu", stop=stop,
+                                      cases=n, arm=table(ARM), controller=table(CONTROLLER)))
+        peak, seconds, rows, failed = sweep_peak_rss(exe, sweep, tmp / f"memory-{n}", cores,
+                                                     env)
+        if rows != n:
+            sys.exit(f"bench-sweep: the {n}-case sweep wrote {rows} rows")
+        peaks[n] = peak
+        print(f"  {n:>6} cases: peak RSS {peak:8.1f} MiB, {seconds:7.1f} s "
+              f"({n / seconds:.1f} cases/s), {failed} failed; load {loadavg()}", flush=True)
+    lo, hi = min(counts), max(counts)
+    ratio = peaks[hi] / peaks[lo]
+    print(f"peak RSS {hi} cases / {lo} cases: {ratio:8.3f}  (target <= 1.2: flat in the "
+          "case count)")
+    return ratio
 
 
 def fmpy_case(args):
@@ -182,7 +258,7 @@ def fmpy_cases_per_s(cases, stop, step, workers):
 
 
 def main():
-    """Parses the options, runs the three ways REPEATS times, prints the table."""
+    """Parses the options; runs the cases/s comparison, then the memory measurement."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--cases", type=int, default=16, help="cases of the sweep (16)")
     p.add_argument("--stop", type=float, default=10.0, help="simulated seconds (10)")
@@ -191,7 +267,21 @@ def main():
                    help="how many of the cases fmpy runs (4: it is slow; cases/s "
                         "compares like with like)")
     p.add_argument("--orchestrator", default=str(ROOT / "target" / "release" / "orchestrator"))
+    p.add_argument("--memory-cases", default="1000,10000",
+                   help="case counts of the memory measurement (1000,10000)")
+    p.add_argument("--memory-stop", type=float, default=0.01,
+                   help="simulated seconds of a case of the memory measurement (0.01)")
+    p.add_argument("--only", choices=["speed", "memory"],
+                   help="run only the cases/s comparison or only the memory measurement")
     a = p.parse_args()
+    try:
+        counts = sorted({int(c) for c in a.memory_cases.split(",")})
+    except ValueError:
+        sys.exit(f"bench-sweep: --memory-cases {a.memory_cases!r}: give case counts "
+                 "separated by commas, e.g. 1000,10000")
+    if len(counts) < 2 or counts[0] < 1:
+        sys.exit(f"bench-sweep: --memory-cases {a.memory_cases!r}: give at least two "
+                 "different positive case counts")
     cores = os.cpu_count() or 1
     exe = Path(a.orchestrator)
     if not exe.is_file():
@@ -200,41 +290,49 @@ def main():
                                                             str(ROOT / "target"))}
     tmp = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
     try:
-        sweep = tmp / "sweep.toml"
-        table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
-        sweep.write_text(SWEEP.format(fmus=Path(env["CARGO_TARGET_DIR"]) / "fmu", stop=a.stop,
-                                      cases=a.cases, arm=table(ARM),
-                                      controller=table(CONTROLLER)))
-        print(f"bench-sweep: {a.cases} cases of point_mass `assisted`, {a.stop:g} s at "
-              f"1 ms ({int(round(a.stop / 1e-3))} steps); {cores} cores; "
-              f"{a.repeats} repetitions; load average before: {loadavg()}", flush=True)
-        j1, jn, fm = [], [], []
-        rows = None
-        for r in range(a.repeats):
-            c1, rows = orchestrator_cases_per_s(exe, sweep, tmp / "j1", 1, env)
-            cn, _ = orchestrator_cases_per_s(exe, sweep, tmp / "jn", cores, env)
-            cases = [(int(x["index"]), float(x["controller.m"])) for x in rows[:a.fmpy_cases]]
-            cf, rms = fmpy_cases_per_s(cases, a.stop, 1e-3, cores)
-            j1.append(c1), jn.append(cn), fm.append(cf)
-            print(f"  repetition {r + 1}: jobs 1 {c1:.3f}, jobs {cores} {cn:.3f}, "
-                  f"fmpy dask.bag {cf:.4f} cases/s; load {loadavg()}", flush=True)
-        # The same loop? fmpy's tracking RMS next to the orchestrator's, first case.
-        first = rows[0]
-        fmpy_rms = rms[int(first["index"])]
-        m1, mn, mf = (statistics.median(v) for v in (j1, jn, fm))
-        print(f"{'way':<34}{'cases/s (median)':>18}")
-        print(f"{'orchestrator sweep --jobs 1':<34}{m1:>18.3f}")
-        print(f"{f'orchestrator sweep --jobs {cores}':<34}{mn:>18.3f}")
-        print(f"{f'fmpy FMU2Slave, dask.bag x{cores}':<34}{mf:>18.4f}")
-        print(f"ratio jobs {cores} / jobs 1:            {mn / m1:8.2f}  (target >= 1.8)")
-        print(f"ratio jobs {cores} / fmpy dask.bag:      {mn / mf:8.1f}  (target >= 100)")
-        print(f"tracking RMS of case {first['index']} (m = {float(first['controller.m']):.4f}): "
-              f"orchestrator {float(first['tracking_rms_rad']):.6e}, fmpy master "
-              f"{fmpy_rms:.6e} rad (the fmpy master is a plain Gauss-Seidel loop "
-              "without the orchestrator's initialization fixed point)")
-        print(f"load average after: {loadavg()}")
+        if a.only != "memory":
+            speed_table(a, exe, env, tmp, cores)
+        if a.only != "speed":
+            memory_table(exe, env, tmp, counts, a.memory_stop, cores)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def speed_table(a, exe, env, tmp, cores):
+    """Cases per second three ways, REPEATS times; prints the medians and ratios."""
+    sweep = tmp / "sweep.toml"
+    table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
+    sweep.write_text(SWEEP.format(fmus=Path(env["CARGO_TARGET_DIR"]) / "fmu", stop=a.stop,
+                                  cases=a.cases, arm=table(ARM),
+                                  controller=table(CONTROLLER)))
+    print(f"bench-sweep: {a.cases} cases of point_mass `assisted`, {a.stop:g} s at "
+          f"1 ms ({int(round(a.stop / 1e-3))} steps); {cores} cores; "
+          f"{a.repeats} repetitions; load average before: {loadavg()}", flush=True)
+    j1, jn, fm = [], [], []
+    rows = None
+    for r in range(a.repeats):
+        c1, rows = orchestrator_cases_per_s(exe, sweep, tmp / "j1", 1, env)
+        cn, _ = orchestrator_cases_per_s(exe, sweep, tmp / "jn", cores, env)
+        cases = [(int(x["index"]), float(x["controller.m"])) for x in rows[:a.fmpy_cases]]
+        cf, rms = fmpy_cases_per_s(cases, a.stop, 1e-3, cores)
+        j1.append(c1), jn.append(cn), fm.append(cf)
+        print(f"  repetition {r + 1}: jobs 1 {c1:.3f}, jobs {cores} {cn:.3f}, "
+              f"fmpy dask.bag {cf:.4f} cases/s; load {loadavg()}", flush=True)
+    # The same loop? fmpy's tracking RMS next to the orchestrator's, first case.
+    first = rows[0]
+    fmpy_rms = rms[int(first["index"])]
+    m1, mn, mf = (statistics.median(v) for v in (j1, jn, fm))
+    print(f"{'way':<34}{'cases/s (median)':>18}")
+    print(f"{'orchestrator sweep --jobs 1':<34}{m1:>18.3f}")
+    print(f"{f'orchestrator sweep --jobs {cores}':<34}{mn:>18.3f}")
+    print(f"{f'fmpy FMU2Slave, dask.bag x{cores}':<34}{mf:>18.4f}")
+    print(f"ratio jobs {cores} / jobs 1:            {mn / m1:8.2f}  (target >= 1.8)")
+    print(f"ratio jobs {cores} / fmpy dask.bag:      {mn / mf:8.1f}  (target >= 100)")
+    print(f"tracking RMS of case {first['index']} (m = {float(first['controller.m']):.4f}): "
+          f"orchestrator {float(first['tracking_rms_rad']):.6e}, fmpy master "
+          f"{fmpy_rms:.6e} rad (the fmpy master is a plain Gauss-Seidel loop "
+          "without the orchestrator's initialization fixed point)")
+    print(f"load average after: {loadavg()}")
 
 
 if __name__ == "__main__":

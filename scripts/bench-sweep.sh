@@ -4,10 +4,12 @@
 # same cases run the way fmpy users do, a dask.bag of parameter sets over a Python
 # master on fmpy's FMU2Slave (target >= 100x). Medians, ratios and the load average
 # are printed (the ratios mean little on a loaded machine: check the load first).
+# Then the peak RSS of a sweep of 1,000 and of 10,000 cheap cases (10 steps each) and
+# their ratio (target <= 1.2: flat in the case count); about a minute on 2 cores.
 # Not run in CI. Options go to scripts/bench-sweep.py (--cases, --stop, --repeats,
-# --fmpy-cases).
+# --fmpy-cases, --memory-cases, --memory-stop, --only speed|memory).
 #
-#   bash scripts/bench-sweep.sh [--cases 16] [--stop 10] [--repeats 3]
+#   bash scripts/bench-sweep.sh [--cases 16] [--stop 10] [--repeats 3] [--only memory]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -p orchestrator --quiet

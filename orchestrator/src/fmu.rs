@@ -1,6 +1,25 @@
 //! An FMU on disk: unpacked (into a temporary folder removed afterwards, or a folder
 //! the user unpacked), its model description read and checked, its binary loaded.
+//!
+//! Unpacked once per thread in a [`ReuseUnpacked`] scope. Every [`Fmu::open`] of an
+//! archive unpacks it into a new temporary folder, so its binary is a new file each
+//! time, and a library the dynamic loader cannot unload (a Rust cdylib linked with
+//! `-z nodelete`, as this project's FMUs are: see `fmu-arm/build.rs`) stays mapped once
+//! per load for the life of the process: about 2 MiB per case of the point-mass loop
+//! (its two FMUs), and four memory mappings per library, so a sweep of about 8,000 such
+//! cases would reach Linux's default limit of 65,530 mappings per process. While a
+//! [`ReuseUnpacked`] scope is open on a thread (each worker of `orchestrator sweep`
+//! opens one), the archives that thread opens are unpacked once and their folder, so
+//! their binary's path, is reused by its later opens: the loader then hands back the
+//! library it already has. An FMU whose model description says
+//! `canBeInstantiatedOnlyOncePerProcess` is unpacked afresh every time, as without the
+//! scope. Threads never share a folder, so the cases run in parallel keep their own
+//! copies of each library, as before; the cases of one thread share one, as FMI 2.0
+//! allows unless the FMU says otherwise (global state in an FMU's library, if it keeps
+//! any, now lives on from one of those cases to the next).
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::fs;
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -43,33 +62,110 @@ pub struct Fmu {
     /// Root of the unpacked FMU.
     pub root: PathBuf,
     library: Option<Arc<Library>>,
-    // Removed when the Fmu is dropped (after the library is unloaded, see Drop).
-    _temp: Option<tempfile::TempDir>,
+    // Removed when the last holder drops it: this Fmu (after the library is unloaded,
+    // see Drop), or the thread's ReuseUnpacked scope when the folder is reused.
+    _temp: Option<Arc<tempfile::TempDir>>,
+}
+
+/// An archive as [`ReuseUnpacked`] knows it: its absolute path, and its length and
+/// modification time when it is a file (an archive rewritten since is unpacked again).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+struct ArchiveKey {
+    path: PathBuf,
+    stamp: Option<(u64, std::time::SystemTime)>,
+}
+
+impl ArchiveKey {
+    fn of(path: &Path) -> Self {
+        let stamp = fs::metadata(path)
+            .ok()
+            .and_then(|m| Some((m.len(), m.modified().ok()?)));
+        ArchiveKey {
+            path: std::path::absolute(path).unwrap_or_else(|_| path.to_owned()),
+            stamp,
+        }
+    }
+}
+
+thread_local! {
+    /// The folders of the archives this thread unpacked inside a [`ReuseUnpacked`]
+    /// scope (None: no scope open).
+    static UNPACKED: RefCell<Option<HashMap<ArchiveKey, Arc<tempfile::TempDir>>>> =
+        const { RefCell::new(None) };
+}
+
+/// While alive, the FMU archives that [`Fmu::open`] opens on this thread are unpacked
+/// once, their folder reused by the later opens of the same archive (see the module
+/// documentation); when it is dropped, the folders no [`Fmu`] holds any more are removed.
+/// A scope opened inside another one does nothing (the outer one keeps the folders).
+#[derive(Debug)]
+pub struct ReuseUnpacked {
+    outer: bool,
+    // Tied to its thread: the folders are this thread's.
+    _thread: std::marker::PhantomData<*const ()>,
+}
+
+impl ReuseUnpacked {
+    /// Opens the scope on this thread.
+    pub fn begin() -> Self {
+        let outer = UNPACKED.with(|u| {
+            let mut u = u.borrow_mut();
+            let outer = u.is_none();
+            if outer {
+                *u = Some(HashMap::new());
+            }
+            outer
+        });
+        ReuseUnpacked {
+            outer,
+            _thread: std::marker::PhantomData,
+        }
+    }
+
+    /// How many archives this thread's scope holds unpacked (0 without a scope).
+    pub fn held() -> usize {
+        UNPACKED.with(|u| u.borrow().as_ref().map_or(0, HashMap::len))
+    }
+}
+
+impl Drop for ReuseUnpacked {
+    fn drop(&mut self) {
+        if self.outer {
+            // Taken out first: removing the folders must not run under the borrow.
+            let held = UNPACKED.with(|u| u.borrow_mut().take());
+            drop(held);
+        }
+    }
+}
+
+/// The folder this thread's scope holds for `key`, if any.
+fn reused(key: &ArchiveKey) -> Option<Arc<tempfile::TempDir>> {
+    UNPACKED.with(|u| u.borrow().as_ref().and_then(|m| m.get(key).cloned()))
+}
+
+/// Keeps `dir` for the later opens of `key` on this thread, when a scope is open.
+fn keep(key: ArchiveKey, dir: &Arc<tempfile::TempDir>) {
+    UNPACKED.with(|u| {
+        if let Some(m) = u.borrow_mut().as_mut() {
+            m.insert(key, dir.clone());
+        }
+    });
 }
 
 impl Fmu {
     /// Reads an FMU's model description and checks it is an FMI 2.0 co-simulation FMU,
     /// without loading its binary (enough for `check` and `info`).
     pub fn open(path: &Path) -> Result<Self> {
-        let (root, temp) = if path.is_dir() {
-            (path.to_owned(), None)
-        } else {
-            // Once per process, before this run adds folders of its own.
-            static CLEAN: std::sync::Once = std::sync::Once::new();
-            CLEAN.call_once(remove_stale_temp);
-            let temp = tempfile::Builder::new()
-                .prefix(&format!("{TEMP_PREFIX}{}-", std::process::id()))
-                .tempdir()
-                .map_err(|e| Error::io(std::env::temp_dir(), e))?;
-            match crate::ssp::import::fmu_in_archive(path) {
-                // An FMU inside an .ssp (`ARCHIVE.ssp#resources/x.fmu`), read from memory.
-                Some(bytes) => unzip(std::io::Cursor::new(bytes?), path, temp.path())?,
+        let key = (!path.is_dir()).then(|| ArchiveKey::of(path));
+        let (root, temp, fresh) = match &key {
+            None => (path.to_owned(), None, false),
+            Some(key) => match reused(key) {
+                Some(temp) => (temp.path().to_owned(), Some(temp), false),
                 None => {
-                    let file = fs::File::open(path).map_err(|e| Error::io(path, e))?;
-                    unzip(file, path, temp.path())?
+                    let temp = Arc::new(unpack(path)?);
+                    (temp.path().to_owned(), Some(temp), true)
                 }
-            }
-            (temp.path().to_owned(), Some(temp))
+            },
         };
         let md_path = root.join("modelDescription.xml");
         let mut xml = String::new();
@@ -93,6 +189,15 @@ impl Fmu {
             return Err(Error::NoCoSimulation {
                 path: path.to_owned(),
             });
+        }
+        if let (true, Some(key), Some(temp)) = (fresh, key, &temp) {
+            let once = model_description
+                .co_simulation
+                .as_ref()
+                .is_some_and(|cs| cs.only_once_per_process);
+            if !once {
+                keep(key, temp);
+            }
         }
         Ok(Self {
             path: path.to_owned(),
@@ -184,6 +289,27 @@ impl Fmu {
         }
         uri
     }
+}
+
+/// Unpacks the archive `path` (an `.fmu`, or `ARCHIVE.ssp#resources/x.fmu`) into a new
+/// temporary folder.
+fn unpack(path: &Path) -> Result<tempfile::TempDir> {
+    // Once per process, before this run adds folders of its own.
+    static CLEAN: std::sync::Once = std::sync::Once::new();
+    CLEAN.call_once(remove_stale_temp);
+    let temp = tempfile::Builder::new()
+        .prefix(&format!("{TEMP_PREFIX}{}-", std::process::id()))
+        .tempdir()
+        .map_err(|e| Error::io(std::env::temp_dir(), e))?;
+    match crate::ssp::import::fmu_in_archive(path) {
+        // An FMU inside an .ssp (`ARCHIVE.ssp#resources/x.fmu`), read from memory.
+        Some(bytes) => unzip(std::io::Cursor::new(bytes?), path, temp.path())?,
+        None => {
+            let file = fs::File::open(path).map_err(|e| Error::io(path, e))?;
+            unzip(file, path, temp.path())?
+        }
+    }
+    Ok(temp)
 }
 
 /// `file` (under the unpacked `root`) named as an entry of `archive`.

@@ -114,3 +114,80 @@ fn folders_left_by_a_killed_run_are_removed_by_the_next() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(unpacked_in(&tmp), Vec::<String>::new());
 }
+
+#[test]
+fn in_a_reuse_scope_each_thread_unpacks_an_archive_once() {
+    use orchestrator::fmu::{Fmu, ReuseUnpacked};
+    let dir = tempfile::tempdir().unwrap();
+    let root = build_test_fmu(dir.path(), "t", &[]);
+    let fmu = dir.path().join("t.fmu");
+    zip_fmu(&root, &fmu);
+    // The same FMU declaring canBeInstantiatedOnlyOncePerProcess.
+    let once_root = build_test_fmu(dir.path(), "once", &[]);
+    let md = once_root.join("modelDescription.xml");
+    let text = std::fs::read_to_string(&md).unwrap();
+    let declared = text.replace(
+        "<CoSimulation ",
+        "<CoSimulation canBeInstantiatedOnlyOncePerProcess=\"true\" ",
+    );
+    assert_ne!(declared, text);
+    std::fs::write(&md, declared).unwrap();
+    let once = dir.path().join("once.fmu");
+    zip_fmu(&once_root, &once);
+
+    // Without a scope: a folder per open, removed with its Fmu.
+    let (a, b) = (Fmu::open(&fmu).unwrap(), Fmu::open(&fmu).unwrap());
+    assert_ne!(a.root, b.root);
+    let ra = a.root.clone();
+    drop((a, b));
+    assert!(!ra.exists());
+    assert_eq!(ReuseUnpacked::held(), 0);
+
+    let scope = ReuseUnpacked::begin();
+    let mut a = Fmu::open(&fmu).unwrap();
+    a.load().unwrap();
+    let ra = a.root.clone();
+    drop(a);
+    assert!(ra.exists(), "the folder is kept for the next open");
+    let mut b = Fmu::open(&fmu).unwrap();
+    assert_eq!(b.root, ra);
+    b.load().unwrap();
+    // A scope inside the scope changes nothing and removes nothing.
+    drop(ReuseUnpacked::begin());
+    assert_eq!(ReuseUnpacked::held(), 1);
+    assert!(ra.exists());
+    // Another thread has its own copy, removed when its scope ends.
+    let other = {
+        let fmu = fmu.clone();
+        std::thread::spawn(move || {
+            let _scope = ReuseUnpacked::begin();
+            let f = Fmu::open(&fmu).unwrap();
+            let again = Fmu::open(&fmu).unwrap();
+            assert_eq!(f.root, again.root);
+            f.root.clone()
+        })
+        .join()
+        .unwrap()
+    };
+    assert_ne!(other, ra);
+    assert!(!other.exists());
+    // An FMU that may be instantiated only once per process gets a folder per open.
+    let (o1, o2) = (Fmu::open(&once).unwrap(), Fmu::open(&once).unwrap());
+    assert_ne!(o1.root, o2.root);
+    assert_eq!(ReuseUnpacked::held(), 1);
+    // An archive rewritten since is unpacked again.
+    std::fs::write(root.join("resources.txt"), "new").unwrap();
+    zip_fmu(&root, &fmu);
+    let c = Fmu::open(&fmu).unwrap();
+    assert_ne!(c.root, ra);
+    assert_eq!(ReuseUnpacked::held(), 2);
+    // After the scope, a folder goes with the last Fmu that holds it.
+    let rc = c.root.clone();
+    drop(scope);
+    assert!(
+        ra.exists() && rc.exists(),
+        "b and c still hold their folders"
+    );
+    drop((b, c, o1, o2));
+    assert!(!ra.exists() && !rc.exists());
+}

@@ -374,6 +374,10 @@ fn bad_sweep_files_are_refused_naming_the_key() {
         ),
         (format!("[sweep]\nsamples = 3\n{axis}"), vec!["sweep.samples", "no axis has a distribution"]),
         (
+            format!("[sweep]\nfigures = [\"y_final\", \"y_fianl\"]\n{axis}"),
+            vec!["sweep.figures", "no metric \"y_fianl\"", "metrics: y_final, y_rms, x_final"],
+        ),
+        (
             format!("[sweep]\n{axis}[[sweep.derived]]\nname = \"a.offset\"\nexpr = \"2 * a.mass\"\n"),
             vec!["sweep.derived[0]", "expr", "\"a.mass\" is not an axis", "known: a.gain"],
         ),
@@ -450,4 +454,310 @@ fn run_values_and_experiment_values_can_be_swept_and_csvs_kept() {
     assert!(!d.path().join("o/.work").exists());
     // A 2-axis grid has heat maps.
     assert!(d.path().join("o/y_final_map.png").is_file());
+}
+
+/// The header of a cases.csv and its rows as column name -> cell (every cell but the
+/// wall time).
+fn by_name(path: &Path) -> (Vec<String>, Vec<BTreeMap<String, String>>) {
+    let (header, rows) = table(path);
+    let rows = rows
+        .into_values()
+        .map(|cells| header.iter().cloned().zip(cells).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn a_sweep_extending_a_sweep_keeps_its_sweep_table_and_overrides_it_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    base(d.path(), 1.0, 0.001);
+    // The base sweep: a grid of gains, 2 draws of the offset, a derived stop time.
+    std::fs::write(
+        d.path().join("parent.toml"),
+        "extends = \"base.toml\"\n[sweep]\nseed = 3\nsamples = 2\nworst = 1\n\
+         [[sweep.axis]]\nname = \"a.gain\"\nvalues = [1.0, 2.0]\n\
+         [[sweep.axis]]\nname = \"a.offset\"\ndistribution = \"uniform\"\nlow = 0.0\nhigh = 1.0\n\
+         [[sweep.derived]]\nname = \"experiment.stop\"\nexpr = \"1 + 0 * a.gain\"\n",
+    )
+    .unwrap();
+    // Nothing but extends: the base's sweep, whole.
+    std::fs::write(d.path().join("same.toml"), "extends = \"parent.toml\"\n").unwrap();
+    // Replaces the gain axis (in its place) and the derived stop, adds a step axis,
+    // raises samples; the seed is the base's.
+    std::fs::write(
+        d.path().join("child.toml"),
+        "extends = \"parent.toml\"\n[sweep]\nsamples = 3\n\
+         [[sweep.axis]]\nname = \"experiment.step\"\nvalues = [0.001, 0.01]\n\
+         [[sweep.axis]]\nname = \"a.gain\"\nvalues = [5.0]\n\
+         [[sweep.derived]]\nname = \"experiment.stop\"\nexpr = \"2 + 0 * a.gain\"\n",
+    )
+    .unwrap();
+    // The random offset held fixed: the base's samples and seed are then unused.
+    std::fs::write(
+        d.path().join("fixed.toml"),
+        "extends = \"child.toml\"\n[sweep]\n\
+         [[sweep.axis]]\nname = \"a.offset\"\nvalues = [0.5]\n",
+    )
+    .unwrap();
+    for f in ["parent", "same", "child", "fixed"] {
+        ok(&sweep(
+            d.path(),
+            &format!("{f}.toml"),
+            &["--out", f, "--no-figures"],
+        ));
+    }
+    let (ph, parent) = by_name(&d.path().join("parent/cases.csv"));
+    assert_eq!(parent.len(), 4);
+    assert_eq!(
+        table(&d.path().join("same/cases.csv")),
+        table(&d.path().join("parent/cases.csv"))
+    );
+
+    let (ch, child) = by_name(&d.path().join("child/cases.csv"));
+    assert_eq!(
+        ch[..5],
+        [
+            "index",
+            "a.gain",
+            "a.offset",
+            "experiment.step",
+            "experiment.stop"
+        ]
+    );
+    assert_eq!(ph[..4], ["index", "a.gain", "a.offset", "experiment.stop"]);
+    // 1 gain x 2 steps x 3 draws.
+    assert_eq!(child.len(), 6);
+    for (k, r) in child.iter().enumerate() {
+        let num = |c: &str| r[c].parse::<f64>().unwrap();
+        assert_eq!(r["status"], "ok", "{r:?}");
+        assert_eq!(num("a.gain"), 5.0);
+        assert_eq!(num("experiment.step"), if k < 3 { 0.001 } else { 0.01 });
+        // The child's stop: x' = 1 from 0 reaches 2.
+        assert!((num("x_final") - 2.0).abs() < 1e-9, "{r:?}");
+        assert!(
+            (num("y_final") - (5.0 + num("a.offset"))).abs() < 1e-9,
+            "{r:?}"
+        );
+        // Draw k of the offset comes from (seed, axis, k): the base's seed, so the
+        // base's first cases drew the same offsets.
+        if k < parent.len() {
+            assert_eq!(r["a.offset"], parent[k]["a.offset"], "case {k}");
+        }
+    }
+    let (fh, fixed) = by_name(&d.path().join("fixed/cases.csv"));
+    assert_eq!(fh[..5], ch[..5]);
+    assert_eq!(fixed.len(), 2);
+    assert!(fixed.iter().all(
+        |r| r["a.offset"] == "0.5" && (r["y_final"].parse::<f64>().unwrap() - 5.5).abs() < 1e-9
+    ));
+
+    // A mistake in the base is reported in the base's file.
+    std::fs::write(
+        d.path().join("bad_parent.toml"),
+        "extends = \"base.toml\"\n[sweep]\n[[sweep.axis]]\nname = \"b.gain\"\nvalues = [1.0]\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.path().join("bad_child.toml"),
+        "extends = \"bad_parent.toml\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.path().join("typo_parent.toml"),
+        "extends = \"base.toml\"\n[sweep]\nsampels = 2\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.path().join("typo_child.toml"),
+        "extends = \"typo_parent.toml\"\n[sweep]\n",
+    )
+    .unwrap();
+    // The same name twice in one file is still refused, not merged.
+    std::fs::write(
+        d.path().join("twice.toml"),
+        "extends = \"parent.toml\"\n[sweep]\n\
+         [[sweep.axis]]\nname = \"a.gain\"\nvalues = [3.0]\n\
+         [[sweep.axis]]\nname = \"a.gain\"\nvalues = [4.0]\n",
+    )
+    .unwrap();
+    for (file, want) in [
+        (
+            "bad_child.toml",
+            vec![
+                "bad_parent.toml: sweep.axis[0].name",
+                "\"b\" is no FMU instance",
+            ],
+        ),
+        (
+            "typo_child.toml",
+            vec!["typo_parent.toml", "line 3", "unknown field `sampels`"],
+        ),
+        (
+            "twice.toml",
+            vec!["twice.toml: sweep.axis[1].name", "swept twice"],
+        ),
+    ] {
+        let o = sweep(d.path(), file, &["--out", "bad"]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{file} accepted");
+        for w in want {
+            assert!(e.contains(w), "{file}: {e}\nmissing {w:?}");
+        }
+    }
+}
+
+/// Builds the project's FMUs when missing or older than their sources (as tests/paper.rs).
+fn ensure_fmus() {
+    let scenario =
+        orchestrator::scenario::Scenario::load(&orchestrator::paper::paper_scenario()).unwrap();
+    orchestrator::paper::ensure_fmus(&scenario, true).unwrap();
+}
+
+/// scenarios/gain-step.toml on a small grid (a sweep file extending it, replacing its
+/// axes): the paper's assisted run on arm26, the controller's decay rate 30 1/s, the
+/// observer's 15 or 60 1/s, three steps. A step well below the certified step
+/// (`max_certified_step`, which the controller FMU computes for its gains) tracks as at
+/// 1 ms; one well above it diverges (a failed row, or an error past 1 rad).
+#[test]
+fn gain_step_tracks_below_the_certified_step_and_diverges_well_above_it() {
+    ensure_fmus();
+    let d = tempfile::tempdir().unwrap();
+    let gain_step = orchestrator::paper::workspace_root().join("scenarios/gain-step.toml");
+    std::fs::write(
+        d.path().join("small.toml"),
+        format!(
+            "extends = {:?}\n[sweep]\n\
+             [[sweep.axis]]\nname = \"controller.controller_decay_rate\"\nvalues = [30.0]\n\
+             [[sweep.axis]]\nname = \"experiment.step\"\nvalues = [0.002, 0.008, 0.025]\n\
+             [[sweep.axis]]\nname = \"controller.observer_decay_rate\"\nvalues = [15.0, 60.0]\n",
+            gain_step.display().to_string()
+        ),
+    )
+    .unwrap();
+    ok(&sweep(
+        d.path(),
+        "small.toml",
+        &["--out", "o", "--jobs", "2", "--no-figures"],
+    ));
+    let (header, rows) = by_name(&d.path().join("o/cases.csv"));
+    // The axes in gain-step.toml's order, whatever the order they are replaced in.
+    assert_eq!(
+        header[1..4],
+        [
+            "controller.controller_decay_rate",
+            "controller.observer_decay_rate",
+            "experiment.step"
+        ]
+    );
+    assert_eq!(rows.len(), 6);
+    let num = |r: &BTreeMap<String, String>, c: &str| r[c].parse::<f64>().ok();
+    // The certified step of each observer rate, from its cases that ran (the step does
+    // not enter the design, so they agree).
+    let certified = |observer: f64| -> f64 {
+        let hs: Vec<f64> = rows
+            .iter()
+            .filter(|r| num(r, "controller.observer_decay_rate") == Some(observer))
+            .filter_map(|r| num(r, "max_certified_step_s"))
+            .collect();
+        assert!(!hs.is_empty(), "no case of observer {observer} ran");
+        assert!(hs.iter().all(|h| *h == hs[0] && *h > 0.0), "{hs:?}");
+        hs[0]
+    };
+    let (h15, h60) = (certified(15.0), certified(60.0));
+    // A faster observer leaves less room for a held input.
+    assert!(
+        h60 < h15,
+        "certified steps {h60} s (60 1/s) and {h15} s (15 1/s)"
+    );
+    let (mut tracked, mut diverged) = (0, 0);
+    for r in &rows {
+        let step = num(r, "experiment.step").unwrap();
+        let h = match num(r, "controller.observer_decay_rate").unwrap() {
+            15.0 => h15,
+            _ => h60,
+        };
+        let max_abs = num(r, "tracking_max_abs_rad");
+        if step <= 0.6 * h {
+            // As at the paper's 1 ms: 0.026 rad at 30/15, 0.0056 at 30/60.
+            assert_eq!(r["status"], "ok", "step {step} s, certified {h} s: {r:?}");
+            assert!(
+                max_abs.unwrap() < 0.05 && num(r, "tracking_rms_rad").unwrap() < 0.01,
+                "step {step} s, certified {h} s: {r:?}"
+            );
+            tracked += 1;
+        } else if step >= 1.5 * h {
+            assert!(
+                r["status"] == "failed" && !r["error"].is_empty()
+                    || max_abs.is_some_and(|e| e > 1.0),
+                "step {step} s, certified {h} s, yet stable: {r:?}"
+            );
+            diverged += 1;
+        }
+    }
+    // Both sides of the bound were seen (the design gave a bound inside the grid).
+    assert!(
+        tracked >= 2 && diverged >= 2,
+        "{tracked} cases well below the certified step, {diverged} well above \
+         (certified {h15} s and {h60} s)"
+    );
+}
+
+/// Peak RSS (KiB, GNU time) of a sweep of `cases` cases of 10 steps each of `fmu` (the
+/// test FMU as an archive), into `dir/<cases>`.
+fn sweep_peak_rss_kib(dir: &Path, fmu: &Path, cases: u64) -> u64 {
+    let name = format!("mem{cases}.toml");
+    std::fs::write(
+        dir.join(&name),
+        format!(
+            "[experiment]\nstart = 0.0\nstop = 0.01\nstep = 0.001\n\
+             [fmu.a]\npath = {:?}\n\
+             [[run]]\nname = \"r\"\nrecord = [\"a.y\"]\n\
+             [[run.metric]]\nname = \"y_final\"\nkind = \"final\"\nsignal = \"a.y\"\n\
+             [sweep]\n[[sweep.axis]]\nname = \"a.gain\"\n\
+             range = {{ start = 1.0, stop = 2.0, count = {cases} }}\n",
+            fmu.display().to_string()
+        ),
+    )
+    .unwrap();
+    let rss = dir.join(format!("rss{cases}"));
+    let o = Command::new("/usr/bin/time")
+        .arg("-f")
+        .arg("%M")
+        .arg("-o")
+        .arg(&rss)
+        .arg(env!("CARGO_BIN_EXE_orchestrator"))
+        .args(["--quiet", "sweep"])
+        .arg(dir.join(&name))
+        .args(["--out", &cases.to_string(), "--jobs", "2"])
+        .current_dir(dir)
+        .output()
+        .expect("GNU time at /usr/bin/time (apt-get install time)");
+    ok(&o);
+    let (_, rows) = table(&dir.join(format!("{cases}/cases.csv")));
+    assert_eq!(rows.len() as u64, cases);
+    assert!(rows.values().all(|r| r[r.len() - 2] == "ok"));
+    std::fs::read_to_string(&rss)
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap()
+}
+
+/// A sweep's peak memory does not grow with its case count (issue 17), with an FMU
+/// binary that cannot be unloaded (linked with `-z nodelete`, as this project's FMUs
+/// are): unpacked into a new folder per case, each case would map another copy of it for
+/// the rest of the process.
+#[test]
+fn a_sweeps_peak_memory_is_flat_in_its_case_count() {
+    let d = tempfile::tempdir().unwrap();
+    let root = build_test_fmu(d.path(), "t", &["-Wl,-z,nodelete"]);
+    let fmu = d.path().join("t.fmu");
+    common::zip_fmu(&root, &fmu);
+    let few = sweep_peak_rss_kib(d.path(), &fmu, 50);
+    let many = sweep_peak_rss_kib(d.path(), &fmu, 2000);
+    eprintln!("peak RSS: {few} KiB for 50 cases, {many} KiB for 2000");
+    assert!(
+        many as f64 <= 1.2 * few as f64,
+        "peak RSS {many} KiB for 2000 cases against {few} KiB for 50"
+    );
 }

@@ -51,7 +51,8 @@ pub struct Report {
 
 /// The metric columns of a sweep: every run's metrics in order, then each
 /// identification's quantities as `<identification>.<quantity>`; `check` of case 0
-/// resolves the scenario against the FMUs first, so a bad target is refused here.
+/// resolves the scenario against the FMUs first, so a bad target is refused here, as is
+/// a `[sweep] figures` naming no metric.
 pub fn metric_columns(sweep: &Sweep) -> Result<Vec<String>> {
     let first = sweep.cases.first().ok_or_else(|| Error::Invalid {
         context: sweep.file.display().to_string(),
@@ -79,6 +80,13 @@ pub fn metric_columns(sweep: &Sweep) -> Result<Vec<String>> {
         return Err(Error::Invalid {
             context: sweep.file.display().to_string(),
             message: format!("the metric {c:?} has the name of a column of the table"),
+        });
+    }
+    // Before any case runs (an inherited `figures` may name another scenario's metric).
+    if let Some(n) = sweep.figures.iter().flatten().find(|n| !cols.contains(n)) {
+        return Err(Error::Invalid {
+            context: format!("{}: sweep.figures", sweep.file.display()),
+            message: format!("no metric {n:?} (metrics: {})", cols.join(", ")),
         });
     }
     Ok(cols)
@@ -196,6 +204,8 @@ impl Progress {
 
 /// Runs the sweep (or its shard) into `opts.out`, resuming from the folder's journal.
 pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
+    // The check of case 0 and the reruns of --keep-worst unpack each FMU once.
+    let _reuse = crate::fmu::ReuseUnpacked::begin();
     let metrics = metric_columns(sweep)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     crate::guard::install();
@@ -208,7 +218,10 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
     };
     let (mut journal, earlier) = Journal::open(&opts.out, &header, &sweep.file)?;
     let mine = shard_cases(sweep, opts.shard);
-    let mut records: BTreeMap<u64, Record> = BTreeMap::new();
+    // The records in the order the cases end (sorted at the end), and which cases have
+    // one: a list, not a map, whose nodes would take more memory than the records.
+    let mut records: Vec<Record> = Vec::with_capacity(mine.len().max(earlier.len()));
+    let mut done = vec![false; sweep.cases.len()];
     for r in earlier {
         if r.index as usize >= sweep.cases.len() || r.metrics.len() != metrics.len() {
             return Err(Error::Invalid {
@@ -216,18 +229,20 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
                 message: format!("case {} does not fit this sweep", r.index),
             });
         }
-        records.insert(r.index, r);
+        done[r.index as usize] = true;
+        records.push(r);
     }
     let pending: Vec<&Case> = mine
         .iter()
         .copied()
-        .filter(|c| !records.contains_key(&c.index))
+        .filter(|c| !done[c.index as usize])
         .collect();
+    drop(done);
     let work = opts.out.join(".work");
     let mut progress = Progress {
         total: mine.len(),
         done: mine.len() - pending.len(),
-        failed: records.values().filter(|r| r.error.is_some()).count(),
+        failed: records.iter().filter(|r| r.error.is_some()).count(),
         started: Instant::now(),
         ran: 0,
         last: None,
@@ -242,36 +257,41 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
         for _ in 0..opts.jobs.max(1).min(pending.len().max(1)) {
             let tx = tx.clone();
             let (pending, next, stop, metrics, work) = (&pending, &next, &stop, &metrics, &work);
-            scope.spawn(move || loop {
-                if stop.load(Ordering::Relaxed) || crate::guard::stop_signal().is_some() {
-                    return;
-                }
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(case) = pending.get(i) else { return };
-                let keep = opts.keep_csv.contains(&case.index);
-                let dir = if keep {
-                    opts.out.join("cases").join(case.index.to_string())
-                } else {
-                    work.join(case.index.to_string())
-                };
-                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run_case(sweep, case, metrics, &dir)
-                }));
-                if !keep {
-                    let _ = std::fs::remove_dir_all(&dir);
-                }
-                let msg = match r {
-                    Ok(Ok(rec)) => Msg::Done(rec),
-                    Ok(Err(e)) => Msg::Interrupted(e),
-                    Err(p) => Msg::Done(Record {
-                        index: case.index,
-                        metrics: vec![None; metrics.len()],
-                        error: Some(format!("panic: {}", panic_text(&*p))),
-                        wall_time_s: 0.0,
-                    }),
-                };
-                if tx.send(msg).is_err() {
-                    return;
+            scope.spawn(move || {
+                // This worker's cases share one unpacked copy of each FMU (its library
+                // loaded once), so a sweep's memory does not grow with its case count.
+                let _reuse = crate::fmu::ReuseUnpacked::begin();
+                loop {
+                    if stop.load(Ordering::Relaxed) || crate::guard::stop_signal().is_some() {
+                        return;
+                    }
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(case) = pending.get(i) else { return };
+                    let keep = opts.keep_csv.contains(&case.index);
+                    let dir = if keep {
+                        opts.out.join("cases").join(case.index.to_string())
+                    } else {
+                        work.join(case.index.to_string())
+                    };
+                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        run_case(sweep, case, metrics, &dir)
+                    }));
+                    if !keep {
+                        let _ = std::fs::remove_dir_all(&dir);
+                    }
+                    let msg = match r {
+                        Ok(Ok(rec)) => Msg::Done(rec),
+                        Ok(Err(e)) => Msg::Interrupted(e),
+                        Err(p) => Msg::Done(Record {
+                            index: case.index,
+                            metrics: vec![None; metrics.len()],
+                            error: Some(format!("panic: {}", panic_text(&*p))),
+                            wall_time_s: 0.0,
+                        }),
+                    };
+                    if tx.send(msg).is_err() {
+                        return;
+                    }
                 }
             });
         }
@@ -288,7 +308,7 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
                     progress.done += 1;
                     progress.ran += 1;
                     progress.failed += usize::from(rec.error.is_some());
-                    records.insert(rec.index, rec);
+                    records.push(rec);
                     progress.show(false);
                 }
                 Msg::Interrupted(e) => {
@@ -313,10 +333,18 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
         });
     }
     let ran = progress.ran;
-    let rows: Vec<Record> = mine
-        .iter()
-        .filter_map(|c| records.get(&c.index).cloned())
-        .collect();
+    // In index order, each case once (a case the journal holds twice: its last record),
+    // and only this shard's.
+    let mut rows = records;
+    rows.sort_by_key(|r| r.index);
+    rows.dedup_by(|later, earlier| {
+        let same = later.index == earlier.index;
+        if same {
+            std::mem::swap(later, earlier);
+        }
+        same
+    });
+    rows.retain(|r| opts.shard.is_none_or(|(i, n)| r.index % n == i - 1));
     finish(sweep, &metrics, &rows, opts, ran)
 }
 
@@ -366,6 +394,7 @@ pub fn finish(
 /// Joins the folders of shards (or any folders of cases of this sweep) into `opts.out`:
 /// every case once, the same table as the unsharded sweep.
 pub fn merge(sweep: &Sweep, dirs: &[PathBuf], opts: &Options) -> Result<Report> {
+    let _reuse = crate::fmu::ReuseUnpacked::begin();
     let metrics = metric_columns(sweep)?;
     let print = fingerprint(sweep, &metrics);
     let mut records: BTreeMap<u64, Record> = BTreeMap::new();

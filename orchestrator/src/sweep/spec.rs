@@ -36,6 +36,25 @@
 //! hypercube sampling each grid point's `samples` draws of an axis fall one in each of
 //! `samples` equal strata of u, in an order shuffled per (seed, axis, grid point).
 //!
+//! `extends`: the scenario part merges as any scenario's does (`crate::scenario`). When
+//! the file it extends is a sweep file too (or extends one), its `[sweep]` is kept and
+//! this file's `[sweep]` merges over it:
+//! - `seed`, `samples`, `sampling`, `figures` and `worst` given here replace the base's
+//!   (as any value that is not a table does in a scenario's `extends`); those not given
+//!   are the base's.
+//! - an axis or derived value is matched by its `name` as written: one named as one of
+//!   the base's replaces it, in the base's place in its list (so the order of the cases,
+//!   the first axis slowest, stays the base's); one that turns a base's axis into a
+//!   derived value, or the reverse, is removed from the one list and appended to the
+//!   other; new names are appended. There is no removing: to hold a swept value fixed,
+//!   give it one value (`values = [1.0]`).
+//! - `samples`, `seed` and `sampling` written by a base are unused, not refused, when
+//!   this file replaces every random axis by a list or range.
+//! - a file need not have a `[sweep]` of its own: one that changes only the scenario
+//!   (a shorter experiment, another FMU parameter) runs the sweep of the file it extends.
+//!
+//! Messages about an axis or derived value name the file and index that wrote it.
+//!
 //! Names: `<instance>.<parameter>` sets `fmu.<instance>.parameters.<parameter>`; a name
 //! starting with `fmu.`, `experiment.` or `run.` is a path in the scenario, where
 //! `run.<name>` is the run of that name (`run.assisted.experiment.step`,
@@ -365,59 +384,51 @@ impl Sweep {
         Self::parse(&text, path)
     }
 
-    /// Parses sweep text; `path` anchors `extends` and relative paths.
+    /// Parses sweep text; `path` anchors `extends` and relative paths. The `[sweep]`
+    /// table is this file's merged onto that of the sweep file it extends (see the
+    /// module documentation).
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let spanned = |e: toml::de::Error| {
-            let message = match e.span() {
-                Some(span) => {
-                    let before = &text[..span.start.min(text.len())];
-                    let line = before.matches('\n').count() + 1;
-                    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-                    format!("line {line}, column {col}: {}", e.message())
-                }
-                None => e.message().to_owned(),
-            };
-            Error::Scenario {
-                path: path.to_owned(),
-                message,
-            }
-        };
-        let mut table: toml::Table = toml::from_str(text).map_err(spanned)?;
-        if !table.get("sweep").is_some_and(toml::Value::is_table) {
-            return Err(invalid(
-                path,
-                "[sweep]",
-                "a sweep file needs a [sweep] table",
-            ));
-        }
-        // The [sweep] table again, from the text, for messages with a line number.
-        #[derive(Deserialize)]
-        struct Only {
-            sweep: SweepSpec,
-        }
-        let spec = match toml::from_str::<Only>(text) {
-            Ok(o) => o.sweep,
-            Err(e) => {
-                let e = spanned(e);
-                return Err(match e {
-                    Error::Scenario { path, message } => Error::Scenario {
-                        path,
-                        message: format!("[sweep]: {message}"),
-                    },
-                    e => e,
-                });
-            }
-        };
+        let mut table = own_table(text, path)?;
+        let own = own_sweep(text, &table, path)?;
+        let extends = table.get("extends").cloned();
         table.remove("sweep");
-        let table = crate::scenario::Scenario::merged_table(table, path)?;
+        let mut table = crate::scenario::Scenario::merged_table(table, path)?;
+        // What the bases' [sweep] tables became in the scenario merge (key by key,
+        // arrays replaced) is not the sweep: that is merged by `inherited` below.
+        table.remove("sweep");
         // The scenario part must be a scenario on its own.
         let scenario = crate::scenario::Scenario::from_table(table.clone(), path)?;
         let name = scenario.name.clone().unwrap_or_default();
-
+        let base = match &extends {
+            Some(toml::Value::String(b)) => inherited(path, b, &mut vec![])?,
+            _ => None,
+        };
+        let layers = match (base, own) {
+            (None, None) => {
+                return Err(invalid(
+                    path,
+                    "[sweep]",
+                    "a sweep file needs a [sweep] table (its own, or that of the sweep \
+                     file it extends)",
+                ))
+            }
+            (Some(b), None) => b,
+            (None, Some(o)) => Layers::of(o, path),
+            (Some(mut b), Some(o)) => {
+                b.over(o, path);
+                b
+            }
+        };
+        let (spec, axis_origin, derived_origin, key_file) = layers.spec(path)?;
+        // A key a base wrote (not this file) that only a random axis uses is unused,
+        // not an error, when this file replaced every random axis by a grid.
+        let own_key = |k: &str| key_file.get(k).is_none_or(|f| f == path);
+        let key_path = |k: &str| key_file.get(k).map_or(path, PathBuf::as_path);
         let mut names: Vec<String> = Vec::new();
         let mut targets: Vec<Target> = Vec::new();
         let check_name = |names: &mut Vec<String>,
                           targets: &mut Vec<Target>,
+                          path: &Path,
                           key: &str,
                           name: &str|
          -> Result<Target> {
@@ -437,11 +448,13 @@ impl Sweep {
             Ok(t)
         };
         let mut axes = Vec::new();
-        for (i, a) in spec.axis.iter().enumerate() {
+        for (a, (file, i)) in spec.axis.iter().zip(&axis_origin) {
+            let path = file.as_path();
             let key = format!("sweep.axis[{i}] (name = {:?})", a.name);
             let target = check_name(
                 &mut names,
                 &mut targets,
+                path,
                 &format!("sweep.axis[{i}].name"),
                 &a.name,
             )?;
@@ -460,11 +473,13 @@ impl Sweep {
             ));
         }
         let mut derived = Vec::new();
-        for (i, d) in spec.derived.iter().enumerate() {
+        for (d, (file, i)) in spec.derived.iter().zip(&derived_origin) {
+            let path = file.as_path();
             let key = format!("sweep.derived[{i}] (name = {:?})", d.name);
             let target = check_name(
                 &mut names,
                 &mut targets,
+                path,
                 &format!("sweep.derived[{i}].name"),
                 &d.name,
             )?;
@@ -519,7 +534,13 @@ impl Sweep {
         }
         let random = axes.iter().any(|a| matches!(a.kind, AxisKind::Random(_)));
         let samples = match (random, spec.samples) {
-            (true, Some(0)) => return Err(invalid(path, "sweep.samples", "must be at least 1")),
+            (true, Some(0)) => {
+                return Err(invalid(
+                    key_path("samples"),
+                    "sweep.samples",
+                    "must be at least 1",
+                ))
+            }
             (true, Some(s)) => s,
             (true, None) => {
                 return Err(invalid(
@@ -528,6 +549,7 @@ impl Sweep {
                     "random axes need samples = <draws per grid point>",
                 ))
             }
+            (false, Some(_)) if !own_key("samples") => 1,
             (false, Some(_)) => {
                 return Err(invalid(
                     path,
@@ -547,7 +569,7 @@ impl Sweep {
             }
             (_, s) => s.unwrap_or(0),
         };
-        if spec.sampling.is_some() && !random {
+        if spec.sampling.is_some() && !random && own_key("sampling") {
             return Err(invalid(
                 path,
                 "sweep.sampling",
@@ -580,7 +602,12 @@ impl Sweep {
             worst: spec.worst.unwrap_or(3),
             cases: Vec::new(),
         };
-        sweep.cases = (0..total).map(|k| sweep.case(k)).collect::<Result<_>>()?;
+        // Sized once: a 10,000-case sweep keeps these for its whole run.
+        let mut cases = Vec::with_capacity(total as usize);
+        for k in 0..total {
+            cases.push(sweep.case(k)?);
+        }
+        sweep.cases = cases;
         Ok(sweep)
     }
 
@@ -602,7 +629,8 @@ impl Sweep {
 
     fn case(&self, k: u64) -> Result<Case> {
         let (mut g, s) = (k / self.samples, k % self.samples);
-        let mut values = vec![toml::Value::Boolean(false); self.axes.len()];
+        let mut values = Vec::with_capacity(self.axes.len() + self.derived.len());
+        values.resize(self.axes.len(), toml::Value::Boolean(false));
         // Grid point g in mixed radix, the last grid axis fastest.
         for (i, a) in self.axes.iter().enumerate().rev() {
             if let AxisKind::Values(v) = &a.kind {
@@ -677,6 +705,190 @@ impl Sweep {
             set(&mut table, t, v.clone())?;
         }
         crate::scenario::Scenario::from_table(table, &self.file)
+    }
+}
+
+/// A TOML error of `text` (the file `path`) with its line and column.
+fn spanned(text: &str, path: &Path, e: toml::de::Error) -> Error {
+    let message = match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {col}: {}", e.message())
+        }
+        None => e.message().to_owned(),
+    };
+    Error::Scenario {
+        path: path.to_owned(),
+        message,
+    }
+}
+
+/// The table of a sweep file's text.
+fn own_table(text: &str, path: &Path) -> Result<toml::Table> {
+    toml::from_str(text).map_err(|e| spanned(text, path, e))
+}
+
+/// The file's own `[sweep]` table (None without one), checked against the format from
+/// the text, so a misspelt key is reported with its line and column in its own file.
+fn own_sweep(text: &str, table: &toml::Table, path: &Path) -> Result<Option<toml::Table>> {
+    let Some(sweep) = table.get("sweep") else {
+        return Ok(None);
+    };
+    #[derive(Deserialize)]
+    struct Only {
+        #[allow(dead_code)]
+        sweep: SweepSpec,
+    }
+    if let Err(e) = toml::from_str::<Only>(text) {
+        return Err(match spanned(text, path, e) {
+            Error::Scenario { path, message } => Error::Scenario {
+                path,
+                message: format!("[sweep]: {message}"),
+            },
+            e => e,
+        });
+    }
+    Ok(sweep.as_table().cloned())
+}
+
+/// The `[sweep]` of the file `base` that the file `path` extends, merged over what that
+/// one extends in turn (None when no file of the chain has one, or the chain reaches an
+/// `.ssp`, which has none). `seen` holds the chain, so a cycle is an error.
+fn inherited(path: &Path, base: &str, seen: &mut Vec<PathBuf>) -> Result<Option<Layers>> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let base_path = dir.join(base);
+    if base_path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
+    {
+        return Ok(None);
+    }
+    let canonical = base_path
+        .canonicalize()
+        .map_err(|e| Error::io(&base_path, e))?;
+    if seen.contains(&canonical) {
+        return Err(invalid(path, "extends", format!("{base:?} makes a cycle")));
+    }
+    seen.push(canonical);
+    let text = std::fs::read_to_string(&base_path).map_err(|e| Error::io(&base_path, e))?;
+    let table = own_table(&text, &base_path)?;
+    let own = own_sweep(&text, &table, &base_path)?;
+    let below = match table.get("extends") {
+        Some(toml::Value::String(next)) => inherited(&base_path, next, seen)?,
+        _ => None,
+    };
+    Ok(match (below, own) {
+        (None, None) => None,
+        (Some(b), None) => Some(b),
+        (None, Some(o)) => Some(Layers::of(o, &base_path)),
+        (Some(mut b), Some(o)) => {
+            b.over(o, &base_path);
+            Some(b)
+        }
+    })
+}
+
+/// A `[sweep]` table merged over a chain of `extends`, each part with the file that
+/// wrote it (and its index there), so messages name the file to edit.
+#[derive(Debug, Default)]
+struct Layers {
+    /// Every key but `axis` and `derived`: the nearest file's value.
+    keys: toml::Table,
+    /// The file that gave each of `keys`.
+    key_file: std::collections::BTreeMap<String, PathBuf>,
+    /// The axes in order: each `[[sweep.axis]]` table, its file and its index there.
+    axes: Vec<(toml::Value, PathBuf, usize)>,
+    /// The derived values likewise.
+    derived: Vec<(toml::Value, PathBuf, usize)>,
+}
+
+fn entry_name(v: &toml::Value) -> Option<&str> {
+    v.get("name").and_then(toml::Value::as_str)
+}
+
+impl Layers {
+    fn of(sweep: toml::Table, file: &Path) -> Self {
+        let mut l = Layers::default();
+        l.over(sweep, file);
+        l
+    }
+
+    /// Merges the `[sweep]` of `file` (which extends what `self` holds) over it.
+    fn over(&mut self, mut sweep: toml::Table, file: &Path) {
+        let mut entries = |key: &str| match sweep.remove(key) {
+            Some(toml::Value::Array(a)) => a,
+            _ => Vec::new(), // checked by own_sweep: absent
+        };
+        let (axes, derived) = (entries("axis"), entries("derived"));
+        for (k, v) in sweep {
+            self.key_file.insert(k.clone(), file.to_owned());
+            self.keys.insert(k, v);
+        }
+        // Replaces the entry of the same name from an earlier file (`same`: in place;
+        // `other`, the other list: removed) or appends; a name this file gives twice is
+        // appended again, for the check that refuses it.
+        fn put(
+            same: &mut Vec<(toml::Value, PathBuf, usize)>,
+            other: &mut Vec<(toml::Value, PathBuf, usize)>,
+            entry: (toml::Value, PathBuf, usize),
+        ) {
+            let name = entry_name(&entry.0).map(str::to_owned);
+            let inherited = |e: &(toml::Value, PathBuf, usize)| {
+                e.1 != entry.1 && name.is_some() && entry_name(&e.0) == name.as_deref()
+            };
+            if let Some(i) = same.iter().position(inherited) {
+                same[i] = entry;
+                return;
+            }
+            other.retain(|e| !inherited(e));
+            same.push(entry);
+        }
+        for (i, a) in axes.into_iter().enumerate() {
+            put(&mut self.axes, &mut self.derived, (a, file.to_owned(), i));
+        }
+        for (i, d) in derived.into_iter().enumerate() {
+            put(&mut self.derived, &mut self.axes, (d, file.to_owned(), i));
+        }
+    }
+
+    /// The merged spec, the (file, index) of each axis and of each derived value, and
+    /// the file that gave each other key.
+    #[allow(clippy::type_complexity)]
+    fn spec(
+        self,
+        path: &Path,
+    ) -> Result<(
+        SweepSpec,
+        Vec<(PathBuf, usize)>,
+        Vec<(PathBuf, usize)>,
+        std::collections::BTreeMap<String, PathBuf>,
+    )> {
+        let mut table = self.keys;
+        let split = |v: Vec<(toml::Value, PathBuf, usize)>| {
+            let origins = v
+                .iter()
+                .map(|(_, f, i)| (f.clone(), *i))
+                .collect::<Vec<_>>();
+            (v.into_iter().map(|(e, ..)| e).collect::<Vec<_>>(), origins)
+        };
+        let (axes, axis_origin) = split(self.axes);
+        let (derived, derived_origin) = split(self.derived);
+        table.insert("axis".into(), toml::Value::Array(axes));
+        table.insert("derived".into(), toml::Value::Array(derived));
+        // Each file's part was checked by own_sweep, so this holds; but say so if not.
+        let spec: SweepSpec =
+            toml::Value::Table(table)
+                .try_into()
+                .map_err(|e: toml::de::Error| {
+                    invalid(
+                        path,
+                        "[sweep]",
+                        format!("after merging the sweep files it extends: {}", e.message()),
+                    )
+                })?;
+        Ok((spec, axis_origin, derived_origin, self.key_file))
     }
 }
 

@@ -267,25 +267,38 @@ fn value_json(v: &toml::Value) -> Value {
 }
 
 /// Writes `cases.csv` and `cases.jsonl` of `records` (sorted by index) into `out`,
-/// each through a temporary file and a rename.
+/// each through a temporary file and a rename. Rows are written as they are made, so
+/// the tables take no memory that grows with the number of cases.
 pub fn write_tables(
     out: &Path,
     sweep: &Sweep,
     metrics: &[String],
     records: &[Record],
 ) -> Result<(PathBuf, PathBuf)> {
+    let (c, j) = (out.join("cases.csv"), out.join("cases.jsonl"));
+    let (c_tmp, j_tmp) = (out.join("cases.csv.tmp"), out.join("cases.jsonl.tmp"));
+    let create = |p: &Path| {
+        std::fs::File::create(p)
+            .map(std::io::BufWriter::new)
+            .map_err(|e| Error::io(p, e))
+    };
+    let mut csv = csv::Writer::from_writer(create(&c_tmp)?);
+    let csv_err = |e: csv::Error| match e.into_kind() {
+        csv::ErrorKind::Io(e) => Error::io(&c_tmp, e),
+        other => Error::io(&c_tmp, std::io::Error::other(format!("{other:?}"))),
+    };
+    let mut jsonl = create(&j_tmp)?;
     let columns = sweep.columns();
-    let mut csv = csv::Writer::from_writer(Vec::new());
-    let csv_err = |e: csv::Error| Error::io(out.join("cases.csv"), std::io::Error::other(e));
     let mut header = vec!["index".to_owned()];
     header.extend(columns.iter().map(|c| (*c).to_owned()));
     header.extend(metrics.iter().cloned());
     header.extend(["status", "error", "wall_time_s"].map(String::from));
     csv.write_record(&header).map_err(csv_err)?;
-    let mut jsonl = String::new();
+    let mut row: Vec<String> = Vec::with_capacity(header.len());
     for r in records {
         let case = &sweep.cases[r.index as usize];
-        let mut row = vec![r.index.to_string()];
+        row.clear();
+        row.push(r.index.to_string());
         row.extend(case.values.iter().map(value_text));
         row.extend(r.metrics.iter().map(|m| m.map(num).unwrap_or_default()));
         row.push(if r.error.is_some() { "failed" } else { "ok" }.into());
@@ -302,22 +315,23 @@ pub fn write_tables(
             .zip(&r.metrics)
             .map(|(n, m)| (n.clone(), json!(m)))
             .collect();
-        jsonl += &json!({
+        let line = json!({
             "index": r.index,
             "parameters": params,
             "metrics": ms,
             "status": if r.error.is_some() { "failed" } else { "ok" },
             "error": r.error.clone().unwrap_or_default(),
             "wall_time_s": r.wall_time_s,
-        })
-        .to_string();
-        jsonl.push('\n');
+        });
+        serde_json::to_writer(&mut jsonl, &line)
+            .map_err(std::io::Error::from)
+            .and_then(|()| jsonl.write_all(b"\n"))
+            .map_err(|e| Error::io(&j_tmp, e))?;
     }
-    let bytes = csv
-        .into_inner()
-        .map_err(|e| Error::io(out.join("cases.csv"), std::io::Error::other(e.to_string())))?;
-    let (c, j) = (out.join("cases.csv"), out.join("cases.jsonl"));
-    crate::output::write_atomically(&c, &bytes)?;
-    crate::output::write_atomically(&j, jsonl.as_bytes())?;
+    csv.flush().map_err(|e| Error::io(&c_tmp, e))?;
+    jsonl.flush().map_err(|e| Error::io(&j_tmp, e))?;
+    drop((csv, jsonl));
+    std::fs::rename(&c_tmp, &c).map_err(|e| Error::io(&c, e))?;
+    std::fs::rename(&j_tmp, &j).map_err(|e| Error::io(&j, e))?;
     Ok((c, j))
 }
