@@ -618,10 +618,12 @@ impl Scenario {
             .map(Path::to_owned)
             .unwrap_or_else(|| PathBuf::from("."));
         let table: toml::Table = toml::from_str(text).map_err(|e| spanned(e, text, path))?;
+        refuse_sweep(&table, path)?;
         let mut s: Scenario = match table.get("extends") {
             None => toml::from_str(text).map_err(|e| spanned(e, text, path))?,
             Some(base) => {
                 let merged = merged_with_bases(table.clone(), base, &base_dir, path, &mut vec![])?;
+                refuse_sweep(&merged, path)?;
                 merged
                     .try_into()
                     .map_err(|e: toml::de::Error| Error::Scenario {
@@ -659,6 +661,8 @@ impl Scenario {
     /// A scenario from a merged table (see [`Scenario::merged_table`]); `path` is the
     /// file it stands for (messages, relative paths, default name).
     pub fn from_table(table: toml::Table, path: &Path) -> Result<Self> {
+        // (`Sweep::parse` takes its [sweep] out before it builds the scenario.)
+        refuse_sweep(&table, path)?;
         let mut s: Scenario = table
             .try_into()
             .map_err(|e: toml::de::Error| Error::Scenario {
@@ -921,6 +925,20 @@ fn merge_tables(base: &mut toml::Table, over: toml::Table) {
             }
         }
     }
+}
+
+/// A scenario has no `[sweep]`: a file with one (or extending one) is a sweep file,
+/// which `orchestrator sweep` runs; said instead of serde's "unknown field".
+fn refuse_sweep(table: &toml::Table, path: &Path) -> Result<()> {
+    if table.contains_key("sweep") {
+        return Err(Error::Scenario {
+            path: path.to_owned(),
+            message: "a [sweep] table: this is a sweep file (or extends one); run it with \
+                      `orchestrator sweep`"
+                .into(),
+        });
+    }
+    Ok(())
 }
 
 /// 1-based line and column of byte offset `pos`.

@@ -666,3 +666,33 @@ fn a_table_with_a_nan_or_infinite_cell_is_refused() {
     std::fs::write(d.path().join("u.csv"), "time,u\n0,1\ninf,2\n").unwrap();
     refused(&s, &["row 3: time inf is not finite"]);
 }
+
+#[test]
+fn a_sweep_file_given_to_check_or_run_says_to_use_sweep() {
+    // Before: "unknown field `sweep`", which does not say what to do.
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_test_fmu(dir.path(), "testfmu", &[]);
+    let file = dir.path().join("s.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "[experiment]\nstop = 0.01\nstep = 0.001\n[fmu.a]\npath = {:?}\n\
+             [[run]]\nname = \"r\"\nrecord = [\"a.y\"]\n\
+             [sweep]\n[[sweep.axis]]\nname = \"a.k\"\nvalues = [1.0, 2.0]\n",
+            fmu.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    for (ok, text) in [check(&file), run_cli(&file, &out)] {
+        assert!(!ok, "{text}");
+        assert!(
+            text.contains("this is a sweep file") && text.contains("orchestrator sweep"),
+            "{text}"
+        );
+    }
+    assert!(
+        !out.exists(),
+        "run wrote into its --out although it refused"
+    );
+}
