@@ -20,8 +20,9 @@
 //! 1.5e-3 rad, so the raw difference jumps by 1.5 rad/s between readings; the filter
 //! trades that for a lag of about `T`. The default `T` = 5 ms gave the least error of
 //! the torque estimate on scenarios/robust.toml's centre patient with that encoder
-//! (velocity error 0.077 rad/s RMS); at 20 ms the lag destabilises the paper's loop
-//! (decay rate 30 1/s), which its continuous-time design does not account for.
+//! (velocity error 0.077 rad/s RMS; 2 ms and 10 ms gave more, see the header of that
+//! file's encoder runs); at 20 ms the lag destabilises the paper's loop (decay rate
+//! 30 1/s), which its continuous-time design does not account for.
 //!
 //! The noise comes from SplitMix64 seeded by `seed` (the `noise` crate): a seed gives
 //! the same run bit for bit. With the ideal sensor (`encoder_counts = 0`,
