@@ -299,6 +299,16 @@ def _set_parameters(slave, parameters, what="controller"):
             f.setReal([slave.vr[name]], [float(value)])
 
 
+def _record(data, columns, wall0):
+    """Rows (time, columns...) as {"time": ..., column: ...}, with the wall time since
+    wall0 in "wall_time_s"."""
+    out = {"time": data[:, 0]}
+    for j, c in enumerate(columns):
+        out[c] = data[:, j + 1]
+    out["wall_time_s"] = time.perf_counter() - wall0
+    return out
+
+
 def run_opensim_cosim(spec, accuracy=1e-5):
     """Runs the closed loop; returns {"time": ..., column: ...} sampled at t_0..t_n,
     and the wall time in "wall_time_s"."""
@@ -346,11 +356,7 @@ def run_opensim_cosim(spec, accuracy=1e-5):
                 f.doStep(currentCommunicationPoint=t, communicationStepSize=spec.grid(k + 1) - t)
     finally:
         ctrl.close()
-    out = {"time": data[:, 0]}
-    for j, c in enumerate(COLUMNS):
-        out[c] = data[:, j + 1]
-    out["wall_time_s"] = time.perf_counter() - wall0
-    return out
+    return _record(data, COLUMNS, wall0)
 
 
 def run_patient_cosim(spec, accuracy=1e-5):
@@ -434,11 +440,7 @@ def run_patient_cosim(spec, accuracy=1e-5):
     finally:
         pat.close()
         ctrl.close()
-    out = {"time": data[:, 0]}
-    for j, c in enumerate(columns):
-        out[c] = data[:, j + 1]
-    out["wall_time_s"] = time.perf_counter() - wall0
-    return out
+    return _record(data, columns, wall0)
 
 
 def simulate_case(scenario_path, run_name, summary, csv_out=None):
