@@ -2,57 +2,12 @@
 //! allocator (this test binary only) that counts the test's own thread (the harness's
 //! threads allocate too), with a self-check that it does count.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use arm_model::{ArmFmu, ArmVars, MODEL_POINT_MASS};
 use fmi2_slave::sys::{fmi2Status, fmi2Type};
 use fmi2_slave::{Context, Instance, Logger, Mode, Model, Variables};
 
-struct Counting;
-
-thread_local! {
-    /// Whether this thread's allocations are being counted.
-    static COUNTED: Cell<bool> = const { Cell::new(false) };
-    /// This thread's count (per thread, so tests running in parallel do not mix).
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    if COUNTED.try_with(|c| c.get()).unwrap_or(false) {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: forwards to the system allocator unchanged, only counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|n| n.get());
-    COUNTED.with(|c| c.set(true));
-    f();
-    COUNTED.with(|c| c.set(false));
-    ALLOCATIONS.with(|n| n.get()) - before
-}
+static GLOBAL: testkit::alloc::Counting = testkit::alloc::Counting;
 
 /// Initializes, then counts the allocations of 2000 steps of 1 ms (calculate_values and
 /// do_step each step); returns them with the range of theta seen.
@@ -64,7 +19,7 @@ fn step_loop(mut vars: ArmVars, excite: bool) -> (usize, f64, f64) {
         .unwrap();
     let h = 1e-3;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let n = allocations_in(|| {
+    let n = testkit::alloc::on_this_thread(|| {
         for k in 0..2000 {
             let t = k as f64 * h;
             let ctx = Context::new(t, Mode::Step, &logger);
@@ -87,7 +42,7 @@ fn step_loop(mut vars: ArmVars, excite: bool) -> (usize, f64, f64) {
 
 #[test]
 fn the_counter_counts() {
-    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
+    assert!(testkit::alloc::on_this_thread(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
 }
 
 #[test]
@@ -149,7 +104,7 @@ fn fmi_set_step_get_do_not_allocate() {
     let h = 1e-3;
     let mut status = Vec::with_capacity(3 * 2000);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let n = allocations_in(|| {
+    let n = testkit::alloc::on_this_thread(|| {
         for k in 0..2000 {
             let t = k as f64 * h;
             let theta_d = 1.0 + 0.4 * (2.0 * t).sin();

@@ -6,33 +6,10 @@
 //! `cargo run --release -p arm26 --example bench_step [-- SECONDS]`
 
 use arm26::{Arm26Model, Inputs};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: testkit::alloc::Counting = testkit::alloc::Counting;
 
 fn excitation(t: f64) -> [f64; 6] {
     let s = 0.5 - 0.5 * t.cos();
@@ -51,7 +28,7 @@ fn main() {
     let dt = 1e-3;
     let n = (secs / dt).round() as usize;
     let mut times = Vec::with_capacity(n);
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = testkit::alloc::total();
     for k in 0..n {
         let t = k as f64 * dt;
         let w = t + 1.5 * std::f64::consts::PI;
@@ -65,7 +42,7 @@ fn main() {
         times.push(t0.elapsed().as_secs_f64());
         std::hint::black_box(out);
     }
-    let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    let allocs = testkit::alloc::total() - before;
     // `times` was allocated up front with capacity n: pushes do not allocate.
     let mean = times.iter().sum::<f64>() / n as f64;
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());

@@ -3,43 +3,9 @@
 //! 1 ms steps that cross both path jumps (PD robot torque on the paper's th_d).
 
 use arm26::{Arm26Model, Inputs};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// Only the test's own thread is counted (the harness's threads allocate too).
-    static COUNT_HERE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn count() {
-    if COUNT_HERE.try_with(|c| c.get()).unwrap_or(false) {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-// SAFETY: forwards every call to the system allocator unchanged; only counts them.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        count();
-        // SAFETY: the caller upholds GlobalAlloc::alloc's contract, passed on as is.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: as above for dealloc.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        count();
-        // SAFETY: as above for realloc.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: testkit::alloc::Counting = testkit::alloc::Counting;
 
 #[test]
 fn stepping_does_not_allocate() {
@@ -47,40 +13,33 @@ fn stepping_does_not_allocate() {
     let mut s = model.equilibrate(-0.1, 0.0, &[0.03; 6]).unwrap();
     let mut theta_min = s.theta;
     let mut theta_max = f64::NEG_INFINITY;
-    COUNT_HERE.with(|c| c.set(true));
     // The counter itself must see an allocation made on this thread.
-    let probe = ALLOCS.load(Ordering::SeqCst);
-    drop(std::hint::black_box(vec![1u8; 16]));
-    assert_eq!(
-        ALLOCS.load(Ordering::SeqCst),
-        probe + 1,
-        "counting allocator not active"
-    );
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for k in 0..3000 {
-        let t = k as f64 * 1e-3;
-        let w = t + 1.5 * std::f64::consts::PI;
-        let (thd, thd_dot) = (1.57 * w.sin() + 1.5, 1.57 * w.cos());
-        let c = 0.5 - 0.5 * t.cos();
-        let u = Inputs {
-            tau_robot: 60.0 * (thd - s.theta) + 6.0 * (thd_dot - s.theta_dot),
-            excitation: [
-                0.01 + 0.02 * (1.0 - c),
-                0.02,
-                0.02,
-                0.02 + 0.12 * c,
-                0.02 + 0.12 * c,
-                0.05,
-            ],
-        };
-        let out = model.advance(&mut s, 1e-3, &u).unwrap();
-        let again = model.outputs(&s, &u);
-        assert_eq!(out.tau_human, again.tau_human);
-        theta_min = theta_min.min(s.theta);
-        theta_max = theta_max.max(s.theta);
-    }
-    let n = ALLOCS.load(Ordering::SeqCst) - before;
-    COUNT_HERE.with(|c| c.set(false));
+    let probe = testkit::alloc::on_this_thread(|| drop(std::hint::black_box(vec![1u8; 16])));
+    assert_eq!(probe, 1, "counting allocator not active");
+    let n = testkit::alloc::on_this_thread(|| {
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let w = t + 1.5 * std::f64::consts::PI;
+            let (thd, thd_dot) = (1.57 * w.sin() + 1.5, 1.57 * w.cos());
+            let c = 0.5 - 0.5 * t.cos();
+            let u = Inputs {
+                tau_robot: 60.0 * (thd - s.theta) + 6.0 * (thd_dot - s.theta_dot),
+                excitation: [
+                    0.01 + 0.02 * (1.0 - c),
+                    0.02,
+                    0.02,
+                    0.02 + 0.12 * c,
+                    0.02 + 0.12 * c,
+                    0.05,
+                ],
+            };
+            let out = model.advance(&mut s, 1e-3, &u).unwrap();
+            let again = model.outputs(&s, &u);
+            assert_eq!(out.tau_human, again.tau_human);
+            theta_min = theta_min.min(s.theta);
+            theta_max = theta_max.max(s.theta);
+        }
+    });
     // The run must have crossed the lower path jump (-0.034) and the upper one (2.534)
     // for the check to cover the wrap switching code.
     assert!(

@@ -1,36 +1,11 @@
 //! The step loop of the controller allocates nothing: fixed-size nalgebra throughout.
 //! Checked with a counting global allocator (this test binary only).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use controller_model::{ControllerFmu, ControllerVars};
 use fmi2_slave::{Context, Logger, Mode, Model};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged, only counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: testkit::alloc::Counting = testkit::alloc::Counting;
 
 #[test]
 fn calculate_values_and_do_step_do_not_allocate() {
@@ -41,19 +16,19 @@ fn calculate_values_and_do_step_do_not_allocate() {
         .exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
         .unwrap();
     let h = 1e-3;
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut sum = 0.0;
-    for k in 0..2000 {
-        let t = k as f64 * h;
-        let ctx = Context::new(t, Mode::Step, &logger);
-        // A moving measured elbow, well inside the premise sector.
-        vars.theta = 0.5 * (t * 1.3).sin();
-        vars.theta_dot = 0.65 * (t * 1.3).cos();
-        model.calculate_values(&mut vars, &ctx).unwrap();
-        sum += vars.tau_robot;
-        model.do_step(&mut vars, &ctx, h).unwrap();
-    }
-    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let allocations = testkit::alloc::on_this_thread(|| {
+        for k in 0..2000 {
+            let t = k as f64 * h;
+            let ctx = Context::new(t, Mode::Step, &logger);
+            // A moving measured elbow, well inside the premise sector.
+            vars.theta = 0.5 * (t * 1.3).sin();
+            vars.theta_dot = 0.65 * (t * 1.3).cos();
+            model.calculate_values(&mut vars, &ctx).unwrap();
+            sum += vars.tau_robot;
+            model.do_step(&mut vars, &ctx, h).unwrap();
+        }
+    });
     assert!(sum.is_finite());
     assert_eq!(allocations, 0, "{allocations} allocations in 2000 steps");
 }

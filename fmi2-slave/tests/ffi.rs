@@ -6,23 +6,22 @@ mod common;
 
 use std::ffi::CString;
 
-use common::{has, logger_fn, Faulty, Records};
+use common::{Faulty, Log};
 use fmi2_slave::example::Oscillator;
 use fmi2_slave::ffi;
 use fmi2_slave::sys::*;
 
-fn callbacks(r: &Records) -> fmi2CallbackFunctions {
-    fmi2CallbackFunctions {
-        logger: Some(logger_fn()),
+fn instantiate<M: fmi2_slave::Model>(r: &Log, name: &str) -> fmi2Component {
+    // The instance keeps the environment pointer: `logger_for` keeps what it points to
+    // alive as long as `r`.
+    let (logger, environment) = r.logger_for(name);
+    let cb = fmi2CallbackFunctions {
+        logger: Some(logger),
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
-        componentEnvironment: r as *const Records as fmi2ComponentEnvironment,
-    }
-}
-
-fn instantiate<M: fmi2_slave::Model>(r: &Records, name: &str) -> fmi2Component {
-    let cb = callbacks(r);
+        componentEnvironment: environment,
+    };
     let name = CString::new(name).unwrap();
     let guid = CString::new(fmi2_slave::guid::<M>()).unwrap();
     // SAFETY: valid strings and callbacks for the duration of the call (copied inside).
@@ -41,7 +40,7 @@ fn instantiate<M: fmi2_slave::Model>(r: &Records, name: &str) -> fmi2Component {
 
 #[test]
 fn a_panic_in_a_hook_is_caught_logged_and_leaves_the_error_state() {
-    let r = Records::default();
+    let r = Log::new();
     let c = instantiate::<Faulty>(&r, "panicky");
     assert!(!c.is_null());
     // SAFETY: c is a live instance of Faulty until freed at the end.
@@ -57,8 +56,7 @@ fn a_panic_in_a_hook_is_caught_logged_and_leaves_the_error_state() {
             ffi::do_step::<Faulty>(c, 0.0, 0.1, fmi2False),
             fmi2Status::Error
         );
-        assert!(has(
-            &r,
+        assert!(r.has(
             fmi2Status::Error,
             "fmi2DoStep: internal error (panic caught): the faulty model panics on purpose"
         ));
@@ -67,11 +65,7 @@ fn a_panic_in_a_hook_is_caught_logged_and_leaves_the_error_state() {
             ffi::do_step::<Faulty>(c, 0.0, 0.1, fmi2False),
             fmi2Status::Error
         );
-        assert!(has(
-            &r,
-            fmi2Status::Error,
-            "fmi2DoStep: not allowed in state error"
-        ));
+        assert!(r.has(fmi2Status::Error, "fmi2DoStep: not allowed in state error"));
         let mut y = [f64::NAN];
         assert_eq!(
             ffi::get_real::<Faulty>(c, [1u32].as_ptr(), 1, y.as_mut_ptr()),
@@ -89,7 +83,7 @@ fn instances_in_threads_are_independent() {
         let hs: Vec<_> = (0..6)
             .map(|k| {
                 s.spawn(move || {
-                    let r = Records::default();
+                    let r = Log::new();
                     let c = instantiate::<Oscillator>(&r, &format!("t{k}"));
                     // SAFETY: c is live in this thread only, freed at the end.
                     unsafe {
@@ -130,7 +124,7 @@ fn instances_in_threads_are_independent() {
 
 #[test]
 fn strings_and_debug_logging_through_the_c_abi() {
-    let r = Records::default();
+    let r = Log::new();
     let c = instantiate::<Oscillator>(&r, "strings");
     // SAFETY: c is live until freed at the end; arrays sized as declared.
     unsafe {
@@ -146,11 +140,7 @@ fn strings_and_debug_logging_through_the_c_abi() {
             ffi::set_debug_logging::<Oscillator>(c, fmi2True, 2, cats.as_ptr()),
             fmi2Status::Error
         );
-        assert!(has(
-            &r,
-            fmi2Status::Error,
-            "unknown log category \"logNope\""
-        ));
+        assert!(r.has(fmi2Status::Error, "unknown log category \"logNope\""));
         assert_eq!(
             std::ffi::CStr::from_ptr(ffi::get_version())
                 .to_str()

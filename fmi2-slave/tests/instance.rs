@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{has, logger, Faulty, Records};
+use common::{logger, Faulty, Log};
 use fmi2_slave::example::{Oscillator, OscillatorVars};
 use fmi2_slave::state::State;
 use fmi2_slave::sys::{fmi2Status, fmi2StatusKind, fmi2Type};
@@ -16,7 +16,7 @@ fn vr(name: &str) -> u32 {
     OscillatorVars::table().by_name(name).unwrap().vr
 }
 
-fn osc(records: &Records) -> Instance<Oscillator> {
+fn osc(records: &Log) -> Instance<Oscillator> {
     Instance::new(
         "osc",
         fmi2Type::CoSimulation,
@@ -34,7 +34,7 @@ fn init(i: &mut Instance<Oscillator>) {
 
 #[test]
 fn outputs_are_computed_lazily_in_initialization_mode_from_current_values() {
-    let r = Records::default();
+    let r = Log::new();
     let mut i = osc(&r);
     assert_eq!(i.set_real(&[vr("x0")], &[2.0]), OK);
     assert_eq!(i.enter_initialization_mode(), OK);
@@ -53,7 +53,7 @@ fn outputs_are_computed_lazily_in_initialization_mode_from_current_values() {
 
 #[test]
 fn set_rules_follow_causality_and_variability() {
-    let r = Records::default();
+    let r = Log::new();
     let mut i = osc(&r);
     init(&mut i);
     // Tunable parameters and inputs in step mode: yes.
@@ -66,26 +66,21 @@ fn set_rules_follow_causality_and_variability() {
     assert!(!i.variables().damped);
     // A fixed parameter: no, naming it.
     assert_eq!(i.set_real(&[vr("k")], &[1.0]), E);
-    assert!(has(&r, E, "value reference 1 (k) is a fixed parameter"));
+    assert!(r.has(E, "value reference 1 (k) is a fixed parameter"));
     assert_eq!(i.state(), State::ERROR);
     assert_eq!(i.reset(), OK);
     // Calculated parameter and local: never.
     assert_eq!(i.set_real(&[vr("omega")], &[1.0]), E);
-    assert!(has(
-        &r,
+    assert!(r.has(
         E,
         "(omega) has causality calculatedParameter and cannot be set"
     ));
     i.reset();
     assert_eq!(i.set_string(&[vr("status")], &[Some("x".into())]), E);
-    assert!(has(&r, E, "(status) has causality local"));
+    assert!(r.has(E, "(status) has causality local"));
     i.reset();
     assert_eq!(i.set_string(&[vr("status")], &[None]), E);
-    assert!(has(
-        &r,
-        E,
-        "value[0] (value reference 13) is a null pointer"
-    ));
+    assert!(r.has(E, "value[0] (value reference 13) is a null pointer"));
     // Fixed parameters are fine before exiting initialization.
     i.reset();
     assert_eq!(i.set_real(&[vr("k")], &[9.0]), OK);
@@ -99,13 +94,12 @@ fn set_rules_follow_causality_and_variability() {
 
 #[test]
 fn model_errors_refuse_exit_initialization() {
-    let r = Records::default();
+    let r = Log::new();
     let mut i = osc(&r);
     assert_eq!(i.set_real(&[vr("m")], &[-1.0]), OK);
     assert_eq!(i.enter_initialization_mode(), OK);
     assert_eq!(i.exit_initialization_mode(), E);
-    assert!(has(
-        &r,
+    assert!(r.has(
         E,
         "fmi2ExitInitializationMode: parameter m must be positive, got -1"
     ));
@@ -114,7 +108,7 @@ fn model_errors_refuse_exit_initialization() {
 
 #[test]
 fn steps_advance_time_and_outputs() {
-    let r = Records::default();
+    let r = Log::new();
     let mut i = osc(&r);
     init(&mut i);
     let mut t = 0.0;
@@ -152,7 +146,7 @@ fn steps_advance_time_and_outputs() {
 
 #[test]
 fn fmu_state_serialization_round_trip_and_rejection() {
-    let r = Records::default();
+    let r = Log::new();
     let mut i = osc(&r);
     init(&mut i);
     for k in 0..10 {
@@ -168,7 +162,7 @@ fn fmu_state_serialization_round_trip_and_rejection() {
         i.do_step(k as f64 * 0.1, 0.1);
     }
     // Into another instance.
-    let r2 = Records::default();
+    let r2 = Log::new();
     let mut j = osc(&r2);
     let h2 = j.deserialize_fmu_state(&bytes, None).unwrap();
     assert_eq!(j.set_fmu_state(h2), OK);
@@ -195,25 +189,25 @@ fn fmu_state_serialization_round_trip_and_rejection() {
     assert_eq!(i.saved_states(), 1);
     assert_eq!(i.free_fmu_state(h), OK);
     assert_eq!(i.free_fmu_state(h), E);
-    assert!(has(&r, E, "is not a live state of this instance"));
+    assert!(r.has(E, "is not a live state of this instance"));
 }
 
 #[test]
 fn instantiate_checks() {
-    let r = Records::default();
+    let r = Log::new();
     let guid = fmi2_slave::guid::<Oscillator>();
     assert!(
         Instance::<Oscillator>::new("a", fmi2Type::ModelExchange, &guid, logger(&r, "a")).is_err()
     );
-    assert!(has(&r, E, "fmuType fmi2ModelExchange is not supported"));
+    assert!(r.has(E, "fmuType fmi2ModelExchange is not supported"));
     assert!(
         Instance::<Oscillator>::new("a", fmi2Type::CoSimulation, "{x}", logger(&r, "a")).is_err()
     );
-    assert!(has(&r, E, "GUID \"{x}\" does not match"));
+    assert!(r.has(E, "GUID \"{x}\" does not match"));
     assert!(
         Instance::<Oscillator>::new("", fmi2Type::CoSimulation, &guid, logger(&r, "a")).is_err()
     );
-    assert!(has(&r, E, "instanceName is empty"));
+    assert!(r.has(E, "instanceName is empty"));
     // The faulty model's GUID is not the oscillator's.
     assert_ne!(fmi2_slave::guid::<Faulty>(), guid);
 }
@@ -236,7 +230,7 @@ fn model_failures_map_to_status_and_state() {
             "memory corrupted on purpose",
         ),
     ] {
-        let r = Records::default();
+        let r = Log::new();
         let mut i =
             Instance::<Faulty>::new("f", fmi2Type::CoSimulation, &guid, logger(&r, "f")).unwrap();
         i.setup_experiment(None, 0.0, None);
@@ -245,7 +239,7 @@ fn model_failures_map_to_status_and_state() {
         assert_eq!(i.set_integer(&[0], &[fault]), OK);
         assert_eq!(i.do_step(0.0, 0.1), status);
         assert_eq!(i.state(), state);
-        assert!(has(&r, status, &format!("fmi2DoStep: {needle}")));
+        assert!(r.has(status, &format!("fmi2DoStep: {needle}")));
         if state == State::STEP_FAILED {
             // After a discard: terminate is allowed, a new step is not.
             assert_eq!(i.get_boolean_status(fmi2StatusKind::Terminated), Ok(false));
@@ -260,13 +254,13 @@ fn model_failures_map_to_status_and_state() {
 
 #[test]
 fn safe_api_refuses_mismatched_lengths() {
-    let r = Records::default();
+    let r = Log::new();
     let mut i = osc(&r);
     init(&mut i);
     let mut out = [0.0; 1];
     assert_eq!(i.get_real(&[vr("body.x"), vr("body.v")], &mut out), E);
-    assert!(has(&r, E, "fmi2GetReal: 2 value references but 1 values"));
+    assert!(r.has(E, "fmi2GetReal: 2 value references but 1 values"));
     i.reset();
     assert_eq!(i.set_real(&[vr("force")], &[1.0, 2.0]), E);
-    assert!(has(&r, E, "fmi2SetReal: 1 value references but 2 values"));
+    assert!(r.has(E, "fmi2SetReal: 1 value references but 2 values"));
 }

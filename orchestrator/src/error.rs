@@ -11,18 +11,12 @@ fn did_you_mean(s: &[String]) -> String {
     }
 }
 
-/// Formats messages an FMU logged before failing, or nothing.
-fn logged(log: &[String]) -> String {
-    if log.is_empty() {
-        " (the FMU logged nothing)".to_owned()
-    } else {
-        format!("; the FMU logged:\n  {}", log.join("\n  "))
-    }
-}
-
 /// Errors of the orchestrator.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// Reading a model description, loading a binary, instantiating (the host layer).
+    #[error(transparent)]
+    Host(#[from] fmi2_host::Error),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -36,14 +30,6 @@ pub enum Error {
     Archive {
         /// The archive.
         path: PathBuf,
-        /// Why.
-        message: String,
-    },
-    /// `modelDescription.xml` is malformed or incomplete.
-    #[error("{path}: invalid modelDescription.xml: {message}")]
-    ModelDescription {
-        /// The file.
-        path: String,
         /// Why.
         message: String,
     },
@@ -70,22 +56,6 @@ pub enum Error {
         expected: String,
         /// Platform folders found under `binaries/`.
         available: Vec<String>,
-    },
-    /// `dlopen` failed.
-    #[error("{path}: cannot load the shared library: {message}")]
-    LoadLibrary {
-        /// The library.
-        path: PathBuf,
-        /// The loader's message.
-        message: String,
-    },
-    /// A required FMI function is not exported by the binary.
-    #[error("{path}: the binary does not export the FMI 2.0 function {function}")]
-    MissingFunction {
-        /// The library.
-        path: PathBuf,
-        /// The function.
-        function: String,
     },
     /// The scenario pins a GUID the FMU does not have.
     #[error("instance {instance:?}: GUID mismatch: the scenario expects {expected}, the FMU {path} has {found}")]
@@ -157,7 +127,7 @@ pub enum Error {
         from: String,
         /// Destination variable and its unit.
         to: String,
-        /// Why no conversion applies (see [`crate::units::conversion`]).
+        /// Why no conversion applies (see [`fmi2_host::units::conversion`]).
         reason: String,
     },
     /// Something else is inconsistent in the scenario.
@@ -167,14 +137,6 @@ pub enum Error {
         context: String,
         /// What is wrong.
         message: String,
-    },
-    /// `fmi2Instantiate` returned NULL.
-    #[error("instance {instance:?}: fmi2Instantiate returned NULL{}", logged(log))]
-    Instantiate {
-        /// The instance.
-        instance: String,
-        /// What the FMU logged.
-        log: Vec<String>,
     },
     /// An FMI call answered fmi2Discard, fmi2Error or fmi2Fatal.
     #[error(
@@ -278,18 +240,7 @@ pub fn shorten(s: &str) -> String {
     }
 }
 
-/// `s` quoted as Rust's `{:?}` does, at most [`ECHO_MAX`] characters of it, followed by
-/// how much was left out: for echoing a value read from a file (an XML attribute, a
-/// CSV cell) whose length the file decides.
-pub fn quoted(s: &str) -> String {
-    match s.char_indices().nth(ECHO_MAX) {
-        None => format!("{s:?}"),
-        Some((i, _)) => format!("{:?}... ({} more bytes)", &s[..i], s.len() - i),
-    }
-}
-
-/// Longest piece of input echoed in a message.
-pub const ECHO_MAX: usize = 200;
+pub use fmi2_host::error::{logged, quoted, ECHO_MAX};
 
 impl Error {
     /// Wraps an I/O error with the path it concerns.

@@ -26,8 +26,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
-use crate::ffi::Library;
-use crate::model_description::ModelDescription;
+use fmi2_host::model_description::ModelDescription;
+use fmi2_host::{Error as HostError, Library};
 
 /// The platform folder under `binaries/` for this build, and the library suffix.
 pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
@@ -242,7 +242,8 @@ impl Fmu {
         if let Some(l) = &self.library {
             return Ok(l.clone());
         }
-        let lib = Library::load(&self.binary_path()?).map_err(|e| self.named_outside(e))?;
+        let lib =
+            Library::load(&self.binary_path()?).map_err(|e| self.named_outside(Error::Host(e)))?;
         self.library = Some(lib.clone());
         Ok(lib)
     }
@@ -260,17 +261,21 @@ impl Fmu {
                 path: rename(path),
                 source,
             },
-            Error::LoadLibrary { path, message } => Error::LoadLibrary {
-                path: rename(path),
-                message: message.replace(
-                    &self.root.display().to_string(),
-                    &self.path.display().to_string(),
-                ),
-            },
-            Error::MissingFunction { path, function } => Error::MissingFunction {
-                path: rename(path),
-                function,
-            },
+            Error::Host(HostError::LoadLibrary { path, message }) => {
+                Error::Host(HostError::LoadLibrary {
+                    path: rename(path),
+                    message: message.replace(
+                        &self.root.display().to_string(),
+                        &self.path.display().to_string(),
+                    ),
+                })
+            }
+            Error::Host(HostError::MissingFunction { path, function }) => {
+                Error::Host(HostError::MissingFunction {
+                    path: rename(path),
+                    function,
+                })
+            }
             other => other,
         }
     }

@@ -1,11 +1,11 @@
 //! What the master does when the process is about to die: an FMU crashes (SIGSEGV,
 //! SIGBUS, SIGFPE, SIGILL, SIGABRT), calls `exit()`, hangs, or the user sends SIGINT or
-//! SIGTERM. The one module with signal handlers; with [`crate::ffi`] the only `unsafe`.
+//! SIGTERM. The one module of the orchestrator with signal handlers, and its only `unsafe`
+//! (the FMI calls themselves are made by `fmi2_host`).
 //!
-//! - **The current call.** Every FMI call the master makes is bracketed by
-//!   [`enter`]/[`leave`]: a few plain atomic stores of the instance, the function and
-//!   a sequence number (the time is stored once per step by the master, [`set_time`]).
-//!   Signal handlers and the watchdog read it to say which call failed.
+//! - **The current call.** Every FMI call is recorded by `fmi2_host::current_call`
+//!   (the instance, the function, the simulation time the master last set); the
+//!   handlers and the watchdog read it to say which call failed.
 //! - **Crash.** The handler writes, with `write(2)` only, `FMU instance "b" crashed
 //!   (SIGSEGV, ...) in fmi2DoStep at t = 1.46`, then asks every CSV writer thread to
 //!   write what it holds (an emergency, `EMERGENCY`) and waits for them (at most a few seconds),
@@ -25,8 +25,10 @@
 //! locks, files), so the handlers themselves only store atomics, `write(2)` and sleep.
 
 use std::ffi::c_int;
-use std::sync::atomic::{AtomicBool, AtomicI32, AtomicU32, AtomicU64, AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicU32, AtomicU64, Ordering};
 use std::sync::Mutex;
+
+use fmi2_host::current_call;
 use std::time::Duration;
 
 /// How long the step loop may take to notice a SIGINT/SIGTERM before the process is
@@ -38,69 +40,6 @@ const DRAIN_WAIT: Duration = Duration::from_secs(5);
 pub const EXIT_TIMEOUT: i32 = 124;
 /// [`EMERGENCY`] value for an `exit()` during an FMI call (not a signal number).
 const EXIT_MARK: i32 = -1;
-
-/// The FMI functions the master calls, by their code in the current-call record (0 is no call).
-pub const FUNCTIONS: [&str; 20] = [
-    "",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2DoStep",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetBooleanStatus",
-    "fmi2GetRealStatus",
-    "fmi2SetDebugLogging",
-    "another FMI function",
-];
-
-/// The code of `name` in [`FUNCTIONS`] (the last entry for one not listed).
-pub const fn code(name: &str) -> u8 {
-    let mut i = 1;
-    while i < FUNCTIONS.len() - 1 {
-        if const_eq(FUNCTIONS[i], name) {
-            return i as u8;
-        }
-        i += 1;
-    }
-    (FUNCTIONS.len() - 1) as u8
-}
-
-const fn const_eq(a: &str, b: &str) -> bool {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    let mut i = 0;
-    while i < a.len() {
-        if a[i] != b[i] {
-            return false;
-        }
-        i += 1;
-    }
-    true
-}
-
-/// The function of the call in progress (code in [`FUNCTIONS`]; 0: none).
-static CALL_FN: AtomicU8 = AtomicU8::new(0);
-/// Its instance (slot in [`NAMES`]).
-static CALL_INST: AtomicU32 = AtomicU32::new(0);
-/// Counts calls, so the watchdog tells a long call from two calls.
-static CALL_SEQ: AtomicU64 = AtomicU64::new(0);
-/// The master's current simulation time (f64 bits).
-static CALL_TIME: AtomicU64 = AtomicU64::new(0);
-
-/// Instance names by slot, for messages (`None`: a free slot).
-static NAMES: Mutex<Vec<Option<String>>> = Mutex::new(Vec::new());
 
 /// Set by a handler (signal number, or [`EXIT_MARK`]): the writers must write
 /// everything they hold now.
@@ -118,54 +57,6 @@ type StatusHook = Box<dyn Fn(&str, &str) + Send>;
 /// Writes the output folder's status when the process ends abnormally: (state,
 /// message). Set by the runner.
 static STATUS_HOOK: Mutex<Option<StatusHook>> = Mutex::new(None);
-
-/// Registers an instance name for messages; returns its slot.
-pub fn register(name: &str) -> u32 {
-    let mut v = NAMES.lock().unwrap_or_else(|e| e.into_inner());
-    let slot = match v.iter().position(Option::is_none) {
-        Some(i) => {
-            v[i] = Some(name.to_owned());
-            i
-        }
-        None => {
-            v.push(Some(name.to_owned()));
-            v.len() - 1
-        }
-    };
-    slot as u32
-}
-
-/// Frees a slot of [`register`].
-pub fn unregister(slot: u32) {
-    let mut v = NAMES.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(s) = v.get_mut(slot as usize) {
-        *s = None;
-    }
-}
-
-/// An FMI call begins (`function` from [`code`]).
-#[inline(always)]
-pub fn enter(slot: u32, function: u8) {
-    // Only the step thread writes these; plain stores (no read-modify-write).
-    CALL_INST.store(slot, Ordering::Relaxed);
-    CALL_SEQ.store(
-        CALL_SEQ.load(Ordering::Relaxed).wrapping_add(1),
-        Ordering::Relaxed,
-    );
-    CALL_FN.store(function, Ordering::Release);
-}
-
-/// The FMI call returned.
-#[inline(always)]
-pub fn leave() {
-    CALL_FN.store(0, Ordering::Release);
-}
-
-/// The simulation time of the calls that follow.
-#[inline(always)]
-pub fn set_time(t: f64) {
-    CALL_TIME.store(t.to_bits(), Ordering::Relaxed);
-}
 
 /// The first SIGINT/SIGTERM received, if any: the step loop ends the run.
 #[inline(always)]
@@ -187,43 +78,6 @@ pub fn set_call_timeout(t: Option<Duration>) {
 /// Sets what writes the output folder's status when the process ends abnormally.
 pub fn set_status_hook(hook: Option<StatusHook>) {
     *STATUS_HOOK.lock().unwrap_or_else(|e| e.into_inner()) = hook;
-}
-
-/// The FMI call in progress, read from the atomics without allocating (the writer
-/// threads poll it every few milliseconds while the step loop runs, and the step loop
-/// must not allocate).
-#[derive(Clone, Copy, Debug)]
-struct Call {
-    /// Slot of the instance in [`NAMES`].
-    slot: usize,
-    function: &'static str,
-    time: f64,
-    seq: u64,
-}
-
-impl Call {
-    /// The instance's name, looked up only when a message is written.
-    fn instance(&self) -> String {
-        NAMES
-            .lock()
-            .ok()
-            .and_then(|v| v.get(self.slot).cloned().flatten())
-            .unwrap_or_else(|| "?".into())
-    }
-}
-
-/// The call in progress, if any.
-fn current_call() -> Option<Call> {
-    let f = CALL_FN.load(Ordering::Acquire) as usize;
-    if f == 0 {
-        return None;
-    }
-    Some(Call {
-        slot: CALL_INST.load(Ordering::Relaxed) as usize,
-        function: FUNCTIONS[f.min(FUNCTIONS.len() - 1)],
-        time: f64::from_bits(CALL_TIME.load(Ordering::Relaxed)),
-        seq: CALL_SEQ.load(Ordering::Relaxed),
-    })
 }
 
 /// A CSV writer thread is about to be started (called before spawning it, so a
@@ -276,7 +130,7 @@ impl Poller {
             return Action::Drain;
         }
         let now = std::time::Instant::now();
-        let call = current_call();
+        let call = current_call::current();
         if let Some(sig) = stop_signal() {
             let since = *self.seen_stop.get_or_insert(now);
             if now - since > STOP_GRACE {
@@ -381,7 +235,7 @@ fn crash_message(sig: i32) -> String {
     } else {
         format!("crashed ({})", signal_name(sig).0)
     };
-    match current_call() {
+    match current_call::current() {
         Some(c) => format!(
             "FMU instance {:?} {what} in {} at t = {}",
             c.instance(),
@@ -432,21 +286,15 @@ fn report_from_handler(sig: i32) {
         buf: [0; 512],
         len: 0,
     };
-    let f = CALL_FN.load(Ordering::Acquire) as usize;
+    let call = current_call::current();
     b.push(b"error: ");
-    if f == 0 {
-        b.push(b"the orchestrator");
-    } else {
-        b.push(b"FMU instance \"");
-        let slot = CALL_INST.load(Ordering::Relaxed) as usize;
-        match NAMES.try_lock() {
-            Ok(v) => match v.get(slot) {
-                Some(Some(n)) => b.push(n.as_bytes()),
-                _ => b.push(b"?"),
-            },
-            Err(_) => b.push(b"?"),
+    match &call {
+        None => b.push(b"the orchestrator"),
+        Some(c) => {
+            b.push(b"FMU instance \"");
+            c.try_instance(|n| b.push(n.unwrap_or("?").as_bytes()));
+            b.push(b"\"");
         }
-        b.push(b"\"");
     }
     if sig == EXIT_MARK {
         b.push(b" called exit()");
@@ -458,18 +306,16 @@ fn report_from_handler(sig: i32) {
         b.push(what.as_bytes());
         b.push(b")");
     }
-    if f == 0 {
-        b.push(b" outside any FMU call\n");
-    } else {
-        b.push(b" in ");
-        b.push(FUNCTIONS[f.min(FUNCTIONS.len() - 1)].as_bytes());
-        b.push(b" at t = ");
-        let mut r = ryu::Buffer::new();
-        b.push(
-            r.format(f64::from_bits(CALL_TIME.load(Ordering::Relaxed)))
-                .as_bytes(),
-        );
-        b.push(b"; writing the rows recorded so far\n");
+    match &call {
+        None => b.push(b" outside any FMU call\n"),
+        Some(c) => {
+            b.push(b" in ");
+            b.push(c.function.as_bytes());
+            b.push(b" at t = ");
+            let mut r = ryu::Buffer::new();
+            b.push(r.format(c.time).as_bytes());
+            b.push(b"; writing the rows recorded so far\n");
+        }
     }
     b.write_stderr();
 }
@@ -521,7 +367,7 @@ extern "C" fn on_stop(sig: c_int) {
 }
 
 extern "C" fn at_exit() {
-    if CALL_FN.load(Ordering::Acquire) != 0 && EMERGENCY.load(Ordering::Acquire) == 0 {
+    if current_call::current().is_some() && EMERGENCY.load(Ordering::Acquire) == 0 {
         report_from_handler(EXIT_MARK);
         drain_from_handler(EXIT_MARK);
     }

@@ -1,20 +1,19 @@
 //! A generic FMI 2.0 co-simulation master, and the paper's experiment.
 //!
-//! The split follows fmpy: [`ffi`] is a thin, safe wrapper around one loaded FMU (one
-//! method per C function, all `unsafe` in that module and, for the signal handlers
-//! that report crashes and keep the recorded rows, [`guard`]), and [`master`] is the
-//! co-simulation algorithm written on top of it. Around them: [`fmu`] unpacks and
-//! loads FMUs, [`model_description`] reads `modelDescription.xml`, [`scenario`] reads
-//! scenario files, [`plan`] checks a scenario against the FMUs, [`signal`] evaluates
-//! sources, [`record`] streams the CSV, [`metrics`] and [`plot`] turn results into
-//! numbers and figures, [`identify`] fits a joint's inertia and gravity torque to a
-//! recorded run, [`output`] keeps the output folder's lock and status, [`runner`] ties
-//! a whole scenario together, [`sweep`] runs a scenario over a population of cases, and [`ssp`] reads and writes SSP 1.0 archives for other
-//! tools.
+//! The split follows fmpy: the `fmi2_host` crate is the thin, safe layer over one
+//! loaded FMU (the model description, the library, one method per C function, all its
+//! `unsafe`), and [`master`] is the co-simulation algorithm written on top of it; the
+//! one `unsafe` module here is [`guard`], the signal handlers that report crashes and
+//! keep the recorded rows. Around them: [`fmu`] unpacks and loads FMUs, [`scenario`]
+//! reads scenario files, [`plan`] checks a scenario against the FMUs, [`signal`]
+//! evaluates sources, [`record`] streams the CSV, [`metrics`] and [`plot`] turn results
+//! into numbers and figures, [`identify`] fits a joint's inertia and gravity torque to
+//! a recorded run, [`output`] keeps the output folder's lock and status, [`runner`]
+//! ties a whole scenario together, [`sweep`] runs a scenario over a population of
+//! cases, and [`ssp`] reads and writes SSP 1.0 archives for other tools.
 #![warn(missing_docs)]
 
 pub mod error;
-pub mod ffi;
 pub mod fmu;
 pub mod guard;
 pub mod identify;
@@ -22,7 +21,6 @@ pub mod info;
 pub mod log;
 pub mod master;
 pub mod metrics;
-pub mod model_description;
 pub mod output;
 pub mod paper;
 pub mod plan;
@@ -33,7 +31,5 @@ pub mod scenario;
 pub mod signal;
 pub mod ssp;
 pub mod sweep;
-pub mod units;
-pub mod xml_depth;
 
 pub use error::{Error, Result};

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 /// How many recent messages are kept per instance for error reports.
 const KEEP: usize = 8;
 
-/// Receives every message the FMUs log (through the C shim in `csrc/logger.c`).
+/// Receives every message the FMUs log (through `fmi2_host`'s logger shim).
 #[derive(Debug)]
 pub struct LogSink {
     inner: Mutex<Inner>,
@@ -123,6 +123,16 @@ impl LogSink {
                 let _ = f.flush();
             }
         }
+    }
+}
+
+impl fmi2_host::Logger for LogSink {
+    fn message(&self, instance: &str, status: fmi2Status, category: &str, text: &str) {
+        LogSink::message(self, instance, status, category, text)
+    }
+
+    fn recent(&self, instance: &str) -> Vec<String> {
+        LogSink::recent(self, instance)
     }
 }
 

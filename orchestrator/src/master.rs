@@ -48,16 +48,16 @@ use std::sync::Arc;
 use fmi2_sys::{fmi2Boolean, fmi2False, fmi2Status, fmi2True};
 
 use crate::error::{Error, Result};
-use crate::ffi::{Instance, StringScratch};
 use crate::fmu::Fmu;
 use crate::guard;
 use crate::log::LogSink;
-use crate::model_description::{ModelDescription, VarType};
 use crate::plan::{Column, RunPlan, VarRef};
 use crate::record::Recorder;
 use crate::scenario::Algorithm;
 use crate::signal::{Signal, Value};
-use crate::units::Conversion;
+use fmi2_host::model_description::{ModelDescription, VarType};
+use fmi2_host::units::Conversion;
+use fmi2_host::{current_call, Instance, StringScratch};
 
 /// True for a status that stops the run: anything but fmi2OK (0) and fmi2Warning (1).
 #[inline(always)]
@@ -615,7 +615,7 @@ impl Simulation {
         &mut self,
         i: usize,
         settings: &[(usize, Value)],
-        vars: &[crate::model_description::Variable],
+        vars: &[fmi2_host::model_description::Variable],
     ) -> Result<()> {
         let mut b = Sets::default();
         for (v, value) in settings {
@@ -839,7 +839,7 @@ impl Simulation {
     /// exchange, then the first exchange and the row of t0.
     pub fn initialize(&mut self) -> Result<()> {
         let t0 = self.plan.start;
-        guard::set_time(t0);
+        current_call::set_time(t0);
         for j in 0..self.plan.order.len() {
             let s = self.plan.order[j];
             let st = self.insts[s].enter_initialization_mode();
@@ -903,7 +903,7 @@ impl Simulation {
         }
         let t1 = self.plan.time(self.k + 1);
         let h = t1 - t;
-        guard::set_time(t);
+        current_call::set_time(t);
         for j in 0..self.plan.order.len() {
             let s = self.plan.order[j];
             let st = self.insts[s].do_step(t, h, true);
@@ -915,7 +915,7 @@ impl Simulation {
             }
         }
         self.k += 1;
-        guard::set_time(t1);
+        current_call::set_time(t1);
         self.exchange(t1)?;
         self.record(t1)?;
         Ok(true)
@@ -971,7 +971,7 @@ impl Simulation {
     pub fn finish(mut self) -> Result<RunStats> {
         self.finished = true;
         let t = self.plan.time(self.k);
-        guard::set_time(t);
+        current_call::set_time(t);
         let mut first_err = None;
         for s in 0..self.insts.len() {
             if self.health[s] == Health::Ok {

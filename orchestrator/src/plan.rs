@@ -7,10 +7,10 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::identify::Identified;
-use crate::model_description::{closest, Causality, ModelDescription, VarType, Variability};
 use crate::scenario::{flatten_values, Algorithm, MetricSpec, RunSpec, Scenario};
 use crate::signal::{Signal, Value};
-use crate::units::{self, Conversion};
+use fmi2_host::model_description::{closest, Causality, ModelDescription, VarType, Variability};
+use fmi2_host::units::{self, Conversion};
 
 /// A variable of an instance of the run: indices into [`RunPlan::instances`] and into
 /// that instance's model description variables.
@@ -191,7 +191,9 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
     let mut from_fmus = |key: &str,
                          attribute: &str,
                          given: Option<f64>,
-                         get: fn(&crate::model_description::DefaultExperiment) -> Option<f64>|
+                         get: fn(
+        &fmi2_host::model_description::DefaultExperiment,
+    ) -> Option<f64>|
      -> Result<Option<f64>> {
         if given.is_some() {
             return Ok(given);

@@ -5,38 +5,10 @@
 mod common;
 use common::*;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
-struct Counting;
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: testkit::alloc::Counting = testkit::alloc::Counting;
 
 #[test]
 fn the_step_loop_does_not_allocate() {
@@ -91,36 +63,33 @@ angular_frequency = 1.0
         assert!(sim.step().unwrap());
     }
     // The counter sees allocations (so a zero below means something).
-    COUNTING.store(true, Ordering::SeqCst);
+    let before = testkit::alloc::total();
     drop(std::hint::black_box(Box::new(1u64)));
-    COUNTING.store(false, Ordering::SeqCst);
-    assert_eq!(ALLOCATIONS.swap(0, Ordering::SeqCst), 1);
+    assert_eq!(testkit::alloc::total() - before, 1);
 
     // The CSV writer polls the call record every 20 ms while the step thread is inside
     // an FMU call; that poll must not allocate either (it once cloned the instance's
     // name each time, which a loaded machine caught as a stray allocation). Checked
     // directly here, since whether a poll falls in the window below depends on timing.
-    let slot = orchestrator::guard::register("polled");
-    orchestrator::guard::enter(slot, 1);
+    let slot = fmi2_host::current_call::register("polled");
+    fmi2_host::current_call::enter(slot, 1);
     let mut poller = orchestrator::guard::Poller::default();
-    COUNTING.store(true, Ordering::SeqCst);
+    let before = testkit::alloc::total();
     for _ in 0..100 {
         assert!(matches!(poller.poll(), orchestrator::guard::Action::None));
     }
-    COUNTING.store(false, Ordering::SeqCst);
-    orchestrator::guard::leave();
-    orchestrator::guard::unregister(slot);
-    let n = ALLOCATIONS.swap(0, Ordering::SeqCst);
+    let n = testkit::alloc::total() - before;
+    fmi2_host::current_call::leave();
+    fmi2_host::current_call::unregister(slot);
     assert_eq!(n, 0, "{n} allocations in 100 polls during an FMU call");
 
-    COUNTING.store(true, Ordering::SeqCst);
+    let before = testkit::alloc::total();
     let mut steps = 0;
     for _ in 0..5000 {
         assert!(sim.step().unwrap());
         steps += 1;
     }
-    COUNTING.store(false, Ordering::SeqCst);
-    let n = ALLOCATIONS.load(Ordering::SeqCst);
+    let n = testkit::alloc::total() - before;
     assert_eq!(steps, 5000);
     assert_eq!(n, 0, "{n} allocations in {steps} steps");
     let stats = sim.finish().unwrap();

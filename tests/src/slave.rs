@@ -4,48 +4,37 @@ use std::ffi::{c_char, CStr, CString};
 
 use fmi2_sys::*;
 
-use crate::loaded::Lib;
-use crate::log::{logger, Log};
+use fmi2_host::{Api, Callbacks};
 
-/// Callback functions whose logger records into `log` (allocate/free are null: our
-/// FMUs declare canNotUseMemoryManagementFunctions).
-pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
-    fmi2CallbackFunctions {
-        logger: Some(logger()),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: log.env(),
-    }
-}
+use testkit::Log;
 
 /// A live instance, freed on drop.
 pub struct Slave<'a> {
     /// The library it came from.
-    pub lib: &'a Lib,
+    pub lib: &'a Api,
     /// The component pointer.
     pub c: fmi2Component,
     /// Where its messages go.
     pub log: Log,
-    _callbacks: Box<fmi2CallbackFunctions>,
+    _callbacks: Callbacks,
 }
 
 impl<'a> Slave<'a> {
     /// fmi2Instantiate as co-simulation with logging on; `None` if refused.
-    pub fn new(lib: &'a Lib, name: &str, guid: &str) -> Option<Slave<'a>> {
+    pub fn new(lib: &'a Api, name: &str, guid: &str) -> Option<Slave<'a>> {
         let log = Log::new();
-        let cb = Box::new(callbacks(&log));
+        let cb = log.callbacks(name);
         let name = CString::new(name).unwrap();
         let guid = CString::new(guid).unwrap();
-        // SAFETY: valid NUL-terminated strings and a callbacks struct that outlives the
-        // instance (boxed in the Slave).
+        // SAFETY: valid NUL-terminated strings and callbacks that outlive the instance
+        // (owned by the Slave, dropped after fmi2FreeInstance).
         let c = unsafe {
             (lib.instantiate)(
                 name.as_ptr(),
                 fmi2Type::CoSimulation,
                 guid.as_ptr(),
                 std::ptr::null(),
-                &*cb,
+                cb.functions(),
                 fmi2False,
                 fmi2True,
             )

@@ -3,8 +3,11 @@
 
 use fmi2_slave::{Causality, Model, VarType, Variability, Variables};
 
+use std::sync::Arc;
+
+use fmi2_host::{Api, Library};
+
 use crate::binaries::{self, Fmu};
-use crate::loaded::Lib;
 
 /// One FMU under test.
 pub struct Target {
@@ -22,8 +25,10 @@ pub struct Target {
     pub names: Vec<(u32, String)>,
     /// A value reference no variable has.
     pub unknown_vr: u32,
-    /// The loaded binary.
-    pub lib: Lib,
+    /// The functions of the loaded binary, for raw calls (valid while this Target lives).
+    pub lib: Api,
+    /// The loaded binary, kept loaded for [`Self::lib`].
+    pub library: Arc<Library>,
 }
 
 fn of<M: Model>(fmu: Fmu) -> Target {
@@ -45,7 +50,8 @@ fn of<M: Model>(fmu: Fmu) -> Target {
         .map(|v| v.vr)
         .expect("the FMU has a fixed Real parameter");
     let path = binaries::library(fmu);
-    let lib = Lib::load(&path).unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+    let library =
+        Library::load(&path).unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
     Target {
         fmu,
         guid: fmi2_slave::guid::<M>(),
@@ -54,7 +60,8 @@ fn of<M: Model>(fmu: Fmu) -> Target {
         fixed_parameter,
         names: vars.iter().map(|v| (v.vr, v.name.clone())).collect(),
         unknown_vr: vars.iter().map(|v| v.vr).max().unwrap_or(0) + 1000,
-        lib,
+        lib: *library.api(),
+        library,
     }
 }
 

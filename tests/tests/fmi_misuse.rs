@@ -5,8 +5,8 @@
 use std::ffi::CString;
 
 use fmi2_sys::*;
-use tests::log::Log;
-use tests::slave::{callbacks, Slave};
+use testkit::Log;
+use tests::slave::Slave;
 use tests::target::Target;
 
 const E: fmi2Status = fmi2Status::Error;
@@ -315,7 +315,8 @@ fn null_pointers_are_refused() {
 fn instantiate_refuses_bad_arguments_with_a_message() {
     for t in Target::all() {
         let log = Log::new();
-        let cb = callbacks(&log);
+        let callbacks = log.callbacks("inst");
+        let cb = *callbacks.functions();
         let name = CString::new("inst").unwrap();
         let guid = CString::new(t.guid.clone()).unwrap();
         let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();

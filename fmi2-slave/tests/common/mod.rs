@@ -1,74 +1,17 @@
-//! Shared by the framework's tests: a recording logger and a deliberately faulty model.
+//! Shared by the framework's tests: a recording logger (`testkit::Log`) and a
+//! deliberately faulty model.
 #![allow(dead_code)]
 
-use std::ffi::{c_char, CStr};
-use std::sync::Mutex;
-
-use fmi2_slave::sys::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2String};
 use fmi2_slave::{
     Context, DefaultExperiment, Logger, Model, ModelError, ModelInfo, StateError, StateReader,
     StateWriter,
 };
+pub use testkit::Log;
 
-/// Messages recorded by [`record`]: (status, category, message).
-pub type Records = Mutex<Vec<(fmi2Status, String, String)>>;
-
-fn text(p: *const c_char) -> String {
-    // SAFETY: the framework passes NUL-terminated strings.
-    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-}
-
-/// Non-variadic stand-in for the variadic logger (x86-64 SysV / AArch64 Linux pass the
-/// fixed and the first variadic pointer argument identically; the framework always
-/// calls `logger(env, name, status, category, "%s", message)`).
-unsafe extern "C" fn record(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    message: *const c_char,
-) {
-    assert_eq!(text(format), "%s");
-    // SAFETY: env is a &Records kept alive by the test.
-    let r = unsafe { &*(env as *const Records) };
-    r.lock()
-        .unwrap()
-        .push((status, text(category), text(message)));
-}
-
-type Fixed = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    *const c_char,
-);
-
-/// [`record`] as the standard's logger type.
-pub fn logger_fn() -> fmi2CallbackLogger {
-    // SAFETY: see `record`.
-    unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(record as Fixed) }
-}
-
-/// A Logger recording into `records`, all categories on.
-pub fn logger(records: &Records, name: &str) -> Logger {
-    Logger::new(
-        Some(logger_fn()),
-        records as *const Records as fmi2ComponentEnvironment,
-        name,
-        true,
-    )
-}
-
-/// Whether a record with this status contains `needle`.
-pub fn has(records: &Records, status: fmi2Status, needle: &str) -> bool {
-    records
-        .lock()
-        .unwrap()
-        .iter()
-        .any(|(s, _, m)| *s == status && m.contains(needle))
+/// A Logger recording into `log` (through the host's logger shim), all categories on.
+pub fn logger(log: &Log, name: &str) -> Logger {
+    let (function, environment) = log.logger_for(name);
+    Logger::new(Some(function), environment, name, true)
 }
 
 fmi2_slave::variables! {

@@ -16,7 +16,7 @@
 //! components that are not FMUs or not co-simulation, parameter mappings, connector
 //! units other than their variable's, `suppressUnitConversion` between different units,
 //! parameter values in another unit than their variable's, and enumeration values by
-//! name. Connections between different units convert (see [`crate::units`]).
+//! name. Connections between different units convert (see [`fmi2_host::units`]).
 
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -26,7 +26,7 @@ use roxmltree::Node;
 
 use super::{ANNOTATION_TYPE, NS_EXO, NS_SSD, NS_SSV};
 use crate::error::{quoted, Error, Result};
-use crate::model_description::{ModelDescription, VarType};
+use fmi2_host::model_description::{ModelDescription, VarType};
 
 /// Largest `SystemStructure.ssd` or `.ssv` read (bytes): a system description is
 /// kilobytes; this only stops a zip bomb from being read whole.
@@ -40,7 +40,7 @@ pub fn scenario_table(path: &Path) -> Result<toml::Table> {
     let mut archive = Archive::open(path)?;
     let ssd_text = archive.text("SystemStructure.ssd")?;
     let origin = format!("{}#SystemStructure.ssd", path.display());
-    crate::xml_depth::check_depth(&ssd_text).map_err(|e| bad(&origin, e))?;
+    fmi2_host::xml_depth::check_depth(&ssd_text).map_err(|e| bad(&origin, e))?;
     let doc = roxmltree::Document::parse(&ssd_text).map_err(|e| bad(&origin, e.to_string()))?;
     let root = doc.root_element();
     if root.tag_name().name() != "SystemStructureDescription"
@@ -435,7 +435,11 @@ enum ParamValue {
 }
 
 impl ParamValue {
-    fn to_toml(&self, var: &crate::model_description::Variable, ctx: &str) -> Result<toml::Value> {
+    fn to_toml(
+        &self,
+        var: &fmi2_host::model_description::Variable,
+        ctx: &str,
+    ) -> Result<toml::Value> {
         Ok(match self {
             ParamValue::Real(x, unit) => {
                 if let (Some(u), Some(vu)) = (unit, &var.unit) {
@@ -483,7 +487,7 @@ fn bindings(pb: Node, archive: &mut Archive, ctx: &str) -> Result<Vec<(String, P
             (Some(src), None) => {
                 let text = archive.text(src)?;
                 let origin = format!("{}#{src}", archive.path.display());
-                crate::xml_depth::check_depth(&text).map_err(|e| bad(&origin, e))?;
+                fmi2_host::xml_depth::check_depth(&text).map_err(|e| bad(&origin, e))?;
                 let doc =
                     roxmltree::Document::parse(&text).map_err(|e| bad(&origin, e.to_string()))?;
                 parameter_set(doc.root_element(), &origin)?
@@ -697,7 +701,7 @@ fn read_model_description(fmu: &Path) -> Result<ModelDescription> {
         .take(MAX_XML_BYTES)
         .read_to_string(&mut xml)
         .map_err(|e| Error::io(fmu, e))?;
-    ModelDescription::parse(&xml, &fmu.display().to_string())
+    Ok(ModelDescription::parse(&xml, &fmu.display().to_string())?)
 }
 
 fn child<'a, 'i>(n: Node<'a, 'i>, name: &str) -> Option<Node<'a, 'i>> {

@@ -3,7 +3,7 @@
 //! PD robot torque on the paper's th_d, start at theta = 0.2 rad at rest), so that it can
 //! be set beside the raw `Arm26Model::advance` and OpenSim in `scripts/bench-arm26.sh`.
 //!
-//! The binary is loaded with `libloading` as a master does, instantiated (logging off, the
+//! The binary is loaded with `fmi2_host` as the orchestrator does, instantiated (logging off, the
 //! recording logger still attached: errors always reach it), `theta_start` and the start
 //! excitations are set, and it is initialized at t = 0. A timed step is what a master
 //! does per communication step: fmi2SetReal of `tau_robot` and the six excitations,
@@ -18,11 +18,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use fmi2_host::Library;
 use fmi2_sys::{fmi2False, fmi2Status, fmi2Type};
+use testkit::Log;
 use tests::binaries::{self, Fmu};
-use tests::loaded::Lib;
-use tests::log::Log;
-use tests::slave::callbacks;
 
 /// Value references of modelDescription/arm.xml.
 const VR_TAU_ROBOT: u32 = 0;
@@ -57,11 +56,12 @@ fn run() -> Result<(), String> {
         Some(p) => PathBuf::from(p),
         None => binaries::library(Fmu::Arm),
     };
-    let lib = Lib::load(&path)?;
+    let library = Library::load(&path).map_err(|e| e.to_string())?;
+    let lib = library.api();
     let guid = std::ffi::CString::new(fmi2_slave::guid::<arm_model::ArmFmu>()).unwrap();
     let name = c"bench";
     let log = Log::new();
-    let cb = Box::new(callbacks(&log));
+    let cb = log.callbacks("bench");
     // SAFETY: valid NUL-terminated strings; `cb` and `log` outlive the instance (freed
     // below before they are dropped).
     let c = unsafe {
@@ -70,7 +70,7 @@ fn run() -> Result<(), String> {
             fmi2Type::CoSimulation,
             guid.as_ptr(),
             std::ptr::null(),
-            &*cb,
+            cb.functions(),
             fmi2False,
             fmi2False,
         )

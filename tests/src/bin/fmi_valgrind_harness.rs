@@ -7,9 +7,9 @@
 use std::path::Path;
 use std::process::ExitCode;
 
+use fmi2_host::{Api, Library};
 use fmi2_sys::{fmi2FMUstate, fmi2Status};
 use tests::coupled::{self, Wiring};
-use tests::loaded::Lib;
 use tests::slave::Slave;
 
 fn check(cond: bool, what: &str) -> Result<(), String> {
@@ -20,7 +20,7 @@ fn check(cond: bool, what: &str) -> Result<(), String> {
     }
 }
 
-fn round(ctrl_lib: &Lib, arm_lib: &Lib, guids: (&str, &str), k: usize) -> Result<(), String> {
+fn round(ctrl_lib: &Api, arm_lib: &Api, guids: (&str, &str), k: usize) -> Result<(), String> {
     let w = Wiring::new();
     let ctrl = Slave::new(ctrl_lib, &format!("c{k}"), guids.0).ok_or("controller refused")?;
     let arm = Slave::new(arm_lib, &format!("a{k}"), guids.1).ok_or("arm refused")?;
@@ -117,14 +117,14 @@ fn main() -> ExitCode {
     );
     for pass in 0..2 {
         // Load and unload the libraries twice: dlclose must leave nothing behind either.
-        let ctrl = match Lib::load(Path::new(&args[1])) {
+        let ctrl = match Library::load(Path::new(&args[1])) {
             Ok(l) => l,
             Err(e) => {
                 eprintln!("{e}");
                 return ExitCode::from(2);
             }
         };
-        let arm = match Lib::load(Path::new(&args[2])) {
+        let arm = match Library::load(Path::new(&args[2])) {
             Ok(l) => l,
             Err(e) => {
                 eprintln!("{e}");
@@ -132,7 +132,7 @@ fn main() -> ExitCode {
             }
         };
         for k in 0..rounds {
-            if let Err(e) = round(&ctrl, &arm, (&guids.0, &guids.1), k) {
+            if let Err(e) = round(ctrl.api(), arm.api(), (&guids.0, &guids.1), k) {
                 eprintln!("pass {pass} round {k}: {e}");
                 return ExitCode::from(1);
             }

@@ -1,6 +1,6 @@
 /* The FMI 2.0 logger callback is variadic (printf-like), which stable Rust cannot
  * define. This shim formats the message with vsnprintf and forwards the finished text
- * to the sink the master stored at the start of the component environment. */
+ * to the sink the host stored at the start of the component environment. */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -8,12 +8,12 @@
 typedef void (*exo_log_sink_fn)(void *env, const char *instance, int status,
                                 const char *category, const char *message);
 
-/* Layout shared with `ffi::LogEnv` (repr(C)): the sink is the first field. */
+/* Layout shared with `logger::LogEnv` (repr(C)): the sink is the first field. */
 typedef struct {
     exo_log_sink_fn sink;
 } exo_log_env;
 
-void exo_orchestrator_logger(void *env, const char *instance, int status,
+void fmi2_host_logger(void *env, const char *instance, int status,
                              const char *category, const char *message, ...) {
     char small[1024];
     char *text = small;

@@ -1,253 +1,21 @@
-//! The only module with `unsafe`: loading an FMU's shared library, resolving its FMI 2.0
-//! functions, and a safe wrapper around one instance with one thin, typed method per C
-//! function (as `fmpy.fmi2.FMU2Slave` does in Python).
+//! A safe wrapper around one FMU instance, with one thin, typed method per C function
+//! (as `fmpy.fmi2.FMU2Slave` does in Python). Each call is recorded in
+//! [`current_call`] while it runs.
 //!
 //! The methods return the raw [`fmi2Status`]; deciding what a status means for the
 //! simulation is the master's business. Slices replace pointer/length pairs, so a call
 //! can never read or write out of bounds: each method checks that the value-reference
 //! slice and the value slice have the same length before it calls into the FMU.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
+use std::ffi::{c_char, CStr, CString};
 use std::sync::Arc;
 
 use fmi2_sys::*;
 
+use crate::current_call;
 use crate::error::{Error, Result};
-use crate::guard;
-use crate::log::LogSink;
-
-extern "C" {
-    /// The variadic logger, in C (`csrc/logger.c`): formats, then calls `LogEnv::sink`.
-    fn exo_orchestrator_logger(
-        env: fmi2ComponentEnvironment,
-        instance: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-    fn calloc(nobj: usize, size: usize) -> *mut c_void;
-    fn free(obj: *mut c_void);
-}
-
-/// `fmi2CallbackAllocateMemory`: the C library's calloc.
-unsafe extern "C" fn allocate_memory(nobj: usize, size: usize) -> *mut c_void {
-    // SAFETY: calloc accepts any sizes and returns NULL on failure, as the FMU expects.
-    unsafe { calloc(nobj, size) }
-}
-
-/// `fmi2CallbackFreeMemory`: the C library's free.
-unsafe extern "C" fn free_memory(obj: *mut c_void) {
-    // SAFETY: the FMU passes back a pointer it got from `allocate_memory` (or NULL).
-    unsafe { free(obj) }
-}
-
-/// What the component environment pointer of an instance points to. `repr(C)` with the
-/// sink first: the C shim reads that field (see `exo_log_env` in `csrc/logger.c`).
-#[repr(C)]
-struct LogEnv {
-    sink: unsafe extern "C" fn(*mut c_void, fmi2String, c_int, fmi2String, fmi2String),
-    log: Arc<LogSink>,
-    instance: String,
-}
-
-/// Called by the C shim with the formatted message.
-unsafe extern "C" fn log_sink(
-    env: *mut c_void,
-    instance: fmi2String,
-    status: c_int,
-    category: fmi2String,
-    message: fmi2String,
-) {
-    let text = |p: fmi2String| {
-        if p.is_null() {
-            String::new()
-        } else {
-            // SAFETY: the FMU passes NUL-terminated strings valid for the call.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
-    // No panic may unwind into the FMU's C code.
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: env is the `LogEnv` we passed to fmi2Instantiate; it lives in a Box
-        // owned by the `Instance`, which outlives every call into the FMU.
-        let env = unsafe { (env as *const LogEnv).as_ref() };
-        let (instance, category, message) = (text(instance), text(category), text(message));
-        match env {
-            Some(env) => {
-                let name = if instance.is_empty() {
-                    &env.instance
-                } else {
-                    &instance
-                };
-                env.log
-                    .message(name, fmi2Status(status), &category, &message)
-            }
-            None => eprintln!("[{instance}] status {status} [{category}] {message}"),
-        }
-    }));
-}
-
-/// The resolved FMI 2.0 co-simulation functions of one library.
-#[allow(missing_docs)]
-struct Api {
-    get_types_platform: fmi2GetTypesPlatformFn,
-    get_version: fmi2GetVersionFn,
-    set_debug_logging: fmi2SetDebugLoggingFn,
-    instantiate: fmi2InstantiateFn,
-    free_instance: fmi2FreeInstanceFn,
-    setup_experiment: fmi2SetupExperimentFn,
-    enter_initialization_mode: fmi2ComponentFn,
-    exit_initialization_mode: fmi2ComponentFn,
-    terminate: fmi2ComponentFn,
-    reset: fmi2ComponentFn,
-    get_real: fmi2GetRealFn,
-    get_integer: fmi2GetIntegerFn,
-    get_boolean: fmi2GetBooleanFn,
-    get_string: fmi2GetStringFn,
-    set_real: fmi2SetRealFn,
-    set_integer: fmi2SetIntegerFn,
-    set_boolean: fmi2SetBooleanFn,
-    set_string: fmi2SetStringFn,
-    get_fmu_state: fmi2GetFMUstateFn,
-    set_fmu_state: fmi2SetFMUstateFn,
-    free_fmu_state: fmi2FreeFMUstateFn,
-    serialized_fmu_state_size: fmi2SerializedFMUstateSizeFn,
-    serialize_fmu_state: fmi2SerializeFMUstateFn,
-    deserialize_fmu_state: fmi2DeSerializeFMUstateFn,
-    get_directional_derivative: fmi2GetDirectionalDerivativeFn,
-    set_real_input_derivatives: fmi2SetRealInputDerivativesFn,
-    get_real_output_derivatives: fmi2GetRealOutputDerivativesFn,
-    do_step: fmi2DoStepFn,
-    cancel_step: fmi2ComponentFn,
-    get_status: fmi2GetStatusFn,
-    get_real_status: fmi2GetRealStatusFn,
-    get_integer_status: fmi2GetIntegerStatusFn,
-    get_boolean_status: fmi2GetBooleanStatusFn,
-    get_string_status: fmi2GetStringStatusFn,
-}
-
-/// A loaded FMU binary with all its FMI 2.0 co-simulation functions resolved.
-pub struct Library {
-    api: Api,
-    path: PathBuf,
-    // Dropped last: the function pointers above point into it.
-    _lib: libloading::Library,
-}
-
-impl std::fmt::Debug for Library {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Library").field("path", &self.path).finish()
-    }
-}
-
-impl Library {
-    /// Loads the shared library at `path` and resolves every FMI 2.0 co-simulation
-    /// function; a missing one is an error naming it.
-    pub fn load(path: &Path) -> Result<Arc<Self>> {
-        // SAFETY: loading a library runs its initializers; an FMU binary is foreign code
-        // the user chose to run, which is the purpose of this program.
-        let lib = unsafe { libloading::Library::new(path) }.map_err(|e| Error::LoadLibrary {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })?;
-        macro_rules! sym {
-            ($name:literal, $ty:ty) => {{
-                // SAFETY: the symbol is declared by the FMI 2.0 standard with exactly the
-                // signature `$ty` (from fmi2-sys, transcribed from fmi2FunctionTypes.h).
-                let s: std::result::Result<libloading::Symbol<$ty>, _> =
-                    unsafe { lib.get(concat!($name, "\0").as_bytes()) };
-                *s.map_err(|_| Error::MissingFunction {
-                    path: path.to_owned(),
-                    function: $name.to_owned(),
-                })?
-            }};
-        }
-        let api = Api {
-            get_types_platform: sym!("fmi2GetTypesPlatform", fmi2GetTypesPlatformFn),
-            get_version: sym!("fmi2GetVersion", fmi2GetVersionFn),
-            set_debug_logging: sym!("fmi2SetDebugLogging", fmi2SetDebugLoggingFn),
-            instantiate: sym!("fmi2Instantiate", fmi2InstantiateFn),
-            free_instance: sym!("fmi2FreeInstance", fmi2FreeInstanceFn),
-            setup_experiment: sym!("fmi2SetupExperiment", fmi2SetupExperimentFn),
-            enter_initialization_mode: sym!("fmi2EnterInitializationMode", fmi2ComponentFn),
-            exit_initialization_mode: sym!("fmi2ExitInitializationMode", fmi2ComponentFn),
-            terminate: sym!("fmi2Terminate", fmi2ComponentFn),
-            reset: sym!("fmi2Reset", fmi2ComponentFn),
-            get_real: sym!("fmi2GetReal", fmi2GetRealFn),
-            get_integer: sym!("fmi2GetInteger", fmi2GetIntegerFn),
-            get_boolean: sym!("fmi2GetBoolean", fmi2GetBooleanFn),
-            get_string: sym!("fmi2GetString", fmi2GetStringFn),
-            set_real: sym!("fmi2SetReal", fmi2SetRealFn),
-            set_integer: sym!("fmi2SetInteger", fmi2SetIntegerFn),
-            set_boolean: sym!("fmi2SetBoolean", fmi2SetBooleanFn),
-            set_string: sym!("fmi2SetString", fmi2SetStringFn),
-            get_fmu_state: sym!("fmi2GetFMUstate", fmi2GetFMUstateFn),
-            set_fmu_state: sym!("fmi2SetFMUstate", fmi2SetFMUstateFn),
-            free_fmu_state: sym!("fmi2FreeFMUstate", fmi2FreeFMUstateFn),
-            serialized_fmu_state_size: sym!(
-                "fmi2SerializedFMUstateSize",
-                fmi2SerializedFMUstateSizeFn
-            ),
-            serialize_fmu_state: sym!("fmi2SerializeFMUstate", fmi2SerializeFMUstateFn),
-            deserialize_fmu_state: sym!("fmi2DeSerializeFMUstate", fmi2DeSerializeFMUstateFn),
-            get_directional_derivative: sym!(
-                "fmi2GetDirectionalDerivative",
-                fmi2GetDirectionalDerivativeFn
-            ),
-            set_real_input_derivatives: sym!(
-                "fmi2SetRealInputDerivatives",
-                fmi2SetRealInputDerivativesFn
-            ),
-            get_real_output_derivatives: sym!(
-                "fmi2GetRealOutputDerivatives",
-                fmi2GetRealOutputDerivativesFn
-            ),
-            do_step: sym!("fmi2DoStep", fmi2DoStepFn),
-            cancel_step: sym!("fmi2CancelStep", fmi2ComponentFn),
-            get_status: sym!("fmi2GetStatus", fmi2GetStatusFn),
-            get_real_status: sym!("fmi2GetRealStatus", fmi2GetRealStatusFn),
-            get_integer_status: sym!("fmi2GetIntegerStatus", fmi2GetIntegerStatusFn),
-            get_boolean_status: sym!("fmi2GetBooleanStatus", fmi2GetBooleanStatusFn),
-            get_string_status: sym!("fmi2GetStringStatus", fmi2GetStringStatusFn),
-        };
-        Ok(Arc::new(Self {
-            api,
-            path: path.to_owned(),
-            _lib: lib,
-        }))
-    }
-
-    /// Path of the loaded library.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
-    /// `fmi2GetTypesPlatform`.
-    pub fn types_platform(&self) -> String {
-        // SAFETY: takes no arguments and returns a static NUL-terminated string (or NULL
-        // from a broken FMU, handled by `owned`).
-        owned(unsafe { (self.api.get_types_platform)() })
-    }
-
-    /// `fmi2GetVersion`.
-    pub fn version(&self) -> String {
-        // SAFETY: as for `types_platform`.
-        owned(unsafe { (self.api.get_version)() })
-    }
-}
-
-/// Copies a C string the FMU owns (NULL gives the empty string).
-fn owned(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        // SAFETY: the FMU returns a NUL-terminated string valid until its next call.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
+use crate::library::{owned, Library};
+use crate::logger::{Callbacks, Logger};
 
 fn boolean(b: bool) -> fmi2Boolean {
     if b {
@@ -283,12 +51,11 @@ pub struct Instance {
     lib: Arc<Library>,
     c: fmi2Component,
     name: String,
-    /// The name's slot in the current-call record ([`guard::register`]).
+    /// The name's slot in the current-call record ([`current_call::register`]).
     slot: u32,
     fatal: bool,
-    // The FMU may keep both pointers until fmi2FreeInstance: boxed, so they do not move.
-    _env: Box<LogEnv>,
-    _callbacks: Box<fmi2CallbackFunctions>,
+    // The FMU may keep pointers into it until fmi2FreeInstance (see Drop).
+    _callbacks: Callbacks,
 }
 
 impl std::fmt::Debug for Instance {
@@ -301,14 +68,15 @@ impl std::fmt::Debug for Instance {
 
 /// Converts to a C string, refusing interior NULs with an error naming `what`.
 fn c_string(s: &str, what: &str) -> Result<CString> {
-    CString::new(s).map_err(|_| Error::Invalid {
-        context: what.to_owned(),
-        message: format!("{s:?} contains a NUL character"),
+    CString::new(s).map_err(|_| Error::Nul {
+        what: what.to_owned(),
+        value: s.to_owned(),
     })
 }
 
 impl Instance {
-    /// `fmi2Instantiate` as co-simulation. Messages go to `log` under `name`.
+    /// `fmi2Instantiate` as co-simulation. Messages go to `log` under `name`; a NULL
+    /// component is an error with what `log` recalls of that instance.
     pub fn instantiate(
         lib: Arc<Library>,
         name: &str,
@@ -316,42 +84,31 @@ impl Instance {
         resource_uri: &str,
         visible: bool,
         logging_on: bool,
-        log: Arc<LogSink>,
+        log: Arc<dyn Logger>,
     ) -> Result<Self> {
         let c_name = c_string(name, "instance name")?;
         let c_guid = c_string(guid, "GUID")?;
         let c_uri = c_string(resource_uri, "resource location")?;
-        let mut env = Box::new(LogEnv {
-            sink: log_sink,
-            log: log.clone(),
-            instance: name.to_owned(),
-        });
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(exo_orchestrator_logger),
-            allocateMemory: Some(allocate_memory),
-            freeMemory: Some(free_memory),
-            stepFinished: None,
-            componentEnvironment: (&mut *env as *mut LogEnv).cast(),
-        });
-        let slot = guard::register(name);
-        guard::enter(slot, const { guard::code("fmi2Instantiate") });
+        let callbacks = Callbacks::new(log.clone(), name);
+        let slot = current_call::register(name);
+        current_call::enter(slot, const { current_call::code("fmi2Instantiate") });
         // SAFETY: all strings are NUL-terminated and live across the call; the callbacks
-        // struct and the environment are boxed and owned by the returned Instance, so
-        // they stay valid for as long as the FMU may use them.
+        // are boxed in a `Callbacks` owned by the returned Instance, so they stay valid
+        // for as long as the FMU may use them.
         let c = unsafe {
             (lib.api.instantiate)(
                 c_name.as_ptr(),
                 fmi2Type::CoSimulation,
                 c_guid.as_ptr(),
                 c_uri.as_ptr(),
-                &*callbacks,
+                callbacks.functions(),
                 boolean(visible),
                 boolean(logging_on),
             )
         };
-        guard::leave();
+        current_call::leave();
         if c.is_null() {
-            guard::unregister(slot);
+            current_call::unregister(slot);
             return Err(Error::Instantiate {
                 instance: name.to_owned(),
                 log: log.recent(name),
@@ -363,7 +120,6 @@ impl Instance {
             name: name.to_owned(),
             slot,
             fatal: false,
-            _env: env,
             _callbacks: callbacks,
         })
     }
@@ -372,9 +128,9 @@ impl Instance {
     /// watchdog (a few plain stores).
     #[inline(always)]
     fn call<R>(&self, function: u8, f: impl FnOnce() -> R) -> R {
-        guard::enter(self.slot, function);
+        current_call::enter(self.slot, function);
         let r = f();
-        guard::leave();
+        current_call::leave();
         r
     }
 
@@ -410,23 +166,26 @@ impl Instance {
         stop: Option<f64>,
     ) -> fmi2Status {
         // SAFETY: scalar arguments only; `self.c` is a live component.
-        self.call(const { guard::code("fmi2SetupExperiment") }, || unsafe {
-            (self.lib.api.setup_experiment)(
-                self.c,
-                boolean(tolerance.is_some()),
-                tolerance.unwrap_or(0.0),
-                start,
-                boolean(stop.is_some()),
-                stop.unwrap_or(0.0),
-            )
-        })
+        self.call(
+            const { current_call::code("fmi2SetupExperiment") },
+            || unsafe {
+                (self.lib.api.setup_experiment)(
+                    self.c,
+                    boolean(tolerance.is_some()),
+                    tolerance.unwrap_or(0.0),
+                    start,
+                    boolean(stop.is_some()),
+                    stop.unwrap_or(0.0),
+                )
+            },
+        )
     }
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&self) -> fmi2Status {
         // SAFETY: `self.c` is a live component.
         self.call(
-            const { guard::code("fmi2EnterInitializationMode") },
+            const { current_call::code("fmi2EnterInitializationMode") },
             || unsafe { (self.lib.api.enter_initialization_mode)(self.c) },
         )
     }
@@ -435,7 +194,7 @@ impl Instance {
     pub fn exit_initialization_mode(&self) -> fmi2Status {
         // SAFETY: `self.c` is a live component.
         self.call(
-            const { guard::code("fmi2ExitInitializationMode") },
+            const { current_call::code("fmi2ExitInitializationMode") },
             || unsafe { (self.lib.api.exit_initialization_mode)(self.c) },
         )
     }
@@ -443,7 +202,7 @@ impl Instance {
     /// `fmi2Terminate`.
     pub fn terminate(&self) -> fmi2Status {
         // SAFETY: `self.c` is a live component.
-        self.call(const { guard::code("fmi2Terminate") }, || unsafe {
+        self.call(const { current_call::code("fmi2Terminate") }, || unsafe {
             (self.lib.api.terminate)(self.c)
         })
     }
@@ -458,7 +217,7 @@ impl Instance {
     pub fn get_real(&self, vr: &[u32], values: &mut [f64]) -> fmi2Status {
         check_len(vr.len(), values.len());
         // SAFETY: both buffers hold `vr.len()` elements.
-        self.call(const { guard::code("fmi2GetReal") }, || unsafe {
+        self.call(const { current_call::code("fmi2GetReal") }, || unsafe {
             (self.lib.api.get_real)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr())
         })
     }
@@ -467,7 +226,7 @@ impl Instance {
     pub fn set_real(&self, vr: &[u32], values: &[f64]) -> fmi2Status {
         check_len(vr.len(), values.len());
         // SAFETY: both buffers hold `vr.len()` elements.
-        self.call(const { guard::code("fmi2SetReal") }, || unsafe {
+        self.call(const { current_call::code("fmi2SetReal") }, || unsafe {
             (self.lib.api.set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
@@ -476,7 +235,7 @@ impl Instance {
     pub fn get_integer(&self, vr: &[u32], values: &mut [i32]) -> fmi2Status {
         check_len(vr.len(), values.len());
         // SAFETY: both buffers hold `vr.len()` elements.
-        self.call(const { guard::code("fmi2GetInteger") }, || unsafe {
+        self.call(const { current_call::code("fmi2GetInteger") }, || unsafe {
             (self.lib.api.get_integer)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr())
         })
     }
@@ -485,7 +244,7 @@ impl Instance {
     pub fn set_integer(&self, vr: &[u32], values: &[i32]) -> fmi2Status {
         check_len(vr.len(), values.len());
         // SAFETY: both buffers hold `vr.len()` elements.
-        self.call(const { guard::code("fmi2SetInteger") }, || unsafe {
+        self.call(const { current_call::code("fmi2SetInteger") }, || unsafe {
             (self.lib.api.set_integer)(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
@@ -494,7 +253,7 @@ impl Instance {
     pub fn get_boolean(&self, vr: &[u32], values: &mut [fmi2Boolean]) -> fmi2Status {
         check_len(vr.len(), values.len());
         // SAFETY: both buffers hold `vr.len()` elements.
-        self.call(const { guard::code("fmi2GetBoolean") }, || unsafe {
+        self.call(const { current_call::code("fmi2GetBoolean") }, || unsafe {
             (self.lib.api.get_boolean)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr())
         })
     }
@@ -503,7 +262,7 @@ impl Instance {
     pub fn set_boolean(&self, vr: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
         check_len(vr.len(), values.len());
         // SAFETY: both buffers hold `vr.len()` elements.
-        self.call(const { guard::code("fmi2SetBoolean") }, || unsafe {
+        self.call(const { current_call::code("fmi2SetBoolean") }, || unsafe {
             (self.lib.api.set_boolean)(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
         })
     }
@@ -520,7 +279,7 @@ impl Instance {
         scratch.ptrs.clear();
         scratch.ptrs.resize(vr.len(), std::ptr::null());
         // SAFETY: `scratch.ptrs` holds `vr.len()` pointer slots for the FMU to fill.
-        let status = self.call(const { guard::code("fmi2GetString") }, || unsafe {
+        let status = self.call(const { current_call::code("fmi2GetString") }, || unsafe {
             (self.lib.api.get_string)(self.c, vr.as_ptr(), vr.len(), scratch.ptrs.as_mut_ptr())
         });
         if status.0 <= fmi2Status::Warning.0 {
@@ -557,7 +316,7 @@ impl Instance {
             .extend(scratch.bytes.iter().map(|s| s.as_ptr().cast::<c_char>()));
         // SAFETY: `scratch.ptrs` holds `vr.len()` NUL-terminated strings that live across
         // the call.
-        self.call(const { guard::code("fmi2SetString") }, || unsafe {
+        self.call(const { current_call::code("fmi2SetString") }, || unsafe {
             (self.lib.api.set_string)(self.c, vr.as_ptr(), vr.len(), scratch.ptrs.as_ptr())
         })
     }
@@ -565,7 +324,7 @@ impl Instance {
     /// `fmi2DoStep`.
     pub fn do_step(&self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> fmi2Status {
         // SAFETY: scalar arguments only.
-        self.call(const { guard::code("fmi2DoStep") }, || unsafe {
+        self.call(const { current_call::code("fmi2DoStep") }, || unsafe {
             (self.lib.api.do_step)(self.c, t, h, boolean(no_set_fmu_state_prior))
         })
     }
@@ -591,9 +350,10 @@ impl Instance {
         let mut v = 0.0;
         // SAFETY: `v` is a valid out pointer.
         (
-            self.call(const { guard::code("fmi2GetRealStatus") }, || unsafe {
-                (self.lib.api.get_real_status)(self.c, kind, &mut v)
-            }),
+            self.call(
+                const { current_call::code("fmi2GetRealStatus") },
+                || unsafe { (self.lib.api.get_real_status)(self.c, kind, &mut v) },
+            ),
             v,
         )
     }
@@ -613,9 +373,10 @@ impl Instance {
         let mut v = fmi2False;
         // SAFETY: `v` is a valid out pointer.
         (
-            self.call(const { guard::code("fmi2GetBooleanStatus") }, || unsafe {
-                (self.lib.api.get_boolean_status)(self.c, kind, &mut v)
-            }),
+            self.call(
+                const { current_call::code("fmi2GetBooleanStatus") },
+                || unsafe { (self.lib.api.get_boolean_status)(self.c, kind, &mut v) },
+            ),
             v != fmi2False,
         )
     }
@@ -753,10 +514,11 @@ impl Drop for Instance {
         if !self.fatal {
             // SAFETY: `self.c` is live and freed exactly once, here; the environment and
             // callbacks it may still use are dropped after this call.
-            self.call(const { guard::code("fmi2FreeInstance") }, || unsafe {
-                (self.lib.api.free_instance)(self.c)
-            })
+            self.call(
+                const { current_call::code("fmi2FreeInstance") },
+                || unsafe { (self.lib.api.free_instance)(self.c) },
+            )
         }
-        guard::unregister(self.slot);
+        current_call::unregister(self.slot);
     }
 }

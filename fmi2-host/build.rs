@@ -4,5 +4,5 @@ fn main() {
     cc::Build::new()
         .file("csrc/logger.c")
         .warnings(true)
-        .compile("exo_orchestrator_logger");
+        .compile("fmi2_host_logger");
 }
