@@ -10,6 +10,9 @@ echo "== cargo fmt"
 cargo fmt --all -- --check
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
+echo "== cargo doc"
+# Every intra-doc link resolves (a broken one is a warning, made an error here).
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 echo "== cargo fmu"
 cargo fmu
 echo "== cargo test"

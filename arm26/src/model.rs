@@ -15,7 +15,7 @@
 //! uses a linearly implicit Rosenbrock method (Shampine and Reichelt's second-order
 //! W-method with a third-order error estimate, the one of MATLAB's `ode23s`), with a
 //! Jacobian built from the model's structure at the start of every step (analytic
-//! muscle partials computed with the step's last evaluation, see [`Jac`]), step size
+//! muscle partials computed with the step's last evaluation, see `Jac`), step size
 //! control, and the last step shortened to land exactly on t + h. The Jacobian is a
 //! function of the state and inputs only, so a [`State`] is fully described by its
 //! numbers: a copy or a restored record continues exactly like the original.

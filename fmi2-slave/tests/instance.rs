@@ -204,6 +204,13 @@ fn instantiate_checks() {
         Instance::<Oscillator>::new("a", fmi2Type::CoSimulation, "{x}", logger(&r, "a")).is_err()
     );
     assert!(r.has(E, "GUID \"{x}\" does not match"));
+    // Messages travel as the argument of a "%s" format, never as the format: printf
+    // directives in them arrive verbatim (the host's shim formats like a C master).
+    assert!(
+        Instance::<Oscillator>::new("a", fmi2Type::CoSimulation, "%s%n%d%%", logger(&r, "a"))
+            .is_err()
+    );
+    assert!(r.has(E, "GUID \"%s%n%d%%\" does not match"), "{}", r.dump());
     assert!(
         Instance::<Oscillator>::new("", fmi2Type::CoSimulation, &guid, logger(&r, "a")).is_err()
     );
