@@ -13,41 +13,20 @@
 use std::sync::atomic::{AtomicU32, AtomicU64, AtomicU8, Ordering};
 use std::sync::Mutex;
 
-/// The FMI functions an [`Instance`](crate::Instance) records, by their code (0 is no
-/// call; the last entry stands for any function not listed).
-pub const FUNCTIONS: [&str; 20] = [
-    "",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2DoStep",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetBooleanStatus",
-    "fmi2GetRealStatus",
-    "fmi2SetDebugLogging",
-    "another FMI function",
-];
+use fmi2_sys::COSIMULATION_FUNCTIONS;
 
-/// The code of `name` in [`FUNCTIONS`] (the last entry for one not listed).
+/// The code of the FMI function `name` in the record: 1 + its index in
+/// [`COSIMULATION_FUNCTIONS`] (0 is no call). A name not in the API is a mistake
+/// caught at compile time where codes are `const`, as the instance's are.
 pub const fn code(name: &str) -> u8 {
-    let mut i = 1;
-    while i < FUNCTIONS.len() - 1 {
-        if const_eq(FUNCTIONS[i], name) {
-            return i as u8;
+    let mut i = 0;
+    while i < COSIMULATION_FUNCTIONS.len() {
+        if const_eq(COSIMULATION_FUNCTIONS[i], name) {
+            return (i + 1) as u8;
         }
         i += 1;
     }
-    (FUNCTIONS.len() - 1) as u8
+    panic!("not an FMI 2.0 co-simulation function")
 }
 
 const fn const_eq(a: &str, b: &str) -> bool {
@@ -65,7 +44,7 @@ const fn const_eq(a: &str, b: &str) -> bool {
     true
 }
 
-/// The function of the call in progress (code in [`FUNCTIONS`]; 0: none).
+/// The function of the call in progress ([`code`]; 0: none).
 static CALL_FN: AtomicU8 = AtomicU8::new(0);
 /// Its instance (slot in [`NAMES`]).
 static CALL_INST: AtomicU32 = AtomicU32::new(0);
@@ -168,7 +147,10 @@ pub fn current() -> Option<Call> {
     }
     Some(Call {
         slot: CALL_INST.load(Ordering::Relaxed) as usize,
-        function: FUNCTIONS[f.min(FUNCTIONS.len() - 1)],
+        function: COSIMULATION_FUNCTIONS
+            .get(f - 1)
+            .copied()
+            .unwrap_or("an FMI function"),
         time: f64::from_bits(CALL_TIME.load(Ordering::Relaxed)),
         seq: CALL_SEQ.load(Ordering::Relaxed),
     })
@@ -179,9 +161,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn codes_name_their_functions_and_unknown_ones_share_the_last() {
-        assert_eq!(FUNCTIONS[code("fmi2DoStep") as usize], "fmi2DoStep");
-        assert_eq!(code("fmi2Reset") as usize, FUNCTIONS.len() - 1);
+    fn every_function_has_its_own_code() {
+        for (i, name) in COSIMULATION_FUNCTIONS.iter().enumerate() {
+            assert_eq!(code(name) as usize, i + 1);
+        }
     }
 
     #[test]
