@@ -49,7 +49,7 @@ pub use logging::{LogCategory, Logger};
 pub use model::{Context, DefaultExperiment, Mode, Model, ModelError, ModelInfo, Severity};
 pub use state_io::{Field, StateError, StateReader, StateWriter};
 pub use variables::{Causality, Initial, Value, VarType, Variability, Variable, Variables};
-pub use xml::{model_description, model_description_xml};
+pub use xml::model_description_xml;
 
 /// Exports the FMI 2.0 co-simulation API for one model type: all 34 functions of
 /// [`fmi2_sys::COSIMULATION_FUNCTIONS`], `#[no_mangle] extern "C"`, each forwarding to

@@ -512,12 +512,6 @@ impl<V: Variables> Table<V> {
                     v.initial().map_or("none", Initial::name)
                 ));
             }
-            if v.var_type == VarType::String && v.has_start {
-                p.push(format!(
-                    "{who}: String start values cannot be written by fmi-schema 0.8; \
-                     make it a calculated output or local"
-                ));
-            }
             if v.unit.is_some() && v.var_type != VarType::Real {
                 p.push(format!("{who}: only Real variables have a unit"));
             }

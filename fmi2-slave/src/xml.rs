@@ -1,35 +1,29 @@
 //! `modelDescription.xml` generated from the model's variable table and [`ModelInfo`],
-//! written with the `fmi-schema` crate.
+//! written element by element in the order and with the attributes of the FMI 2.0
+//! schema (`fmi2ModelDescription.xsd`), one element per line.
 //!
-//! Four things fmi-schema 0.8 cannot express, and what is done instead (all in
-//! [`model_description_xml`]; the text still parses with fmi-schema):
-//! - it always writes `<Derivatives>` (and the other ModelStructure lists), also when
-//!   empty, which the schema forbids: empty lists are removed from the text;
-//! - it writes the children of `fmiModelDescription` out of the schema's order
-//!   (UnitDefinitions and TypeDefinitions after LogCategories and DefaultExperiment):
-//!   those four elements are serialized separately and inserted in the standard's order;
-//! - a `ScalarVariable`'s `<Real>` has no `unit` attribute there: every Real variable
-//!   with a unit refers to a `SimpleType` (its `declared_type`, or one generated per unit
-//!   and named after the unit's quantity, e.g. `Torque`) that carries the unit, which
-//!   the standard makes equivalent; the `unit` attribute is also written on the variable
-//!   itself, in the text, for tools that only look there;
-//! - an `<Unknown>` with an empty `dependencies` list would be written without the
-//!   attribute (meaning "depends on everything"); such unknowns are written with a
-//!   sentinel index that is then replaced by `dependencies=""` in the text.
+//! What the schema leaves to the writer, decided here:
+//! - every Real variable with a unit refers to a `SimpleType` carrying the unit (its
+//!   `declared_type`, or one generated per unit and named after the unit's quantity,
+//!   e.g. `Torque`), and repeats the `unit` on the variable itself for tools that only
+//!   look there (fmpy's `ModelVariable.unit`);
+//! - `<ModelStructure>` lists that would be empty are left out (the schema requires at
+//!   least one `<Unknown>` in each list present); an unknown that depends on nothing is
+//!   written `dependencies=""`, one whose dependencies the model does not state is
+//!   written without the attribute (meaning "depends on everything").
+//!
+//! The text is checked against an independent reader (the `fmi-schema` crate) and
+//! fmpy's schema validation in the tests.
 //!
 //! [`ModelInfo`]: crate::ModelInfo
 
 use std::collections::BTreeMap;
-
-use fmi_schema::fmi2 as s;
+use std::fmt::Write as _;
 
 use crate::logging::LogCategory;
 use crate::model::Model;
 use crate::units;
 use crate::variables::{Causality, Initial, Value, VarType, Variable, Variables};
-
-/// Sentinel written for "no dependencies", replaced in the text afterwards.
-const NO_DEPENDENCIES: u32 = u32::MAX;
 
 /// The name of the `SimpleType` carrying a variable's unit, if it has one.
 fn type_name<V>(v: &Variable<V>) -> Option<String> {
@@ -40,8 +34,67 @@ fn type_name<V>(v: &Variable<V>) -> Option<String> {
     }
 }
 
-/// The model description of `M` as the `fmi-schema` structure.
-pub fn model_description<M: Model>() -> Result<s::Fmi2ModelDescription, Vec<String>> {
+/// Writes indented XML elements: attributes in the order given, values escaped.
+struct Xml {
+    out: String,
+    depth: usize,
+}
+
+impl Xml {
+    /// Escapes an attribute value (the five XML special characters).
+    fn escape(value: &str, out: &mut String) {
+        for ch in value.chars() {
+            match ch {
+                '<' => out.push_str("&lt;"),
+                '>' => out.push_str("&gt;"),
+                '&' => out.push_str("&amp;"),
+                '\'' => out.push_str("&apos;"),
+                '"' => out.push_str("&quot;"),
+                c => out.push(c),
+            }
+        }
+    }
+
+    fn tag(&mut self, name: &str, attributes: &[(&str, Option<String>)], close: &str) {
+        self.out.push_str(&"  ".repeat(self.depth));
+        self.out.push('<');
+        self.out.push_str(name);
+        for (key, value) in attributes {
+            if let Some(value) = value {
+                let _ = write!(self.out, " {key}=\"");
+                Self::escape(value, &mut self.out);
+                self.out.push('"');
+            }
+        }
+        self.out.push_str(close);
+        self.out.push('\n');
+    }
+
+    /// An element without children; attributes whose value is `None` are left out.
+    fn empty(&mut self, name: &str, attributes: &[(&str, Option<String>)]) {
+        self.tag(name, attributes, "/>");
+    }
+
+    /// Opens an element whose children follow, up to [`Self::close`].
+    fn open(&mut self, name: &str, attributes: &[(&str, Option<String>)]) {
+        self.tag(name, attributes, ">");
+        self.depth += 1;
+    }
+
+    fn close(&mut self, name: &str) {
+        self.depth -= 1;
+        let _ = writeln!(self.out, "{}</{name}>", "  ".repeat(self.depth));
+    }
+}
+
+/// An attribute value that is always written.
+fn some(v: impl ToString) -> Option<String> {
+    Some(v.to_string())
+}
+
+/// `modelDescription.xml` of model `M` as text (UTF-8, indented, newline-terminated),
+/// or every problem that prevents writing it.
+pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
     let table = M::Variables::table();
     table.check()?;
     let table = &table;
@@ -90,80 +143,168 @@ pub fn model_description<M: Model>() -> Result<s::Fmi2ModelDescription, Vec<Stri
         return Err(problems);
     }
 
-    let model_variables = vars
-        .iter()
-        .map(|v| {
-            let start = v.has_start.then(|| v.get(&defaults));
-            let declared_type = type_name(v);
-            let elem = match (v.var_type, start) {
-                (VarType::Real, start) => s::ScalarVariableElement::Real(s::Real {
-                    declared_type,
-                    start: match start {
-                        Some(Value::Real(x)) => Some(x),
-                        _ => None,
-                    },
-                    ..Default::default()
-                }),
-                (VarType::Integer, start) => s::ScalarVariableElement::Integer(s::Integer {
-                    declared_type: None,
-                    start: match start {
-                        Some(Value::Integer(x)) => Some(x),
-                        _ => None,
-                    },
-                }),
-                (VarType::Boolean, start) => s::ScalarVariableElement::Boolean(s::Boolean {
-                    declared_type: None,
-                    start: match start {
-                        Some(Value::Boolean(x)) => Some(x),
-                        _ => None,
-                    },
-                }),
-                (VarType::String, _) => s::ScalarVariableElement::String,
-            };
-            s::ScalarVariable {
-                name: v.name.clone(),
-                value_reference: v.vr,
-                description: (!v.description.is_empty()).then(|| v.description.to_string()),
-                causality: causality(v.causality),
-                variability: Some(variability(v.variability)),
-                initial: v.declared_initial.map(initial),
-                elem,
-            }
-        })
-        .collect();
+    let de = info.default_experiment;
+    let mut x = Xml {
+        out: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
+        depth: 0,
+    };
+    x.open(
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", some("2.0")),
+            ("modelName", some(info.model_name)),
+            ("guid", some(crate::guid::guid_of::<M>(table))),
+            ("description", some(info.description)),
+            ("author", info.author.map(str::to_owned)),
+            ("version", some(info.version)),
+            (
+                "generationTool",
+                some(format!("fmi2-slave {}", env!("CARGO_PKG_VERSION"))),
+            ),
+            ("variableNamingConvention", some("structured")),
+        ],
+    );
+    x.empty(
+        "CoSimulation",
+        &[
+            ("modelIdentifier", some(info.model_identifier)),
+            ("needsExecutionTool", some(false)),
+            ("canHandleVariableCommunicationStepSize", some(true)),
+            ("canInterpolateInputs", some(false)),
+            ("maxOutputDerivativeOrder", some(0)),
+            // The standard's own spelling.
+            ("canRunAsynchronuously", some(false)),
+            ("canBeInstantiatedOnlyOncePerProcess", some(false)),
+            ("canNotUseMemoryManagementFunctions", some(true)),
+            ("canGetAndSetFMUstate", some(true)),
+            ("canSerializeFMUstate", some(true)),
+            ("providesDirectionalDerivative", some(false)),
+        ],
+    );
+    if !used_units.is_empty() {
+        x.open("UnitDefinitions", &[]);
+        for d in used_units.values() {
+            x.open("Unit", &[("name", some(d.name))]);
+            let exponent = |e: i32| (e != 0).then(|| e.to_string());
+            x.empty(
+                "BaseUnit",
+                &[
+                    ("kg", exponent(d.kg)),
+                    ("m", exponent(d.m)),
+                    ("s", exponent(d.s)),
+                    ("rad", exponent(d.rad)),
+                ],
+            );
+            x.close("Unit");
+        }
+        x.close("UnitDefinitions");
+    }
+    if !simple_types.is_empty() {
+        x.open("TypeDefinitions", &[]);
+        for (name, (unit, quantity)) in &simple_types {
+            x.open("SimpleType", &[("name", some(name))]);
+            x.empty(
+                "Real",
+                &[
+                    ("quantity", quantity.map(str::to_owned)),
+                    ("unit", unit.map(str::to_owned)),
+                ],
+            );
+            x.close("SimpleType");
+        }
+        x.close("TypeDefinitions");
+    }
+    x.open("LogCategories", &[]);
+    for c in LogCategory::ALL {
+        x.empty(
+            "Category",
+            &[
+                ("name", some(c.name())),
+                ("description", some(c.description())),
+            ],
+        );
+    }
+    x.close("LogCategories");
+    x.empty(
+        "DefaultExperiment",
+        &[
+            ("startTime", some(de.start_time)),
+            ("stopTime", some(de.stop_time)),
+            ("tolerance", de.tolerance.map(|t| t.to_string())),
+            ("stepSize", some(de.step_size)),
+        ],
+    );
 
-    // XML indices are positions in ModelVariables, from 1.
-    let index = |k: usize| k as u32 + 1;
+    x.open("ModelVariables", &[]);
+    for v in vars {
+        x.open(
+            "ScalarVariable",
+            &[
+                ("name", some(&v.name)),
+                ("valueReference", some(v.vr)),
+                (
+                    "description",
+                    (!v.description.is_empty()).then(|| v.description.to_string()),
+                ),
+                ("causality", some(v.causality.name())),
+                ("variability", some(v.variability.name())),
+                ("initial", v.declared_initial.map(|i| i.name().to_owned())),
+            ],
+        );
+        let start = v
+            .has_start
+            .then(|| v.get(&defaults))
+            .map(|value| match value {
+                Value::Real(x) => x.to_string(),
+                Value::Integer(i) => i.to_string(),
+                Value::Boolean(b) => b.to_string(),
+                Value::String(s) => s,
+            });
+        match v.var_type {
+            VarType::Real => {
+                let declared_type = type_name(v);
+                let unit = declared_type
+                    .as_ref()
+                    .and_then(|t| simple_types.get(t))
+                    .and_then(|(u, _)| u.map(str::to_owned));
+                x.empty(
+                    "Real",
+                    &[
+                        ("declaredType", declared_type),
+                        ("unit", unit),
+                        ("start", start),
+                    ],
+                );
+            }
+            t => x.empty(t.name(), &[("start", start)]),
+        }
+        x.close("ScalarVariable");
+    }
+    x.close("ModelVariables");
+
+    // XML indices are positions in ModelVariables, from 1. `None`: the model does not
+    // say what the unknown depends on.
     let deps = |v: &Variable<M::Variables>, known: &dyn Fn(&Variable<M::Variables>) -> bool| {
         v.depends_on.map(|fields| {
-            let mut d: Vec<u32> = vars
-                .iter()
+            vars.iter()
                 .enumerate()
                 .filter(|(_, o)| fields.contains(&o.field) && known(o))
-                .map(|(k, _)| index(k))
-                .collect();
-            if d.is_empty() {
-                d.push(NO_DEPENDENCIES);
-            }
-            d
+                .map(|(k, _)| (k + 1).to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
         })
-    };
-    let unknown = |k: usize, dependencies: Option<Vec<u32>>| s::Fmi2VariableDependency {
-        index: index(k),
-        dependencies: dependencies.unwrap_or_default(),
-        dependencies_kind: Vec::new(),
     };
     let is_input = |o: &Variable<M::Variables>| o.causality == Causality::Input;
     let is_initial_known = |o: &Variable<M::Variables>| {
         o.causality == Causality::Input || o.initial() == Some(Initial::Exact)
     };
-    let outputs = vars
+    let outputs: Vec<(usize, Option<String>)> = vars
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(k, v)| unknown(k, deps(v, &is_input)))
+        .map(|(k, v)| (k + 1, deps(v, &is_input)))
         .collect();
-    let initial_unknowns = vars
+    let initial_unknowns: Vec<(usize, Option<String>)> = vars
         .iter()
         .enumerate()
         .filter(|(_, v)| {
@@ -171,223 +312,31 @@ pub fn model_description<M: Model>() -> Result<s::Fmi2ModelDescription, Vec<Stri
                 && matches!(v.initial(), Some(Initial::Approx | Initial::Calculated)))
                 || v.causality == Causality::CalculatedParameter
         })
-        .map(|(k, v)| unknown(k, deps(v, &is_initial_known)))
+        .map(|(k, v)| (k + 1, deps(v, &is_initial_known)))
         .collect();
-
-    let de = info.default_experiment;
-    Ok(s::Fmi2ModelDescription {
-        fmi_version: "2.0".into(),
-        model_name: info.model_name.into(),
-        guid: crate::guid::guid_of::<M>(table),
-        description: Some(info.description.into()),
-        author: info.author.map(Into::into),
-        version: Some(info.version.into()),
-        generation_tool: Some(format!("fmi2-slave {}", env!("CARGO_PKG_VERSION"))),
-        variable_naming_convention: Some("structured".into()),
-        co_simulation: Some(s::CoSimulation {
-            model_identifier: info.model_identifier.into(),
-            needs_execution_tool: Some(false),
-            can_handle_variable_communication_step_size: Some(true),
-            can_interpolate_inputs: Some(false),
-            max_output_derivative_order: Some(0),
-            can_run_asynchronuously: Some(false),
-            can_be_instantiated_only_once_per_process: Some(false),
-            can_not_use_memory_management_functions: Some(true),
-            can_get_and_set_fmu_state: Some(true),
-            can_serialize_fmu_state: Some(true),
-            provides_directional_derivative: Some(false),
-            source_files: None,
-        }),
-        log_categories: Some(s::LogCategories {
-            categories: LogCategory::ALL
-                .iter()
-                .map(|c| s::Category {
-                    name: c.name().into(),
-                    description: Some(c.description().into()),
-                })
-                .collect(),
-        }),
-        default_experiment: Some(s::DefaultExperiment {
-            start_time: Some(de.start_time),
-            stop_time: Some(de.stop_time),
-            tolerance: de.tolerance,
-            step_size: Some(de.step_size),
-        }),
-        unit_definitions: (!used_units.is_empty()).then(|| s::UnitDefinitions {
-            units: used_units
-                .values()
-                .map(|d| s::Fmi2Unit {
-                    name: d.name.into(),
-                    base_unit: Some(s::BaseUnit {
-                        kg: (d.kg != 0).then_some(d.kg),
-                        m: (d.m != 0).then_some(d.m),
-                        s: (d.s != 0).then_some(d.s),
-                        rad: (d.rad != 0).then_some(d.rad),
-                        ..Default::default()
-                    }),
-                    display_unit: Vec::new(),
-                })
-                .collect(),
-        }),
-        type_definitions: (!simple_types.is_empty()).then(|| s::TypeDefinitions {
-            types: simple_types
-                .iter()
-                .map(|(name, (unit, quantity))| s::SimpleType {
-                    name: name.clone(),
-                    description: None,
-                    elem: s::SimpleTypeElement::Real(s::RealAttributes {
-                        quantity: quantity.map(Into::into),
-                        unit: unit.map(Into::into),
-                        ..Default::default()
-                    }),
-                })
-                .collect(),
-        }),
-        model_variables: s::ModelVariables {
-            variables: model_variables,
-        },
-        model_structure: s::ModelStructure {
-            outputs: s::Outputs { unknowns: outputs },
-            derivatives: s::Derivatives::default(),
-            initial_unknowns: s::InitialUnknowns {
-                unknowns: initial_unknowns,
-            },
-        },
-        ..Default::default()
-    })
-}
-
-/// `modelDescription.xml` of model `M` as text (UTF-8, indented, newline-terminated),
-/// or every problem that prevents writing it.
-pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
-    let mut md = model_description::<M>()?;
-    // fmi-schema 0.8 writes UnitDefinitions and TypeDefinitions after LogCategories and
-    // DefaultExperiment, but the FMI 2.0 schema wants UnitDefinitions, TypeDefinitions,
-    // LogCategories, DefaultExperiment in that order (fmpy's validation rejects the
-    // other). So those four are serialized on their own and put back, in the standard's
-    // order, just before ModelVariables.
-    let err = |e: fmi_schema::Error| vec![e.to_string()];
-    let mut middle = String::new();
-    if let Some(u) = md.unit_definitions.take() {
-        middle += &fmi_schema::serialize(&u, true).map_err(err)?;
-    }
-    let md_types = md.type_definitions.take();
-    if let Some(t) = &md_types {
-        middle += &fmi_schema::serialize(t, true).map_err(err)?;
-    }
-    if let Some(l) = md.log_categories.take() {
-        middle += &fmi_schema::serialize(&l, true).map_err(err)?;
-    }
-    if let Some(d) = md.default_experiment.take() {
-        middle += &fmi_schema::serialize(&d, true).map_err(err)?;
-    }
-    let mut flat = fmi_schema::serialize(&md, false).map_err(err)?;
-    // fmi-schema's <Real> of a ScalarVariable has no `unit` attribute: the unit comes
-    // through the declared type, which is enough for the standard. Tools that only read a
-    // variable's own attribute (fmpy's ModelVariable.unit) want it there as well, so it is
-    // repeated on each variable (same value as its type's; `flat` holds no
-    // TypeDefinitions at this point, so only variables match).
-    if let Some(t) = &md_types {
-        for st in &t.types {
-            if let s::SimpleTypeElement::Real(r) = &st.elem {
-                if let Some(unit) = &r.unit {
-                    flat = flat.replace(
-                        &format!("<Real declaredType=\"{}\"", st.name),
-                        &format!("<Real declaredType=\"{}\" unit=\"{unit}\"", st.name),
-                    );
-                }
-            }
+    x.open("ModelStructure", &[]);
+    // No <Derivatives>: a co-simulation FMU of this framework exposes no continuous
+    // states. Lists without an unknown are left out, as the schema requires.
+    for (list, unknowns) in [
+        ("Outputs", &outputs),
+        ("InitialUnknowns", &initial_unknowns),
+    ] {
+        if unknowns.is_empty() {
+            continue;
         }
-    }
-    // Attribute values are escaped, so the first "<ModelVariables" is the element.
-    let at = flat
-        .find("<ModelVariables")
-        .ok_or_else(|| vec!["fmi-schema wrote no ModelVariables".to_string()])?;
-    flat.insert_str(at, &middle);
-    // ModelStructure's lists are always written, but the schema requires at least one
-    // Unknown in each list that is present: drop the empty ones (a co-simulation FMU
-    // without continuous states has no Derivatives).
-    for list in ["Outputs", "Derivatives", "InitialUnknowns"] {
-        flat = flat
-            .replace(&format!("<{list}/>"), "")
-            .replace(&format!("<{list}></{list}>"), "");
-    }
-    let flat = flat.replace(
-        &format!(" dependencies=\"{NO_DEPENDENCIES}\""),
-        " dependencies=\"\"",
-    );
-    Ok(indent(&flat))
-}
-
-/// Puts one element per line, indented by depth (fmi-schema writes one long line; a
-/// reviewable file in the repository wants lines). Only whitespace between tags changes.
-fn indent(xml: &str) -> String {
-    let mut out = String::with_capacity(xml.len() * 2);
-    let mut depth: usize = 0;
-    let mut rest = xml;
-    while let Some(start) = rest.find('<') {
-        let text = rest[..start].trim();
-        if !text.is_empty() {
-            out.push_str(text);
+        x.open(list, &[]);
+        for (index, dependencies) in unknowns {
+            x.empty(
+                "Unknown",
+                &[
+                    ("index", some(index)),
+                    ("dependencies", dependencies.clone()),
+                ],
+            );
         }
-        // The tag ends at the first '>' outside a quoted attribute value.
-        let mut quote = None;
-        let end = rest[start..].char_indices().find_map(|(k, ch)| {
-            match (quote, ch) {
-                (None, '"' | '\'') => quote = Some(ch),
-                (Some(q), _) if ch == q => quote = None,
-                (None, '>') => return Some(start + k + 1),
-                _ => {}
-            }
-            None
-        });
-        let Some(end) = end else { break };
-        let tag = &rest[start..end];
-        let closing = tag.starts_with("</");
-        let self_closing = tag.ends_with("/>") || tag.starts_with("<?");
-        if closing {
-            depth = depth.saturating_sub(1);
-        }
-        if !out.is_empty() {
-            out.push('\n');
-        }
-        out.push_str(&"  ".repeat(depth));
-        out.push_str(tag);
-        if !closing && !self_closing {
-            depth += 1;
-        }
-        rest = &rest[end..];
+        x.close(list);
     }
-    out.push('\n');
-    out
-}
-
-fn causality(c: Causality) -> s::Causality {
-    match c {
-        Causality::Parameter => s::Causality::Parameter,
-        Causality::CalculatedParameter => s::Causality::CalculatedParameter,
-        Causality::Input => s::Causality::Input,
-        Causality::Output => s::Causality::Output,
-        Causality::Local => s::Causality::Local,
-        Causality::Independent => s::Causality::Independent,
-    }
-}
-
-fn variability(v: crate::Variability) -> s::Variability {
-    use crate::Variability as V;
-    match v {
-        V::Constant => s::Variability::Constant,
-        V::Fixed => s::Variability::Fixed,
-        V::Tunable => s::Variability::Tunable,
-        V::Discrete => s::Variability::Discrete,
-        V::Continuous => s::Variability::Continuous,
-    }
-}
-
-fn initial(i: Initial) -> s::Initial {
-    match i {
-        Initial::Exact => s::Initial::Exact,
-        Initial::Approx => s::Initial::Approx,
-        Initial::Calculated => s::Initial::Calculated,
-    }
+    x.close("ModelStructure");
+    x.close("fmiModelDescription");
+    Ok(x.out)
 }

@@ -1,5 +1,7 @@
 //! modelDescription.xml of the example model: generated, parsed back with fmi-schema,
 //! checked attribute by attribute.
+mod common;
+
 use fmi2_slave::example::{Oscillator, OscillatorVars};
 use fmi2_slave::{model_description_xml, Variables};
 use fmi_schema::fmi2::{Causality, Fmi2ModelDescription, ScalarVariableElement, SimpleTypeElement};
@@ -231,4 +233,21 @@ fn variables_carry_their_unit_as_well_as_their_type() {
     assert!(xml.contains("<Real declaredType=\"Position\" unit=\"m\"/>"));
     // Types themselves are untouched.
     assert!(xml.contains("<Real quantity=\"Position\" unit=\"m\"/>"));
+}
+
+#[test]
+fn string_start_values_are_written_and_every_attribute_is_escaped() {
+    let xml = model_description_xml::<common::Faulty>().expect("xml");
+    assert!(
+        xml.contains(r#"<String start="a&lt;b &amp; &apos;c&apos; &quot;d&quot;"/>"#),
+        "{xml}"
+    );
+    let md: Fmi2ModelDescription = fmi_schema::deserialize(&xml).expect("fmi-schema parses it");
+    let label = md
+        .model_variables
+        .variables
+        .iter()
+        .find(|v| v.name == "label")
+        .expect("label");
+    assert!(matches!(label.elem, ScalarVariableElement::String));
 }

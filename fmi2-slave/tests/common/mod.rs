@@ -25,6 +25,11 @@ fmi2_slave::variables! {
             vr: 1, name: "y", causality: Output, variability: Continuous,
             description: "Time", depends_on: [],
         },
+        label: String {
+            vr: 2, name: "label", causality: Parameter, variability: Fixed,
+            start: String::from("a<b & 'c' \"d\""),
+            description: "A String parameter with a start value that needs escaping",
+        },
     }
 }
 
