@@ -15,14 +15,6 @@ pub fn logged(log: &[String]) -> String {
 /// Errors of the host layer.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// `modelDescription.xml` is malformed or incomplete.
-    #[error("{path}: invalid modelDescription.xml: {message}")]
-    ModelDescription {
-        /// The file.
-        path: String,
-        /// Why.
-        message: String,
-    },
     /// `dlopen` failed.
     #[error("{path}: cannot load the shared library: {message}")]
     LoadLibrary {
@@ -59,16 +51,3 @@ pub enum Error {
 
 /// Result with [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
-
-/// `s` quoted as Rust's `{:?}` does, at most [`ECHO_MAX`] characters of it, followed by
-/// how much was left out: for echoing a value read from a file (an XML attribute, a
-/// CSV cell) whose length the file decides.
-pub fn quoted(s: &str) -> String {
-    match s.char_indices().nth(ECHO_MAX) {
-        None => format!("{s:?}"),
-        Some((i, _)) => format!("{:?}... ({} more bytes)", &s[..i], s.len() - i),
-    }
-}
-
-/// Longest piece of input echoed in a message.
-pub const ECHO_MAX: usize = 200;

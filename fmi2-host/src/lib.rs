@@ -1,16 +1,15 @@
 //! The importer side of FMI 2.0 co-simulation, for a master and for tests that call FMUs
 //! as a master would.
 //!
-//! - [`model_description`]: `modelDescription.xml` read into plain structs, with the
-//!   vocabulary of the standard (types, causalities, variabilities, initial, units);
-//! - [`units`]: unit conversion between two declared units;
+//! What a master knows of an FMU before loading it, its `modelDescription.xml`, is the
+//! `fmi2-schema` crate, shared with the slave side. Here:
+//!
 //! - [`library`]: an FMU's shared library loaded and its functions resolved (the raw
 //!   [`Api`] for calls a safe wrapper would refuse);
 //! - [`instance`]: one safe [`Instance`] per component, one method per C function;
 //! - [`logger`]: the callbacks given at instantiation, with the variadic logger (a C
 //!   shim) forwarding formatted messages to a [`Logger`];
-//! - [`current_call`]: which FMI call is in progress, for crash reports and watchdogs;
-//! - [`xml_depth`]: a guard against XML nested deep enough to overflow a parser's stack.
+//! - [`current_call`]: which FMI call is in progress, for crash reports and watchdogs.
 //!
 //! All `unsafe` of the crate is in [`library`], [`instance`] and [`logger`], each block
 //! with the reason it is sound.
@@ -21,12 +20,8 @@ pub mod error;
 pub mod instance;
 pub mod library;
 pub mod logger;
-pub mod model_description;
-pub mod units;
-pub mod xml_depth;
 
 pub use error::{Error, Result};
 pub use instance::{FmuState, Instance, StringScratch};
 pub use library::{Api, Library};
 pub use logger::{Callbacks, Logger};
-pub use model_description::ModelDescription;

@@ -152,7 +152,8 @@ fn checksum(bytes: &[u8]) -> u64 {
 fn type_tag(t: VarType) -> u8 {
     match t {
         VarType::Real => 0,
-        VarType::Integer => 1,
+        // An enumeration is held and exchanged as an Integer (FMI 2.0, 2.2.7).
+        VarType::Integer | VarType::Enumeration => 1,
         VarType::Boolean => 2,
         VarType::String => 3,
     }
@@ -291,7 +292,7 @@ pub fn deserialize<M: Model>(
                 }
                 Value::Real(x)
             }
-            VarType::Integer => Value::Integer(r.i32()?),
+            VarType::Integer | VarType::Enumeration => Value::Integer(r.i32()?),
             VarType::Boolean => Value::Boolean(r.bool()?),
             VarType::String => Value::String(r.str()?),
         };

@@ -1,6 +1,6 @@
 //! `modelDescription.xml` generated from the model's variable table and [`ModelInfo`],
-//! written element by element in the order and with the attributes of the FMI 2.0
-//! schema (`fmi2ModelDescription.xsd`), one element per line.
+//! written element by element (`fmi2_schema::writer`) in the order and with the
+//! attributes of the FMI 2.0 schema (`fmi2ModelDescription.xsd`), one element per line.
 //!
 //! What the schema leaves to the writer, decided here:
 //! - every Real variable with a unit refers to a `SimpleType` carrying the unit (its
@@ -18,12 +18,12 @@
 //! [`ModelInfo`]: crate::ModelInfo
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 
 use crate::logging::LogCategory;
 use crate::model::Model;
 use crate::units;
 use crate::variables::{Causality, Initial, Value, VarType, Variable, Variables};
+use fmi2_schema::writer::Xml;
 
 /// The name of the `SimpleType` carrying a variable's unit, if it has one.
 fn type_name<V>(v: &Variable<V>) -> Option<String> {
@@ -31,59 +31,6 @@ fn type_name<V>(v: &Variable<V>) -> Option<String> {
         (Some(t), _) => Some(t.to_string()),
         (None, Some(u)) => units::lookup(u).map(|d| d.quantity.to_string()),
         (None, None) => None,
-    }
-}
-
-/// Writes indented XML elements: attributes in the order given, values escaped.
-struct Xml {
-    out: String,
-    depth: usize,
-}
-
-impl Xml {
-    /// Escapes an attribute value (the five XML special characters).
-    fn escape(value: &str, out: &mut String) {
-        for ch in value.chars() {
-            match ch {
-                '<' => out.push_str("&lt;"),
-                '>' => out.push_str("&gt;"),
-                '&' => out.push_str("&amp;"),
-                '\'' => out.push_str("&apos;"),
-                '"' => out.push_str("&quot;"),
-                c => out.push(c),
-            }
-        }
-    }
-
-    fn tag(&mut self, name: &str, attributes: &[(&str, Option<String>)], close: &str) {
-        self.out.push_str(&"  ".repeat(self.depth));
-        self.out.push('<');
-        self.out.push_str(name);
-        for (key, value) in attributes {
-            if let Some(value) = value {
-                let _ = write!(self.out, " {key}=\"");
-                Self::escape(value, &mut self.out);
-                self.out.push('"');
-            }
-        }
-        self.out.push_str(close);
-        self.out.push('\n');
-    }
-
-    /// An element without children; attributes whose value is `None` are left out.
-    fn empty(&mut self, name: &str, attributes: &[(&str, Option<String>)]) {
-        self.tag(name, attributes, "/>");
-    }
-
-    /// Opens an element whose children follow, up to [`Self::close`].
-    fn open(&mut self, name: &str, attributes: &[(&str, Option<String>)]) {
-        self.tag(name, attributes, ">");
-        self.depth += 1;
-    }
-
-    fn close(&mut self, name: &str) {
-        self.depth -= 1;
-        let _ = writeln!(self.out, "{}</{name}>", "  ".repeat(self.depth));
     }
 }
 
@@ -144,10 +91,7 @@ pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
     }
 
     let de = info.default_experiment;
-    let mut x = Xml {
-        out: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
-        depth: 0,
-    };
+    let mut x = Xml::document();
     x.open(
         "fmiModelDescription",
         &[
@@ -338,5 +282,5 @@ pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
     }
     x.close("ModelStructure");
     x.close("fmiModelDescription");
-    Ok(x.out)
+    Ok(x.finish())
 }

@@ -14,7 +14,10 @@ fn did_you_mean(s: &[String]) -> String {
 /// Errors of the orchestrator.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// Reading a model description, loading a binary, instantiating (the host layer).
+    /// `modelDescription.xml` is malformed or incomplete.
+    #[error(transparent)]
+    ModelDescription(#[from] fmi2_schema::Error),
+    /// Loading a binary, instantiating (the host layer).
     #[error(transparent)]
     Host(#[from] fmi2_host::Error),
     /// A file could not be read or written.
@@ -127,7 +130,7 @@ pub enum Error {
         from: String,
         /// Destination variable and its unit.
         to: String,
-        /// Why no conversion applies (see [`fmi2_host::units::conversion`]).
+        /// Why no conversion applies (see [`fmi2_schema::units::conversion`]).
         reason: String,
     },
     /// Something else is inconsistent in the scenario.
@@ -240,7 +243,8 @@ pub fn shorten(s: &str) -> String {
     }
 }
 
-pub use fmi2_host::error::{logged, quoted, ECHO_MAX};
+pub use fmi2_host::error::logged;
+pub use fmi2_schema::error::{quoted, ECHO_MAX};
 
 impl Error {
     /// Wraps an I/O error with the path it concerns.

@@ -26,8 +26,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::error::{Error, Result};
-use fmi2_host::model_description::ModelDescription;
 use fmi2_host::{Error as HostError, Library};
+use fmi2_schema::model_description::ModelDescription;
 
 /// The platform folder under `binaries/` for this build, and the library suffix.
 pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {

@@ -55,9 +55,9 @@ use crate::plan::{Column, RunPlan, VarRef};
 use crate::record::Recorder;
 use crate::scenario::Algorithm;
 use crate::signal::{Signal, Value};
-use fmi2_host::model_description::{ModelDescription, VarType};
-use fmi2_host::units::Conversion;
 use fmi2_host::{current_call, Instance, StringScratch};
+use fmi2_schema::model_description::{ModelDescription, VarType};
+use fmi2_schema::units::Conversion;
 
 /// True for a status that stops the run: anything but fmi2OK (0) and fmi2Warning (1).
 #[inline(always)]
@@ -615,7 +615,7 @@ impl Simulation {
         &mut self,
         i: usize,
         settings: &[(usize, Value)],
-        vars: &[fmi2_host::model_description::Variable],
+        vars: &[fmi2_schema::model_description::Variable],
     ) -> Result<()> {
         let mut b = Sets::default();
         for (v, value) in settings {

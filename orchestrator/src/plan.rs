@@ -9,8 +9,10 @@ use crate::error::{Error, Result};
 use crate::identify::Identified;
 use crate::scenario::{flatten_values, Algorithm, MetricSpec, RunSpec, Scenario};
 use crate::signal::{Signal, Value};
-use fmi2_host::model_description::{closest, Causality, ModelDescription, VarType, Variability};
-use fmi2_host::units::{self, Conversion};
+use fmi2_schema::model_description::{
+    closest, Causality, Initial, ModelDescription, VarType, Variability,
+};
+use fmi2_schema::units::{self, Conversion};
 
 /// A variable of an instance of the run: indices into [`RunPlan::instances`] and into
 /// that instance's model description variables.
@@ -192,7 +194,7 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
                          attribute: &str,
                          given: Option<f64>,
                          get: fn(
-        &fmi2_host::model_description::DefaultExperiment,
+        &fmi2_schema::model_description::DefaultExperiment,
     ) -> Option<f64>|
      -> Result<Option<f64>> {
         if given.is_some() {
@@ -272,14 +274,15 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
             // FMI 2.0 (2.2.7, the table of fmi2SetXXX): before initialization a master
             // may set parameters and inputs, and any non-constant variable whose
             // initial is "exact" or "approx" (a start value), outputs included.
-            let initial = sv.initial.as_deref();
-            if initial == Some("calculated") {
+            // The attribute as written: a variable without one is judged by its
+            // causality below (an output's default initial is calculated anyway).
+            if sv.initial == Some(Initial::Calculated) {
                 return Err(bad(format!(
                     "{} has initial=\"calculated\" and cannot be set",
                     full(r)
                 )));
             }
-            let has_start_value = matches!(initial, Some("exact") | Some("approx"));
+            let has_start_value = matches!(sv.initial, Some(Initial::Exact | Initial::Approx));
             match sv.causality {
                 Causality::Parameter | Causality::Input => {}
                 Causality::Independent => {

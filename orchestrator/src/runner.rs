@@ -168,7 +168,7 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
             return Err(Error::UnknownInstance {
                 context: format!("identification {:?}: run", id.name),
                 name: id.run.clone(),
-                suggestions: fmi2_host::model_description::closest(
+                suggestions: fmi2_schema::model_description::closest(
                     &id.run,
                     plans.iter().map(|p| p.name.as_str()),
                 ),
@@ -208,7 +208,7 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
                 return Err(Error::UnknownInstance {
                     context: format!("figure {:?}", f.name),
                     name: run.clone(),
-                    suggestions: fmi2_host::model_description::closest(
+                    suggestions: fmi2_schema::model_description::closest(
                         run,
                         plans.iter().map(|p| p.name.as_str()),
                     ),

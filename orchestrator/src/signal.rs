@@ -5,7 +5,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::scenario::{Interpolation, SignalKind};
-use fmi2_host::model_description::VarType;
+use fmi2_schema::model_description::VarType;
 
 /// A typed value.
 #[derive(Clone, Debug, PartialEq)]
@@ -227,7 +227,7 @@ pub fn read_table(path: &Path, column: &str) -> Result<(Vec<f64>, Vec<f64>)> {
     let headers = rd.headers().map_err(|e| bad(e.to_string()))?.clone();
     let names: Vec<&str> = headers.iter().collect();
     let col = names.iter().position(|h| *h == column).ok_or_else(|| {
-        let s = fmi2_host::model_description::closest(column, names.iter().copied());
+        let s = fmi2_schema::model_description::closest(column, names.iter().copied());
         bad(format!(
             "no column {column:?}{}",
             if s.is_empty() {

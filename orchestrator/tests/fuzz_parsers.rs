@@ -14,7 +14,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
-use fmi2_host::model_description::ModelDescription;
+use fmi2_schema::model_description::ModelDescription;
 use orchestrator::plan::{effective_run, plan_run, run_instances};
 use orchestrator::scenario::{Interpolation, Scenario, SignalKind};
 use orchestrator::signal::{read_table, Signal};
@@ -481,7 +481,7 @@ fn table_case(bytes: &[u8], path: &Path) {
                     };
                     let mut s = Signal::build(
                         &kind,
-                        fmi2_host::model_description::VarType::Real,
+                        fmi2_schema::model_description::VarType::Real,
                         path.parent().unwrap(),
                     )
                     .unwrap();

@@ -97,7 +97,7 @@ fn paper_scenario_reproduces_the_papers_claims() {
             .iter()
             .find(|v| v.name == n)
             .and_then(|v| match v.start {
-                Some(fmi2_host::model_description::StartValue::Real(x)) => Some(x),
+                Some(fmi2_schema::model_description::StartValue::Real(x)) => Some(x),
                 _ => None,
             })
             .unwrap_or_else(|| panic!("{n}: no start value"))

@@ -28,7 +28,7 @@ impl Rows {
         let headers = rd.headers().map_err(|e| bad(e.to_string()))?.clone();
         let idx = |n: &str| {
             headers.iter().position(|h| h == n).ok_or_else(|| {
-                let near = fmi2_host::model_description::closest(n, headers.iter());
+                let near = fmi2_schema::model_description::closest(n, headers.iter());
                 let hint = if near.is_empty() {
                     String::new()
                 } else {

@@ -113,7 +113,7 @@ fn check_after(
                     .iter()
                     .filter(|m| m.kind == MetricKind::SettleTime)
                     .map(|m| m.name.as_str());
-                let near = fmi2_host::model_description::closest(name, names);
+                let near = fmi2_schema::model_description::closest(name, names);
                 let hint = if near.is_empty() {
                     String::new()
                 } else {

@@ -18,7 +18,7 @@ use crate::plan::{effective_run, plan_run, Column, RunPlan, VarRef};
 use crate::runner::open_fmus;
 use crate::scenario::{Algorithm, Scenario};
 use crate::signal::{Signal, Value};
-use fmi2_host::model_description::{BaseUnit, Causality, ModelDescription, VarType, Variable};
+use fmi2_schema::model_description::{BaseUnit, Causality, ModelDescription, VarType, Variable};
 
 /// What [`export_run`] wrote.
 #[derive(Clone, Debug)]

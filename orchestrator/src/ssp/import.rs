@@ -16,7 +16,7 @@
 //! components that are not FMUs or not co-simulation, parameter mappings, connector
 //! units other than their variable's, `suppressUnitConversion` between different units,
 //! parameter values in another unit than their variable's, and enumeration values by
-//! name. Connections between different units convert (see [`fmi2_host::units`]).
+//! name. Connections between different units convert (see [`fmi2_schema::units`]).
 
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -26,7 +26,7 @@ use roxmltree::Node;
 
 use super::{ANNOTATION_TYPE, NS_EXO, NS_SSD, NS_SSV};
 use crate::error::{quoted, Error, Result};
-use fmi2_host::model_description::{ModelDescription, VarType};
+use fmi2_schema::model_description::{ModelDescription, VarType};
 
 /// Largest `SystemStructure.ssd` or `.ssv` read (bytes): a system description is
 /// kilobytes; this only stops a zip bomb from being read whole.
@@ -40,7 +40,7 @@ pub fn scenario_table(path: &Path) -> Result<toml::Table> {
     let mut archive = Archive::open(path)?;
     let ssd_text = archive.text("SystemStructure.ssd")?;
     let origin = format!("{}#SystemStructure.ssd", path.display());
-    fmi2_host::xml_depth::check_depth(&ssd_text).map_err(|e| bad(&origin, e))?;
+    fmi2_schema::xml_depth::check_depth(&ssd_text).map_err(|e| bad(&origin, e))?;
     let doc = roxmltree::Document::parse(&ssd_text).map_err(|e| bad(&origin, e.to_string()))?;
     let root = doc.root_element();
     if root.tag_name().name() != "SystemStructureDescription"
@@ -437,7 +437,7 @@ enum ParamValue {
 impl ParamValue {
     fn to_toml(
         &self,
-        var: &fmi2_host::model_description::Variable,
+        var: &fmi2_schema::model_description::Variable,
         ctx: &str,
     ) -> Result<toml::Value> {
         Ok(match self {
@@ -487,7 +487,7 @@ fn bindings(pb: Node, archive: &mut Archive, ctx: &str) -> Result<Vec<(String, P
             (Some(src), None) => {
                 let text = archive.text(src)?;
                 let origin = format!("{}#{src}", archive.path.display());
-                fmi2_host::xml_depth::check_depth(&text).map_err(|e| bad(&origin, e))?;
+                fmi2_schema::xml_depth::check_depth(&text).map_err(|e| bad(&origin, e))?;
                 let doc =
                     roxmltree::Document::parse(&text).map_err(|e| bad(&origin, e.to_string()))?;
                 parameter_set(doc.root_element(), &origin)?

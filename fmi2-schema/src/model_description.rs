@@ -21,127 +21,7 @@ use std::collections::HashMap;
 use std::fmt;
 
 use crate::error::{quoted, Error};
-
-/// Base type of a scalar variable, as its child element in the XML names it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum VarType {
-    /// `<Real>`: exchanged with `fmi2GetReal`/`fmi2SetReal`.
-    Real,
-    /// `<Integer>`: exchanged with `fmi2GetInteger`/`fmi2SetInteger`.
-    Integer,
-    /// `<Boolean>`: exchanged with `fmi2GetBoolean`/`fmi2SetBoolean`.
-    Boolean,
-    /// `<String>`: exchanged with `fmi2GetString`/`fmi2SetString`.
-    String,
-    /// `<Enumeration>`: exchanged as an Integer, as the standard says.
-    Enumeration,
-}
-
-impl VarType {
-    /// The C API type used to exchange values of this type (Enumeration travels as Integer).
-    pub fn exchange_type(self) -> VarType {
-        match self {
-            VarType::Enumeration => VarType::Integer,
-            t => t,
-        }
-    }
-}
-
-impl fmt::Display for VarType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::Boolean => "Boolean",
-            VarType::String => "String",
-            VarType::Enumeration => "Enumeration",
-        })
-    }
-}
-
-/// `causality` of a variable (default `local`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    /// Set by the environment before initialization, fixed or tunable.
-    Parameter,
-    /// Computed from parameters by the FMU.
-    CalculatedParameter,
-    /// Set by the master from connections or sources.
-    Input,
-    /// Computed by the FMU, read by the master.
-    Output,
-    /// Internal; readable if the FMU exposes it.
-    Local,
-    /// The independent variable (time).
-    Independent,
-}
-
-impl Causality {
-    fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "parameter" => Self::Parameter,
-            "calculatedParameter" => Self::CalculatedParameter,
-            "input" => Self::Input,
-            "output" => Self::Output,
-            "local" => Self::Local,
-            "independent" => Self::Independent,
-            _ => return None,
-        })
-    }
-}
-
-impl fmt::Display for Causality {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Parameter => "parameter",
-            Self::CalculatedParameter => "calculatedParameter",
-            Self::Input => "input",
-            Self::Output => "output",
-            Self::Local => "local",
-            Self::Independent => "independent",
-        })
-    }
-}
-
-/// `variability` of a variable (default `continuous`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    /// Never changes; may not be set.
-    Constant,
-    /// Fixed after initialization.
-    Fixed,
-    /// Changes only at events (tunable parameters).
-    Tunable,
-    /// Changes only at events.
-    Discrete,
-    /// May change continuously.
-    Continuous,
-}
-
-impl Variability {
-    fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "constant" => Self::Constant,
-            "fixed" => Self::Fixed,
-            "tunable" => Self::Tunable,
-            "discrete" => Self::Discrete,
-            "continuous" => Self::Continuous,
-            _ => return None,
-        })
-    }
-}
-
-impl fmt::Display for Variability {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Constant => "constant",
-            Self::Fixed => "fixed",
-            Self::Tunable => "tunable",
-            Self::Discrete => "discrete",
-            Self::Continuous => "continuous",
-        })
-    }
-}
+pub use crate::vocabulary::{Causality, Initial, VarType, Variability};
 
 /// A start value as written in the XML.
 #[derive(Clone, Debug, PartialEq)]
@@ -180,8 +60,9 @@ pub struct Variable {
     pub causality: Causality,
     /// Variability.
     pub variability: Variability,
-    /// `initial` attribute if given (`exact`, `approx`, `calculated`).
-    pub initial: Option<String>,
+    /// `initial` attribute if given (see [`Variable::effective_initial`] for the
+    /// standard's default when it is not).
+    pub initial: Option<Initial>,
     /// Unit: the element's own `unit`, else the unit of its `declaredType`.
     pub unit: Option<String>,
     /// `declaredType` if any.
@@ -200,6 +81,13 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// Its `initial`: the attribute, else the standard's default for its causality and
+    /// variability (FMI 2.0, 2.2.7); `None` for inputs and the independent variable.
+    pub fn effective_initial(&self) -> Option<Initial> {
+        self.initial
+            .or_else(|| Initial::default_for(self.causality, self.variability))
+    }
+
     /// Why `value` is not allowed for this variable (outside `min`..`max`, or not an
     /// item of its enumeration), if it is not; `None` if it is.
     pub fn out_of_range(&self, value: f64) -> Option<String> {
@@ -336,7 +224,7 @@ pub struct ModelDescription {
 impl ModelDescription {
     /// Parses the text of a `modelDescription.xml`; `origin` names the file in errors.
     pub fn parse(xml: &str, origin: &str) -> Result<Self, Error> {
-        let err = |msg: String| Error::ModelDescription {
+        let err = |msg: String| Error {
             path: origin.to_owned(),
             message: msg,
         };
@@ -507,6 +395,12 @@ impl ModelDescription {
                         ))
                     })?,
                 };
+                let initial = match sv.attribute("initial") {
+                    None => None,
+                    Some(i) => Some(Initial::parse(i).ok_or_else(|| {
+                        err(format!("variable {name:?}: unknown initial {}", quoted(i)))
+                    })?),
+                };
                 let elem = sv
                     .children()
                     .find(|c| c.is_element())
@@ -571,7 +465,7 @@ impl ModelDescription {
                     var_type,
                     causality,
                     variability,
-                    initial: attr(sv, "initial"),
+                    initial,
                     unit,
                     declared_type,
                     start,
@@ -767,6 +661,42 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("\"n\"") && e.contains("four"), "{e}");
+    }
+
+    #[test]
+    fn initial_is_typed_defaulted_and_an_unknown_one_refused() {
+        let with = XML.replace(
+            "causality=\"output\"><Real declaredType",
+            "causality=\"output\" initial=\"approx\"><Real declaredType",
+        );
+        let md = ModelDescription::parse(&with, "test").unwrap();
+        let y = md.variable("y").unwrap();
+        assert_eq!(
+            (y.initial, y.effective_initial()),
+            (Some(Initial::Approx), Some(Initial::Approx))
+        );
+        // Without the attribute: the standard's defaults (FMI 2.0, 2.2.7).
+        let n = md.variable("n").unwrap();
+        assert_eq!(
+            (n.initial, n.effective_initial()),
+            (None, Some(Initial::Exact))
+        );
+        assert_eq!(
+            md.variable("z").unwrap().effective_initial(),
+            Some(Initial::Calculated)
+        );
+        assert_eq!(md.variable("u").unwrap().effective_initial(), None);
+        let bad = XML.replace(
+            "causality=\"output\"><Boolean",
+            "causality=\"output\" initial=\"guess\"><Boolean",
+        );
+        let e = ModelDescription::parse(&bad, "test")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("variable \"z\": unknown initial \"guess\""),
+            "{e}"
+        );
     }
 
     #[test]
