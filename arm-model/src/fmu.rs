@@ -19,7 +19,7 @@
 use std::sync::Arc;
 
 use crate::human_torque::{HumanTorqueProfile, SineTerm};
-use crate::muscle_plant::{self, MusclePlant, SAVED_LEN};
+use crate::muscle_plant::{self, MusclePlant, MUSCLES, SAVED_LEN};
 use crate::point_mass::{PointMassArm, PointMassParams};
 use crate::sensor::{Sensor, SensorParams};
 use crate::subject::Subject;
@@ -110,35 +110,10 @@ fmi2_slave::variables! {
             start: 0.0, unit: "N.m",
             description: "Robot (exoskeleton) torque at the elbow, positive flexes, held over each step",
         },
-        excitation_trilong: f64 {
-            vr: 1, name: "excitation.TRIlong", causality: Input, variability: Continuous,
-            start: DEFAULT_EXCITATION[0],
-            description: "Neural excitation u of TRIlong in [0, 1], held over each step (arm26 only)",
-        },
-        excitation_trilat: f64 {
-            vr: 2, name: "excitation.TRIlat", causality: Input, variability: Continuous,
-            start: DEFAULT_EXCITATION[1],
-            description: "Neural excitation u of TRIlat in [0, 1], held over each step (arm26 only)",
-        },
-        excitation_trimed: f64 {
-            vr: 3, name: "excitation.TRImed", causality: Input, variability: Continuous,
-            start: DEFAULT_EXCITATION[2],
-            description: "Neural excitation u of TRImed in [0, 1], held over each step (arm26 only)",
-        },
-        excitation_biclong: f64 {
-            vr: 4, name: "excitation.BIClong", causality: Input, variability: Continuous,
-            start: DEFAULT_EXCITATION[3],
-            description: "Neural excitation u of BIClong in [0, 1], held over each step (arm26 only)",
-        },
-        excitation_bicshort: f64 {
-            vr: 5, name: "excitation.BICshort", causality: Input, variability: Continuous,
-            start: DEFAULT_EXCITATION[4],
-            description: "Neural excitation u of BICshort in [0, 1], held over each step (arm26 only)",
-        },
-        excitation_bra: f64 {
-            vr: 6, name: "excitation.BRA", causality: Input, variability: Continuous,
-            start: DEFAULT_EXCITATION[5],
-            description: "Neural excitation u of BRA in [0, 1], held over each step (arm26 only)",
+        excitation: [f64; N_MUSCLES] {
+            vr: 1, name: "excitation", keys: &MUSCLES, causality: Input, variability: Continuous,
+            start: DEFAULT_EXCITATION,
+            description: "Neural excitation u of {key} in [0, 1], held over each step (arm26 only)",
         },
 
         theta: f64 {
@@ -157,8 +132,7 @@ fmi2_slave::variables! {
             vr: 12, name: "tau_human", causality: Output, variability: Continuous,
             unit: "N.m",
             description: "Torque the human applies at the elbow (arm26: the net muscle moment sum r F_T)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trilong, excitation_trilat,
-                         excitation_trimed, excitation_biclong, excitation_bicshort, excitation_bra,
+            depends_on: [model, theta_start, theta_dot_start, excitation,
                          human_amplitude, human_omega, human_phase],
         },
         inertia: f64 {
@@ -201,209 +175,39 @@ fmi2_slave::variables! {
             start: [0.4, 0.0], unit: "rad",
             description: "Point mass only (model = 2): phases p_k of the human torque terms",
         },
-        activation_trilong: f64 {
-            vr: 40, name: "activation.TRIlong", causality: Output, variability: Continuous,
-            description: "Activation a of TRIlong (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
-            depends_on: [model, excitation_trilong],
+        activation: [f64; N_MUSCLES] {
+            vr: 40, name: "activation", keys: &MUSCLES, causality: Output, variability: Continuous,
+            description: "Activation a of {key} (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
+            depends_on: [model, excitation[i]],
         },
-        activation_trilat: f64 {
-            vr: 41, name: "activation.TRIlat", causality: Output, variability: Continuous,
-            description: "Activation a of TRIlat (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
-            depends_on: [model, excitation_trilat],
-        },
-        activation_trimed: f64 {
-            vr: 42, name: "activation.TRImed", causality: Output, variability: Continuous,
-            description: "Activation a of TRImed (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
-            depends_on: [model, excitation_trimed],
-        },
-        activation_biclong: f64 {
-            vr: 43, name: "activation.BIClong", causality: Output, variability: Continuous,
-            description: "Activation a of BIClong (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
-            depends_on: [model, excitation_biclong],
-        },
-        activation_bicshort: f64 {
-            vr: 44, name: "activation.BICshort", causality: Output, variability: Continuous,
-            description: "Activation a of BICshort (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
-            depends_on: [model, excitation_bicshort],
-        },
-        activation_bra: f64 {
-            vr: 45, name: "activation.BRA", causality: Output, variability: Continuous,
-            description: "Activation a of BRA (state of its first-order activation dynamics; arm26 only, 0 for the point mass)",
-            depends_on: [model, excitation_bra],
-        },
-        fiber_length_trilong: f64 {
-            vr: 50, name: "fiber_length.TRIlong", causality: Output, variability: Continuous,
+        fiber_length: [f64; N_MUSCLES] {
+            vr: 50, name: "fiber_length", keys: &MUSCLES, causality: Output, variability: Continuous,
             unit: "m",
-            description: "Fibre length l_M of TRIlong (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trilong],
+            description: "Fibre length l_M of {key} (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation[i]],
         },
-        fiber_length_trilat: f64 {
-            vr: 51, name: "fiber_length.TRIlat", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Fibre length l_M of TRIlat (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trilat],
-        },
-        fiber_length_trimed: f64 {
-            vr: 52, name: "fiber_length.TRImed", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Fibre length l_M of TRImed (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trimed],
-        },
-        fiber_length_biclong: f64 {
-            vr: 53, name: "fiber_length.BIClong", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Fibre length l_M of BIClong (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_biclong],
-        },
-        fiber_length_bicshort: f64 {
-            vr: 54, name: "fiber_length.BICshort", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Fibre length l_M of BICshort (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_bicshort],
-        },
-        fiber_length_bra: f64 {
-            vr: 55, name: "fiber_length.BRA", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Fibre length l_M of BRA (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_bra],
-        },
-        tendon_force_trilong: f64 {
-            vr: 60, name: "tendon_force.TRIlong", causality: Output, variability: Continuous,
+        tendon_force: [f64; N_MUSCLES] {
+            vr: 60, name: "tendon_force", keys: &MUSCLES, causality: Output, variability: Continuous,
             unit: "N",
-            description: "Tendon force F_T of TRIlong (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trilong],
+            description: "Tendon force F_T of {key} (arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation[i]],
         },
-        tendon_force_trilat: f64 {
-            vr: 61, name: "tendon_force.TRIlat", causality: Output, variability: Continuous,
-            unit: "N",
-            description: "Tendon force F_T of TRIlat (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trilat],
-        },
-        tendon_force_trimed: f64 {
-            vr: 62, name: "tendon_force.TRImed", causality: Output, variability: Continuous,
-            unit: "N",
-            description: "Tendon force F_T of TRImed (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trimed],
-        },
-        tendon_force_biclong: f64 {
-            vr: 63, name: "tendon_force.BIClong", causality: Output, variability: Continuous,
-            unit: "N",
-            description: "Tendon force F_T of BIClong (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_biclong],
-        },
-        tendon_force_bicshort: f64 {
-            vr: 64, name: "tendon_force.BICshort", causality: Output, variability: Continuous,
-            unit: "N",
-            description: "Tendon force F_T of BICshort (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_bicshort],
-        },
-        tendon_force_bra: f64 {
-            vr: 65, name: "tendon_force.BRA", causality: Output, variability: Continuous,
-            unit: "N",
-            description: "Tendon force F_T of BRA (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_bra],
-        },
-        moment_arm_trilong: f64 {
-            vr: 70, name: "moment_arm.TRIlong", causality: Output, variability: Continuous,
+        moment_arm: [f64; N_MUSCLES] {
+            vr: 70, name: "moment_arm", keys: &MUSCLES, causality: Output, variability: Continuous,
             unit: "m",
-            description: "Moment arm r of TRIlong about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
+            description: "Moment arm r of {key} about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
             depends_on: [model, theta_start],
         },
-        moment_arm_trilat: f64 {
-            vr: 71, name: "moment_arm.TRIlat", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Moment arm r of TRIlat about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start],
-        },
-        moment_arm_trimed: f64 {
-            vr: 72, name: "moment_arm.TRImed", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Moment arm r of TRImed about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start],
-        },
-        moment_arm_biclong: f64 {
-            vr: 73, name: "moment_arm.BIClong", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Moment arm r of BIClong about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start],
-        },
-        moment_arm_bicshort: f64 {
-            vr: 74, name: "moment_arm.BICshort", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Moment arm r of BICshort about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start],
-        },
-        moment_arm_bra: f64 {
-            vr: 75, name: "moment_arm.BRA", causality: Output, variability: Continuous,
-            unit: "m",
-            description: "Moment arm r of BRA about r_elbow_flex, positive for a flexor (arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start],
-        },
-        fiber_velocity_trilong: f64 {
-            vr: 80, name: "fiber_velocity.TRIlong", causality: Output, variability: Continuous,
+        fiber_velocity: [f64; N_MUSCLES] {
+            vr: 80, name: "fiber_velocity", keys: &MUSCLES, causality: Output, variability: Continuous,
             unit: "m/s",
-            description: "Fibre velocity l_M' of TRIlong, lengthening positive (what the spindles sense; arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trilong],
+            description: "Fibre velocity l_M' of {key}, lengthening positive (what the spindles sense; arm26 only, 0 for the point mass)",
+            depends_on: [model, theta_start, theta_dot_start, excitation[i]],
         },
-        fiber_velocity_trilat: f64 {
-            vr: 81, name: "fiber_velocity.TRIlat", causality: Output, variability: Continuous,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of TRIlat, lengthening positive (what the spindles sense; arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trilat],
-        },
-        fiber_velocity_trimed: f64 {
-            vr: 82, name: "fiber_velocity.TRImed", causality: Output, variability: Continuous,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of TRImed, lengthening positive (what the spindles sense; arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_trimed],
-        },
-        fiber_velocity_biclong: f64 {
-            vr: 83, name: "fiber_velocity.BIClong", causality: Output, variability: Continuous,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of BIClong, lengthening positive (what the spindles sense; arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_biclong],
-        },
-        fiber_velocity_bicshort: f64 {
-            vr: 84, name: "fiber_velocity.BICshort", causality: Output, variability: Continuous,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of BICshort, lengthening positive (what the spindles sense; arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_bicshort],
-        },
-        fiber_velocity_bra: f64 {
-            vr: 85, name: "fiber_velocity.BRA", causality: Output, variability: Continuous,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of BRA, lengthening positive (what the spindles sense; arm26 only, 0 for the point mass)",
-            depends_on: [model, theta_start, theta_dot_start, excitation_bra],
-        },
-        strength_trilong: f64 {
-            vr: 90, name: "strength.TRIlong", causality: Parameter, variability: Fixed,
-            start: 1.0,
-            description: "Scale of the maximal isometric force of TRIlong (atrophy; 1: arm26's; arm26 only)",
-        },
-        strength_trilat: f64 {
-            vr: 91, name: "strength.TRIlat", causality: Parameter, variability: Fixed,
-            start: 1.0,
-            description: "Scale of the maximal isometric force of TRIlat (atrophy; 1: arm26's; arm26 only)",
-        },
-        strength_trimed: f64 {
-            vr: 92, name: "strength.TRImed", causality: Parameter, variability: Fixed,
-            start: 1.0,
-            description: "Scale of the maximal isometric force of TRImed (atrophy; 1: arm26's; arm26 only)",
-        },
-        strength_biclong: f64 {
-            vr: 93, name: "strength.BIClong", causality: Parameter, variability: Fixed,
-            start: 1.0,
-            description: "Scale of the maximal isometric force of BIClong (atrophy; 1: arm26's; arm26 only)",
-        },
-        strength_bicshort: f64 {
-            vr: 94, name: "strength.BICshort", causality: Parameter, variability: Fixed,
-            start: 1.0,
-            description: "Scale of the maximal isometric force of BICshort (atrophy; 1: arm26's; arm26 only)",
-        },
-        strength_bra: f64 {
-            vr: 95, name: "strength.BRA", causality: Parameter, variability: Fixed,
-            start: 1.0,
-            description: "Scale of the maximal isometric force of BRA (atrophy; 1: arm26's; arm26 only)",
+        strength: [f64; N_MUSCLES] {
+            vr: 90, name: "strength", keys: &MUSCLES, causality: Parameter, variability: Fixed,
+            start: [1.0; N_MUSCLES],
+            description: "Scale of the maximal isometric force of {key} (atrophy; 1: arm26's; arm26 only)",
         },
         hand_load_mass: f64 {
             vr: 100, name: "hand_load_mass", causality: Parameter, variability: Fixed,
@@ -468,26 +272,12 @@ impl ArmVars {
 
     /// The excitation inputs, in [`MUSCLES`](crate::muscle_plant::MUSCLES) order.
     pub fn excitation(&self) -> [f64; N_MUSCLES] {
-        [
-            self.excitation_trilong,
-            self.excitation_trilat,
-            self.excitation_trimed,
-            self.excitation_biclong,
-            self.excitation_bicshort,
-            self.excitation_bra,
-        ]
+        self.excitation
     }
 
     /// Sets the excitation inputs from an array in [`MUSCLES`](crate::muscle_plant::MUSCLES) order.
     pub fn set_excitation(&mut self, u: &[f64; N_MUSCLES]) {
-        [
-            self.excitation_trilong,
-            self.excitation_trilat,
-            self.excitation_trimed,
-            self.excitation_biclong,
-            self.excitation_bicshort,
-            self.excitation_bra,
-        ] = *u;
+        self.excitation = *u;
     }
 
     /// The arm26 inputs held over a step.
@@ -506,50 +296,15 @@ impl ArmVars {
         tendon_force: &[f64; N_MUSCLES],
         moment_arm: &[f64; N_MUSCLES],
     ) {
-        [
-            self.activation_trilong,
-            self.activation_trilat,
-            self.activation_trimed,
-            self.activation_biclong,
-            self.activation_bicshort,
-            self.activation_bra,
-        ] = *activation;
-        [
-            self.fiber_length_trilong,
-            self.fiber_length_trilat,
-            self.fiber_length_trimed,
-            self.fiber_length_biclong,
-            self.fiber_length_bicshort,
-            self.fiber_length_bra,
-        ] = *fiber_length;
-        [
-            self.tendon_force_trilong,
-            self.tendon_force_trilat,
-            self.tendon_force_trimed,
-            self.tendon_force_biclong,
-            self.tendon_force_bicshort,
-            self.tendon_force_bra,
-        ] = *tendon_force;
-        [
-            self.moment_arm_trilong,
-            self.moment_arm_trilat,
-            self.moment_arm_trimed,
-            self.moment_arm_biclong,
-            self.moment_arm_bicshort,
-            self.moment_arm_bra,
-        ] = *moment_arm;
+        self.activation = *activation;
+        self.fiber_length = *fiber_length;
+        self.tendon_force = *tendon_force;
+        self.moment_arm = *moment_arm;
     }
 
     /// Writes the `fiber_velocity.<m>` outputs.
     fn set_fiber_velocity(&mut self, v: &[f64; N_MUSCLES]) {
-        [
-            self.fiber_velocity_trilong,
-            self.fiber_velocity_trilat,
-            self.fiber_velocity_trimed,
-            self.fiber_velocity_biclong,
-            self.fiber_velocity_bicshort,
-            self.fiber_velocity_bra,
-        ] = *v;
+        self.fiber_velocity = *v;
     }
 
     /// The sensor these variables describe.
@@ -570,14 +325,7 @@ impl ArmVars {
     /// The subject these variables describe (`strength.<m>`, `hand_load_mass`).
     pub fn subject(&self) -> Subject {
         Subject {
-            strength: [
-                self.strength_trilong,
-                self.strength_trilat,
-                self.strength_trimed,
-                self.strength_biclong,
-                self.strength_bicshort,
-                self.strength_bra,
-            ],
+            strength: self.strength,
             hand_load_mass: self.hand_load_mass,
         }
     }
@@ -1030,6 +778,62 @@ mod tests {
     }
 
     #[test]
+    fn every_output_an_input_moves_at_initialization_declares_it() {
+        // The per-muscle declarations (`depends_on: [excitation[i]]`) are checked here
+        // against the model: moving one muscle's excitation before initialization may
+        // only move outputs that declare that excitation (or all of them).
+        let logger = Logger::silent("test");
+        let table = ArmVars::table();
+        let real = |v: &fmi2_slave::Variable<ArmVars>, vars: &ArmVars| match v.get(vars) {
+            fmi2_slave::Value::Real(x) => x,
+            other => panic!("{other:?}"),
+        };
+        let outputs: Vec<_> = table
+            .variables()
+            .iter()
+            .filter(|v| v.causality == fmi2_slave::Causality::Output)
+            .filter(|v| v.var_type == fmi2_slave::VarType::Real)
+            .collect();
+        let mut base = ArmVars::default();
+        initialized(&mut base, &logger);
+        let mut moved = 0;
+        for input in table
+            .variables()
+            .iter()
+            .filter(|v| v.causality == fmi2_slave::Causality::Input)
+        {
+            let mut vars = ArmVars::default();
+            let old = real(input, &vars);
+            assert!(input.set(&mut vars, fmi2_slave::Value::Real(old + 0.05)));
+            initialized(&mut vars, &logger);
+            for out in &outputs {
+                if real(out, &vars) != real(out, &base) {
+                    moved += 1;
+                    assert_ne!(
+                        out.depends_on_variable(input),
+                        Some(false),
+                        "{} moves with {} but does not declare it",
+                        out.name,
+                        input.name
+                    );
+                }
+            }
+        }
+        // The check saw dependencies at all (each excitation moves its own activation).
+        assert!(moved >= MUSCLES.len(), "{moved}");
+        // And one muscle's output does not declare another muscle's input.
+        let activation = table.by_name("activation.TRIlong").unwrap();
+        assert_eq!(
+            activation.depends_on_variable(table.by_name("excitation.TRIlong").unwrap()),
+            Some(true)
+        );
+        assert_eq!(
+            activation.depends_on_variable(table.by_name("excitation.BRA").unwrap()),
+            Some(false)
+        );
+    }
+
+    #[test]
     fn start_values_give_the_issue_profile() {
         let p = ArmVars::default().point_mass_params();
         for t in [0.0_f64, 1.3, 7.0] {
@@ -1058,7 +862,7 @@ mod tests {
         assert_eq!([vars.theta, vars.theta_dot], direct.state());
         assert_eq!(vars.tau_human, direct.tau_human(0.01));
         assert_ne!(vars.theta, 0.4);
-        assert_eq!(vars.tendon_force_biclong, 0.0);
+        assert_eq!(vars.tendon_force[3], 0.0);
     }
 
     #[test]
@@ -1081,8 +885,8 @@ mod tests {
         let o = model.outputs(&s, &vars.arm26_inputs());
         assert_eq!((vars.theta, vars.theta_dot), (1.2, 0.3));
         assert_eq!(vars.tau_human, o.tau_human);
-        assert_eq!(vars.fiber_length_bra, o.fiber_length[5]);
-        assert_eq!(vars.activation_trimed, 0.04);
+        assert_eq!(vars.fiber_length[5], o.fiber_length[5]);
+        assert_eq!(vars.activation[2], 0.04);
         m.exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
             .unwrap();
         let h = 2e-3;
@@ -1101,9 +905,9 @@ mod tests {
         let o = model.outputs(&s, &vars.arm26_inputs());
         assert_eq!((vars.theta, vars.theta_dot), (s.theta, s.theta_dot));
         assert_eq!(vars.tau_human, o.tau_human);
-        let names_ok = o.tendon_force[3] == vars.tendon_force_biclong
-            && o.moment_arm[0] == vars.moment_arm_trilong
-            && o.activation[4] == vars.activation_bicshort;
+        let names_ok = o.tendon_force[3] == vars.tendon_force[3]
+            && o.moment_arm[0] == vars.moment_arm[0]
+            && o.activation[4] == vars.activation[4];
         assert!(names_ok, "per-muscle outputs go to their own variables");
         assert!(
             (vars.tau_human
@@ -1122,7 +926,7 @@ mod tests {
     fn saved_state_round_trips_and_truncation_is_an_error() {
         let logger = Logger::silent("test");
         let subject = ArmVars {
-            strength_biclong: 0.7,
+            strength: [1.0, 1.0, 1.0, 0.7, 1.0, 1.0],
             hand_load_mass: 1.0,
             ..Default::default()
         };
@@ -1178,7 +982,7 @@ mod tests {
             .unwrap_err();
         assert!(err.message.contains("model = 7"), "{}", err.message);
         let mut vars = ArmVars {
-            excitation_bra: -0.1,
+            excitation: [0.05, 0.05, 0.05, 0.05, 0.05, -0.1],
             ..Default::default()
         };
         let err = ArmFmu::new(&vars)
@@ -1192,7 +996,7 @@ mod tests {
         let logger = Logger::silent("test");
         let mut vars = ArmVars::default();
         let mut m = initialized(&mut vars, &logger);
-        vars.excitation_biclong = 1.01;
+        vars.excitation[3] = 1.01;
         let err = m
             .do_step(&mut vars, &Context::new(0.0, Mode::Step, &logger), 1e-3)
             .unwrap_err();

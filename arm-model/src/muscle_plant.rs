@@ -16,8 +16,7 @@ use fmi2_slave::Field;
 
 /// Muscle names in arm26's file order, which is the order of every per-muscle array here
 /// and of the FMU's `excitation.<m>`, `activation.<m>`, ... variables.
-pub const MUSCLES: [&str; N_MUSCLES] =
-    ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
+pub use arm26::MUSCLES;
 
 /// Number of `f64` values [`MusclePlant::save`] writes.
 pub const SAVED_LEN: usize = saved_len();

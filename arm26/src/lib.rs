@@ -41,6 +41,6 @@ pub mod wrap;
 pub use error::Error;
 pub use model::{
     Arm26Model, EvalCache, GeometryCache, Inputs, Outputs, State, Stats, Tolerances, ELBOW,
-    N_MUSCLES,
+    MUSCLES, N_MUSCLES,
 };
 pub use osim::ARM26_OSIM;

@@ -30,6 +30,11 @@ use nalgebra::SVector;
 
 /// Number of muscles of arm26.
 pub const N_MUSCLES: usize = 6;
+/// arm26's muscles in the order of its `.osim` file (checked against the file), the order
+/// of every per-muscle array of this crate and of the FMUs' `excitation.<m>`,
+/// `fiber_length.<m>`, ... variables.
+pub const MUSCLES: [&str; N_MUSCLES] =
+    ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
 /// Length of the state vector.
 pub const N_STATE: usize = 2 + 2 * N_MUSCLES;
 

@@ -684,10 +684,7 @@ mod tests {
         let m = OsimModel::parse(ARM26_OSIM).unwrap();
         assert_eq!(m.name, "arm26");
         let names: Vec<_> = m.muscles.iter().map(|m| m.name.as_str()).collect();
-        assert_eq!(
-            names,
-            ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"]
-        );
+        assert_eq!(names, crate::MUSCLES);
         assert_eq!(m.gravity, Vec3::new(0.0, -9.8066, 0.0));
         let fore = m
             .bodies

@@ -1639,9 +1639,9 @@ mod tests {
             assert!(input.set(&mut v, fmi2_slave::Value::Real(old + 0.01)));
             for ((name, before), (_, after)) in reference.iter().zip(outputs(&mut v, &mut m)) {
                 if after != *before {
-                    let declared = table.by_name(name).unwrap().depends_on.unwrap();
+                    let output = table.by_name(name).unwrap();
                     assert!(
-                        declared.contains(&input.field),
+                        output.depends_on_variable(input) == Some(true),
                         "{name} depends on {} but does not declare it",
                         input.name
                     );

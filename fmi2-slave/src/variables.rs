@@ -111,6 +111,17 @@ impl<T: Field, const N: usize> Field for [T; N] {
     }
 }
 
+/// One entry of a variable's `depends_on`: a field, all of it or only the element at the
+/// same position as the variable's own (`excitation[i]` in the macro, for one muscle's
+/// output depending on that muscle's input).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dep {
+    /// The Rust field depended on.
+    pub field: &'static str,
+    /// Only its element at the dependent variable's own position.
+    pub same_element: bool,
+}
+
 /// Reads one element of one field of a variables struct.
 pub type Getter<V> = fn(&V, usize) -> Value;
 /// Writes one element of one field; `false` on a type mismatch.
@@ -137,15 +148,16 @@ pub struct Variable<V> {
     pub unit: Option<&'static str>,
     /// Declared type name (a `SimpleType` generated in `TypeDefinitions`), if any.
     pub declared_type: Option<&'static str>,
-    /// Description.
-    pub description: &'static str,
+    /// Description (of a keyed array's element: with its key put in).
+    pub description: std::borrow::Cow<'static, str>,
     /// Rust field holding it.
     pub field: &'static str,
     /// Element of the field (0 for scalars).
     pub element: usize,
-    /// Fields this variable depends on (outputs, calculated parameters), or `None` for
-    /// "not declared" (the XML then omits `dependencies`: depends on everything).
-    pub depends_on: Option<&'static [&'static str]>,
+    /// What this variable depends on (outputs, calculated parameters), or `None` for
+    /// "not declared" (the XML then omits `dependencies`: depends on everything); see
+    /// [`Variable::depends_on_variable`].
+    pub depends_on: Option<&'static [Dep]>,
     getter: Getter<V>,
     setter: Setter<V>,
 }
@@ -165,6 +177,17 @@ impl<V> Variable<V> {
     /// Writes this variable in `vars`; `false` on a type mismatch.
     pub fn set(&self, vars: &mut V, value: Value) -> bool {
         (self.setter)(vars, self.element, value)
+    }
+
+    /// Whether this variable declares a dependency on `other`: its `depends_on` names
+    /// `other`'s field, whole or (for a per-element entry) at this variable's position.
+    /// `None` when it declares none (it then depends on everything).
+    pub fn depends_on_variable(&self, other: &Variable<V>) -> Option<bool> {
+        self.depends_on.map(|deps| {
+            deps.iter().any(|d| {
+                d.field == other.field && (!d.same_element || other.element == self.element)
+            })
+        })
     }
 
     /// `"value reference 3 (theta)"`, for messages.
@@ -193,6 +216,7 @@ impl<V> fmt::Debug for Variable<V> {
 pub struct FieldDecl<V> {
     pub field: &'static str,
     pub name: &'static str,
+    pub keys: Option<&'static [&'static str]>,
     pub vr: u32,
     pub var_type: VarType,
     pub len: usize,
@@ -204,7 +228,7 @@ pub struct FieldDecl<V> {
     pub unit: Option<&'static str>,
     pub declared_type: Option<&'static str>,
     pub description: &'static str,
-    pub depends_on: Option<&'static [&'static str]>,
+    pub depends_on: Option<&'static [Dep]>,
     pub getter: Getter<V>,
     pub setter: Setter<V>,
 }
@@ -229,14 +253,34 @@ impl<V: Variables> Table<V> {
     #[doc(hidden)]
     pub fn from_fields(fields: Vec<FieldDecl<V>>) -> Self {
         let mut variables = Vec::new();
+        let mut problems = Vec::new();
         for f in &fields {
+            if let Some(keys) = f.keys {
+                if keys.len() != f.len || (f.indices)(0).len() != 1 {
+                    problems.push(format!(
+                        "field {}: {} keys for {} elements (keys name the elements of a \
+                         one-dimensional array, one each)",
+                        f.field,
+                        keys.len(),
+                        f.len
+                    ));
+                }
+            }
             for i in 0..f.len {
                 let idx = (f.indices)(i);
-                let name = if idx.is_empty() {
-                    f.name.to_string()
-                } else {
-                    let list: Vec<String> = idx.iter().map(|k| k.to_string()).collect();
-                    format!("{}[{}]", f.name, list.join(","))
+                let key = f.keys.and_then(|k| k.get(i));
+                let name = match key {
+                    // A keyed array: `excitation.TRIlong`.
+                    Some(key) => format!("{}.{key}", f.name),
+                    None if idx.is_empty() => f.name.to_string(),
+                    None => {
+                        let list: Vec<String> = idx.iter().map(|k| k.to_string()).collect();
+                        format!("{}[{}]", f.name, list.join(","))
+                    }
+                };
+                let description = match key {
+                    Some(key) => f.description.replace("{key}", key).into(),
+                    None => f.description.into(),
                 };
                 variables.push(Variable {
                     name,
@@ -248,7 +292,7 @@ impl<V: Variables> Table<V> {
                     has_start: f.has_start,
                     unit: f.unit,
                     declared_type: f.declared_type,
-                    description: f.description,
+                    description,
                     field: f.field,
                     element: i,
                     depends_on: f.depends_on,
@@ -258,7 +302,6 @@ impl<V: Variables> Table<V> {
             }
         }
         variables.sort_by_key(|v| v.vr);
-        let mut problems = Vec::new();
         for w in variables.windows(2) {
             if w[0].vr == w[1].vr {
                 problems.push(format!("value reference {} is used twice", w[0].vr));
@@ -433,8 +476,22 @@ impl<V: Variables> Table<V> {
                     ));
                 }
                 for d in deps {
-                    if !self.variables.iter().any(|o| o.field == *d) {
-                        p.push(format!("{who}: depends_on names unknown field {d:?}"));
+                    let Some(o) = self.variables.iter().find(|o| o.field == d.field) else {
+                        p.push(format!(
+                            "{who}: depends_on names unknown field {:?}",
+                            d.field
+                        ));
+                        continue;
+                    };
+                    if d.same_element {
+                        let len =
+                            |field| self.variables.iter().filter(|o| o.field == field).count();
+                        if len(o.field) != len(v.field) {
+                            p.push(format!(
+                                "{who}: depends_on {}[i] needs a field of as many elements as {}",
+                                d.field, v.field
+                            ));
+                        }
                     }
                 }
             }
@@ -510,7 +567,9 @@ macro_rules! __fmi2_initial {
 /// /// optional extra doc lines
 /// field: RustType {
 ///     vr: <u32>,                   // first value reference (arrays: consecutive)
-///     name: "<FMI name>",          // arrays get [i] / [i,j] appended
+///     name: "<FMI name>",          // arrays get [i] / [i,j] appended, or .key:
+///     [keys: <&'static [&str]>,]   // one name per element of a 1-D array: name.key,
+///                                  // and {key} in the description replaced by it
 ///     causality: Parameter | CalculatedParameter | Input | Output | Local | Independent,
 ///     variability: Constant | Fixed | Tunable | Discrete | Continuous,
 ///     [initial: Exact | Approx | Calculated,]
@@ -518,7 +577,8 @@ macro_rules! __fmi2_initial {
 ///     [unit: "<unit>",]            // see fmi2_slave::units
 ///     [declared_type: "<Name>",]   // SimpleType name, e.g. "Angle"
 ///     description: "<text>",       // also the field's doc comment
-///     [depends_on: [field, ...],]  // outputs / calculated parameters
+///     [depends_on: [field, ...],]  // outputs / calculated parameters; field[i]: only
+///                                  // the element at this variable's own position
 /// },
 /// ```
 ///
@@ -559,6 +619,7 @@ macro_rules! variables {
                 $field:ident : $fty:ty {
                     vr: $vr:expr,
                     name: $vname:expr,
+                    $(keys: $keys:expr,)?
                     causality: $caus:ident,
                     variability: $vari:ident,
                     $(initial: $init:ident,)?
@@ -566,7 +627,7 @@ macro_rules! variables {
                     $(unit: $unit:expr,)?
                     $(declared_type: $dtype:expr,)?
                     description: $desc:literal
-                    $(, depends_on: [$($dep:ident),* $(,)?])?
+                    $(, depends_on: [$($dep:ident $([$each:ident])?),* $(,)?])?
                     $(,)?
                 }
             ),* $(,)?
@@ -598,6 +659,7 @@ macro_rules! variables {
                             $crate::variables::FieldDecl {
                                 field: ::std::stringify!($field),
                                 name: $vname,
+                                keys: $crate::__fmi2_opt!($($keys)?),
                                 vr: $vr,
                                 var_type: <$fty as $crate::variables::Field>::TYPE,
                                 len: <$fty as $crate::variables::Field>::LEN,
@@ -610,7 +672,10 @@ macro_rules! variables {
                                 declared_type: $crate::__fmi2_opt!($($dtype)?),
                                 description: $desc,
                                 depends_on: $crate::__fmi2_opt!(
-                                    $(&[$(::std::stringify!($dep)),*])?
+                                    $(&[$($crate::variables::Dep {
+                                        field: ::std::stringify!($dep),
+                                        same_element: $crate::__fmi2_present!($($each)?),
+                                    }),*])?
                                 ),
                                 getter: {
                                     fn get(v: &$sname, i: usize) -> $crate::Value {

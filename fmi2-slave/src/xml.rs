@@ -229,10 +229,10 @@ pub fn model_description_xml<M: Model>() -> Result<String, Vec<String>> {
     // XML indices are positions in ModelVariables, from 1. `None`: the model does not
     // say what the unknown depends on.
     let deps = |v: &Variable<M::Variables>, known: &dyn Fn(&Variable<M::Variables>) -> bool| {
-        v.depends_on.map(|fields| {
+        v.depends_on.map(|_| {
             vars.iter()
                 .enumerate()
-                .filter(|(_, o)| fields.contains(&o.field) && known(o))
+                .filter(|(_, o)| v.depends_on_variable(o) == Some(true) && known(o))
                 .map(|(k, _)| (k + 1).to_string())
                 .collect::<Vec<_>>()
                 .join(" ")

@@ -168,3 +168,91 @@ fn lookups_agree_with_a_scan_for_compact_and_sparse_references() {
         .iter()
         .any(|p| p.contains("value reference 0 is used twice")));
 }
+
+const SIDES: [&str; 2] = ["left", "right"];
+
+fmi2_slave::variables! {
+    /// A keyed array and per-element dependencies.
+    pub struct KeyedVars {
+        push: [f64; 2] {
+            vr: 0, name: "push", keys: &SIDES, causality: Input, variability: Continuous,
+            start: [0.0; 2], description: "Push on the {key} side",
+        },
+        gain: f64 {
+            vr: 2, name: "gain", causality: Parameter, variability: Fixed,
+            start: 1.0, description: "Common gain",
+        },
+        force: [f64; 2] {
+            vr: 3, name: "force", keys: &SIDES, causality: Output, variability: Continuous,
+            description: "Force on the {key} side", depends_on: [gain, push[i]],
+        },
+        total: f64 {
+            vr: 5, name: "total", causality: Output, variability: Continuous,
+            description: "Sum of both forces", depends_on: [push],
+        },
+    }
+}
+
+fmi2_slave::variables! {
+    /// Keys that do not fit their field.
+    pub struct MiskeyedVars {
+        three: [f64; 3] {
+            vr: 0, name: "three", keys: &SIDES, causality: Input, variability: Continuous,
+            start: [0.0; 3], description: "Three elements, two keys",
+        },
+        grid: [[f64; 2]; 2] {
+            vr: 3, name: "grid", keys: &SIDES, causality: Local, variability: Continuous,
+            description: "Two-dimensional",
+        },
+        one: f64 {
+            vr: 7, name: "one", causality: Output, variability: Continuous,
+            description: "A scalar cannot take the element at its position", depends_on: [three[i]],
+        },
+    }
+}
+
+#[test]
+fn keyed_arrays_name_elements_by_key_and_depend_element_by_element() {
+    let t = KeyedVars::table();
+    t.check().expect("keyed table is valid");
+    let names: Vec<&str> = t.variables().iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "push.left",
+            "push.right",
+            "gain",
+            "force.left",
+            "force.right",
+            "total"
+        ]
+    );
+    assert_eq!(
+        t.by_name("force.right").unwrap().description,
+        "Force on the right side"
+    );
+    let v = |n: &str| t.by_name(n).unwrap();
+    assert_eq!(
+        v("force.left").depends_on_variable(v("push.left")),
+        Some(true)
+    );
+    assert_eq!(
+        v("force.left").depends_on_variable(v("push.right")),
+        Some(false)
+    );
+    assert_eq!(v("force.right").depends_on_variable(v("gain")), Some(true));
+    assert_eq!(v("total").depends_on_variable(v("push.right")), Some(true));
+    assert_eq!(v("push.left").depends_on_variable(v("gain")), None);
+}
+
+#[test]
+fn keys_that_do_not_fit_their_field_are_refused() {
+    let problems = MiskeyedVars::table().check().unwrap_err();
+    let has = |s: &str| problems.iter().any(|p| p.contains(s));
+    assert!(has("field three: 2 keys for 3 elements"), "{problems:?}");
+    assert!(has("field grid: 2 keys for 4 elements"), "{problems:?}");
+    assert!(
+        has("depends_on three[i] needs a field of as many elements as one"),
+        "{problems:?}"
+    );
+}

@@ -11,7 +11,7 @@
 
 use std::sync::Arc;
 
-use arm26::N_MUSCLES;
+use arm26::{MUSCLES, N_MUSCLES};
 use fmi2_slave::{
     Context, DefaultExperiment, Field, Mode, Model, ModelError, ModelInfo, StateError, StateReader,
     StateWriter,
@@ -148,136 +148,26 @@ fmi2_slave::variables! {
             start: 0.0, unit: "rad/s",
             description: "Desired elbow angular velocity (from the controller)",
         },
-        fiber_length_trilong: f64 {
-            vr: 10, name: "fiber_length.TRIlong", causality: Input, variability: Continuous,
-            start: 0.0,
+        fiber_length: [f64; N_MUSCLES] {
+            vr: 10, name: "fiber_length", keys: &MUSCLES, causality: Input, variability: Continuous,
+            start: [0.0; N_MUSCLES],
             unit: "m",
-            description: "Fibre length l_M of TRIlong (muscle spindle; from the arm FMU's output of the same name)",
+            description: "Fibre length l_M of {key} (muscle spindle; from the arm FMU's output of the same name)",
         },
-        fiber_length_trilat: f64 {
-            vr: 11, name: "fiber_length.TRIlat", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m",
-            description: "Fibre length l_M of TRIlat (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_length_trimed: f64 {
-            vr: 12, name: "fiber_length.TRImed", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m",
-            description: "Fibre length l_M of TRImed (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_length_biclong: f64 {
-            vr: 13, name: "fiber_length.BIClong", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m",
-            description: "Fibre length l_M of BIClong (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_length_bicshort: f64 {
-            vr: 14, name: "fiber_length.BICshort", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m",
-            description: "Fibre length l_M of BICshort (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_length_bra: f64 {
-            vr: 15, name: "fiber_length.BRA", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m",
-            description: "Fibre length l_M of BRA (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_velocity_trilong: f64 {
-            vr: 20, name: "fiber_velocity.TRIlong", causality: Input, variability: Continuous,
-            start: 0.0,
+        fiber_velocity: [f64; N_MUSCLES] {
+            vr: 20, name: "fiber_velocity", keys: &MUSCLES, causality: Input, variability: Continuous,
+            start: [0.0; N_MUSCLES],
             unit: "m/s",
-            description: "Fibre velocity l_M' of TRIlong, lengthening positive (muscle spindle; from the arm FMU's output of the same name)",
+            description: "Fibre velocity l_M' of {key}, lengthening positive (muscle spindle; from the arm FMU's output of the same name)",
         },
-        fiber_velocity_trilat: f64 {
-            vr: 21, name: "fiber_velocity.TRIlat", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of TRIlat, lengthening positive (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_velocity_trimed: f64 {
-            vr: 22, name: "fiber_velocity.TRImed", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of TRImed, lengthening positive (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_velocity_biclong: f64 {
-            vr: 23, name: "fiber_velocity.BIClong", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of BIClong, lengthening positive (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_velocity_bicshort: f64 {
-            vr: 24, name: "fiber_velocity.BICshort", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of BICshort, lengthening positive (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        fiber_velocity_bra: f64 {
-            vr: 25, name: "fiber_velocity.BRA", causality: Input, variability: Continuous,
-            start: 0.0,
-            unit: "m/s",
-            description: "Fibre velocity l_M' of BRA, lengthening positive (muscle spindle; from the arm FMU's output of the same name)",
-        },
-        excitation_trilong: f64 {
-            vr: 30, name: "excitation.TRIlong", causality: Output, variability: Continuous,
-            description: "Excitation u of TRIlong in [0, 1] sent to the arm: voluntary plus reflex",
+        excitation: [f64; N_MUSCLES] {
+            vr: 30, name: "excitation", keys: &MUSCLES, causality: Output, variability: Continuous,
+            description: "Excitation u of {key} in [0, 1] sent to the arm: voluntary plus reflex",
             depends_on: [],
         },
-        excitation_trilat: f64 {
-            vr: 31, name: "excitation.TRIlat", causality: Output, variability: Continuous,
-            description: "Excitation u of TRIlat in [0, 1] sent to the arm: voluntary plus reflex",
-            depends_on: [],
-        },
-        excitation_trimed: f64 {
-            vr: 32, name: "excitation.TRImed", causality: Output, variability: Continuous,
-            description: "Excitation u of TRImed in [0, 1] sent to the arm: voluntary plus reflex",
-            depends_on: [],
-        },
-        excitation_biclong: f64 {
-            vr: 33, name: "excitation.BIClong", causality: Output, variability: Continuous,
-            description: "Excitation u of BIClong in [0, 1] sent to the arm: voluntary plus reflex",
-            depends_on: [],
-        },
-        excitation_bicshort: f64 {
-            vr: 34, name: "excitation.BICshort", causality: Output, variability: Continuous,
-            description: "Excitation u of BICshort in [0, 1] sent to the arm: voluntary plus reflex",
-            depends_on: [],
-        },
-        excitation_bra: f64 {
-            vr: 35, name: "excitation.BRA", causality: Output, variability: Continuous,
-            description: "Excitation u of BRA in [0, 1] sent to the arm: voluntary plus reflex",
-            depends_on: [],
-        },
-        reflex_excitation_trilong: f64 {
-            vr: 40, name: "reflex_excitation.TRIlong", causality: Output, variability: Continuous,
-            description: "Stretch-reflex part of the excitation of TRIlong",
-            depends_on: [],
-        },
-        reflex_excitation_trilat: f64 {
-            vr: 41, name: "reflex_excitation.TRIlat", causality: Output, variability: Continuous,
-            description: "Stretch-reflex part of the excitation of TRIlat",
-            depends_on: [],
-        },
-        reflex_excitation_trimed: f64 {
-            vr: 42, name: "reflex_excitation.TRImed", causality: Output, variability: Continuous,
-            description: "Stretch-reflex part of the excitation of TRImed",
-            depends_on: [],
-        },
-        reflex_excitation_biclong: f64 {
-            vr: 43, name: "reflex_excitation.BIClong", causality: Output, variability: Continuous,
-            description: "Stretch-reflex part of the excitation of BIClong",
-            depends_on: [],
-        },
-        reflex_excitation_bicshort: f64 {
-            vr: 44, name: "reflex_excitation.BICshort", causality: Output, variability: Continuous,
-            description: "Stretch-reflex part of the excitation of BICshort",
-            depends_on: [],
-        },
-        reflex_excitation_bra: f64 {
-            vr: 45, name: "reflex_excitation.BRA", causality: Output, variability: Continuous,
-            description: "Stretch-reflex part of the excitation of BRA",
+        reflex_excitation: [f64; N_MUSCLES] {
+            vr: 40, name: "reflex_excitation", keys: &MUSCLES, causality: Output, variability: Continuous,
+            description: "Stretch-reflex part of the excitation of {key}",
             depends_on: [],
         },
         voluntary_torque: f64 {
@@ -439,22 +329,8 @@ impl PatientVars {
             theta_dot: self.theta_dot,
             theta_d: self.theta_d,
             theta_d_dot: self.theta_d_dot,
-            fiber_length: [
-                self.fiber_length_trilong,
-                self.fiber_length_trilat,
-                self.fiber_length_trimed,
-                self.fiber_length_biclong,
-                self.fiber_length_bicshort,
-                self.fiber_length_bra,
-            ],
-            fiber_velocity: [
-                self.fiber_velocity_trilong,
-                self.fiber_velocity_trilat,
-                self.fiber_velocity_trimed,
-                self.fiber_velocity_biclong,
-                self.fiber_velocity_bicshort,
-                self.fiber_velocity_bra,
-            ],
+            fiber_length: self.fiber_length,
+            fiber_velocity: self.fiber_velocity,
         }
     }
 
@@ -464,53 +340,18 @@ impl PatientVars {
         self.theta_dot = s.theta_dot;
         self.theta_d = s.theta_d;
         self.theta_d_dot = s.theta_d_dot;
-        [
-            self.fiber_length_trilong,
-            self.fiber_length_trilat,
-            self.fiber_length_trimed,
-            self.fiber_length_biclong,
-            self.fiber_length_bicshort,
-            self.fiber_length_bra,
-        ] = s.fiber_length;
-        [
-            self.fiber_velocity_trilong,
-            self.fiber_velocity_trilat,
-            self.fiber_velocity_trimed,
-            self.fiber_velocity_biclong,
-            self.fiber_velocity_bicshort,
-            self.fiber_velocity_bra,
-        ] = s.fiber_velocity;
+        self.fiber_length = s.fiber_length;
+        self.fiber_velocity = s.fiber_velocity;
     }
 
     /// The excitation outputs, in [`MUSCLES`](crate::MUSCLES) order.
     pub fn excitation(&self) -> [f64; N_MUSCLES] {
-        [
-            self.excitation_trilong,
-            self.excitation_trilat,
-            self.excitation_trimed,
-            self.excitation_biclong,
-            self.excitation_bicshort,
-            self.excitation_bra,
-        ]
+        self.excitation
     }
 
     fn set_outputs(&mut self, o: &Outputs) {
-        [
-            self.excitation_trilong,
-            self.excitation_trilat,
-            self.excitation_trimed,
-            self.excitation_biclong,
-            self.excitation_bicshort,
-            self.excitation_bra,
-        ] = o.excitation;
-        [
-            self.reflex_excitation_trilong,
-            self.reflex_excitation_trilat,
-            self.reflex_excitation_trimed,
-            self.reflex_excitation_biclong,
-            self.reflex_excitation_bicshort,
-            self.reflex_excitation_bra,
-        ] = o.reflex_excitation;
+        self.excitation = o.excitation;
+        self.reflex_excitation = o.reflex_excitation;
         self.voluntary_torque = o.voluntary_torque;
         self.effort = o.effort;
     }
@@ -955,7 +796,7 @@ mod tests {
         assert!(last.effort < 1.0, "effort {}", last.effort);
         assert!(a
             .iter()
-            .any(|x| x.reflex_excitation_trilat > 0.0 && x.reflex_excitation_bra > 0.0));
+            .any(|x| x.reflex_excitation[1] > 0.0 && x.reflex_excitation[5] > 0.0));
         // Truncated state: an error, not a panic.
         let mut r = StateReader::new(&bytes[..bytes.len() - 3]);
         assert!(PatientFmu::new(&v).restore_state(&mut r).is_err());

@@ -24,5 +24,4 @@ pub use fmu::{PatientFmu, PatientVars};
 
 /// Muscle names in arm26's file order, the order of every per-muscle array and of the
 /// FMU's `excitation.<m>`, `fiber_length.<m>`, ... variables (the arm FMU's order).
-pub const MUSCLES: [&str; arm26::N_MUSCLES] =
-    ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"];
+pub use arm26::MUSCLES;

@@ -42,7 +42,7 @@ pub fn index_html<M: Model>(equations_html: &str) -> String {
             v.variability.name(),
             escape(&start),
             escape(v.unit.unwrap_or("")),
-            escape(v.description)
+            escape(&v.description)
         ));
     }
     let de = info.default_experiment;
