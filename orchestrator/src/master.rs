@@ -124,6 +124,16 @@ impl<T: Default> SetList<T> {
     }
 }
 
+/// A connected Real output checked for NaN after each get: a NaN must not travel on to
+/// the next FMU.
+#[derive(Debug)]
+struct NanWatch {
+    /// Its index in the Real store.
+    index: usize,
+    /// Its variable's name, for the error.
+    variable: String,
+}
+
 /// A set batch of one instance: one call per non-empty type.
 #[derive(Debug, Default)]
 struct Sets {
@@ -257,10 +267,9 @@ pub struct Simulation {
     back: Vec<Sets>,
     /// The exchange, in order.
     ops: Vec<Op>,
-    /// Per instance: indices in the Real store of the Reals it feeds connections with,
-    /// checked for NaN, and their variable names.
-    nan_checks: Vec<Vec<usize>>,
-    nan_names: Vec<Vec<String>>,
+    /// Per instance: the Reals it feeds connections with, checked for NaN after each
+    /// get.
+    nan_watch: Vec<Vec<NanWatch>>,
     /// Connection sources for the initialization fixed point (instance, type, index in
     /// the type's store).
     conn_sources: Vec<(usize, VarType, usize)>,
@@ -374,8 +383,7 @@ impl Simulation {
 
         let mut fwd: Vec<Sets> = (0..n).map(|_| Sets::default()).collect();
         let mut back: Vec<Sets> = (0..n).map(|_| Sets::default()).collect();
-        let mut nan_checks: Vec<Vec<usize>> = vec![Vec::new(); n];
-        let mut nan_names: Vec<Vec<String>> = vec![Vec::new(); n];
+        let mut nan_watch: Vec<Vec<NanWatch>> = (0..n).map(|_| Vec::new()).collect();
         let mut conn_sources = Vec::new();
         let mut conn_texts: Vec<String> = Vec::new();
         let pos = |i: usize| {
@@ -386,9 +394,12 @@ impl Simulation {
         };
         for c in &plan.connections {
             let (ty, idx) = store(c.from);
-            if ty == VarType::Real && !nan_checks[c.from.instance].contains(&idx) {
-                nan_checks[c.from.instance].push(idx);
-                nan_names[c.from.instance].push(var(c.from).name.clone());
+            let watch = &mut nan_watch[c.from.instance];
+            if ty == VarType::Real && !watch.iter().any(|w| w.index == idx) {
+                watch.push(NanWatch {
+                    index: idx,
+                    variable: var(c.from).name.clone(),
+                });
             }
             match conn_sources
                 .iter()
@@ -558,8 +569,7 @@ impl Simulation {
             fwd,
             back,
             ops,
-            nan_checks,
-            nan_names,
+            nan_watch,
             conn_sources,
             conn_texts,
             sources,
@@ -677,10 +687,10 @@ impl Simulation {
 
     #[cold]
     #[inline(never)]
-    fn not_a_number(&self, s: usize, check: usize, t: f64) -> Error {
+    fn not_a_number(&self, s: usize, watch: &NanWatch, t: f64) -> Error {
         Error::NotANumber {
             instance: self.plan.instances[s].name.clone(),
-            variable: self.nan_names[s][check].clone(),
+            variable: watch.variable.clone(),
             time: t,
         }
     }
@@ -720,9 +730,9 @@ impl Simulation {
                 return Err(self.failure(s, r, "fmi2GetString", t));
             }
         }
-        for (j, &i) in self.nan_checks[s].iter().enumerate() {
-            if self.stores.real[i].is_nan() {
-                return Err(self.not_a_number(s, j, t));
+        for w in &self.nan_watch[s] {
+            if self.stores.real[w.index].is_nan() {
+                return Err(self.not_a_number(s, w, t));
             }
         }
         Ok(())
