@@ -270,12 +270,12 @@ impl ArmVars {
         }
     }
 
-    /// The excitation inputs, in [`MUSCLES`](crate::muscle_plant::MUSCLES) order.
+    /// The excitation inputs, in [`MUSCLES`] order.
     pub fn excitation(&self) -> [f64; N_MUSCLES] {
         self.excitation
     }
 
-    /// Sets the excitation inputs from an array in [`MUSCLES`](crate::muscle_plant::MUSCLES) order.
+    /// Sets the excitation inputs from an array in [`MUSCLES`] order.
     pub fn set_excitation(&mut self, u: &[f64; N_MUSCLES]) {
         self.excitation = *u;
     }
@@ -288,7 +288,7 @@ impl ArmVars {
         }
     }
 
-    /// Writes the per-muscle outputs (`activation.<m>`, ... in [`MUSCLES`](crate::muscle_plant::MUSCLES) order).
+    /// Writes the per-muscle outputs (`activation.<m>`, ... in [`MUSCLES`] order).
     fn set_muscle_outputs(
         &mut self,
         activation: &[f64; N_MUSCLES],

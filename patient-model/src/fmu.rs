@@ -344,7 +344,7 @@ impl PatientVars {
         self.fiber_velocity = s.fiber_velocity;
     }
 
-    /// The excitation outputs, in [`MUSCLES`](crate::MUSCLES) order.
+    /// The excitation outputs, in [`MUSCLES`] order.
     pub fn excitation(&self) -> [f64; N_MUSCLES] {
         self.excitation
     }
