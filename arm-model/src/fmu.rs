@@ -270,41 +270,12 @@ impl ArmVars {
         }
     }
 
-    /// The excitation inputs, in [`MUSCLES`] order.
-    pub fn excitation(&self) -> [f64; N_MUSCLES] {
-        self.excitation
-    }
-
-    /// Sets the excitation inputs from an array in [`MUSCLES`] order.
-    pub fn set_excitation(&mut self, u: &[f64; N_MUSCLES]) {
-        self.excitation = *u;
-    }
-
     /// The arm26 inputs held over a step.
     pub fn arm26_inputs(&self) -> Inputs {
         Inputs {
             tau_robot: self.tau_robot,
-            excitation: self.excitation(),
+            excitation: self.excitation,
         }
-    }
-
-    /// Writes the per-muscle outputs (`activation.<m>`, ... in [`MUSCLES`] order).
-    fn set_muscle_outputs(
-        &mut self,
-        activation: &[f64; N_MUSCLES],
-        fiber_length: &[f64; N_MUSCLES],
-        tendon_force: &[f64; N_MUSCLES],
-        moment_arm: &[f64; N_MUSCLES],
-    ) {
-        self.activation = *activation;
-        self.fiber_length = *fiber_length;
-        self.tendon_force = *tendon_force;
-        self.moment_arm = *moment_arm;
-    }
-
-    /// Writes the `fiber_velocity.<m>` outputs.
-    fn set_fiber_velocity(&mut self, v: &[f64; N_MUSCLES]) {
-        self.fiber_velocity = *v;
     }
 
     /// The sensor these variables describe.
@@ -330,17 +301,16 @@ impl ArmVars {
         }
     }
 
+    /// Writes the arm26 outputs, the per-muscle ones in [`MUSCLES`] order.
     fn set_arm26_outputs(&mut self, o: &Outputs) {
-        self.set_fiber_velocity(&o.fiber_velocity);
         self.theta = o.theta;
         self.theta_dot = o.theta_dot;
         self.tau_human = o.tau_human;
-        self.set_muscle_outputs(
-            &o.activation,
-            &o.fiber_length,
-            &o.tendon_force,
-            &o.moment_arm,
-        );
+        self.activation = o.activation;
+        self.fiber_length = o.fiber_length;
+        self.tendon_force = o.tendon_force;
+        self.moment_arm = o.moment_arm;
+        self.fiber_velocity = o.fiber_velocity;
     }
 }
 
@@ -423,7 +393,7 @@ impl ArmFmu {
                     ctx.time(),
                     vars.theta_start,
                     vars.theta_dot_start,
-                    &vars.excitation(),
+                    &vars.excitation,
                 )
                 .map(Plant::Muscles)
                 .map_err(invalid)
@@ -459,8 +429,11 @@ impl ArmFmu {
                 vars.theta_dot = theta_dot;
                 vars.tau_human = p.tau_human(t);
                 let z = [0.0; N_MUSCLES];
-                vars.set_muscle_outputs(&z, &z, &z, &z);
-                vars.set_fiber_velocity(&z);
+                vars.activation = z;
+                vars.fiber_length = z;
+                vars.tendon_force = z;
+                vars.moment_arm = z;
+                vars.fiber_velocity = z;
             }
             Plant::Muscles(p) => vars.set_arm26_outputs(&p.outputs(&vars.arm26_inputs())),
         }
@@ -841,7 +814,7 @@ mod tests {
             assert!((p.human.at(t) - expected).abs() < 1e-15);
         }
         assert_eq!((p.inertia, p.gravity_torque), (0.0705, 2.727));
-        assert_eq!(ArmVars::default().excitation(), DEFAULT_EXCITATION);
+        assert_eq!(ArmVars::default().excitation, DEFAULT_EXCITATION);
     }
 
     #[test]
@@ -873,7 +846,7 @@ mod tests {
             theta_dot_start: 0.3,
             ..Default::default()
         };
-        vars.set_excitation(&[0.02, 0.03, 0.04, 0.2, 0.25, 0.3]);
+        vars.excitation = [0.02, 0.03, 0.04, 0.2, 0.25, 0.3];
         // In initialization mode the outputs are those of the equilibrated start state.
         let mut m = ArmFmu::new(&vars);
         m.calculate_values(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))

@@ -29,7 +29,7 @@ fn step_loop(mut vars: ArmVars, excite: bool) -> (usize, f64, f64) {
             vars.tau_robot = 30.0 * (theta_d - vars.theta) - 3.0 * vars.theta_dot;
             if excite {
                 let u = 0.1 + 0.1 * (t * 2.0).sin();
-                vars.set_excitation(&[u, u, u, 0.2 - u, 0.2 - u, 0.2 - u]);
+                vars.excitation = [u, u, u, 0.2 - u, 0.2 - u, 0.2 - u];
             }
             model.do_step(&mut vars, &ctx, h).unwrap();
             lo = lo.min(vars.theta);
