@@ -344,11 +344,6 @@ impl PatientVars {
         self.fiber_velocity = s.fiber_velocity;
     }
 
-    /// The excitation outputs, in [`MUSCLES`] order.
-    pub fn excitation(&self) -> [f64; N_MUSCLES] {
-        self.excitation
-    }
-
     fn set_outputs(&mut self, o: &Outputs) {
         self.excitation = o.excitation;
         self.reflex_excitation = o.reflex_excitation;
