@@ -35,15 +35,14 @@ frequency = 0.5
         p = fmu.display()
     );
     let path = common::write_scenario(dir.path(), &text);
-    let scenario = orchestrator::scenario::Scenario::load(&path).unwrap();
+    let scenario = cosim::scenario::Scenario::load(&path).unwrap();
     let run = &scenario.run[0];
-    let mut fmus = orchestrator::runner::open_fmus(&scenario, run).unwrap();
+    let mut fmus = cosim::runner::open_fmus(&scenario, run).unwrap();
     let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
-    let plan = orchestrator::plan::plan_run(&scenario, run, &mds).unwrap();
-    let log = Arc::new(orchestrator::log::LogSink::new(None, true).unwrap());
+    let plan = cosim::plan::plan_run(&scenario, run, &mds).unwrap();
+    let log = Arc::new(cosim::log::LogSink::new(None, true).unwrap());
     let mut sim =
-        orchestrator::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv"))
-            .unwrap();
+        cosim::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv")).unwrap();
     sim.initialize().unwrap();
     let mut g = c.benchmark_group("master");
     // One element = one FMU-step: the reported time per element is per step per FMU.

@@ -1,18 +1,26 @@
 //! `orchestrator`: run FMI 2.0 co-simulation scenarios.
 //!
-//! With no argument it runs the paper's experiment (`scenarios/paper.toml`) into
-//! `results/paper/`, building the project's FMUs first if needed.
+//! It composes the generic `cosim` library with the elbow experiment's stages
+//! (`elbow-experiment`): the rigid-pendulum identification is offered to every
+//! scenario, and with no argument it runs the paper's experiment
+//! (`scenarios/paper.toml`) into `results/paper/`, building the project's FMUs first
+//! if needed.
+
+// The doc comments of the commands are clap's `--help` text, where `<out>/cases/<index>/`
+// is a path and `[sweep]` a TOML table, not HTML or intra-doc links.
+#![allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use orchestrator::fmu::Fmu;
-use orchestrator::identify::{identify_csv, Columns, IdentModel, IdentificationSpec, Nuisance};
-use orchestrator::runner::{self, Options};
-use orchestrator::scenario::Scenario;
-use orchestrator::{info, paper, Result};
+use cosim::fmu::Fmu;
+use cosim::info;
+use cosim::runner::{self, Options};
+use cosim::scenario::Scenario;
+use elbow_experiment::identify::{Columns, Nuisance, PendulumSpec, RIGID_PENDULUM};
+use elbow_experiment::paper;
 
 #[derive(Parser)]
 #[command(
@@ -162,25 +170,71 @@ fn parse_worst(s: &str) -> std::result::Result<(usize, String), String> {
     Ok((k, m.trim().to_owned()))
 }
 
-fn run_scenario(path: &Path, out: PathBuf, quiet: bool, build: bool) -> Result<()> {
+/// Why the program failed.
+#[derive(Debug)]
+enum Failure {
+    /// The co-simulation.
+    Cosim(cosim::Error),
+    /// Building the FMUs before the paper's run.
+    Build(paper::BuildError),
+}
+
+impl From<cosim::Error> for Failure {
+    fn from(e: cosim::Error) -> Self {
+        Failure::Cosim(e)
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Cosim(e) => e.fmt(f),
+            Failure::Build(e) => e.fmt(f),
+        }
+    }
+}
+
+fn run_scenario(
+    path: &Path,
+    out: PathBuf,
+    quiet: bool,
+    build: bool,
+) -> std::result::Result<(), Failure> {
     let scenario = Scenario::load(path)?;
     if build {
-        paper::ensure_fmus(&scenario, quiet)?;
+        paper::ensure_fmus(&scenario, quiet).map_err(Failure::Build)?;
     }
-    runner::run_scenario(&scenario, &Options { out, quiet })?;
+    let methods = elbow_experiment::methods();
+    runner::run_scenario(
+        &scenario,
+        &Options {
+            out,
+            quiet,
+            methods,
+        },
+    )?;
     Ok(())
+}
+
+/// The `identify` command's JSON: the fit with the file it was fitted on.
+#[derive(serde::Serialize)]
+struct IdentifyOutput<'a> {
+    run: String,
+    model: &'a str,
+    #[serde(flatten)]
+    fit: elbow_experiment::identify::Pendulum,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result: std::result::Result<(), Failure> = match cli.command {
         None => run_scenario(&paper::paper_scenario(), paper::paper_out(), cli.quiet, true),
         Some(Cmd::Run {
             scenario,
             out,
             call_timeout,
         }) => {
-            orchestrator::guard::set_call_timeout(
+            cosim::guard::set_call_timeout(
                 call_timeout.map(std::time::Duration::from_secs_f64),
             );
             let out = out.unwrap_or_else(|| {
@@ -197,8 +251,9 @@ fn main() -> ExitCode {
             keep_csv,
             keep_worst,
             no_figures,
-        }) => orchestrator::sweep::Sweep::load(&sweep).and_then(|s| {
-            let opts = orchestrator::sweep::Options {
+        }) => cosim::sweep::Sweep::load(&sweep)
+            .and_then(|s| {
+            let opts = cosim::sweep::Options {
                 out: out.unwrap_or_else(|| {
                     PathBuf::from("results").join(sweep.file_stem().unwrap_or_default())
                 }),
@@ -210,13 +265,15 @@ fn main() -> ExitCode {
                 keep_worst,
                 figures: !no_figures,
                 quiet: cli.quiet,
+                methods: elbow_experiment::methods(),
             };
             if merge.is_empty() {
-                orchestrator::sweep::run(&s, &opts).map(|_| ())
+                cosim::sweep::run(&s, &opts).map(|_| ())
             } else {
-                orchestrator::sweep::merge(&s, &merge, &opts).map(|_| ())
+                cosim::sweep::merge(&s, &merge, &opts).map(|_| ())
             }
-        }),
+        })
+            .map_err(Failure::from),
         Some(Cmd::Identify {
             csv,
             angle,
@@ -227,10 +284,7 @@ fn main() -> ExitCode {
             until,
             gravity,
         }) => {
-            let spec = IdentificationSpec {
-                name: "cli".into(),
-                run: csv.display().to_string(),
-                model: IdentModel::RigidPendulum,
+            let spec = PendulumSpec {
                 angle,
                 velocity,
                 torque: Columns::Many(torque),
@@ -238,17 +292,23 @@ fn main() -> ExitCode {
                 after,
                 until,
                 gravity,
-                assign: Default::default(),
             };
-            identify_csv(&spec, &csv).map(|id| {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&id).expect("plain values")
-                )
-            })
+            spec.identify_csv(&csv)
+                .map(|fit| {
+                    let out = IdentifyOutput {
+                        run: csv.display().to_string(),
+                        model: RIGID_PENDULUM,
+                        fit,
+                    };
+                    println!(
+                        "{}",
+                        serde_json::to_string_pretty(&out).expect("plain values")
+                    )
+                })
+                .map_err(Failure::from)
         }
         Some(Cmd::ExportSsp { scenario, run, out }) => Scenario::load(&scenario)
-            .and_then(|s| orchestrator::ssp::export_run(&s, &run, &out))
+            .and_then(|s| cosim::ssp::export_run(&s, &run, &out))
             .map(|e| {
                 println!(
                     "{}: {} components, {} connections, {} parameter values",
@@ -260,13 +320,16 @@ fn main() -> ExitCode {
                 for n in &e.notes {
                     println!("  note: {n}");
                 }
-            }),
+            })
+            .map_err(Failure::from),
         Some(Cmd::Info { fmu }) if fmu.extension().is_some_and(|e| e == "ssp") => {
-            info::describe_ssp(&fmu).map(|t| print!("{t}"))
+            info::describe_ssp(&fmu).map(|t| print!("{t}")).map_err(Failure::from)
         }
-        Some(Cmd::Info { fmu }) => Fmu::open(&fmu).map(|f| print!("{}", info::describe(&f))),
+        Some(Cmd::Info { fmu }) => Fmu::open(&fmu)
+            .map(|f| print!("{}", info::describe(&f)))
+            .map_err(Failure::from),
         Some(Cmd::Check { scenario }) => Scenario::load(&scenario).and_then(|s| {
-            let plans = runner::check(&s)?;
+            let plans = runner::check(&s, &elbow_experiment::methods())?;
             for p in &plans {
                 println!(
                     "run {:?}: {} instances, {} connections, {} sources, {} columns, {} steps of {} s, {:?}, order {}",
@@ -284,15 +347,16 @@ fn main() -> ExitCode {
             }
             println!("{}: ok", scenario.display());
             Ok(())
-        }),
+        })
+        .map_err(Failure::from),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            if let orchestrator::Error::Interrupted { .. } = e {
+            if let Failure::Cosim(cosim::Error::Interrupted { .. }) = e {
                 // Everything is written: end by the signal, as the user asked.
-                orchestrator::guard::reraise_stop();
+                cosim::guard::reraise_stop();
             }
             ExitCode::FAILURE
         }

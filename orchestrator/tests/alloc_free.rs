@@ -46,15 +46,14 @@ angular_frequency = 1.0
         p = fmu.display()
     );
     let path = write_scenario(dir.path(), &text);
-    let scenario = orchestrator::scenario::Scenario::load(&path).unwrap();
+    let scenario = cosim::scenario::Scenario::load(&path).unwrap();
     let run = &scenario.run[0];
-    let mut fmus = orchestrator::runner::open_fmus(&scenario, run).unwrap();
+    let mut fmus = cosim::runner::open_fmus(&scenario, run).unwrap();
     let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
-    let plan = orchestrator::plan::plan_run(&scenario, run, &mds).unwrap();
-    let log = Arc::new(orchestrator::log::LogSink::new(None, true).unwrap());
+    let plan = cosim::plan::plan_run(&scenario, run, &mds).unwrap();
+    let log = Arc::new(cosim::log::LogSink::new(None, true).unwrap());
     let mut sim =
-        orchestrator::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv"))
-            .unwrap();
+        cosim::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv")).unwrap();
     sim.initialize().unwrap();
     // Warm-up: buffers reach their steady capacity. The CSV recorder's ring of chunks
     // is filled once each (10 000 rows of 11 cells is more than the ring holds), so
@@ -73,10 +72,10 @@ angular_frequency = 1.0
     // directly here, since whether a poll falls in the window below depends on timing.
     let slot = fmi2_host::current_call::register("polled");
     fmi2_host::current_call::enter(slot, 1);
-    let mut poller = orchestrator::guard::Poller::default();
+    let mut poller = cosim::guard::Poller::default();
     let before = testkit::alloc::total();
     for _ in 0..100 {
-        assert!(matches!(poller.poll(), orchestrator::guard::Action::None));
+        assert!(matches!(poller.poll(), cosim::guard::Action::None));
     }
     let n = testkit::alloc::total() - before;
     fmi2_host::current_call::leave();

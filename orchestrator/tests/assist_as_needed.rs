@@ -28,8 +28,8 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use orchestrator::paper;
-use orchestrator::scenario::Scenario;
+use cosim::scenario::Scenario;
+use elbow_experiment::paper;
 
 /// The controller's error band (FMU default `error_band`, which the scenario keeps), rad.
 const BAND: f64 = 0.2;
@@ -120,7 +120,7 @@ struct Columns {
 }
 
 fn columns(csv: &Path, names: &[&str]) -> Columns {
-    let (time, cols) = orchestrator::metrics::read_columns(csv, names).unwrap();
+    let (time, cols) = cosim::metrics::read_columns(csv, names).unwrap();
     Columns { time, cols }
 }
 

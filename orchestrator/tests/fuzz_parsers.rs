@@ -14,10 +14,10 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
+use cosim::plan::{effective_run, plan_run, run_instances};
+use cosim::scenario::{Interpolation, Scenario, SignalKind};
+use cosim::signal::{read_table, Signal};
 use fmi2_schema::model_description::ModelDescription;
-use orchestrator::plan::{effective_run, plan_run, run_instances};
-use orchestrator::scenario::{Interpolation, Scenario, SignalKind};
-use orchestrator::signal::{read_table, Signal};
 
 /// Inputs per target in CI: about 2 s of CPU each in a debug build (the
 /// modelDescription reader parses files of up to 79 variables, so it gets fewer).
@@ -359,7 +359,7 @@ fn scenario_case(text: &str, dir: &Path, md: &ModelDescription) {
                 match plan_run(&s, &run, &mds) {
                     Err(e) => assert!(!e.to_string().is_empty()),
                     Ok(p) => {
-                        assert!(p.steps >= 1 && p.steps <= orchestrator::plan::MAX_STEPS);
+                        assert!(p.steps >= 1 && p.steps <= cosim::plan::MAX_STEPS);
                         assert!(p.step > 0.0 && p.step.is_finite() && p.start.is_finite());
                         assert_eq!(p.order.len(), p.instances.len());
                     }

@@ -119,11 +119,11 @@ fn loads_archives_and_removes_the_unpacked_copy() {
         })
         .map(|e| e.path())
         .collect();
-    let fmu = orchestrator::fmu::Fmu::open(&archive).unwrap();
+    let fmu = cosim::fmu::Fmu::open(&archive).unwrap();
     let root = fmu.root.clone();
     assert!(root.join("binaries/linux64/testfmu.so").is_file());
     assert!(!before.contains(&root));
-    let info = orchestrator::info::describe(&fmu);
+    let info = cosim::info::describe(&fmu);
     assert!(
         info.contains("fail_time") && info.contains("N.m") && info.contains("parameter"),
         "{info}"

@@ -85,8 +85,8 @@ signal = "a.x"
 
 /// Runs `steps` steps of 1 ms through the binary under GNU time; returns the peak
 /// RSS in KiB and the summary.
-fn peak_rss_kib(dir: &Path, fmu: &Path, steps: u64) -> (u64, serde_json::Value) {
-    let run_dir = dir.join(format!("steps{steps}"));
+fn peak_rss_kib(dir: &Path, fmu: &Path, steps: u64, rep: usize) -> (u64, serde_json::Value) {
+    let run_dir = dir.join(format!("steps{steps}-{rep}"));
     std::fs::create_dir_all(&run_dir).unwrap();
     // u = 1.5 sin(3 t): x = 0.5 (1 - cos 3t), y = 2 u + 1 crosses zero (the
     // percentiles' min_fraction matters) and x follows it loosely.
@@ -131,8 +131,23 @@ fn peak_rss_kib(dir: &Path, fmu: &Path, steps: u64) -> (u64, serde_json::Value) 
 fn peak_memory_is_flat_in_the_run_length() {
     let d = tempfile::tempdir().unwrap();
     let fmu = build_test_fmu(d.path(), "t", &[]);
-    let (short, s_sum) = peak_rss_kib(d.path(), &fmu, 4_000);
-    let (long, l_sum) = peak_rss_kib(d.path(), &fmu, 400_000);
+    // The peak RSS of one process varies by some per cent from run to run (which
+    // pages the allocator's arenas and the recorder thread touch): the median of three
+    // runs of each length, interleaved, is compared.
+    let (mut shorts, mut longs) = (Vec::new(), Vec::new());
+    let (mut s_sum, mut l_sum) = (serde_json::Value::Null, serde_json::Value::Null);
+    for rep in 0..3 {
+        let (kib, sum) = peak_rss_kib(d.path(), &fmu, 4_000, rep);
+        shorts.push(kib);
+        s_sum = sum;
+        let (kib, sum) = peak_rss_kib(d.path(), &fmu, 400_000, rep);
+        longs.push(kib);
+        l_sum = sum;
+    }
+    eprintln!("peak RSS of each run: {shorts:?} KiB for 4 s, {longs:?} KiB for 400 s");
+    shorts.sort_unstable();
+    longs.sort_unstable();
+    let (short, long) = (shorts[1], longs[1]);
     // Every metric is defined in both (the percentiles over 10^5 values and more in
     // the long run, so their passes do reach the histograms).
     for k in [
@@ -152,9 +167,9 @@ fn peak_memory_is_flat_in_the_run_length() {
         assert!(s_sum[k].is_f64(), "{k} in the short run: {s_sum}");
         assert!(l_sum[k].is_f64(), "{k} in the long run: {l_sum}");
     }
-    eprintln!("peak RSS: {short} KiB for 4 s, {long} KiB for 400 s");
+    eprintln!("median peak RSS: {short} KiB for 4 s, {long} KiB for 400 s");
     assert!(
         long as f64 <= 1.10 * short as f64,
-        "peak RSS {long} KiB for 400 s against {short} KiB for 4 s"
+        "median peak RSS {long} KiB for 400 s against {short} KiB for 4 s"
     );
 }

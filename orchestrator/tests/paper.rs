@@ -5,9 +5,9 @@
 
 use std::process::Command;
 
-use orchestrator::paper;
-use orchestrator::runner::{check, run_scenario, Options};
-use orchestrator::scenario::Scenario;
+use cosim::runner::{check, run_scenario, Options};
+use cosim::scenario::Scenario;
+use elbow_experiment::paper;
 
 /// The two tests run in parallel threads; building the FMUs is done by one at a time
 /// (two concurrent `cargo fmu` would race on the packaged files).
@@ -21,7 +21,7 @@ fn ensure_fmus(scenario: &Scenario) {
 fn paper_scenario_reproduces_the_papers_claims() {
     let scenario = Scenario::load(&paper::paper_scenario()).unwrap();
     ensure_fmus(&scenario);
-    let plans = check(&scenario).unwrap();
+    let plans = check(&scenario, &elbow_experiment::methods()).unwrap();
     let names: Vec<&str> = plans.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(
         names,
@@ -49,6 +49,7 @@ fn paper_scenario_reproduces_the_papers_claims() {
         &Options {
             out: dir.path().to_owned(),
             quiet: true,
+            methods: elbow_experiment::methods(),
         },
     )
     .unwrap();
@@ -90,7 +91,7 @@ fn paper_scenario_reproduces_the_papers_claims() {
     // and gravity torque (from the osim file) as start values of the point-mass
     // parameters, to 3 or 4 digits.
     let arm = &plans[0].instances[0].path;
-    let fmu = orchestrator::fmu::Fmu::open(arm).unwrap();
+    let fmu = cosim::fmu::Fmu::open(arm).unwrap();
     let md = &fmu.model_description;
     let start = |n: &str| {
         md.variables
@@ -177,6 +178,7 @@ fn anatomical_scenario_meets_its_targets() {
         &Options {
             out: dir.path().to_owned(),
             quiet: true,
+            methods: elbow_experiment::methods(),
         },
     )
     .unwrap();
@@ -197,7 +199,7 @@ fn anatomical_scenario_meets_its_targets() {
     assert_eq!(num("torque_jumps"), 0.0, "{summary}");
     assert!(num("torque_estimate_nrmse") < 0.01, "{summary}");
     // The trajectory really is the anatomical one.
-    let (_, cols) = orchestrator::metrics::read_columns(
+    let (_, cols) = cosim::metrics::read_columns(
         &dir.path().join("assisted_identified.csv"),
         &["controller.theta_d"],
     )

@@ -6,9 +6,9 @@ use std::path::Path;
 
 mod common;
 
-use orchestrator::paper;
-use orchestrator::runner::{run_scenario, Options};
-use orchestrator::scenario::Scenario;
+use cosim::runner::{run_scenario, Options};
+use cosim::scenario::Scenario;
+use elbow_experiment::paper;
 
 /// Held while `cargo fmu` may run, so that two tests never build at once.
 fn run_lock() -> std::sync::MutexGuard<'static, ()> {
@@ -29,6 +29,7 @@ fn run(file: &str) -> (tempfile::TempDir, serde_json::Value) {
         &Options {
             out: dir.path().to_owned(),
             quiet: true,
+            methods: elbow_experiment::methods(),
         },
     )
     .unwrap();
@@ -74,7 +75,7 @@ fn presets_grade_the_tracking_and_the_robot_restores_it() {
 }
 
 fn column(csv: &Path, name: &str) -> Vec<f64> {
-    let (_, cols) = orchestrator::metrics::read_columns(csv, &[name]).unwrap();
+    let (_, cols) = cosim::metrics::read_columns(csv, &[name]).unwrap();
     cols.into_iter().next().unwrap()
 }
 

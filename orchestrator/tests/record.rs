@@ -10,7 +10,7 @@ mod common;
 
 use std::path::Path;
 
-use orchestrator::record::Recorder;
+use cosim::record::Recorder;
 
 fn columns(n: usize) -> Vec<String> {
     (0..n).map(|i| format!("c{i}")).collect()
@@ -289,13 +289,13 @@ fn a_full_disk_mid_run_stops_the_simulation_with_an_error_naming_the_file() {
             fmu.display()
         ),
     );
-    let scenario = orchestrator::scenario::Scenario::load(&s).unwrap();
+    let scenario = cosim::scenario::Scenario::load(&s).unwrap();
     let run = &scenario.run[0];
-    let mut fmus = orchestrator::runner::open_fmus(&scenario, run).unwrap();
+    let mut fmus = cosim::runner::open_fmus(&scenario, run).unwrap();
     let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
-    let plan = orchestrator::plan::plan_run(&scenario, run, &mds).unwrap();
-    let log = std::sync::Arc::new(orchestrator::log::LogSink::new(None, true).unwrap());
-    let mut sim = orchestrator::master::Simulation::new(&plan, &mut fmus, log, full).unwrap();
+    let plan = cosim::plan::plan_run(&scenario, run, &mds).unwrap();
+    let log = std::sync::Arc::new(cosim::log::LogSink::new(None, true).unwrap());
+    let mut sim = cosim::master::Simulation::new(&plan, &mut fmus, log, full).unwrap();
     sim.initialize().unwrap();
     let e = loop {
         match sim.step() {

@@ -5,8 +5,8 @@
 
 mod common;
 
-use orchestrator::paper;
-use orchestrator::scenario::Scenario;
+use cosim::scenario::Scenario;
+use elbow_experiment::paper;
 
 /// `orchestrator run scenarios/robust.toml`; summary.json.
 fn run_robust() -> serde_json::Value {

@@ -172,7 +172,7 @@ fn one_table_for_any_jobs_and_for_shards_merged() {
     // normal's probability (Latin hypercube), inside [low, high].
     let offsets: Vec<f64> = j1.values().map(|r| r[2].parse().unwrap()).collect();
     assert!(offsets.iter().all(|o| (-1.5..=2.0).contains(o)));
-    let cdf = |x: f64| orchestrator::sweep::sample::normal_cdf(x);
+    let cdf = |x: f64| cosim::sweep::sample::normal_cdf(x);
     let (pa, pb) = (cdf(-1.5), cdf(2.0));
     for g in 0..6 {
         let mut strata: Vec<usize> = (0..4)
@@ -609,8 +609,8 @@ fn a_sweep_extending_a_sweep_keeps_its_sweep_table_and_overrides_it_by_name() {
 /// Builds the project's FMUs when missing or older than their sources (as tests/paper.rs).
 fn ensure_fmus() {
     let scenario =
-        orchestrator::scenario::Scenario::load(&orchestrator::paper::paper_scenario()).unwrap();
-    orchestrator::paper::ensure_fmus(&scenario, true).unwrap();
+        cosim::scenario::Scenario::load(&elbow_experiment::paper::paper_scenario()).unwrap();
+    elbow_experiment::paper::ensure_fmus(&scenario, true).unwrap();
 }
 
 /// scenarios/gain-step.toml on a small grid (a sweep file extending it, replacing its
@@ -622,7 +622,7 @@ fn ensure_fmus() {
 fn gain_step_tracks_below_the_certified_step_and_diverges_well_above_it() {
     ensure_fmus();
     let d = tempfile::tempdir().unwrap();
-    let gain_step = orchestrator::paper::workspace_root().join("scenarios/gain-step.toml");
+    let gain_step = elbow_experiment::paper::workspace_root().join("scenarios/gain-step.toml");
     std::fs::write(
         d.path().join("small.toml"),
         format!(

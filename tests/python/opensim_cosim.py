@@ -27,7 +27,7 @@ and the fibres equilibrated; the controller is initialized with that state as it
 inputs, as the orchestrator's initialization exchange does.
 
 Figures are computed by one evaluator implementing the orchestrator's metric
-definitions (orchestrator/src/metrics.rs); on the orchestrator's own CSV it must give
+definitions (cosim/src/metrics.rs); on the orchestrator's own CSV it must give
 the numbers of its summary.json, which the test checks.
 """
 
@@ -495,7 +495,7 @@ def run_metrics(summary, run_name):
 
 def settle_time(t, err, band):
     """Earliest sample time after which |err| <= band to the end (None if the last
-    sample is outside): orchestrator/src/metrics.rs's settle_time."""
+    sample is outside): cosim/src/metrics.rs's settle_time."""
     outside = np.nonzero(np.abs(err) > band)[0]
     if len(outside) == 0:
         return float(t[0])

@@ -1,6 +1,6 @@
 """Cross-check of the Rust orchestrator against an independent master written here in
 Python on fmpy.fmi2.FMU2Slave, following the same algorithm (documented in
-orchestrator/src/master.rs): the same scenario file must give the same CSV to 1e-12.
+cosim/src/master.rs): the same scenario file must give the same CSV to 1e-12.
 
 The Python master reads the scenario TOML itself and implements, separately from the
 Rust code: instantiation, setup, parameters, the initialization fixed point, the
@@ -102,7 +102,7 @@ def flatten(d, prefix=""):
 
 
 class Signal:
-    """Constant, sine with derivatives, or CSV table: as orchestrator/src/signal.rs."""
+    """Constant, sine with derivatives, or CSV table: as cosim/src/signal.rs."""
 
     def __init__(self, spec, base: Path):
         self.kind = spec["kind"]

@@ -76,13 +76,14 @@ pub fn write_scenario(dir: &Path, text: &str) -> PathBuf {
 }
 
 /// Runs the scenario at `path` into `dir/out` with the library; returns the result.
-pub fn run(path: &Path, dir: &Path) -> orchestrator::Result<orchestrator::runner::ScenarioReport> {
-    let s = orchestrator::scenario::Scenario::load(path)?;
-    orchestrator::runner::run_scenario(
+pub fn run(path: &Path, dir: &Path) -> cosim::Result<cosim::runner::ScenarioReport> {
+    let s = cosim::scenario::Scenario::load(path)?;
+    cosim::runner::run_scenario(
         &s,
-        &orchestrator::runner::Options {
+        &cosim::runner::Options {
             out: dir.join("out"),
             quiet: true,
+            methods: elbow_experiment::methods(),
         },
     )
 }

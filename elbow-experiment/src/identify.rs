@@ -33,33 +33,28 @@
 //! leaves only the discretization's O(h²) error (`tests/paper.rs` finds arm26's forearm
 //! to 0.2 % at 1 ms).
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
+use cosim::identification::{Fit, Fitted, IdentificationSpec, Method};
+use cosim::metrics::read_columns;
+use cosim::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
-use crate::metrics::read_columns;
+/// The method `model = "rigid_pendulum"` of `[[identification]]`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RigidPendulum;
 
-/// Model fitted by an identification.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum IdentModel {
-    /// `I θ'' + G sin θ = τ` (see the module docs).
-    RigidPendulum,
-}
+/// The name of [`RigidPendulum`] in `model = "..."`.
+pub const RIGID_PENDULUM: &str = "rigid_pendulum";
 
-/// `[[identification]]`: a fit on the CSV of one run.
+/// The quantities an identification provides.
+pub const QUANTITIES: [&str; 4] = ["inertia", "gravity_torque", "mass", "length"];
+
+/// The keys of a `rigid_pendulum` identification (besides `name`, `run`, `model` and
+/// `assign`, which the stage reads).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct IdentificationSpec {
-    /// Name, used by `use_identified` of later runs and as the key in summary.json.
-    pub name: String,
-    /// The run whose recorded movement is fitted (it must come before the runs that
-    /// use the result).
-    pub run: String,
-    /// The model.
-    pub model: IdentModel,
+pub struct PendulumSpec {
     /// Recorded column of the joint angle θ (rad).
     pub angle: String,
     /// Recorded column of the joint velocity θ' (rad/s).
@@ -76,10 +71,6 @@ pub struct IdentificationSpec {
     pub until: Option<f64>,
     /// The gravity the target model assumes, to turn I and G into m and l (m/s²).
     pub gravity: f64,
-    /// Parameters of later runs set from the result, `"instance.variable" = quantity`,
-    /// where quantity is one of `inertia`, `gravity_torque`, `mass`, `length`.
-    #[serde(default)]
-    pub assign: BTreeMap<String, String>,
 }
 
 /// One column name or several.
@@ -112,16 +103,9 @@ pub enum Nuisance {
     LinearSpring,
 }
 
-/// The quantities an identification provides.
-pub const QUANTITIES: [&str; 4] = ["inertia", "gravity_torque", "mass", "length"];
-
-/// The result of an identification.
+/// The result of a fit.
 #[derive(Clone, Debug, Serialize)]
-pub struct Identified {
-    /// The run it was fitted on.
-    pub run: String,
-    /// The model.
-    pub model: IdentModel,
+pub struct Pendulum {
     /// I (kg·m²).
     pub inertia: f64,
     /// G = m g l (N·m).
@@ -154,7 +138,7 @@ pub struct Identified {
     pub condition: f64,
 }
 
-impl Identified {
+impl Pendulum {
     /// A quantity by name (see [`QUANTITIES`]).
     pub fn quantity(&self, q: &str) -> Option<f64> {
         match q {
@@ -165,73 +149,147 @@ impl Identified {
             _ => None,
         }
     }
+
+    /// The fit as the identification stage reports it: every quantity, the fields of
+    /// `summary.json`, the log line and the terminal lines.
+    pub fn fitted(&self) -> Fitted {
+        let report = match serde_json::to_value(self).expect("plain values") {
+            serde_json::Value::Object(m) => m,
+            _ => unreachable!("a struct serializes to an object"),
+        };
+        Fitted {
+            quantities: QUANTITIES
+                .iter()
+                .map(|&q| (q.to_owned(), self.quantity(q).expect("a quantity")))
+                .collect(),
+            report,
+            note: format!(
+                "inertia {:.6} kg·m², gravity torque {:.6} N·m, mass {:.6} kg, length {:.6} m \
+                 (residual {:.4} N·m RMS)",
+                self.inertia, self.gravity_torque, self.mass, self.length, self.residual_rms
+            ),
+            summary: format!(
+                " ({} samples, condition {:.1}):\n    \
+                 inertia {:.6} kg·m², gravity torque {:.6} N·m -> mass {:.6} kg, length {:.6} m (g = {})\n    \
+                 residual {:.4} N·m RMS of a {:.4} N·m RMS torque (R² {:.6})\n",
+                self.samples, self.condition, self.inertia, self.gravity_torque, self.mass,
+                self.length, self.gravity, self.residual_rms, self.torque_rms, self.r_squared
+            ),
+        }
+    }
 }
 
-/// Checks the fields of a spec that do not need the run (quantities, gravity, window).
-pub fn validate(spec: &IdentificationSpec) -> Result<()> {
-    let bad = |message: String| Error::Invalid {
-        context: format!("identification {:?}", spec.name),
-        message,
-    };
-    if !(spec.gravity.is_finite() && spec.gravity > 0.0) {
-        return Err(bad(format!(
-            "gravity = {} must be positive and finite",
-            spec.gravity
-        )));
+impl PendulumSpec {
+    /// Reads the method's keys of an `[[identification]]` and checks them.
+    pub fn from_spec(spec: &IdentificationSpec) -> Result<PendulumSpec> {
+        let p =
+            PendulumSpec::deserialize(toml::Value::Table(spec.options.clone())).map_err(|e| {
+                Error::Invalid {
+                    context: spec.context(),
+                    message: e.message().to_owned(),
+                }
+            })?;
+        p.validate().map_err(|message| Error::Invalid {
+            context: spec.context(),
+            message,
+        })?;
+        Ok(p)
     }
-    for (key, bound) in [("after", spec.after), ("until", spec.until)] {
-        if let Some(b) = bound.filter(|b| !b.is_finite()) {
-            return Err(bad(format!("{key} = {b} is not a finite time")));
+
+    /// Checks what does not need the run: gravity and window.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        if !(self.gravity.is_finite() && self.gravity > 0.0) {
+            return Err(format!(
+                "gravity = {} must be positive and finite",
+                self.gravity
+            ));
         }
+        for (key, bound) in [("after", self.after), ("until", self.until)] {
+            if let Some(b) = bound.filter(|b| !b.is_finite()) {
+                return Err(format!("{key} = {b} is not a finite time"));
+            }
+        }
+        if let (Some(a), Some(u)) = (self.after, self.until) {
+            if u <= a {
+                return Err(format!("until = {u} is not after after = {a}"));
+            }
+        }
+        Ok(())
     }
-    if let (Some(a), Some(u)) = (spec.after, spec.until) {
-        if u <= a {
-            return Err(bad(format!("until = {u} is not after after = {a}")));
-        }
+
+    /// Fits on a CSV (a `time` column and the named ones).
+    pub fn identify_csv(&self, csv: &Path) -> Result<Pendulum> {
+        self.validate().map_err(|message| Error::Invalid {
+            context: format!("identification on {}", csv.display()),
+            message,
+        })?;
+        let mut names = vec![self.angle.as_str(), self.velocity.as_str()];
+        names.extend(self.torque.names());
+        let (time, data) = read_columns(csv, &names)?;
+        let torque: Vec<f64> = (0..time.len())
+            .map(|i| data[2..].iter().map(|c| c[i]).sum())
+            .collect();
+        fit_rigid_pendulum(
+            &time,
+            &data[0],
+            &data[1],
+            &torque,
+            &Window {
+                after: self.after.unwrap_or(f64::NEG_INFINITY),
+                until: self.until.unwrap_or(f64::INFINITY),
+            },
+            &self.nuisance,
+            self.gravity,
+        )
+        .map_err(|message| Error::Invalid {
+            context: format!("identification on {}", csv.display()),
+            message,
+        })
     }
-    for (target, q) in &spec.assign {
-        if !QUANTITIES.contains(&q.as_str()) {
-            return Err(bad(format!(
-                "assign {target:?} = {q:?}: unknown quantity (one of {})",
-                QUANTITIES.join(", ")
-            )));
-        }
-        if !target.contains('.') {
-            return Err(bad(format!(
-                "assign {target:?}: the target must be \"instance.variable\""
-            )));
-        }
-    }
-    Ok(())
 }
 
-/// Fits the spec's model on a run's CSV.
-pub fn identify_csv(spec: &IdentificationSpec, csv: &Path) -> Result<Identified> {
-    validate(spec)?;
-    let mut names = vec![spec.angle.as_str(), spec.velocity.as_str()];
-    names.extend(spec.torque.names());
-    let (time, data) = read_columns(csv, &names)?;
-    let torque: Vec<f64> = (0..time.len())
-        .map(|i| data[2..].iter().map(|c| c[i]).sum())
-        .collect();
-    let mut id = fit_rigid_pendulum(
-        &time,
-        &data[0],
-        &data[1],
-        &torque,
-        &Window {
-            after: spec.after.unwrap_or(f64::NEG_INFINITY),
-            until: spec.until.unwrap_or(f64::INFINITY),
-        },
-        &spec.nuisance,
-        spec.gravity,
-    )
-    .map_err(|message| Error::Invalid {
-        context: format!("identification {:?} on {}", spec.name, csv.display()),
-        message,
-    })?;
-    id.run = spec.run.clone();
-    Ok(id)
+impl Method for RigidPendulum {
+    fn name(&self) -> &'static str {
+        RIGID_PENDULUM
+    }
+
+    fn quantities(&self) -> &'static [&'static str] {
+        &QUANTITIES
+    }
+
+    fn configure(&self, spec: &IdentificationSpec) -> Result<Box<dyn Fit>> {
+        Ok(Box::new(PendulumFit {
+            name: spec.name.clone(),
+            spec: PendulumSpec::from_spec(spec)?,
+        }))
+    }
+}
+
+/// A configured `rigid_pendulum` identification.
+struct PendulumFit {
+    name: String,
+    spec: PendulumSpec,
+}
+
+impl Fit for PendulumFit {
+    fn columns(&self) -> Vec<String> {
+        [self.spec.angle.as_str(), self.spec.velocity.as_str()]
+            .into_iter()
+            .chain(self.spec.torque.names())
+            .map(str::to_owned)
+            .collect()
+    }
+
+    fn fit(&self, csv: &Path) -> Result<Fitted> {
+        let p = self.spec.identify_csv(csv).map_err(|e| match e {
+            Error::Invalid { message, .. } => Error::Invalid {
+                context: format!("identification {:?} on {}", self.name, csv.display()),
+                message,
+            },
+            other => other,
+        })?;
+        Ok(p.fitted())
+    }
 }
 
 /// Largest spread of the time steps in the window, relative to the longest, for the
@@ -275,7 +333,7 @@ pub fn fit_rigid_pendulum(
     window: &Window,
     nuisance: &[Nuisance],
     gravity: f64,
-) -> std::result::Result<Identified, String> {
+) -> std::result::Result<Pendulum, String> {
     let n = time.len();
     if angle.len() != n || velocity.len() != n || torque.len() != n {
         return Err("columns of different lengths".into());
@@ -441,9 +499,7 @@ pub fn fit_rigid_pendulum(
     let damping = take(viscous);
     let spring_offset = take(spring);
     let spring_stiffness = take(spring);
-    Ok(Identified {
-        run: String::new(),
-        model: IdentModel::RigidPendulum,
+    Ok(Pendulum {
         inertia,
         gravity_torque,
         mass: gravity_torque.powi(2) / (gravity.powi(2) * inertia),
@@ -583,21 +639,23 @@ mod tests {
         let v = vec![1.0; 50];
         let e = fit_rigid_pendulum(&t, &th, &v, &v, &Window::ALL, &[], 9.81).unwrap_err();
         assert!(e.contains("non-finite value NaN"), "{e}");
-        let spec = IdentificationSpec {
-            name: "x".into(),
-            run: "r".into(),
-            model: IdentModel::RigidPendulum,
-            angle: "a".into(),
-            velocity: "v".into(),
-            torque: Columns::One("t".into()),
-            nuisance: vec![],
-            after: None,
-            until: None,
-            gravity: 9.81,
-            assign: [("controller.m".to_owned(), "weight".to_owned())].into(),
-        };
-        let e = validate(&spec).unwrap_err().to_string();
-        assert!(e.contains("unknown quantity") && e.contains("mass"), "{e}");
+        let spec: IdentificationSpec = toml::from_str(
+            "name = \"x\"\nrun = \"r\"\nmodel = \"rigid_pendulum\"\nangle = \"a\"\n\
+             velocity = \"v\"\ntorque = \"t\"\ngravity = -9.81\n",
+        )
+        .unwrap();
+        let e = RigidPendulum.configure(&spec).err().unwrap().to_string();
+        assert!(
+            e.contains("identification \"x\"") && e.contains("gravity = -9.81"),
+            "{e}"
+        );
+        let typo: IdentificationSpec = toml::from_str(
+            "name = \"x\"\nrun = \"r\"\nmodel = \"rigid_pendulum\"\nangle = \"a\"\n\
+             velocity = \"v\"\ntorque = \"t\"\ngravity = 9.81\nnuisanse = []\n",
+        )
+        .unwrap();
+        let e = RigidPendulum.configure(&typo).err().unwrap().to_string();
+        assert!(e.contains("unknown field `nuisanse`"), "{e}");
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 
 use crate::error::{Error, Result};
-use crate::identify::Identified;
+use crate::identification::Identified;
 use crate::scenario::{flatten_values, Algorithm, MetricSpec, RunSpec, Scenario};
 use crate::signal::{Signal, Value};
 use fmi2_schema::model_description::{

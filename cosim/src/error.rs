@@ -208,14 +208,6 @@ pub enum Error {
         /// Variables still changing.
         changing: String,
     },
-    /// Building the project's FMUs failed.
-    #[error("building the FMUs with `{command}` failed: {message}")]
-    BuildFmus {
-        /// The command run.
-        command: String,
-        /// Why.
-        message: String,
-    },
     /// Writing a figure failed.
     #[error("figure {name}: {message}")]
     Plot {

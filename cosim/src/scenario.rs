@@ -91,7 +91,7 @@ pub struct Scenario {
     /// Parameter identifications, each fitted on the CSV of a run as soon as that run
     /// is done; runs listing one in `use_identified` get its parameters.
     #[serde(default)]
-    pub identification: Vec<crate::identify::IdentificationSpec>,
+    pub identification: Vec<crate::identification::IdentificationSpec>,
     /// Figures drawn from the runs' results.
     #[serde(default)]
     pub figure: Vec<FigureSpec>,

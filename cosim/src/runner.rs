@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
-use crate::identify::{identify_csv, Identified};
+use crate::identification::{Identified, Methods};
 use crate::log::LogSink;
 use crate::master::Simulation;
 use crate::plan::{effective_run, plan_run, run_instances, RunPlan};
@@ -23,6 +23,8 @@ pub struct Options {
     pub out: PathBuf,
     /// No progress bar, FMU messages below warning level not printed.
     pub quiet: bool,
+    /// The identification methods a scenario's `[[identification]]` may name.
+    pub methods: Methods,
 }
 
 /// What one run produced.
@@ -100,8 +102,9 @@ pub fn open_fmus(scenario: &Scenario, run: &RunSpec) -> Result<Vec<Fmu>> {
 }
 
 /// Resolves every run of the scenario against its FMUs without instantiating
-/// anything: names, types, causalities, units, GUID pins, binaries, time grids.
-pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
+/// anything: names, types, causalities, units, GUID pins, binaries, time grids, and
+/// each identification against `methods`.
+pub fn check(scenario: &Scenario, methods: &Methods) -> Result<Vec<RunPlan>> {
     let mut plans = Vec::new();
     let mut metric_names: BTreeMap<String, String> = BTreeMap::new();
     if scenario.run.is_empty() {
@@ -151,7 +154,7 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
         plans.push(plan);
     }
     for id in &scenario.identification {
-        crate::identify::validate(id)?;
+        let configured = methods.configure(id)?;
         if scenario
             .identification
             .iter()
@@ -160,13 +163,13 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
             > 1
         {
             return Err(Error::Invalid {
-                context: format!("identification {:?}", id.name),
+                context: id.context(),
                 message: "two identifications have this name".into(),
             });
         }
         let Some(p) = plans.iter().find(|p| p.name == id.run) else {
             return Err(Error::UnknownInstance {
-                context: format!("identification {:?}: run", id.name),
+                context: format!("{}: run", id.context()),
                 name: id.run.clone(),
                 suggestions: fmi2_schema::model_description::closest(
                     &id.run,
@@ -174,14 +177,10 @@ pub fn check(scenario: &Scenario) -> Result<Vec<RunPlan>> {
                 ),
             });
         };
-        let torques = id.torque.names();
-        for col in [id.angle.as_str(), id.velocity.as_str()]
-            .into_iter()
-            .chain(torques)
-        {
-            if !p.columns.iter().any(|(n, _)| n == col) {
+        for col in configured.fit.columns() {
+            if !p.columns.iter().any(|(n, _)| *n == col) {
                 return Err(Error::Invalid {
-                    context: format!("identification {:?}", id.name),
+                    context: id.context(),
                     message: format!("run {:?} does not record {col:?}", id.run),
                 });
             }
@@ -316,7 +315,7 @@ pub fn execute_run(
 /// Runs every run of the scenario, then writes figures, `summary.json` and prints the
 /// summary table (unless quiet).
 pub fn run_scenario(scenario: &Scenario, opts: &Options) -> Result<ScenarioReport> {
-    check(scenario)?;
+    check(scenario, &opts.methods)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     crate::guard::install();
     let _lock = crate::output::Lock::acquire(&opts.out)?;
@@ -408,17 +407,10 @@ pub fn run_runs(
         let r = r?;
         // Identifications fitted on this run, for the runs after it.
         for id in scenario.identification.iter().filter(|i| i.run == run.name) {
-            let result = identify_csv(id, &r.csv)?;
+            let result = opts.methods.configure(id)?.identify(id, &r.csv)?;
             log.note(&format!(
-                "identification {:?} on run {:?}: inertia {:.6} kg·m², gravity torque {:.6} N·m, \
-                 mass {:.6} kg, length {:.6} m (residual {:.4} N·m RMS)",
-                id.name,
-                run.name,
-                result.inertia,
-                result.gravity_torque,
-                result.mass,
-                result.length,
-                result.residual_rms
+                "identification {:?} on run {:?}: {}",
+                id.name, run.name, result.fitted.note
             ));
             identified.insert(id.name.clone(), result);
         }
@@ -507,11 +499,8 @@ pub fn summary_table(
     }
     for (n, id) in identified {
         s += &format!(
-            "\n  identification {n:?} on run {:?} ({} samples, condition {:.1}):\n    \
-             inertia {:.6} kg·m², gravity torque {:.6} N·m -> mass {:.6} kg, length {:.6} m (g = {})\n    \
-             residual {:.4} N·m RMS of a {:.4} N·m RMS torque (R² {:.6})\n",
-            id.run, id.samples, id.condition, id.inertia, id.gravity_torque, id.mass, id.length,
-            id.gravity, id.residual_rms, id.torque_rms, id.r_squared
+            "\n  identification {n:?} on run {:?}{}",
+            id.run, id.fitted.summary
         );
     }
     s

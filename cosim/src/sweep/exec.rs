@@ -11,6 +11,7 @@ use std::time::Instant;
 use super::spec::{Case, Sweep};
 use super::table::{fingerprint, Header, Journal, Record};
 use crate::error::{Error, Result};
+use crate::identification::Methods;
 use crate::log::LogSink;
 use crate::runner::Options as RunOptions;
 
@@ -32,6 +33,8 @@ pub struct Options {
     pub figures: bool,
     /// No progress line, no summary printed.
     pub quiet: bool,
+    /// The identification methods the scenario's `[[identification]]` may name.
+    pub methods: Methods,
 }
 
 /// What a sweep produced.
@@ -53,13 +56,13 @@ pub struct Report {
 /// identification's quantities as `<identification>.<quantity>`; `check` of case 0
 /// resolves the scenario against the FMUs first, so a bad target is refused here, as is
 /// a `[sweep] figures` naming no metric.
-pub fn metric_columns(sweep: &Sweep) -> Result<Vec<String>> {
+pub fn metric_columns(sweep: &Sweep, methods: &Methods) -> Result<Vec<String>> {
     let first = sweep.cases.first().ok_or_else(|| Error::Invalid {
         context: sweep.file.display().to_string(),
         message: "the sweep has no case".into(),
     })?;
     let scenario = sweep.scenario_of(first)?;
-    let plans = crate::runner::check(&scenario).map_err(|e| Error::Invalid {
+    let plans = crate::runner::check(&scenario, methods).map_err(|e| Error::Invalid {
         context: format!("{}: case 0", sweep.file.display()),
         message: e.to_string(),
     })?;
@@ -68,7 +71,7 @@ pub fn metric_columns(sweep: &Sweep) -> Result<Vec<String>> {
         .flat_map(|p| p.metrics.iter().map(|m| m.name.clone()))
         .collect();
     for id in &scenario.identification {
-        for q in crate::identify::QUANTITIES {
+        for q in methods.get(id)?.quantities() {
             cols.push(format!("{}.{q}", id.name));
         }
     }
@@ -100,6 +103,7 @@ pub fn run_case(
     case: &Case,
     metrics: &[String],
     dir: &Path,
+    methods: &Methods,
 ) -> std::result::Result<Record, Error> {
     let started = Instant::now();
     let result = (|| -> Result<BTreeMap<String, Option<f64>>> {
@@ -109,6 +113,7 @@ pub fn run_case(
         let opts = RunOptions {
             out: dir.to_owned(),
             quiet: true,
+            methods: methods.clone(),
         };
         let (runs, identified) = crate::runner::run_runs(&scenario, &opts, &log, None)?;
         let mut values: BTreeMap<String, Option<f64>> = BTreeMap::new();
@@ -116,8 +121,8 @@ pub fn run_case(
             values.extend(r.metrics);
         }
         for (name, id) in identified {
-            for q in crate::identify::QUANTITIES {
-                values.insert(format!("{name}.{q}"), id.quantity(q));
+            for (q, v) in id.fitted.quantities {
+                values.insert(format!("{name}.{q}"), Some(v));
             }
         }
         Ok(values)
@@ -206,7 +211,7 @@ impl Progress {
 pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
     // The check of case 0 and the reruns of --keep-worst unpack each FMU once.
     let _reuse = crate::fmu::ReuseUnpacked::begin();
-    let metrics = metric_columns(sweep)?;
+    let metrics = metric_columns(sweep, &opts.methods)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     crate::guard::install();
     let _lock = crate::output::Lock::acquire(&opts.out)?;
@@ -274,7 +279,7 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
                         work.join(case.index.to_string())
                     };
                     let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        run_case(sweep, case, metrics, &dir)
+                        run_case(sweep, case, metrics, &dir, &opts.methods)
                     }));
                     if !keep {
                         let _ = std::fs::remove_dir_all(&dir);
@@ -375,7 +380,13 @@ pub fn finish(
         for r in super::summary::worst(rows, m, *k) {
             let dir = opts.out.join("cases").join(r.index.to_string());
             // Deterministic: the case gives the same metrics again, now with its CSVs.
-            run_case(sweep, &sweep.cases[r.index as usize], metrics, &dir)?;
+            run_case(
+                sweep,
+                &sweep.cases[r.index as usize],
+                metrics,
+                &dir,
+                &opts.methods,
+            )?;
         }
     }
     if !opts.quiet {
@@ -395,7 +406,7 @@ pub fn finish(
 /// every case once, the same table as the unsharded sweep.
 pub fn merge(sweep: &Sweep, dirs: &[PathBuf], opts: &Options) -> Result<Report> {
     let _reuse = crate::fmu::ReuseUnpacked::begin();
-    let metrics = metric_columns(sweep)?;
+    let metrics = metric_columns(sweep, &opts.methods)?;
     let print = fingerprint(sweep, &metrics);
     let mut records: BTreeMap<u64, Record> = BTreeMap::new();
     for d in dirs {

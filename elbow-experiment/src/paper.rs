@@ -5,8 +5,23 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::SystemTime;
 
-use crate::error::{Error, Result};
-use crate::scenario::Scenario;
+use cosim::scenario::Scenario;
+
+/// Building the FMUs before the paper's run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// The scenario names an FMU path that does not resolve.
+    #[error(transparent)]
+    Scenario(#[from] cosim::Error),
+    /// `cargo fmu` could not be started, failed, or did not write an FMU.
+    #[error("building the FMUs with `{command}` failed: {message}")]
+    Command {
+        /// The command run.
+        command: String,
+        /// Why.
+        message: String,
+    },
+}
 
 /// Workspace crates whose sources go into the FMUs (missing ones are skipped).
 const FMU_SOURCES: &[&str] = &[
@@ -29,7 +44,7 @@ const FMU_SOURCES: &[&str] = &[
 pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
-        .expect("the orchestrator crate lives in the workspace")
+        .expect("the elbow-experiment crate lives in the workspace")
         .to_owned()
 }
 
@@ -77,7 +92,7 @@ fn sources_mtime(root: &Path) -> SystemTime {
 
 /// Runs `cargo fmu` (with the cargo that runs us, from `$CARGO`) when an FMU of the
 /// scenario is missing or older than the sources; returns whether it did.
-pub fn ensure_fmus(scenario: &Scenario, quiet: bool) -> Result<bool> {
+pub fn ensure_fmus(scenario: &Scenario, quiet: bool) -> Result<bool, BuildError> {
     let root = workspace_root();
     let src = sources_mtime(&root);
     let mut stale = Vec::new();
@@ -110,19 +125,19 @@ pub fn ensure_fmus(scenario: &Scenario, quiet: bool) -> Result<bool> {
         .arg("fmu")
         .current_dir(&root)
         .status()
-        .map_err(|e| Error::BuildFmus {
+        .map_err(|e| BuildError::Command {
             command: command.clone(),
             message: e.to_string(),
         })?;
     if !status.success() {
-        return Err(Error::BuildFmus {
+        return Err(BuildError::Command {
             command,
             message: format!("{status}"),
         });
     }
     for p in &stale {
         if !p.exists() {
-            return Err(Error::BuildFmus {
+            return Err(BuildError::Command {
                 command,
                 message: format!("it did not write {}", p.display()),
             });
