@@ -415,10 +415,10 @@
     <ScalarVariable name="tau_max" valueReference="155" description="Actuator limit: |tau_robot| is saturated at tau_max (a warning, once, names the time it is first reached), and the design uses Tanaka and Wang&apos;s (2001) input-constraint LMIs: the PDC feedback stays within tau_max less feedforward_reserve on an invariant ellipsoid containing the box of initial errors (initial_error_max, initial_error_rate_max); 0 (default): no limit" causality="parameter" variability="fixed">
       <Real declaredType="Torque" unit="N.m" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_error_max" valueReference="156" description="Input-bound design (tau_max &gt; 0): half-width of the box of initial angle errors |theta_d - theta| inside the certified region (design choice, lmi/examples/robust-elbow.toml)" causality="parameter" variability="fixed">
+    <ScalarVariable name="initial_error_max" valueReference="156" description="Input-bound design (tau_max &gt; 0): half-width of the box of initial angle errors |theta_d - theta| inside the certified region (design choice, elbow-lmi/examples/robust-elbow.toml)" causality="parameter" variability="fixed">
       <Real declaredType="Angle" unit="rad" start="0.05"/>
     </ScalarVariable>
-    <ScalarVariable name="initial_error_rate_max" valueReference="157" description="Input-bound design (tau_max &gt; 0): half-width of the box of initial velocity errors inside the certified region (design choice, lmi/examples/robust-elbow.toml)" causality="parameter" variability="fixed">
+    <ScalarVariable name="initial_error_rate_max" valueReference="157" description="Input-bound design (tau_max &gt; 0): half-width of the box of initial velocity errors inside the certified region (design choice, elbow-lmi/examples/robust-elbow.toml)" causality="parameter" variability="fixed">
       <Real declaredType="AngularVelocity" unit="rad/s" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="feedforward_reserve" valueReference="158" description="Input-bound design (tau_max &gt; 0): the part of tau_max reserved for the feedforward m l^2 theta_d&apos;&apos; + m g l sin(theta_d) - tau_human_hat, the feedback getting the rest; 0 (default): the feedforward&apos;s peak over the built-in sine (the human-torque estimate not reserved); required (&gt; 0) with reference_from_inputs" causality="parameter" variability="fixed">

@@ -16,7 +16,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ "${1:-}" == "--callgrind" ]]; then
-    cargo build --profile dist -q -p lmi --example bench
+    cargo build --profile dist -q -p elbow-lmi --example bench
     bin="${CARGO_TARGET_DIR:-target}/dist/examples/bench"
     count() { # instructions of `bench run $1 $2`
         valgrind --tool=callgrind --callgrind-out-file=/dev/null "$bin" run "$1" "$2" 2>&1 \
@@ -32,7 +32,7 @@ if [[ "${1:-}" == "--callgrind" ]]; then
 fi
 REPS="${1:-200}"
 PY="${EXO_COSIM_PYTHON:-$(scripts/python-env.sh)/bin/python}"
-rust_json="$(cargo run --profile dist -q -p lmi --example bench -- "$REPS")"
+rust_json="$(cargo run --profile dist -q -p elbow-lmi --example bench -- "$REPS")"
 py_json="$("$PY" scripts/bench-lmi.py "$(( REPS < 50 ? REPS : 50 ))")"
 "$PY" - "$rust_json" "$py_json" "$(cut -d' ' -f1-3 /proc/loadavg)" <<'PYEOF'
 import json, sys

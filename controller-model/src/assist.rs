@@ -36,7 +36,7 @@
 //! robot leaves to the patient plus the estimation error. Its homogeneous part is the
 //! TS model with input `lambda B`: the gains are synthesized (or certified) at every
 //! vertex of premise x `{lambda_min, 1}` with one Lyapunov matrix
-//! (`lmi::elbow::ElbowDesign::synthesize_assisted`), so the decay rate holds for every
+//! (`elbow_lmi::elbow::ElbowDesign::synthesize_assisted`), so the decay rate holds for every
 //! level, and also while `lambda` changes. Outside the band, `d` and the band's offset
 //! are bounded inputs to that exponentially stable loop, so the error is driven back
 //! towards the band (input-to-state); inside it the feedback yields (on the excess

@@ -6,15 +6,16 @@
 
 use std::time::{Duration, Instant};
 
+use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};
+use elbow_lmi::robust::{elbow_model, ParameterRanges};
 use lmi::check::{
     certify, controller_conditions, observer_conditions, spectral_abscissa, Condition,
 };
-use lmi::elbow::{ElbowDesign, ObserverOutput};
 use lmi::error::LmiError;
 use lmi::pdc::Pairing;
 use lmi::robust::{
-    certify_gamma, elbow_model, Attenuation, InputBound, ParameterRanges, Region,
-    RobustControllerProblem, RobustDesign, UncertainModel,
+    certify_gamma, Attenuation, InputBound, Region, RobustControllerProblem, RobustDesign,
+    UncertainModel,
 };
 use lmi::sampled::max_stable_step;
 use nalgebra::{DMatrix, SMatrix};

@@ -16,11 +16,11 @@ use crate::gains::Gains;
 use crate::nominal::NominalModel;
 use crate::premise::PremiseBounds;
 use crate::reference::{ReferenceSample, SineReference};
+use elbow_lmi::elbow::ObserverOutput;
 use fmi2_slave::{
     Context, DefaultExperiment, Field, LogCategory, Mode, Model, ModelError, ModelInfo, StateError,
     StateReader, StateWriter,
 };
-use lmi::elbow::ObserverOutput;
 
 /// The model's equations, for the FMU's `documentation/index.html`.
 pub const EQUATIONS_HTML: &str = r#"<p>Reference (built in, unless <code>reference_from_inputs</code>):</p>
@@ -467,12 +467,12 @@ fmi2_slave::variables! {
         initial_error_max: f64 {
             vr: 156, name: "initial_error_max", causality: Parameter, variability: Fixed,
             start: 0.05, unit: "rad",
-            description: "Input-bound design (tau_max > 0): half-width of the box of initial angle errors |theta_d - theta| inside the certified region (design choice, lmi/examples/robust-elbow.toml)",
+            description: "Input-bound design (tau_max > 0): half-width of the box of initial angle errors |theta_d - theta| inside the certified region (design choice, elbow-lmi/examples/robust-elbow.toml)",
         },
         initial_error_rate_max: f64 {
             vr: 157, name: "initial_error_rate_max", causality: Parameter, variability: Fixed,
             start: 0.5, unit: "rad/s",
-            description: "Input-bound design (tau_max > 0): half-width of the box of initial velocity errors inside the certified region (design choice, lmi/examples/robust-elbow.toml)",
+            description: "Input-bound design (tau_max > 0): half-width of the box of initial velocity errors inside the certified region (design choice, elbow-lmi/examples/robust-elbow.toml)",
         },
         feedforward_reserve: f64 {
             vr: 158, name: "feedforward_reserve", causality: Parameter, variability: Fixed,
@@ -549,9 +549,9 @@ impl ControllerVars {
 
     /// The parameter ranges of the robust design, each `0` replaced by the point value
     /// (`m` or `l`).
-    pub fn ranges(&self) -> lmi::robust::ParameterRanges {
+    pub fn ranges(&self) -> elbow_lmi::robust::ParameterRanges {
         let or = |v: f64, point: f64| if v == 0.0 { point } else { v };
-        lmi::robust::ParameterRanges {
+        elbow_lmi::robust::ParameterRanges {
             m_min: or(self.m_min, self.m),
             m_max: or(self.m_max, self.m),
             l_min: or(self.l_min, self.l),
@@ -1301,7 +1301,7 @@ mod tests {
         let v = ControllerVars::default();
         assert!(v.synthesize_gains);
         // The design defaults are the lmi crate's (paper patient, 30 and 15 1/s).
-        let d = lmi::elbow::ElbowDesign::default();
+        let d = elbow_lmi::elbow::ElbowDesign::default();
         assert_eq!(v.design_request().elbow(), d);
         assert_eq!(v.observer_decay_rate, 15.0);
         // The paper's gains are not a default anywhere.
@@ -1774,7 +1774,7 @@ mod tests {
     }
 
     fn plus_minus_30_percent(v: &mut ControllerVars) {
-        let r = lmi::robust::ParameterRanges::around(v.m, v.l, 0.3);
+        let r = elbow_lmi::robust::ParameterRanges::around(v.m, v.l, 0.3);
         (v.m_min, v.m_max, v.l_min, v.l_max) = (r.m_min, r.m_max, r.l_min, r.l_max);
     }
 
@@ -1850,7 +1850,7 @@ mod tests {
         assert!(vars.controller_decay_certified >= 30.0 * (1.0 - 1e-6));
         // lmi's checker, with its own Lyapunov matrices, over the 4 corners x 3 pairs
         let model =
-            lmi::robust::elbow_model(&vars.design_request().elbow(), &vars.ranges()).unwrap();
+            elbow_lmi::robust::elbow_model(&vars.design_request().elbow(), &vars.ranges()).unwrap();
         assert_eq!(model.vertices.len(), 4);
         let f = |g: &Gains| -> Vec<nalgebra::DMatrix<f64>> {
             g.f.iter()
@@ -1909,7 +1909,7 @@ mod tests {
         assert!(region.box_scale >= 1.0 - 1e-6, "{region:?}");
         // lmi's checker confirms the region for these gains
         let model =
-            lmi::robust::elbow_model(&vars.design_request().elbow(), &vars.ranges()).unwrap();
+            elbow_lmi::robust::elbow_model(&vars.design_request().elbow(), &vars.ranges()).unwrap();
         let f: Vec<_> = vars
             .gains_in_use()
             .f

@@ -35,6 +35,7 @@ const FMU_SOURCES: &[&str] = &[
     "patient-model",
     "fmu-patient",
     "lmi",
+    "elbow-lmi",
     "linalg",
     "xtask",
     "modelDescription",

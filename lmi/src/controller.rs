@@ -134,7 +134,7 @@ impl ControllerProblem {
 
     /// Whether `decay` is feasible (the gains found on the way are not the design's: the
     /// probe may solve the one-LMI reduction, see [`crate::pdc`]).
-    pub(crate) fn feasible(&self, decay: f64) -> bool {
+    pub fn feasible(&self, decay: f64) -> bool {
         self.attempt_each(decay, &ATTEMPTS, true).is_ok()
     }
 
@@ -218,7 +218,8 @@ impl ControllerProblem {
     /// any other change of the model, since only [`ControllerProblem::model`] changes.
     ///
     /// The exoskeleton's assist-as-needed law scales the robot's torque by its
-    /// assistance level `lambda in [lambda_min, 1]` ([`crate::elbow`]).
+    /// assistance level `lambda in [lambda_min, 1]` (the elbow's assist-as-needed design in
+    /// `elbow-lmi`).
     pub fn with_input_scaling(
         &self,
         name: &str,
@@ -295,12 +296,12 @@ impl ControllerProblem {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::elbow::ElbowDesign;
+    use crate::fixtures::pendulum_controller;
     use crate::pdc::TIGHT;
 
     #[test]
     fn the_fast_solve_is_verified_like_the_tight_one() {
-        let p = ElbowDesign::default().controller_problem().unwrap();
+        let p = pendulum_controller(30.0);
         let fast = p.attempt_with(30.0, ATTEMPTS[0], false).unwrap();
         let tight = p.attempt_with(30.0, TIGHT, false).unwrap();
         for d in [&fast, &tight] {

@@ -1,6 +1,7 @@
-//! LMI synthesis for Takagi-Sugeno models with Clarabel: the gains of the exoskeleton
-//! controller are computed here, for any patient's parameters, and any given gains can
-//! be proven.
+//! LMI synthesis for Takagi-Sugeno models with Clarabel: PDC controllers, observers,
+//! robust designs over parameter polytopes, and the certificates that prove given gains.
+//! It knows TS models, not elbows: the paper's elbow problem, stated with this crate, is
+//! `elbow-lmi` (which also holds the `lmi` command line and its file formats).
 //!
 //! One concept per module:
 //!
@@ -16,9 +17,6 @@
 //! | [`check`] | certificates: common Lyapunov matrix, largest decay rate |
 //! | [`robust`] | parameter polytopes, H-infinity (bounded real lemma), input bounds |
 //! | [`sampled`] | sampled-data spectral radius and the largest stable step |
-//! | [`njoint`] | the n-joint tracking-error and observer models of section III |
-//! | [`elbow`] | the paper's elbow problem, the API the controller FMU calls |
-//! | [`problem`] | TOML/JSON problem and gain files of the `lmi` CLI |
 //!
 //! BLAS/LAPACK for Clarabel's PSD cones come from the workspace's `linalg/` crates
 //! (pure Rust on nalgebra): nothing native is linked.
@@ -27,13 +25,12 @@
 
 pub mod check;
 pub mod controller;
-pub mod elbow;
 pub mod error;
+#[cfg(test)]
+mod fixtures;
 pub mod linexpr;
-pub mod njoint;
 pub mod observer;
 pub mod pdc;
-pub mod problem;
 pub mod robust;
 pub mod sampled;
 pub mod scaling;

@@ -201,14 +201,12 @@ impl ObserverProblem {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::elbow::{ElbowDesign, ObserverOutput};
+    use crate::fixtures::pendulum_observer;
     use crate::pdc::{FAST, TIGHT};
 
     /// The paper's observer problem (angle and velocity measured).
     fn elbow_observer() -> ObserverProblem {
-        ElbowDesign::default()
-            .observer_problem(ObserverOutput::AngleAndVelocity)
-            .unwrap()
+        pendulum_observer(15.0)
     }
 
     #[test]

@@ -111,7 +111,7 @@ pub(crate) const TIGHT: Accuracy = Accuracy {
 /// * The regulariser to `3e-4` of its optimum. It only picks one point of the feasible
 ///   set, and its optimum is flat: the gains already depended on Clarabel's path at
 ///   `1e-5` (posting the controller's 2x2 LMIs as second-order cones moved its `F_k` by
-///   2e-4 relative: `lmi design lmi/examples/elbow.toml` before and after commit
+///   2e-4 relative: `lmi design elbow-lmi/examples/elbow.toml` before and after commit
 ///   77ea7a1), and stopping at `3e-4` moves `F_k` by 4e-4 and `L_i` by about 1 %
 ///   (Frobenius; the same command before and after commit 15290ec).
 /// * The decay rate asked with a relative margin of `3e-4`: an iterate stopped that

@@ -1,5 +1,5 @@
 """The robust elbow design of `lmi` (issue 16), checked from outside with numpy and cvxpy,
-independently of the Rust code: `lmi design lmi/examples/robust-elbow.toml` gives gains for
+independently of the Rust code: `lmi design elbow-lmi/examples/robust-elbow.toml` gives gains for
 every forearm with m, l within +-30 % of the paper's, with a certified decay rate, L2 gain
 and input-bound region; `lmi check` certifies given gains. Here:
 
@@ -25,7 +25,7 @@ import numpy as np
 from test_synthesis_fmu import common_lyapunov_status
 
 ROOT = Path(__file__).resolve().parents[2]
-EXAMPLE = ROOT / "lmi" / "examples" / "robust-elbow.toml"
+EXAMPLE = ROOT / "elbow-lmi" / "examples" / "robust-elbow.toml"
 
 
 def lmi_binary() -> Path:
@@ -33,7 +33,7 @@ def lmi_binary() -> Path:
     target = os.environ.get("CARGO_TARGET_DIR")
     exe = (Path(target).resolve() if target else ROOT / "target") / "release" / "lmi"
     if not exe.is_file():
-        subprocess.run(["cargo", "build", "--release", "-p", "lmi"], cwd=ROOT, check=True)
+        subprocess.run(["cargo", "build", "--release", "-p", "elbow-lmi", "--bin", "lmi"], cwd=ROOT, check=True)
     return exe
 
 

@@ -31,8 +31,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::error::LmiError;
-use crate::ts::{vertex_point, Premise, TsModel};
+use lmi::error::LmiError;
+use lmi::ts::{vertex_point, Premise, TsModel};
 
 /// The blocks of the joint-space model at one premise point.
 #[derive(Debug, Clone, PartialEq)]

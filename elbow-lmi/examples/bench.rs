@@ -12,7 +12,7 @@
 
 use std::time::Instant;
 
-use lmi::elbow::{ElbowDesign, ObserverOutput};
+use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));

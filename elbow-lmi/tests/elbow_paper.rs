@@ -1,8 +1,8 @@
 //! The paper's published gains (test fixtures, never defaults) against our checker, and
 //! our own synthesized gains against their requested decay rates.
 
+use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};
 use lmi::check::{certify, controller_conditions, observer_conditions};
-use lmi::elbow::{ElbowDesign, ObserverOutput};
 use lmi::pdc::Pairing;
 use nalgebra::{DMatrix, SMatrix};
 

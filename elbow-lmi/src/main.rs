@@ -7,11 +7,11 @@
 //!                                  design cannot be certified
 //! ```
 //!
-//! File formats: see `lmi::problem`; examples in `lmi/examples/`.
+//! File formats: see `elbow_lmi::problem`; examples in `elbow-lmi/examples/`.
 
 use std::process::ExitCode;
 
-use lmi::problem::{parse, run_check, run_design, CheckFile, DesignFile};
+use elbow_lmi::problem::{parse, run_check, run_design, CheckFile, DesignFile};
 
 fn usage() -> ExitCode {
     eprintln!("usage: lmi design PROBLEM.(toml|json) | lmi check GAINS.(toml|json)");

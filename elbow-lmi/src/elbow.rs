@@ -31,7 +31,7 @@
 //! paper's gains do. (Gains differing by exactly what cancels the premise's effect,
 //! `F_1 - F_0 = (g/l)(z_max - z_min) m l^2` on the angle, would make both vertex loops
 //! one matrix and need one LMI only, but restrict the regulariser's choice: see
-//! [`crate::pdc`]; the bisections for the largest feasible decay use that.) Asking more
+//! [`lmi::pdc`]; the bisections for the largest feasible decay use that.) Asking more
 //! grows the gains roughly with the square of the rate and amplifies the measurement
 //! noise and the sampling effects; asking much less (say 5 rad/s) lets the model
 //! mismatch with arm26 show up as visible tracking error. The observer default is the
@@ -39,13 +39,13 @@
 
 use nalgebra::{DMatrix, SMatrix};
 
-use crate::check::{certify, controller_conditions, Condition};
-use crate::controller::{ControllerProblem, Objective};
-use crate::error::LmiError;
-use crate::observer::ObserverProblem;
-use crate::pdc::Pairing;
-use crate::sampled::{max_stable_step, SampledLoop};
-use crate::ts::{Premise, TsModel};
+use lmi::check::{certify, controller_conditions, Condition};
+use lmi::controller::{ControllerProblem, Objective};
+use lmi::error::LmiError;
+use lmi::observer::ObserverProblem;
+use lmi::pdc::Pairing;
+use lmi::sampled::{max_stable_step, SampledLoop};
+use lmi::ts::{Premise, TsModel};
 
 /// Which outputs the elbow observer measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -335,7 +335,7 @@ impl ElbowDesign {
         })
     }
 
-    /// Sampled-data loop of these gains (for [`crate::sampled`]).
+    /// Sampled-data loop of these gains (for [`lmi::sampled`]).
     pub fn sampled_loop(
         &self,
         f: &[[f64; 2]; 2],

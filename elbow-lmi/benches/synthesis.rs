@@ -3,7 +3,7 @@
 //! problems in cvxpy + Clarabel, and prints both medians and their ratio.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use lmi::elbow::{ElbowDesign, ObserverOutput};
+use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};
 
 fn bench(c: &mut Criterion) {
     let d = ElbowDesign::default();

@@ -3,9 +3,9 @@
 //! `G(q) = g [k1 sin q1 + k2 sin(q1 + q2), k2 sin(q1 + q2)]` (angles from the downward
 //! vertical), Coriolis terms neglected in this test (slow motion), so `N_2 = N_q' = 0`.
 
+use elbow_lmi::njoint::{observer_output, observer_vertices, tracking_error_model, JointBlocks};
 use lmi::check::{certify, controller_conditions, observer_conditions};
 use lmi::controller::{ControllerProblem, Objective};
-use lmi::njoint::{observer_output, observer_vertices, tracking_error_model, JointBlocks};
 use lmi::observer::ObserverProblem;
 use lmi::pdc::Pairing;
 use lmi::ts::Premise;

@@ -2,8 +2,8 @@
 //! `examples/robust-elbow.toml`, then `lmi check` of the gains it gives (and of the
 //! nominal gains, which the check must refuse over the same ranges).
 
-use lmi::elbow::ElbowDesign;
-use lmi::problem::{parse, run_check, run_design, CheckFile, DesignFile};
+use elbow_lmi::elbow::ElbowDesign;
+use elbow_lmi::problem::{parse, run_check, run_design, CheckFile, DesignFile};
 use lmi::LmiError;
 
 fn example() -> String {

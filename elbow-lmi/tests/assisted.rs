@@ -2,10 +2,10 @@
 //! robot's torque, so the controller is designed and certified on the polytope premise
 //! x `{lambda_min, 1}` (`ControllerProblem::with_input_scaling`).
 
+use elbow_lmi::elbow::ElbowDesign;
+use elbow_lmi::problem::{parse, run_check, CheckFile};
 use lmi::check::{certify, spectral_abscissa};
-use lmi::elbow::ElbowDesign;
 use lmi::error::LmiError;
-use lmi::problem::{parse, run_check, CheckFile};
 use nalgebra::DMatrix;
 
 #[test]
@@ -149,7 +149,7 @@ fn lmi_check_certifies_the_assisted_fixture_and_names_the_smallest_level_otherwi
 }
 
 #[test]
-#[ignore = "prints the fixture's gains: cargo test -p lmi --test assisted -- --ignored --nocapture"]
+#[ignore = "prints the fixture's gains: cargo test -p elbow-lmi --test assisted -- --ignored --nocapture"]
 fn print_the_fixture_gains() {
     let g = ElbowDesign::default().synthesize_assisted(0.1).unwrap();
     let f: Vec<String> = (0..4)

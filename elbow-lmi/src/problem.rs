@@ -1,7 +1,7 @@
 //! Problem and gain files of the `lmi` CLI (TOML or JSON, chosen by file extension).
 //!
 //! Matrices are written row by row (`[[a11, a12], [a21, a22]]`); per-vertex lists are
-//! indexed like [`crate::ts`] vertices (premise 1 is the least significant bit).
+//! indexed like [`lmi::ts`] vertices (premise 1 is the least significant bit).
 //!
 //! Design problems (`lmi design FILE`), by `kind`:
 //! * `"elbow"`: the paper's problem, fields of [`ElbowDesign`] plus `observer_output`;
@@ -11,7 +11,7 @@
 //! * `"robust_elbow"`: [`ElbowDesign`] fields (the controller part), the ranges
 //!   `m_min`, `m_max`, `l_min`, `l_max` ([`ParameterRanges`]), optional `hinf_gamma`
 //!   (an L2 gain bound, `0` = minimise), optional `u_max` with `initial_errors`
-//!   (half-widths of the box of initial errors `[e, e']`): see [`crate::robust`].
+//!   (half-widths of the box of initial errors `[e, e']`): see `lmi::robust` and [`crate::robust`].
 //!
 //! Check inputs (`lmi check FILE`), by `kind`:
 //! * `"controller"`: `a`, `b`, `F` (gains per vertex);
@@ -31,20 +31,18 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
-use crate::check::{
+use crate::elbow::{ElbowDesign, ObserverOutput};
+use crate::robust::{elbow_model, ParameterRanges};
+use lmi::check::{
     certify, controller_conditions, decay_with, observer_conditions, spectral_abscissa,
     Certificate, Condition,
 };
-use crate::controller::{ControllerProblem, Objective};
-use crate::elbow::{ElbowDesign, ObserverOutput};
-use crate::error::LmiError;
-use crate::observer::ObserverProblem;
-use crate::pdc::{Disk, Pairing};
-use crate::robust::{
-    certify_robust, elbow_model, Attenuation, InputBound, ParameterRanges, Region,
-    RobustControllerProblem,
-};
-use crate::ts::{Premise, TsModel};
+use lmi::controller::{ControllerProblem, Objective};
+use lmi::error::LmiError;
+use lmi::observer::ObserverProblem;
+use lmi::pdc::{Disk, Pairing};
+use lmi::robust::{certify_robust, Attenuation, InputBound, Region, RobustControllerProblem};
+use lmi::ts::{Premise, TsModel};
 
 /// A row-major matrix as written in files.
 pub type Rows = Vec<Vec<f64>>;
@@ -313,7 +311,7 @@ pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
                 l: Some(obs.gains.iter().map(to_rows).collect()),
                 controller_decay: Some(ctrl.certified_decay),
                 observer_decay: Some(obs.certified_decay),
-                max_certified_step: crate::sampled::max_stable_step(&lp, 1e-5, 1.0),
+                max_certified_step: lmi::sampled::max_stable_step(&lp, 1e-5, 1.0),
                 gain_norm_bound: None,
                 gamma: None,
                 region: None,

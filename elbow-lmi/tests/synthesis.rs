@@ -1,11 +1,11 @@
 //! Objectives, constraints and error messages of the generic syntheses, on the elbow
 //! models (small, with known behaviour).
 
+use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};
+use elbow_lmi::problem::{parse, run_check, run_design, CheckFile, DesignFile};
 use lmi::check::{certify, controller_conditions};
 use lmi::controller::{ControllerProblem, Objective};
-use lmi::elbow::{ElbowDesign, ObserverOutput};
 use lmi::pdc::{Disk, Pairing};
-use lmi::problem::{parse, run_check, run_design, CheckFile, DesignFile};
 use lmi::LmiError;
 
 fn problem(decay: f64) -> ControllerProblem {
