@@ -582,34 +582,20 @@ impl Model for ArmFmu {
             None => out.i32(0),
             Some(Plant::PointMass(p)) => {
                 out.i32(MODEL_POINT_MASS);
-                let q = p.params();
-                out.f64s(&[
-                    q.inertia,
-                    q.gravity_torque,
-                    q.theta_start,
-                    q.theta_dot_start,
-                ]);
-                for t in &q.human.terms {
-                    out.f64s(&[t.amplitude, t.omega, t.phase]);
-                }
+                fmi2_slave::state_record::save(out, p.params());
                 out.f64s(&p.state());
             }
             Some(Plant::Muscles(p)) => {
                 out.i32(MODEL_ARM26);
                 out.f64s(&p.save());
                 // The subject the plant was built for (strength.<m>, hand_load_mass).
-                let s = self.plant_subject;
-                out.f64s(&s.strength);
-                out.f64(s.hand_load_mass);
+                fmi2_slave::state_record::save(out, &self.plant_subject);
             }
         }
         // The sensor (present whenever the plant is), with the parameters it was made
         // with.
         if let Some(s) = &self.sensor {
-            let p = s.params();
-            out.i32(p.encoder_counts);
-            out.f64s(&[p.angle_noise, p.velocity_filter]);
-            out.i32(p.seed);
+            fmi2_slave::state_record::save(out, s.params());
             let (rng, values) = s.save();
             out.u64(rng);
             out.f64s(&values);
@@ -621,25 +607,10 @@ impl Model for ArmFmu {
         self.plant = match input.i32()? {
             0 => None,
             MODEL_POINT_MASS => {
-                let [inertia, gravity_torque, theta_start, theta_dot_start] =
-                    input.f64_array::<4>()?;
-                let mut term = || -> Result<SineTerm, StateError> {
-                    let [amplitude, omega, phase] = input.f64_array::<3>()?;
-                    Ok(SineTerm {
-                        amplitude,
-                        omega,
-                        phase,
-                    })
-                };
-                let terms = [term()?, term()?];
-                let mut plant = PointMassArm::new(PointMassParams {
-                    inertia,
-                    gravity_torque,
-                    theta_start,
-                    theta_dot_start,
-                    human: HumanTorqueProfile { terms },
-                })
-                .map_err(|e| StateError(format!("arm parameters: {e}")))?;
+                let params: PointMassParams = fmi2_slave::state_record::restore(input)
+                    .map_err(|e| StateError(format!("arm parameters: {e}")))?;
+                let mut plant = PointMassArm::new(params)
+                    .map_err(|e| StateError(format!("arm parameters: {e}")))?;
                 let x = input.f64_array::<2>()?;
                 // theta and theta_dot: the bounds of the arm26 record.
                 for ((field, _), &v) in muscle_plant::SAVED_FIELDS[1..3].iter().zip(&x) {
@@ -650,10 +621,8 @@ impl Model for ArmFmu {
             }
             MODEL_ARM26 => {
                 let v = input.f64_array::<SAVED_LEN>()?;
-                let subject = Subject {
-                    strength: input.f64_array::<N_MUSCLES>()?,
-                    hand_load_mass: input.f64()?,
-                };
+                let subject: Subject = fmi2_slave::state_record::restore(input)
+                    .map_err(|e| StateError(format!("arm subject: {e}")))?;
                 let model = self
                     .model_for(&subject)
                     .map_err(|e| StateError(e.message))?;
@@ -667,14 +636,8 @@ impl Model for ArmFmu {
         self.sensor = match self.plant {
             None => None,
             Some(_) => {
-                let encoder_counts = input.i32()?;
-                let [angle_noise, velocity_filter] = input.f64_array::<2>()?;
-                let params = SensorParams {
-                    encoder_counts,
-                    angle_noise,
-                    velocity_filter,
-                    seed: input.i32()?,
-                };
+                let params: SensorParams = fmi2_slave::state_record::restore(input)
+                    .map_err(|e| StateError(format!("arm sensor: {e}")))?;
                 let rng = input.u64()?;
                 let values = input.f64_array::<3>()?;
                 for (field, &v) in SENSOR_FIELDS.iter().zip(&values) {

@@ -6,7 +6,7 @@
 //! zero, so it also exercises the observer's `tau_h''' = 0` assumption.
 
 /// One sine term `amplitude sin(omega t + phase)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SineTerm {
     /// Amplitude, N.m.
     pub amplitude: f64,
@@ -17,7 +17,7 @@ pub struct SineTerm {
 }
 
 /// Human torque profile: the sum of two [`SineTerm`]s.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HumanTorqueProfile {
     /// The two terms.
     pub terms: [SineTerm; 2],

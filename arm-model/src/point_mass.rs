@@ -14,7 +14,7 @@ use crate::human_torque::HumanTorqueProfile;
 pub const MAX_SUBSTEP: f64 = 1e-3;
 
 /// Parameters of the point-mass elbow.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PointMassParams {
     /// Inertia about the elbow `I`, kg.m2 (arm26's forearm: 0.0705).
     pub inertia: f64,

@@ -34,7 +34,7 @@
 use noise::SplitMix64;
 
 /// The sensor's parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SensorParams {
     /// Counts per revolution of the encoder (0: no quantisation).
     pub encoder_counts: i32,

@@ -18,7 +18,7 @@ use arm26::{Arm26Model, N_MUSCLES};
 pub const HAND_POINT: [f64; 3] = [-0.0011, -0.23559, 0.0943];
 
 /// The subject's parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Subject {
     /// Scale of each muscle's maximal isometric force, arm26 file order.
     pub strength: [f64; N_MUSCLES],

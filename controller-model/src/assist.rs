@@ -49,7 +49,7 @@ use crate::reference::{ReferenceSample, SineReference};
 use fmi2_slave::{Field, StateError, StateReader, StateWriter};
 
 /// What drives the assistance level.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum AssistanceSource {
     /// The human-torque estimate against the needed torque, and the error outside the
     /// band.
@@ -80,7 +80,7 @@ impl AssistanceSource {
 }
 
 /// The parameters of assist-as-needed.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AssistParams {
     /// What drives the level.
     pub source: AssistanceSource,

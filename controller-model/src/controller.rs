@@ -17,8 +17,9 @@ use crate::observer::{State, TsObserver};
 use crate::premise::PremiseBounds;
 use crate::reference::{ReferenceSample, SineReference};
 
-/// Every parameter of the controller.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Every parameter of the controller. A saved FMU state carries them in this field
+/// order (`fmi2_slave::state_record`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ControllerParams {
     /// Nominal model `m`, `l`, `g`.
     pub model: NominalModel,

@@ -1116,7 +1116,7 @@ impl Model for ControllerFmu {
                 out.bool(true);
                 // The parameters the controller was built with (the variables may be
                 // restored separately, but the controller must not depend on that).
-                write_params(out, c.params());
+                fmi2_slave::state_record::save(out, c.params());
                 out.f64s(&c.observer_state());
                 if let Some(a) = c.assist_state() {
                     a.save(out);
@@ -1131,7 +1131,8 @@ impl Model for ControllerFmu {
         self.saturation_warned = input.bool()?;
         self.max_certified_step = MAX_CERTIFIED_STEP_FIELD.check(input.f64()?, None)?;
         self.controller = if input.bool()? {
-            let params = read_params(input)?;
+            let params: ControllerParams = fmi2_slave::state_record::restore(input)
+                .map_err(|e| StateError(format!("controller parameters: {e}")))?;
             let mut c = Controller::new(params)
                 .map_err(|e| StateError(format!("controller parameters: {e}")))?;
             let x = input.f64_array::<5>()?;
@@ -1164,103 +1165,6 @@ pub const OBSERVER_FIELDS: [Field; 5] = [
     Field::new("observer tau_human_hat'", -1e9, 1e9),
     Field::new("observer tau_human_hat''", -1e12, 1e12),
 ];
-
-fn write_params(out: &mut StateWriter, p: &ControllerParams) {
-    out.f64s(&[p.model.mass, p.model.length, p.model.gravity]);
-    out.f64s(&[p.bounds.z_min, p.bounds.z_max]);
-    let r = &p.reference;
-    out.f64s(&[r.amplitude, r.omega, r.phase, r.offset]);
-    out.bool(p.reference_from_inputs);
-    out.f64s(&[
-        p.gains.f[0][0],
-        p.gains.f[0][1],
-        p.gains.f[1][0],
-        p.gains.f[1][1],
-    ]);
-    for l in &p.gains.l {
-        out.f64s(l.as_slice());
-    }
-    out.f64s(&p.observer_start);
-    out.f64(p.tau_max);
-    match &p.assist {
-        None => out.bool(false),
-        Some(a) => {
-            out.bool(true);
-            out.f64(f64::from(a.source.code()));
-            out.f64s(&[
-                a.lambda_min,
-                a.lambda_start,
-                a.band,
-                a.forgetting,
-                a.error_gain,
-                a.amplitude_scale_min,
-                a.speed_scale_min,
-            ]);
-            out.f64s(&[
-                a.f_lambda_min[0][0],
-                a.f_lambda_min[0][1],
-                a.f_lambda_min[1][0],
-                a.f_lambda_min[1][1],
-            ]);
-        }
-    }
-    out.bool(p.angle_only);
-}
-
-fn read_params(input: &mut StateReader<'_>) -> Result<ControllerParams, StateError> {
-    let [mass, length, gravity] = input.f64_array::<3>()?;
-    let [z_min, z_max] = input.f64_array::<2>()?;
-    let [amplitude, omega, phase, offset] = input.f64_array::<4>()?;
-    let reference_from_inputs = input.bool()?;
-    let [f00, f01, f10, f11] = input.f64_array::<4>()?;
-    let mut gains = Gains::from_arrays([[f00, f01], [f10, f11]], [[[0.0; 2]; 5]; 2]);
-    for l in gains.l.iter_mut() {
-        // Column-major, as nalgebra stores it and as it was written.
-        l.as_mut_slice().copy_from_slice(&input.f64_array::<10>()?);
-    }
-    Ok(ControllerParams {
-        model: NominalModel {
-            mass,
-            length,
-            gravity,
-        },
-        bounds: PremiseBounds { z_min, z_max },
-        reference: SineReference {
-            amplitude,
-            omega,
-            phase,
-            offset,
-        },
-        reference_from_inputs,
-        gains,
-        observer_start: input.f64_array::<5>()?,
-        tau_max: input.f64()?,
-        assist: if input.bool()? {
-            let code = input.f64()?;
-            let source = AssistanceSource::from_code(code as i32)
-                .ok()
-                .filter(|s| f64::from(s.code()) == code)
-                .ok_or_else(|| StateError(format!("assistance_source = {code} is not 0 or 1")))?;
-            let [lambda_min, lambda_start, band, forgetting, error_gain, amin, smin] =
-                input.f64_array::<7>()?;
-            let [a, b, c, d] = input.f64_array::<4>()?;
-            Some(AssistParams {
-                source,
-                lambda_min,
-                lambda_start,
-                band,
-                forgetting,
-                error_gain,
-                amplitude_scale_min: amin,
-                speed_scale_min: smin,
-                f_lambda_min: [[a, b], [c, d]],
-            })
-        } else {
-            None
-        },
-        angle_only: input.bool()?,
-    })
-}
 
 #[cfg(test)]
 mod tests {

@@ -30,13 +30,34 @@ pub const PUBLISHED_L: [[[f64; 2]; 5]; 2] = [
 
 /// Gains of the PDC controller and the TS observer, indexed by vertex (0: `z_min`,
 /// 1: `z_max`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Gains {
     /// `F_k = [F_k(1), F_k(2)]`, acting on `[e, e']` (N.m/rad, N.m.s/rad).
     pub f: [[f64; 2]; 2],
     /// `L_i`, 5x2: observer correction of `(th, th', tau_h, tau_h', tau_h'')` from the
     /// output error `(th - th_hat, th' - th_hat')`.
+    #[serde(with = "columns")]
     pub l: [SMatrix<f64, 5, 2>; 2],
+}
+
+/// The observer gains as their columns, as nalgebra stores them (for saved states).
+mod columns {
+    use nalgebra::SMatrix;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    type L = [SMatrix<f64, 5, 2>; 2];
+
+    pub fn serialize<S: Serializer>(l: &L, s: S) -> Result<S::Ok, S::Error> {
+        let mut a = [[0.0; 10]; 2];
+        for (a, l) in a.iter_mut().zip(l) {
+            a.copy_from_slice(l.as_slice());
+        }
+        a.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<L, D::Error> {
+        Ok(<[[f64; 10]; 2]>::deserialize(d)?.map(|c| SMatrix::from_column_slice(&c)))
+    }
 }
 
 impl Gains {

@@ -5,7 +5,7 @@
 ///
 /// The true plant differs from it (arm26's forearm is not a point mass at 0.21 m); that
 /// mismatch is part of the experiment, so these are parameters, not constants.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NominalModel {
     /// Mass of the forearm `m`, kg.
     pub mass: f64,

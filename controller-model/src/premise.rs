@@ -27,7 +27,7 @@ pub fn sinc(x: f64) -> f64 {
 }
 
 /// Sector bounds `[z_min, z_max]` of the premise variable.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PremiseBounds {
     /// Lower bound `z^0` (vertex 0), paper: -0.217.
     pub z_min: f64,

@@ -15,7 +15,7 @@ pub struct ReferenceSample {
 }
 
 /// Sinusoidal reference `th_d(t) = amplitude sin(omega t + phase) + offset`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SineReference {
     /// Amplitude `A`, rad.
     pub amplitude: f64,

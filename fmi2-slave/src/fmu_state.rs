@@ -38,8 +38,10 @@ use crate::variables::{Table, Value, VarType};
 
 /// Magic bytes at the start of every serialized state.
 pub const MAGIC: &[u8; 8] = b"EXOFMU2S";
-/// Version of the byte format; bumped on any change.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the byte format; bumped on any change, also of the models' records
+/// (2: the project's models save their parameter records in the layout derived from
+/// their types, [`crate::state_record`]).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Everything that makes up an instance's state, as saved by fmi2GetFMUstate.
 #[derive(Clone)]

@@ -23,7 +23,7 @@
 //! (state machine masks), [`instance`] (one FMU instance, safe Rust), [`ffi`] (the only
 //! module with `unsafe` pointer handling), [`component`] (what an `fmi2Component` is:
 //! a checked handle into a registry of instances), [`fmu_state`] (saved and serialized states),
-//! [`xml`], [`guid`](mod@guid), [`units`], [`logging`], [`state_io`] (the byte format).
+//! [`xml`], [`guid`](mod@guid), [`units`], [`logging`], [`state_io`] (the byte format), [`state_record`] (records derived from a model's types).
 #![warn(missing_docs)]
 
 pub mod component;
@@ -36,6 +36,7 @@ pub mod logging;
 pub mod model;
 pub mod state;
 pub mod state_io;
+pub mod state_record;
 pub mod units;
 pub mod variables;
 pub mod xml;

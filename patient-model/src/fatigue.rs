@@ -25,7 +25,7 @@ pub const RECRUITMENT_RATE: f64 = 10.0;
 pub const MAX_SUBSTEP: f64 = 1e-3;
 
 /// One muscle's compartments.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Compartments {
     /// Active fraction M_A.
     pub active: f64,

@@ -518,37 +518,13 @@ impl Model for PatientFmu {
         let q = p.params();
         // The parameters the state was made with (a master may change start values
         // between saving and restoring; the state carries its own).
-        out.f64s(&[
-            q.voluntary.inertia,
-            q.voluntary.gravity_torque,
-            q.voluntary.stiffness,
-            q.voluntary.damping,
-            q.reflex.threshold_healthy,
-            q.reflex.threshold_spastic,
-            q.reflex.gain_healthy,
-            q.reflex.gain_spastic,
-            q.reflex.velocity_gain,
-            q.reflex.spasticity,
-            q.feedback_delay,
-            q.reflex_delay,
-            q.voluntary_drive,
-            q.cocontraction,
-            q.fatigue_rate,
-            q.recovery_rate,
-            q.slacking_rate,
-            q.slacking_error,
-            q.noise,
-            q.feedforward_lead,
-        ]);
-        out.u64(q.seed);
+        fmi2_slave::state_record::save(out, q);
         out.f64(s.time);
         out.f64(s.effort);
         out.u64(s.rng.state);
         out.f64s(&s.noise_draw);
         out.f64s(&s.previous_excitation);
-        for c in &s.fatigue {
-            out.f64s(&[c.active, c.fatigued, c.resting]);
-        }
+        fmi2_slave::state_record::save(out, &s.fatigue);
         out.u32(s.history.samples().count() as u32);
         for sample in s.history.samples() {
             out.f64(sample.time);
@@ -564,35 +540,8 @@ impl Model for PatientFmu {
             self.patient = None;
             return Ok(());
         }
-        let q: [f64; 20] = input.f64_array()?;
-        let seed = input.u64()?;
-        let params = PatientParams {
-            voluntary: VoluntaryParams {
-                inertia: q[0],
-                gravity_torque: q[1],
-                stiffness: q[2],
-                damping: q[3],
-            },
-            reflex: ReflexParams {
-                threshold_healthy: q[4],
-                threshold_spastic: q[5],
-                gain_healthy: q[6],
-                gain_spastic: q[7],
-                velocity_gain: q[8],
-                spasticity: q[9],
-            },
-            feedback_delay: q[10],
-            reflex_delay: q[11],
-            voluntary_drive: q[12],
-            cocontraction: q[13],
-            fatigue_rate: q[14],
-            recovery_rate: q[15],
-            slacking_rate: q[16],
-            slacking_error: q[17],
-            noise: q[18],
-            feedforward_lead: q[19],
-            seed,
-        };
+        let params: PatientParams = fmi2_slave::state_record::restore(input)
+            .map_err(|e| StateError(format!("patient parameters: {e}")))?;
         let time = input.f64()?;
         let effort = input.f64()?;
         let rng = SplitMix64 {
@@ -600,15 +549,8 @@ impl Model for PatientFmu {
         };
         let noise_draw: [f64; N_MUSCLES] = input.f64_array()?;
         let previous_excitation: [f64; N_MUSCLES] = input.f64_array()?;
-        let mut fatigue = [Compartments::default(); N_MUSCLES];
-        for c in &mut fatigue {
-            let [active, fatigued, resting] = input.f64_array()?;
-            *c = Compartments {
-                active,
-                fatigued,
-                resting,
-            };
-        }
+        let fatigue: [Compartments; N_MUSCLES] = fmi2_slave::state_record::restore(input)
+            .map_err(|e| StateError(format!("patient fatigue: {e}")))?;
         let n = input.u32()? as usize;
         // Each sample takes 8 (1 + N_SENSED) bytes: refuse a count the data cannot hold
         // before allocating for it.

@@ -77,8 +77,9 @@ impl Sensed {
     }
 }
 
-/// Every parameter of the patient.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Every parameter of the patient. A saved FMU state carries them in this field order
+/// (`fmi2_slave::state_record`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PatientParams {
     /// Voluntary control.
     pub voluntary: VoluntaryParams,

@@ -19,7 +19,7 @@
 //! dependence that defines spasticity (Lance 1980).
 
 /// Reflex parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReflexParams {
     /// Threshold rho_h of a healthy subject (fraction of the fibre-length range).
     pub threshold_healthy: f64,

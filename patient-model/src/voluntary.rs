@@ -22,7 +22,7 @@ use arm26::{Arm26Model, N_MUSCLES};
 use crate::patient::Sensed;
 
 /// Voluntary control parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct VoluntaryParams {
     /// Internal model: forearm inertia about the elbow I_m (kg m^2).
     pub inertia: f64,

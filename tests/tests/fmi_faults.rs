@@ -89,11 +89,11 @@ fn stepped_state(t: &Target) -> (Slave<'_>, Vec<u8>) {
 #[test]
 fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
     use tests::state_bytes::{tail_f64, with_f64};
-    // The arm26 record, then its subject: a length-prefixed strength.<m> and the hand
-    // load (8 more f64 slots), then the sensor: encoder counts (4 bytes), noise and
-    // filter (8 + 16), seed (4), generator (8), time and last reading (8 + 24).
-    let n_arm = arm_model::muscle_plant::SAVED_LEN + 8;
-    const SENSOR_BYTES: usize = 4 + 24 + 4 + 8 + 32;
+    // The arm26 record, then its subject (its derived record: strength.<m> and the hand
+    // load, 7 more f64 slots), then the sensor: its parameters (encoder counts 4 bytes,
+    // noise and filter 16, seed 4), generator (8), time and last reading (8 + 24).
+    let n_arm = arm_model::muscle_plant::SAVED_LEN + 7;
+    const SENSOR_BYTES: usize = 4 + 16 + 4 + 8 + 32;
     let arm = |good: &[u8], k: usize| tail_f64(good, n_arm, k) - SENSOR_BYTES;
     for fmu in Fmu::ALL {
         let t = Target::load(fmu);
@@ -146,16 +146,17 @@ fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
                 ),
             ],
             Fmu::Patient => {
-                // The patient's record starts at its tag: tag (4), present (1), its 20
-                // parameters (8 + 160), seed (8), then time, effort, the generator (8),
-                // the noise draws (8 + 48), the previous excitations (8 + 48), the
-                // fatigue compartments (8 + 24 per muscle).
+                // The patient's record starts at its tag: tag (4), present (1), its
+                // derived parameter record (20 f64 and the seed: 160 + 8), then time,
+                // effort, the generator (8), the noise draws (8 + 48), the previous
+                // excitations (8 + 48), the fatigue compartments (derived: 24 per
+                // muscle).
                 let tag = 0x5041_5431u32.to_le_bytes();
                 let p = good
                     .windows(4)
                     .position(|w| w == tag)
                     .expect("the patient's state tag");
-                let time = p + 5 + 168 + 8;
+                let time = p + 5 + 160 + 8;
                 vec![
                     (
                         time + 8,
@@ -169,7 +170,7 @@ fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
                         "previous excitation[2] = -0.5 is outside",
                     ),
                     (
-                        time + 8 + 8 + 56 + 56 + 8 + 8,
+                        time + 8 + 8 + 8 + 56 + 56,
                         -1e308,
                         "fatigue compartment[0] = -1e308 is outside",
                     ),
