@@ -1,0 +1,100 @@
+//! The controller's FMI 2.0 model: its variable table (the one source of truth for the
+//! FMU's interface and `modelDescription.xml`) and the hooks of [`fmi2_slave::Model`].
+//! The `fmu-controller` cdylib exports it with `fmi2_slave::export_fmu!`.
+//!
+//! Timing (see [`crate::controller`]): `tau_robot` at a communication point depends
+//! directly on the inputs set there (`theta`, `theta_dot`, and the reference inputs when
+//! `reference_from_inputs` is true) and on the observer state; the estimates depend on
+//! the state only. `fmi2DoStep` advances the observer with the inputs held.
+//!
+//! Files: `variables.rs` (the table), `hooks.rs` (the [`fmi2_slave::Model`] impl),
+//! `state.rs` (the saved internal state), `docs.rs` (the FMU's documentation).
+
+use crate::assist::{AssistParams, AssistState, AssistanceSource};
+use crate::controller::{Controller, ControllerInputs, ControllerParams};
+use crate::design::{
+    feedback_bound, feedforward_peak, CertifiedGains, DesignRequest, GainSource, RobustRequest,
+};
+use crate::gains::Gains;
+use crate::nominal::NominalModel;
+use crate::premise::PremiseBounds;
+use crate::reference::{ReferenceSample, SineReference};
+use elbow_lmi::elbow::ObserverOutput;
+use fmi2_slave::{
+    Context, DefaultExperiment, Field, LogCategory, Mode, Model, ModelError, ModelInfo, StateError,
+    StateReader, StateWriter,
+};
+
+mod docs;
+mod hooks;
+mod state;
+#[cfg(test)]
+mod tests;
+mod variables;
+
+pub use docs::*;
+pub use state::*;
+pub use variables::*;
+
+/// Bit patterns of the parameters a design was computed from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct DesignKey {
+    synthesize: bool,
+    assisted: bool,
+    values: Vec<u64>,
+}
+
+/// The controller FMU's model: the [`Controller`] once initialized, the certified step of
+/// its gains, and which warnings were already given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerFmu {
+    controller: Option<Controller>,
+    premise_warned: bool,
+    /// Whether the first saturation at `tau_max` was warned.
+    saturation_warned: bool,
+    /// `max_certified_step` of the gains in use (0: none), fixed at initialization.
+    max_certified_step: f64,
+    step_warned: bool,
+    /// The design computed in initialization mode (a get of `F0[1]` or `tau_robot`
+    /// there needs the gains) for the parameters of its key, reused by
+    /// fmi2ExitInitializationMode and dropped there: the synthesis runs once per set of
+    /// design parameters.
+    pending: Option<(DesignKey, Result<CertifiedGains, String>)>,
+}
+
+fn invalid(message: String) -> ModelError {
+    ModelError::error(format!("controller parameters refused: {message}"))
+}
+
+impl ControllerFmu {
+    /// The design for the current parameters: synthesized or the user's gains checked,
+    /// computed once per set of design parameters.
+    fn design(&mut self, vars: &ControllerVars) -> Result<CertifiedGains, String> {
+        let key = vars.design_key();
+        if let Some((k, r)) = &self.pending {
+            if *k == key {
+                return r.clone();
+            }
+        }
+        let request = vars.design_request();
+        let r = match (vars.synthesize_gains, vars.assistance_mode == 1) {
+            _ if vars.observer_output == 2 => request.synthesize_angle_only(),
+            _ if vars.is_robust() => vars
+                .robust_request()
+                .and_then(|robust| request.synthesize_robust(&robust)),
+            (true, false) => request.synthesize(),
+            (false, false) => request.certify_user(vars.user_gains()),
+            (true, true) => request.synthesize_assisted(vars.lambda_min),
+            (false, true) => request.certify_user_assisted(vars.user_gains(), vars.lambda_min),
+        };
+        self.pending = Some((key, r.clone()));
+        r
+    }
+}
+
+/// The largest communication step `fmi2DoStep` takes (s): 10 s, 10,000 times the
+/// paper's 1 ms and far beyond any certified step of a useful design. The exact
+/// discretisation itself would go further, but the loop's spectral radius (the warning
+/// for a step beyond `max_certified_step`) and the observer estimate overflow for steps
+/// of hundreds of seconds (a 500 s step never returned before this limit).
+pub const MAX_STEP: f64 = 10.0;
