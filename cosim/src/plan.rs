@@ -7,10 +7,10 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::identification::Identified;
-use crate::scenario::{flatten_values, Algorithm, MetricSpec, RunSpec, Scenario};
+use crate::scenario::{flatten_values, Algorithm, ExperimentSpec, MetricSpec, RunSpec, Scenario};
 use crate::signal::{Signal, Value};
 use fmi2_schema::model_description::{
-    closest, Causality, Initial, ModelDescription, VarType, Variability,
+    closest, Causality, Initial, ModelDescription, VarType, Variability, Variable,
 };
 use fmi2_schema::units::{self, Conversion};
 
@@ -147,110 +147,217 @@ pub fn run_instances(scenario: &Scenario, run: &RunSpec) -> Result<Vec<String>> 
 }
 
 /// Resolves `run` of `scenario`; `mds[i]` is the model description of the i-th name
-/// returned by [`run_instances`].
+/// returned by [`run_instances`]. Each part of the plan is its own step below, in the
+/// order a reader checks a scenario: the time grid, the instances and what is set on
+/// them, the connections, the sources, the named signals, the recorded columns (and the
+/// metrics' references to them), the initialization's fixed point, the exchange order.
 pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -> Result<RunPlan> {
     let names = run_instances(scenario, run)?;
     assert_eq!(names.len(), mds.len(), "one model description per instance");
-    let ctx = |what: &str| format!("run {:?}: {what}", run.name);
-    let index: HashMap<&str, usize> = names
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.as_str(), i))
-        .collect();
+    let cx = Names::new(&run.name, &names, mds);
+    let exp = scenario.experiment.overridden_by(&run.experiment);
+    let grid = plan_grid(&cx, &exp)?;
+    let instances = plan_instances(&cx, scenario, run, &exp)?;
+    let mut drivers = Drivers::default();
+    let connections = plan_connections(&cx, run, &mut drivers)?;
+    let sources = plan_sources(&cx, scenario, run, &mut drivers)?;
+    let signals = plan_signals(&cx, scenario, run)?;
+    let columns = plan_columns(&cx, run, &signals)?;
+    check_metric_columns(&cx, run, &columns)?;
+    let init = plan_init(&cx, &exp, !connections.is_empty())?;
+    let algorithm = exp.algorithm.unwrap_or(Algorithm::GaussSeidel);
+    let order = plan_order(&cx, &exp, algorithm, &connections)?;
+    Ok(RunPlan {
+        name: run.name.clone(),
+        instances,
+        connections,
+        sources,
+        signals,
+        columns,
+        start: grid.start,
+        step: grid.step,
+        steps: grid.steps,
+        algorithm,
+        order,
+        init_max_iterations: init.max_iterations,
+        init_tolerance: init.tolerance,
+        metrics: run.metric.clone(),
+        notes: grid.notes,
+    })
+}
 
-    // "instance.variable" -> VarRef, with suggestions on failure.
-    let resolve = |text: &str, context: &str| -> Result<VarRef> {
+/// The instances of a run by name, with their model descriptions: what every step of
+/// [`plan_run`] resolves names against.
+struct Names<'a> {
+    run: &'a str,
+    names: &'a [String],
+    index: HashMap<&'a str, usize>,
+    mds: &'a [&'a ModelDescription],
+}
+
+impl<'a> Names<'a> {
+    fn new(run: &'a str, names: &'a [String], mds: &'a [&'a ModelDescription]) -> Self {
+        let index = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.as_str(), i))
+            .collect();
+        Names {
+            run,
+            names,
+            index,
+            mds,
+        }
+    }
+
+    /// `run "name": what`, the context of a message.
+    fn ctx(&self, what: &str) -> String {
+        format!("run {:?}: {what}", self.run)
+    }
+
+    /// The instance named `inst`, or an error with the closest names.
+    fn instance(&self, inst: &str, context: &str) -> Result<usize> {
+        self.index
+            .get(inst)
+            .copied()
+            .ok_or_else(|| Error::UnknownInstance {
+                context: context.to_owned(),
+                name: inst.to_owned(),
+                suggestions: closest(inst, self.names.iter().map(String::as_str)),
+            })
+    }
+
+    /// `"instance.variable"`, with suggestions on failure.
+    fn resolve(&self, text: &str, context: &str) -> Result<VarRef> {
         let (inst, var) = text.split_once('.').ok_or_else(|| Error::Invalid {
             context: context.to_owned(),
             message: format!("{text:?} is not of the form instance.variable"),
         })?;
-        let inst = inst.trim();
-        let var = var.trim();
-        let &i = index.get(inst).ok_or_else(|| Error::UnknownInstance {
-            context: context.to_owned(),
-            name: inst.to_owned(),
-            suggestions: closest(inst, names.iter().map(String::as_str)),
-        })?;
-        let v = mds[i].index_of(var).ok_or_else(|| Error::UnknownVariable {
-            context: context.to_owned(),
-            instance: inst.to_owned(),
-            name: var.to_owned(),
-            suggestions: mds[i].closest_names(var),
-        })?;
+        let (inst, var) = (inst.trim(), var.trim());
+        let i = self.instance(inst, context)?;
+        let v = self.mds[i]
+            .index_of(var)
+            .ok_or_else(|| Error::UnknownVariable {
+                context: context.to_owned(),
+                instance: inst.to_owned(),
+                name: var.to_owned(),
+                suggestions: self.mds[i].closest_names(var),
+            })?;
         Ok(VarRef {
             instance: i,
             var: v,
         })
-    };
-    let var = |r: VarRef| &mds[r.instance].variables[r.var];
-    let full = |r: VarRef| format!("{}.{}", names[r.instance], var(r).name);
+    }
 
-    // Experiment.
-    let exp = scenario.experiment.overridden_by(&run.experiment);
-    // What the scenario leaves out comes from the FMUs' <DefaultExperiment>, when
-    // those that declare it agree.
+    fn var(&self, r: VarRef) -> &'a Variable {
+        &self.mds[r.instance].variables[r.var]
+    }
+
+    /// `instance.variable` as the messages write it.
+    fn full(&self, r: VarRef) -> String {
+        format!("{}.{}", self.names[r.instance], self.var(r).name)
+    }
+}
+
+/// The time grid of a run.
+struct Grid {
+    start: f64,
+    step: f64,
+    steps: u64,
+    /// What came from the FMUs' DefaultExperiment.
+    notes: Vec<String>,
+}
+
+/// Start, stop and step from the scenario, or else from the FMUs' `<DefaultExperiment>`
+/// when those that declare it agree.
+fn plan_grid(cx: &Names<'_>, exp: &ExperimentSpec) -> Result<Grid> {
     let mut notes = Vec::new();
-    let mut from_fmus = |key: &str,
-                         attribute: &str,
-                         given: Option<f64>,
-                         get: fn(
-        &fmi2_schema::model_description::DefaultExperiment,
-    ) -> Option<f64>|
-     -> Result<Option<f64>> {
-        if given.is_some() {
-            return Ok(given);
-        }
-        let declared: Vec<(&str, f64)> = names
-            .iter()
-            .zip(mds)
-            .filter_map(|(n, md)| Some((n.as_str(), md.default_experiment.as_ref().and_then(get)?)))
-            .collect();
-        let Some(&(_, value)) = declared.first() else {
-            return Ok(None);
-        };
-        let who: Vec<&str> = declared.iter().map(|(n, _)| *n).collect();
-        if declared.iter().any(|&(_, v)| v != value) {
-            let each: Vec<String> = declared
-                .iter()
-                .map(|(n, v)| format!("{n} has {attribute} = {v}"))
-                .collect();
-            return Err(Error::Invalid {
-                context: ctx("experiment"),
-                message: format!(
-                    "no {key} in the scenario, and the FMUs' DefaultExperiment disagree: {}; \
-                     set experiment.{key}",
-                    each.join(", ")
-                ),
-            });
-        }
-        notes.push(format!(
-            "experiment.{key} = {value} from the DefaultExperiment {attribute} of {}",
-            who.join(", ")
-        ));
-        Ok(Some(value))
-    };
-    let start = from_fmus("start", "startTime", exp.start, |d| d.start_time)?.unwrap_or(0.0);
-    let stop = from_fmus("stop", "stopTime", exp.stop, |d| d.stop_time)?;
-    let step = from_fmus("step", "stepSize", exp.step, |d| d.step_size)?;
+    let start = from_default_experiment(cx, &mut notes, "start", "startTime", exp.start, |d| {
+        d.start_time
+    })?
+    .unwrap_or(0.0);
+    let stop = from_default_experiment(cx, &mut notes, "stop", "stopTime", exp.stop, |d| {
+        d.stop_time
+    })?;
+    let step = from_default_experiment(cx, &mut notes, "step", "stepSize", exp.step, |d| {
+        d.step_size
+    })?;
     let stop = stop.ok_or_else(|| Error::Invalid {
-        context: ctx("experiment"),
+        context: cx.ctx("experiment"),
         message: "no stop time (set experiment.stop; no FMU declares a DefaultExperiment stopTime)"
             .into(),
     })?;
     let step = step.ok_or_else(|| Error::Invalid {
-        context: ctx("experiment"),
+        context: cx.ctx("experiment"),
         message:
             "no communication step (set experiment.step; no FMU declares a DefaultExperiment stepSize)"
                 .into(),
     })?;
-    let n = time_grid(start, stop, step).map_err(|message| Error::Invalid {
-        context: ctx("experiment"),
+    let steps = time_grid(start, stop, step).map_err(|message| Error::Invalid {
+        context: cx.ctx("experiment"),
         message,
     })?;
+    Ok(Grid {
+        start,
+        step,
+        steps,
+        notes,
+    })
+}
 
-    // Instances, parameters.
+/// `given`, or the value the FMUs' DefaultExperiment agree on (noted), or `None`.
+fn from_default_experiment(
+    cx: &Names<'_>,
+    notes: &mut Vec<String>,
+    key: &str,
+    attribute: &str,
+    given: Option<f64>,
+    get: fn(&fmi2_schema::model_description::DefaultExperiment) -> Option<f64>,
+) -> Result<Option<f64>> {
+    if given.is_some() {
+        return Ok(given);
+    }
+    let declared: Vec<(&str, f64)> = cx
+        .names
+        .iter()
+        .zip(cx.mds)
+        .filter_map(|(n, md)| Some((n.as_str(), md.default_experiment.as_ref().and_then(get)?)))
+        .collect();
+    let Some(&(_, value)) = declared.first() else {
+        return Ok(None);
+    };
+    if declared.iter().any(|&(_, v)| v != value) {
+        let each: Vec<String> = declared
+            .iter()
+            .map(|(n, v)| format!("{n} has {attribute} = {v}"))
+            .collect();
+        return Err(Error::Invalid {
+            context: cx.ctx("experiment"),
+            message: format!(
+                "no {key} in the scenario, and the FMUs' DefaultExperiment disagree: {}; \
+                 set experiment.{key}",
+                each.join(", ")
+            ),
+        });
+    }
+    let who: Vec<&str> = declared.iter().map(|(n, _)| *n).collect();
+    notes.push(format!(
+        "experiment.{key} = {value} from the DefaultExperiment {attribute} of {}",
+        who.join(", ")
+    ));
+    Ok(Some(value))
+}
+
+/// Every instance with the parameters and start values the scenario sets on it: the
+/// FMU's own `parameters`, then the run's `"instance.variable"` ones.
+fn plan_instances(
+    cx: &Names<'_>,
+    scenario: &Scenario,
+    run: &RunSpec,
+    exp: &ExperimentSpec,
+) -> Result<Vec<InstancePlan>> {
     let mut instances = Vec::new();
-    for (i, name) in names.iter().enumerate() {
+    for (i, name) in cx.names.iter().enumerate() {
         let spec = &scenario.fmu[name];
         if name.contains('.') || name.is_empty() {
             return Err(Error::Invalid {
@@ -258,127 +365,169 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
                 message: "instance names must be non-empty and contain no '.'".into(),
             });
         }
-        let mut settings: BTreeMap<usize, Value> = BTreeMap::new();
-        // Aliases (one value reference of one type) set under two names would get two values.
-        let mut set_refs: HashMap<(VarType, u32), usize> = HashMap::new();
-        let mut put = |vname: &str, v: &toml::Value, context: String| -> Result<()> {
-            let r = resolve(&format!("{name}.{vname}"), &context)?;
-            let sv = var(r);
-            let bad = |message: String| Error::Causality {
-                context: context.clone(),
-                message,
-            };
-            if sv.variability == Variability::Constant {
-                return Err(bad(format!("{} is a constant and cannot be set", full(r))));
-            }
-            // FMI 2.0 (2.2.7, the table of fmi2SetXXX): before initialization a master
-            // may set parameters and inputs, and any non-constant variable whose
-            // initial is "exact" or "approx" (a start value), outputs included.
-            // The attribute as written: a variable without one is judged by its
-            // causality below (an output's default initial is calculated anyway).
-            if sv.initial == Some(Initial::Calculated) {
-                return Err(bad(format!(
-                    "{} has initial=\"calculated\" and cannot be set",
-                    full(r)
-                )));
-            }
-            let has_start_value = matches!(sv.initial, Some(Initial::Exact | Initial::Approx));
-            match sv.causality {
-                Causality::Parameter | Causality::Input => {}
-                Causality::Independent => {
-                    return Err(bad(format!(
-                        "{} is the independent variable (time) and cannot be set",
-                        full(r)
-                    )))
-                }
-                _ if has_start_value => {}
-                c => {
-                    return Err(bad(format!(
-                        "{} is {c}; only parameters and inputs can be set, and other \
-                         variables with initial=\"exact\" or \"approx\"",
-                        full(r)
-                    )))
-                }
-            }
-            let value = Value::from_toml(v, sv.var_type).map_err(|m| Error::WrongType {
-                context: context.clone(),
-                message: format!("{}: {m}", full(r)),
-            })?;
-            let numeric = match &value {
-                Value::Real(x) => Some(*x),
-                Value::Integer(n) => Some(f64::from(*n)),
-                _ => None,
-            };
-            if let Some(why) = numeric.and_then(|x| sv.out_of_range(x)) {
-                return Err(Error::Invalid {
-                    context: context.clone(),
-                    message: format!("{} = {v}: {why}", full(r)),
-                });
-            }
-            let key = (sv.var_type.exchange_type(), sv.value_reference);
-            if let Some(&other) = set_refs.get(&key) {
-                if other != r.var {
-                    return Err(Error::Invalid {
-                        context: context.clone(),
-                        message: format!(
-                            "{} and {name}.{} are aliases (valueReference {} of type {}); set only one",
-                            full(r),
-                            mds[i].variables[other].name,
-                            key.1,
-                            key.0
-                        ),
-                    });
-                }
-            }
-            set_refs.insert(key, r.var);
-            settings.insert(r.var, value);
-            Ok(())
-        };
+        let mut settings = Settings::default();
         for (k, v) in flatten_values(&spec.parameters) {
-            put(&k, &v, format!("fmu.{name}.parameters"))?;
+            settings.set(cx, i, &k, &v, format!("fmu.{name}.parameters"))?;
         }
         for (k, v) in flatten_values(&run.parameters) {
             if let Some(rest) = k.strip_prefix(&format!("{name}.")) {
-                put(rest, &v, ctx("parameters"))?;
-            } else if !k.contains('.') || !index.contains_key(k.split('.').next().unwrap_or("")) {
+                settings.set(cx, i, rest, &v, cx.ctx("parameters"))?;
+            } else if !k.contains('.') || !cx.index.contains_key(k.split('.').next().unwrap_or(""))
+            {
                 let inst = k.split('.').next().unwrap_or("");
                 return Err(Error::UnknownInstance {
-                    context: ctx("parameters"),
+                    context: cx.ctx("parameters"),
                     name: inst.to_owned(),
-                    suggestions: closest(inst, names.iter().map(String::as_str)),
+                    suggestions: closest(inst, cx.names.iter().map(String::as_str)),
                 });
             }
         }
-        let tolerance = exp
-            .tolerance
-            .or_else(|| mds[i].default_experiment.as_ref().and_then(|d| d.tolerance));
+        let tolerance = exp.tolerance.or_else(|| {
+            cx.mds[i]
+                .default_experiment
+                .as_ref()
+                .and_then(|d| d.tolerance)
+        });
         instances.push(InstancePlan {
             name: name.clone(),
             path: scenario.resolve_path(&spec.path)?,
             guid: spec.guid.clone(),
             logging: spec.logging,
             tolerance,
-            settings: settings.into_iter().collect(),
+            settings: settings.values.into_iter().collect(),
         });
     }
+    Ok(instances)
+}
 
-    // Connections.
-    let mut driven: HashMap<VarRef, String> = HashMap::new();
+/// The values set on one instance before initialization, by variable index.
+#[derive(Default)]
+struct Settings {
+    values: BTreeMap<usize, Value>,
+    /// Aliases (one value reference of one type) set under two names would get two
+    /// values: the variable that set each reference.
+    refs: HashMap<(VarType, u32), usize>,
+}
+
+impl Settings {
+    /// Sets `vname` of instance `i` to `v`, if FMI 2.0 lets a master set it and the
+    /// value fits its type, range and aliases.
+    fn set(
+        &mut self,
+        cx: &Names<'_>,
+        i: usize,
+        vname: &str,
+        v: &toml::Value,
+        context: String,
+    ) -> Result<()> {
+        let name = &cx.names[i];
+        let r = cx.resolve(&format!("{name}.{vname}"), &context)?;
+        let sv = cx.var(r);
+        let full = cx.full(r);
+        let bad = |message: String| Error::Causality {
+            context: context.clone(),
+            message,
+        };
+        if sv.variability == Variability::Constant {
+            return Err(bad(format!("{full} is a constant and cannot be set")));
+        }
+        // FMI 2.0 (2.2.7, the table of fmi2SetXXX): before initialization a master
+        // may set parameters and inputs, and any non-constant variable whose
+        // initial is "exact" or "approx" (a start value), outputs included.
+        // The attribute as written: a variable without one is judged by its
+        // causality below (an output's default initial is calculated anyway).
+        if sv.initial == Some(Initial::Calculated) {
+            return Err(bad(format!(
+                "{full} has initial=\"calculated\" and cannot be set"
+            )));
+        }
+        let has_start_value = matches!(sv.initial, Some(Initial::Exact | Initial::Approx));
+        match sv.causality {
+            Causality::Parameter | Causality::Input => {}
+            Causality::Independent => {
+                return Err(bad(format!(
+                    "{full} is the independent variable (time) and cannot be set"
+                )))
+            }
+            _ if has_start_value => {}
+            c => {
+                return Err(bad(format!(
+                    "{full} is {c}; only parameters and inputs can be set, and other \
+                     variables with initial=\"exact\" or \"approx\""
+                )))
+            }
+        }
+        let value = Value::from_toml(v, sv.var_type).map_err(|m| Error::WrongType {
+            context: context.clone(),
+            message: format!("{full}: {m}"),
+        })?;
+        let numeric = match &value {
+            Value::Real(x) => Some(*x),
+            Value::Integer(n) => Some(f64::from(*n)),
+            _ => None,
+        };
+        if let Some(why) = numeric.and_then(|x| sv.out_of_range(x)) {
+            return Err(Error::Invalid {
+                context: context.clone(),
+                message: format!("{full} = {v}: {why}"),
+            });
+        }
+        let key = (sv.var_type.exchange_type(), sv.value_reference);
+        if let Some(&other) = self.refs.get(&key) {
+            if other != r.var {
+                return Err(Error::Invalid {
+                    context: context.clone(),
+                    message: format!(
+                        "{full} and {name}.{} are aliases (valueReference {} of type {}); set only one",
+                        cx.mds[i].variables[other].name, key.1, key.0
+                    ),
+                });
+            }
+        }
+        self.refs.insert(key, r.var);
+        self.values.insert(r.var, value);
+        Ok(())
+    }
+}
+
+/// Which connection or source drives each input: an input has one driver.
+#[derive(Default)]
+struct Drivers(HashMap<VarRef, String>);
+
+impl Drivers {
+    fn claim(&mut self, cx: &Names<'_>, to: VarRef, by: String, context: String) -> Result<()> {
+        match self.0.insert(to, by) {
+            Some(prev) => Err(Error::Invalid {
+                context,
+                message: format!("{} is already driven by {prev:?}", cx.full(to)),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The connections, each from an output to an input of the same exchange type, with
+/// the unit conversion between declared units.
+fn plan_connections(
+    cx: &Names<'_>,
+    run: &RunSpec,
+    drivers: &mut Drivers,
+) -> Result<Vec<ConnectionPlan>> {
     let mut connections = Vec::new();
     for text in &run.connections {
-        let c = ctx(&format!("connection {text:?}"));
+        let c = cx.ctx(&format!("connection {text:?}"));
         let (a, b) = text.split_once("->").ok_or_else(|| Error::Invalid {
             context: c.clone(),
             message: "expected \"instance.output -> instance.input\"".into(),
         })?;
-        let (from, to) = (resolve(a, &c)?, resolve(b, &c)?);
-        let (fv, tv) = (var(from), var(to));
+        let (from, to) = (cx.resolve(a, &c)?, cx.resolve(b, &c)?);
+        let (fv, tv) = (cx.var(from), cx.var(to));
         if fv.causality != Causality::Output {
             return Err(Error::Causality {
                 context: c,
                 message: format!(
                     "{} is {}, a connection must start at an output",
-                    full(from),
+                    cx.full(from),
                     fv.causality
                 ),
             });
@@ -388,7 +537,7 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
                 context: c,
                 message: format!(
                     "{} is {}, a connection must end at an input",
-                    full(to),
+                    cx.full(to),
                     tv.causality
                 ),
             });
@@ -398,9 +547,9 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
                 context: c,
                 message: format!(
                     "{} is {}, {} is {}",
-                    full(from),
+                    cx.full(from),
                     fv.var_type,
-                    full(to),
+                    cx.full(to),
                     tv.var_type
                 ),
             });
@@ -409,24 +558,19 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
         // <BaseUnit> of the same dimensions); an undeclared unit is unknown, not wrong.
         let conversion = match (&fv.unit, &tv.unit) {
             (Some(fu), Some(tu)) if fu != tu => {
-                let (fm, tm) = (mds[from.instance], mds[to.instance]);
+                let (fm, tm) = (cx.mds[from.instance], cx.mds[to.instance]);
                 Some(
                     units::conversion(fm, fu, tm, tu).map_err(|reason| Error::UnitMismatch {
                         context: c.clone(),
-                        from: format!("{} has unit {fu:?}", full(from)),
-                        to: format!("{} has unit {tu:?}", full(to)),
+                        from: format!("{} has unit {fu:?}", cx.full(from)),
+                        to: format!("{} has unit {tu:?}", cx.full(to)),
                         reason,
                     })?,
                 )
             }
             _ => None,
         };
-        if let Some(prev) = driven.insert(to, text.clone()) {
-            return Err(Error::Invalid {
-                context: c,
-                message: format!("{} is already driven by {prev:?}", full(to)),
-            });
-        }
+        drivers.claim(cx, to, text.clone(), c)?;
         connections.push(ConnectionPlan {
             from,
             to,
@@ -435,15 +579,23 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
             conversion,
         });
     }
+    Ok(connections)
+}
 
-    // Sources.
+/// The sources, each driving an input no connection drives.
+fn plan_sources(
+    cx: &Names<'_>,
+    scenario: &Scenario,
+    run: &RunSpec,
+    drivers: &mut Drivers,
+) -> Result<Vec<SourcePlan>> {
     let mut sources = Vec::new();
     for s in &run.source {
         let target = s.target.as_deref().ok_or_else(|| Error::Invalid {
-            context: ctx("source"),
+            context: cx.ctx("source"),
             message: "a source needs target = \"instance.input\"".into(),
         })?;
-        let c = ctx(&format!("source for {target:?}"));
+        let c = cx.ctx(&format!("source for {target:?}"));
         if s.name.is_some() {
             return Err(Error::Invalid {
                 context: c,
@@ -451,14 +603,14 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
                     .into(),
             });
         }
-        let to = resolve(target, &c)?;
-        let tv = var(to);
+        let to = cx.resolve(target, &c)?;
+        let tv = cx.var(to);
         if tv.causality != Causality::Input {
             return Err(Error::Causality {
                 context: c,
                 message: format!(
                     "{} is {}, a source must drive an input",
-                    full(to),
+                    cx.full(to),
                     tv.causality
                 ),
             });
@@ -478,27 +630,29 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
             } else {
                 Error::WrongType {
                     context: c.clone(),
-                    message: format!("{}: {m}", full(to)),
+                    message: format!("{}: {m}", cx.full(to)),
                 }
             }
         })?;
-        if let Some(prev) = driven.insert(to, format!("source {target:?}")) {
-            return Err(Error::Invalid {
-                context: c,
-                message: format!("{} is already driven by {prev:?}", full(to)),
-            });
-        }
+        drivers.claim(cx, to, format!("source {target:?}"), c)?;
         sources.push(SourcePlan { to, signal });
     }
+    Ok(sources)
+}
 
-    // Named signals.
+/// The named signals (`[[run.signal]]`), recorded beside the variables.
+fn plan_signals(
+    cx: &Names<'_>,
+    scenario: &Scenario,
+    run: &RunSpec,
+) -> Result<Vec<(String, Signal)>> {
     let mut signals = Vec::new();
     for s in &run.signal {
         let name = s.name.clone().ok_or_else(|| Error::Invalid {
-            context: ctx("signal"),
+            context: cx.ctx("signal"),
             message: "a signal needs name = \"...\"".into(),
         })?;
-        let c = ctx(&format!("signal {name:?}"));
+        let c = cx.ctx(&format!("signal {name:?}"));
         if s.target.is_some() || name.contains('.') || name == "time" {
             return Err(Error::Invalid {
                 context: c,
@@ -517,8 +671,16 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
         })?;
         signals.push((name, signal));
     }
+    Ok(signals)
+}
 
-    // Recorded columns (default: every output and every signal).
+/// The recorded columns, each once: `record` in order (a variable, `instance.*` for
+/// every output of an instance, a signal), or by default every output and every signal.
+fn plan_columns(
+    cx: &Names<'_>,
+    run: &RunSpec,
+    signals: &[(String, Signal)],
+) -> Result<Vec<(String, Column)>> {
     let mut columns: Vec<(String, Column)> = Vec::new();
     fn push(name: String, col: Column, columns: &mut Vec<(String, Column)>) {
         if !columns.iter().any(|(n, _)| *n == name) {
@@ -526,81 +688,90 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
         }
     }
     let all_outputs = |i: usize, columns: &mut Vec<(String, Column)>| {
-        for (v, sv) in mds[i].variables.iter().enumerate() {
+        for (v, sv) in cx.mds[i].variables.iter().enumerate() {
             if sv.causality == Causality::Output {
                 let col = Column::Var(VarRef {
                     instance: i,
                     var: v,
                 });
-                push(format!("{}.{}", names[i], sv.name), col, columns);
+                push(format!("{}.{}", cx.names[i], sv.name), col, columns);
             }
         }
     };
     if run.record.is_empty() {
-        for i in 0..names.len() {
+        for i in 0..cx.names.len() {
             all_outputs(i, &mut columns);
         }
         for (k, (n, _)) in signals.iter().enumerate() {
             push(n.clone(), Column::Signal(k), &mut columns);
         }
-    } else {
-        for r in &run.record {
-            let c = ctx(&format!("record {r:?}"));
-            if let Some(k) = signals.iter().position(|(n, _)| n == r) {
-                push(r.clone(), Column::Signal(k), &mut columns);
-            } else if let Some(inst) = r.strip_suffix(".*") {
-                let &i = index.get(inst).ok_or_else(|| Error::UnknownInstance {
-                    context: c.clone(),
-                    name: inst.to_owned(),
-                    suggestions: closest(inst, names.iter().map(String::as_str)),
-                })?;
-                all_outputs(i, &mut columns);
-            } else if !r.contains('.') {
-                return Err(Error::Invalid {
-                    context: c,
-                    message: format!("no signal {r:?}{}", {
-                        let s = closest(r, signals.iter().map(|(n, _)| n.as_str()));
-                        if s.is_empty() {
-                            String::new()
-                        } else {
-                            format!(" (did you mean {}?)", s.join(", "))
-                        }
-                    }),
-                });
-            } else {
-                let v = resolve(r, &c)?;
-                push(full(v), Column::Var(v), &mut columns);
-            }
+        return Ok(columns);
+    }
+    for r in &run.record {
+        let c = cx.ctx(&format!("record {r:?}"));
+        if let Some(k) = signals.iter().position(|(n, _)| n == r) {
+            push(r.clone(), Column::Signal(k), &mut columns);
+        } else if let Some(inst) = r.strip_suffix(".*") {
+            all_outputs(cx.instance(inst, &c)?, &mut columns);
+        } else if !r.contains('.') {
+            return Err(Error::Invalid {
+                context: c,
+                message: format!(
+                    "no signal {r:?}{}",
+                    did_you_mean(&closest(r, signals.iter().map(|(n, _)| n.as_str())))
+                ),
+            });
+        } else {
+            let v = cx.resolve(r, &c)?;
+            push(cx.full(v), Column::Var(v), &mut columns);
         }
     }
+    Ok(columns)
+}
 
-    // Metrics refer to recorded columns.
+/// ` (did you mean a, b?)`, or nothing without candidates.
+fn did_you_mean(candidates: &[String]) -> String {
+    if candidates.is_empty() {
+        String::new()
+    } else {
+        format!(" (did you mean {}?)", candidates.join(", "))
+    }
+}
+
+/// Every metric's signal and reference is a recorded column.
+fn check_metric_columns(cx: &Names<'_>, run: &RunSpec, columns: &[(String, Column)]) -> Result<()> {
     for m in &run.metric {
         for s in std::iter::once(&m.signal).chain(m.reference.iter()) {
             if !columns.iter().any(|(n, _)| n == s) {
                 return Err(Error::Invalid {
-                    context: ctx(&format!("metric {:?}", m.name)),
-                    message: format!("{s:?} is not recorded{}", {
-                        let c = closest(s, columns.iter().map(|(n, _)| n.as_str()));
-                        if c.is_empty() {
-                            String::new()
-                        } else {
-                            format!(" (did you mean {}?)", c.join(", "))
-                        }
-                    }),
+                    context: cx.ctx(&format!("metric {:?}", m.name)),
+                    message: format!(
+                        "{s:?} is not recorded{}",
+                        did_you_mean(&closest(s, columns.iter().map(|(n, _)| n.as_str())))
+                    ),
                 });
             }
         }
     }
+    Ok(())
+}
 
-    // The initialization fixed point: convergence is seen by comparing two exchanges.
-    let init_max_iterations = exp.init_max_iterations.unwrap_or(50);
-    let least = if connections.is_empty() { 1 } else { 2 };
-    if init_max_iterations < least {
+/// The initialization's fixed point.
+struct InitPlan {
+    max_iterations: usize,
+    tolerance: f64,
+}
+
+/// The fixed point's bounds (convergence is seen by comparing two exchanges), and the
+/// tolerance for `fmi2SetupExperiment`.
+fn plan_init(cx: &Names<'_>, exp: &ExperimentSpec, connected: bool) -> Result<InitPlan> {
+    let max_iterations = exp.init_max_iterations.unwrap_or(50);
+    let least = if connected { 2 } else { 1 };
+    if max_iterations < least {
         return Err(Error::Invalid {
-            context: ctx("experiment"),
+            context: cx.ctx("experiment"),
             message: format!(
-                "init_max_iterations = {init_max_iterations}: at least {least} {}",
+                "init_max_iterations = {max_iterations}: at least {least} {}",
                 if least == 1 {
                     "exchange is needed"
                 } else {
@@ -610,85 +781,74 @@ pub fn plan_run(scenario: &Scenario, run: &RunSpec, mds: &[&ModelDescription]) -
             ),
         });
     }
-    let init_tolerance = exp.init_tolerance.unwrap_or(1e-12);
-    if !(init_tolerance.is_finite() && init_tolerance >= 0.0) {
+    let tolerance = exp.init_tolerance.unwrap_or(1e-12);
+    if !(tolerance.is_finite() && tolerance >= 0.0) {
         return Err(Error::Invalid {
-            context: ctx("experiment"),
+            context: cx.ctx("experiment"),
             message: format!(
-                "init_tolerance = {init_tolerance}: a relative change must be finite and >= 0"
+                "init_tolerance = {tolerance}: a relative change must be finite and >= 0"
             ),
         });
     }
     if let Some(t) = exp.tolerance {
         if !(t.is_finite() && t > 0.0) {
             return Err(Error::Invalid {
-                context: ctx("experiment"),
+                context: cx.ctx("experiment"),
                 message: format!(
                     "tolerance = {t}: the tolerance for fmi2SetupExperiment must be finite and positive"
                 ),
             });
         }
     }
+    Ok(InitPlan {
+        max_iterations,
+        tolerance,
+    })
+}
 
-    let algorithm = exp.algorithm.unwrap_or(Algorithm::GaussSeidel);
-    let order = match &exp.order {
+/// The order of the calls: the scenario's `order` (every instance once), the
+/// scenario's instance order under Jacobi, or for Gauss-Seidel one derived from the
+/// direct feedthrough of the connections.
+fn plan_order(
+    cx: &Names<'_>,
+    exp: &ExperimentSpec,
+    algorithm: Algorithm,
+    connections: &[ConnectionPlan],
+) -> Result<Vec<usize>> {
+    match &exp.order {
         Some(list) => {
             let mut order = Vec::new();
             for n in list {
-                let &i = index
-                    .get(n.as_str())
-                    .ok_or_else(|| Error::UnknownInstance {
-                        context: ctx("experiment.order"),
-                        name: n.clone(),
-                        suggestions: closest(n, names.iter().map(String::as_str)),
-                    })?;
+                let i = cx.instance(n, &cx.ctx("experiment.order"))?;
                 if order.contains(&i) {
                     return Err(Error::Invalid {
-                        context: ctx("experiment.order"),
+                        context: cx.ctx("experiment.order"),
                         message: format!("{n:?} appears twice"),
                     });
                 }
                 order.push(i);
             }
-            if order.len() != names.len() {
-                let missing: Vec<&str> = (0..names.len())
+            if order.len() != cx.names.len() {
+                let missing: Vec<&str> = (0..cx.names.len())
                     .filter(|i| !order.contains(i))
-                    .map(|i| names[i].as_str())
+                    .map(|i| cx.names[i].as_str())
                     .collect();
                 return Err(Error::Invalid {
-                    context: ctx("experiment.order"),
+                    context: cx.ctx("experiment.order"),
                     message: format!("missing instances {missing:?}"),
                 });
             }
-            order
+            Ok(order)
         }
         // Jacobi reads every output before setting any input, so each connection
         // carries one step of delay and a loop through direct feedthrough is legal:
         // the order is only that of the calls, the scenario's.
-        None if algorithm == Algorithm::Jacobi => (0..names.len()).collect(),
-        None => derive_order(&names, mds, &connections).map_err(|m| Error::Invalid {
-            context: ctx("Gauss-Seidel order"),
+        None if algorithm == Algorithm::Jacobi => Ok((0..cx.names.len()).collect()),
+        None => derive_order(cx.names, cx.mds, connections).map_err(|m| Error::Invalid {
+            context: cx.ctx("Gauss-Seidel order"),
             message: m,
-        })?,
-    };
-
-    Ok(RunPlan {
-        name: run.name.clone(),
-        instances,
-        connections,
-        sources,
-        signals,
-        columns,
-        start,
-        step,
-        steps: n,
-        algorithm,
-        order,
-        init_max_iterations,
-        init_tolerance,
-        metrics: run.metric.clone(),
-        notes,
-    })
+        }),
+    }
 }
 
 /// Most communication steps a run may have. A larger count is almost surely a typo
