@@ -270,12 +270,9 @@ pub struct Simulation {
     /// Per instance: the Reals it feeds connections with, checked for NaN after each
     /// get.
     nan_watch: Vec<Vec<NanWatch>>,
-    /// Connection sources for the initialization fixed point (instance, type, index in
-    /// the type's store).
-    conn_sources: Vec<(usize, VarType, usize)>,
-    /// For each of `conn_sources`, the connections it feeds as written in the scenario
-    /// (named when the initialization does not converge).
-    conn_texts: Vec<String>,
+    /// The outputs that feed connections, compared between exchanges by the
+    /// initialization's fixed point.
+    feeds: Vec<Feed>,
     sources: Vec<Signal>,
     /// What each source gave at the last exchange (Real sources).
     source_values: Vec<f64>,
@@ -318,244 +315,330 @@ fn to_fmi_bool(b: bool) -> fmi2Boolean {
 /// Which store a variable of exchange type `ty` lives in, and its index there.
 type StoreRef = (VarType, usize);
 
+/// An output that feeds connections: where its value is stored, and the connections it
+/// feeds as written in the scenario (named when the initialization does not converge).
+#[derive(Clone, Debug)]
+struct Feed {
+    instance: usize,
+    store: StoreRef,
+    connections: String,
+}
+
+/// Where every value the master gets lives: one batch of gets per instance
+/// (connection sources and recorded variables, each once, in that order), each batch a
+/// range of its type's store.
+struct Layout<'a> {
+    mds: &'a [ModelDescription],
+    gets: Vec<Gets>,
+    stores: Stores,
+    /// Each gotten variable's position within its instance's batch of its type.
+    local: HashMap<VarRef, usize>,
+}
+
+impl<'a> Layout<'a> {
+    fn new(plan: &RunPlan, mds: &'a [ModelDescription]) -> Self {
+        let mut layout = Layout {
+            mds,
+            gets: (0..plan.instances.len()).map(|_| Gets::default()).collect(),
+            stores: Stores::default(),
+            local: HashMap::new(),
+        };
+        for c in &plan.connections {
+            layout.add_get(c.from);
+        }
+        for (_, col) in &plan.columns {
+            if let Column::Var(r) = *col {
+                if source_of(plan, r).is_none() && connection_to(plan, r).is_none() {
+                    layout.add_get(r);
+                }
+            }
+        }
+        // Each batch's range in its type's store.
+        let st = &mut layout.stores;
+        for g in &mut layout.gets {
+            g.real.start = st.real.len();
+            st.real.resize(g.real.range().end, 0.0);
+            g.int.start = st.int.len();
+            st.int.resize(g.int.range().end, 0);
+            g.boolean.start = st.boolean.len();
+            st.boolean.resize(g.boolean.range().end, fmi2False);
+            g.string.start = st.string.len();
+            st.string.resize_with(g.string.range().end, Vec::new);
+        }
+        layout
+    }
+
+    fn var(&self, r: VarRef) -> &'a fmi2_schema::model_description::Variable {
+        &self.mds[r.instance].variables[r.var]
+    }
+
+    fn add_get(&mut self, r: VarRef) {
+        if self.local.contains_key(&r) {
+            return;
+        }
+        let v = self.var(r);
+        let g = &mut self.gets[r.instance];
+        let list = match v.var_type.exchange_type() {
+            VarType::Real => &mut g.real,
+            VarType::Integer => &mut g.int,
+            VarType::Boolean => &mut g.boolean,
+            _ => &mut g.string,
+        };
+        list.vr.push(v.value_reference);
+        self.local.insert(r, list.vr.len() - 1);
+    }
+
+    /// The store of a gotten variable.
+    fn store(&self, r: VarRef) -> StoreRef {
+        let ty = self.var(r).var_type.exchange_type();
+        let g = &self.gets[r.instance];
+        let start = match ty {
+            VarType::Real => g.real.start,
+            VarType::Integer => g.int.start,
+            VarType::Boolean => g.boolean.start,
+            _ => g.string.start,
+        };
+        (ty, start + self.local[&r])
+    }
+}
+
+/// The source driving input `r`, if any.
+fn source_of(plan: &RunPlan, r: VarRef) -> Option<usize> {
+    plan.sources.iter().position(|s| s.to == r)
+}
+
+/// The connection ending at input `r`, if any.
+fn connection_to(plan: &RunPlan, r: VarRef) -> Option<&crate::plan::ConnectionPlan> {
+    plan.connections.iter().find(|c| c.to == r)
+}
+
+/// The sets of every instance: before its step's gets (`fwd`) and, under Gauss-Seidel,
+/// after every get for inputs fed by an instance at or after it in the order (`back`).
+struct Wiring {
+    fwd: Vec<Sets>,
+    back: Vec<Sets>,
+    /// Per instance: the Reals it feeds connections with, checked for NaN after each get.
+    nan_watch: Vec<Vec<NanWatch>>,
+    feeds: Vec<Feed>,
+}
+
+/// Wires each connection from its output's store to its input's set.
+fn wire_connections(plan: &RunPlan, layout: &Layout<'_>) -> Wiring {
+    let n = plan.instances.len();
+    let mut w = Wiring {
+        fwd: (0..n).map(|_| Sets::default()).collect(),
+        back: (0..n).map(|_| Sets::default()).collect(),
+        nan_watch: (0..n).map(|_| Vec::new()).collect(),
+        feeds: Vec::new(),
+    };
+    let pos = |i: usize| {
+        plan.order
+            .iter()
+            .position(|&o| o == i)
+            .expect("order covers all")
+    };
+    for c in &plan.connections {
+        let (ty, idx) = layout.store(c.from);
+        let watch = &mut w.nan_watch[c.from.instance];
+        if ty == VarType::Real && !watch.iter().any(|x| x.index == idx) {
+            watch.push(NanWatch {
+                index: idx,
+                variable: layout.var(c.from).name.clone(),
+            });
+        }
+        match w
+            .feeds
+            .iter_mut()
+            .find(|f| f.instance == c.from.instance && f.store == (ty, idx))
+        {
+            Some(f) => f.connections = format!("{}, {}", f.connections, c.text),
+            None => w.feeds.push(Feed {
+                instance: c.from.instance,
+                store: (ty, idx),
+                connections: c.text.clone(),
+            }),
+        }
+        // Gauss-Seidel: an input fed by an instance at or after its own in the
+        // order is set after all outputs are read.
+        let late =
+            plan.algorithm == Algorithm::GaussSeidel && pos(c.from.instance) >= pos(c.to.instance);
+        let b = if late {
+            &mut w.back[c.to.instance]
+        } else {
+            &mut w.fwd[c.to.instance]
+        };
+        let vr = layout.var(c.to).value_reference;
+        match ty {
+            VarType::Real => {
+                let j = b.real.push(vr);
+                match c.conversion {
+                    Some(u) => b.real_converted.push((j, idx, u)),
+                    None => b.real.copy.push((j, idx)),
+                }
+            }
+            VarType::Integer => {
+                let j = b.int.push(vr);
+                b.int.copy.push((j, idx));
+            }
+            VarType::Boolean => {
+                let j = b.boolean.push(vr);
+                b.boolean.copy.push((j, idx));
+            }
+            _ => {
+                let j = b.string.push(vr);
+                b.string.copy.push((j, idx));
+            }
+        }
+    }
+    w
+}
+
+/// Wires each source to its input's set (before the instance's gets): a constant is
+/// written once, a Real signal is evaluated at every exchange. Returns the signals and
+/// what each Real one gives at the start.
+fn wire_sources(
+    plan: &RunPlan,
+    layout: &Layout<'_>,
+    fwd: &mut [Sets],
+) -> Result<(Vec<Signal>, Vec<f64>)> {
+    let sources: Vec<Signal> = plan.sources.iter().map(|s| s.signal.clone()).collect();
+    let mut source_values = vec![f64::NAN; sources.len()];
+    for (k, src) in plan.sources.iter().enumerate() {
+        let v = layout.var(src.to);
+        let b = &mut fwd[src.to.instance];
+        let mismatch = || Error::Invalid {
+            context: format!("run {:?}: source for {}", plan.name, v.name),
+            message: format!("a {} input needs a constant {0} value", v.var_type),
+        };
+        match (v.var_type.exchange_type(), &src.signal) {
+            (VarType::Real, Signal::Constant(_)) => {
+                // The same value at every t: written once.
+                let j = b.real.push(v.value_reference);
+                let x = sources[k].clone().real_at(plan.start);
+                b.real.val[j] = x;
+                source_values[k] = x;
+            }
+            (VarType::Real, _) => {
+                let j = b.real.push(v.value_reference);
+                b.real_sources.push((j, k));
+            }
+            (VarType::Integer, Signal::Constant(Value::Integer(i))) => {
+                let j = b.int.push(v.value_reference);
+                b.int.val[j] = *i;
+            }
+            (VarType::Boolean, Signal::Constant(Value::Boolean(x))) => {
+                let j = b.boolean.push(v.value_reference);
+                b.boolean.val[j] = to_fmi_bool(*x);
+            }
+            (VarType::String, Signal::Constant(Value::String(s))) => {
+                let j = b.string.push(v.value_reference);
+                b.string.val[j] = s.as_bytes().to_vec();
+            }
+            _ => return Err(mismatch()),
+        }
+    }
+    Ok((sources, source_values))
+}
+
+/// Where each recorded column's value comes from, and the constant strings they write.
+fn record_columns(
+    plan: &RunPlan,
+    layout: &Layout<'_>,
+    sources: &[Signal],
+) -> (Vec<Col>, Vec<Vec<u8>>) {
+    let mut columns = Vec::new();
+    let mut const_strings = Vec::new();
+    let stored = |(ty, i): StoreRef| match ty {
+        VarType::Real => Col::Real(i),
+        VarType::Integer => Col::Integer(i),
+        VarType::Boolean => Col::Boolean(i),
+        _ => Col::String(i),
+    };
+    for (_, col) in &plan.columns {
+        columns.push(match *col {
+            Column::Signal(k) => Col::Signal(k),
+            Column::Var(r) => {
+                if let Some(k) = source_of(plan, r) {
+                    match &sources[k] {
+                        Signal::Constant(Value::Integer(i)) => Col::ConstInteger(*i),
+                        Signal::Constant(Value::Boolean(b)) => Col::ConstBoolean(*b),
+                        Signal::Constant(Value::String(s)) => {
+                            const_strings.push(s.as_bytes().to_vec());
+                            Col::ConstString(const_strings.len() - 1)
+                        }
+                        _ => Col::Source(k),
+                    }
+                } else if let Some(c) = connection_to(plan, r) {
+                    // A connected input holds the value of its source (converted by
+                    // the same expression as the value set).
+                    match c.conversion {
+                        Some(u) => Col::Converted(layout.store(c.from).1, u),
+                        None => stored(layout.store(c.from)),
+                    }
+                } else {
+                    stored(layout.store(r))
+                }
+            }
+        });
+    }
+    (columns, const_strings)
+}
+
+/// The exchange as a list of operations: Gauss-Seidel sets and gets each instance in
+/// the order, then sets the late inputs; Jacobi gets every instance, then sets.
+fn exchange_ops(plan: &RunPlan, gets: &[Gets], fwd: &[Sets], back: &[Sets]) -> Vec<Op> {
+    let mut ops = Vec::new();
+    let set = |inst: usize, late: bool| Op::Set { inst, late };
+    match plan.algorithm {
+        Algorithm::GaussSeidel => {
+            for &s in &plan.order {
+                if !fwd[s].is_empty() {
+                    ops.push(set(s, false));
+                }
+                if !gets[s].is_empty() {
+                    ops.push(Op::Get(s));
+                }
+            }
+            for &s in &plan.order {
+                if !back[s].is_empty() {
+                    ops.push(set(s, true));
+                }
+            }
+        }
+        Algorithm::Jacobi => {
+            for &s in &plan.order {
+                if !gets[s].is_empty() {
+                    ops.push(Op::Get(s));
+                }
+            }
+            for &s in &plan.order {
+                if !fwd[s].is_empty() {
+                    ops.push(set(s, false));
+                }
+            }
+        }
+    }
+    ops
+}
+
 impl Simulation {
     /// Instantiates every instance of `plan` (step 1 of the algorithm) and prepares
     /// all buffers; `fmus[i]` is the loaded FMU of `plan.instances[i]`.
     pub fn new(plan: &RunPlan, fmus: &mut [Fmu], log: Arc<LogSink>, csv: &Path) -> Result<Self> {
         let n = plan.instances.len();
         let mds: Vec<ModelDescription> = fmus.iter().map(|f| f.model_description.clone()).collect();
-        let var = |r: VarRef| &mds[r.instance].variables[r.var];
-        let source_of = |r: VarRef| plan.sources.iter().position(|s| s.to == r);
-        let connection_to = |r: VarRef| plan.connections.iter().find(|c| c.to == r);
-
-        // The get batches: connection sources and recorded variables, each once, in
-        // that order. First their positions within each instance's batch...
-        let mut gets: Vec<Gets> = (0..n).map(|_| Gets::default()).collect();
-        let mut local: HashMap<VarRef, usize> = HashMap::new();
-        let mut add_get = |r: VarRef| {
-            if local.contains_key(&r) {
-                return;
-            }
-            let v = var(r);
-            let g = &mut gets[r.instance];
-            let list = match v.var_type.exchange_type() {
-                VarType::Real => &mut g.real,
-                VarType::Integer => &mut g.int,
-                VarType::Boolean => &mut g.boolean,
-                _ => &mut g.string,
-            };
-            list.vr.push(v.value_reference);
-            local.insert(r, list.vr.len() - 1);
-        };
-        for c in &plan.connections {
-            add_get(c.from);
-        }
-        for (_, col) in &plan.columns {
-            if let Column::Var(r) = *col {
-                if source_of(r).is_none() && connection_to(r).is_none() {
-                    add_get(r);
-                }
-            }
-        }
-        // ... then each batch's range in its type's store.
-        let mut stores = Stores::default();
-        for g in &mut gets {
-            g.real.start = stores.real.len();
-            stores.real.resize(g.real.range().end, 0.0);
-            g.int.start = stores.int.len();
-            stores.int.resize(g.int.range().end, 0);
-            g.boolean.start = stores.boolean.len();
-            stores.boolean.resize(g.boolean.range().end, fmi2False);
-            g.string.start = stores.string.len();
-            stores.string.resize_with(g.string.range().end, Vec::new);
-        }
-        let store = |r: VarRef| -> StoreRef {
-            let ty = var(r).var_type.exchange_type();
-            let g = &gets[r.instance];
-            let start = match ty {
-                VarType::Real => g.real.start,
-                VarType::Integer => g.int.start,
-                VarType::Boolean => g.boolean.start,
-                _ => g.string.start,
-            };
-            (ty, start + local[&r])
-        };
-
-        let mut fwd: Vec<Sets> = (0..n).map(|_| Sets::default()).collect();
-        let mut back: Vec<Sets> = (0..n).map(|_| Sets::default()).collect();
-        let mut nan_watch: Vec<Vec<NanWatch>> = (0..n).map(|_| Vec::new()).collect();
-        let mut conn_sources = Vec::new();
-        let mut conn_texts: Vec<String> = Vec::new();
-        let pos = |i: usize| {
-            plan.order
-                .iter()
-                .position(|&o| o == i)
-                .expect("order covers all")
-        };
-        for c in &plan.connections {
-            let (ty, idx) = store(c.from);
-            let watch = &mut nan_watch[c.from.instance];
-            if ty == VarType::Real && !watch.iter().any(|w| w.index == idx) {
-                watch.push(NanWatch {
-                    index: idx,
-                    variable: var(c.from).name.clone(),
-                });
-            }
-            match conn_sources
-                .iter()
-                .position(|&x| x == (c.from.instance, ty, idx))
-            {
-                Some(k) => conn_texts[k] = format!("{}, {}", conn_texts[k], c.text),
-                None => {
-                    conn_sources.push((c.from.instance, ty, idx));
-                    conn_texts.push(c.text.clone());
-                }
-            }
-            // Gauss-Seidel: an input fed by an instance at or after its own in the
-            // order is set after all outputs are read.
-            let late = plan.algorithm == Algorithm::GaussSeidel
-                && pos(c.from.instance) >= pos(c.to.instance);
-            let b = if late {
-                &mut back[c.to.instance]
-            } else {
-                &mut fwd[c.to.instance]
-            };
-            let vr = var(c.to).value_reference;
-            match ty {
-                VarType::Real => {
-                    let j = b.real.push(vr);
-                    match c.conversion {
-                        Some(u) => b.real_converted.push((j, idx, u)),
-                        None => b.real.copy.push((j, idx)),
-                    }
-                }
-                VarType::Integer => {
-                    let j = b.int.push(vr);
-                    b.int.copy.push((j, idx));
-                }
-                VarType::Boolean => {
-                    let j = b.boolean.push(vr);
-                    b.boolean.copy.push((j, idx));
-                }
-                _ => {
-                    let j = b.string.push(vr);
-                    b.string.copy.push((j, idx));
-                }
-            }
-        }
-
-        let sources: Vec<Signal> = plan.sources.iter().map(|s| s.signal.clone()).collect();
-        let mut source_values = vec![f64::NAN; sources.len()];
-        for (k, src) in plan.sources.iter().enumerate() {
-            let v = var(src.to);
-            let b = &mut fwd[src.to.instance];
-            let mismatch = || Error::Invalid {
-                context: format!("run {:?}: source for {}", plan.name, v.name),
-                message: format!("a {} input needs a constant {0} value", v.var_type),
-            };
-            match (v.var_type.exchange_type(), &src.signal) {
-                (VarType::Real, Signal::Constant(_)) => {
-                    // The same value at every t: written once.
-                    let j = b.real.push(v.value_reference);
-                    let x = sources[k].clone().real_at(plan.start);
-                    b.real.val[j] = x;
-                    source_values[k] = x;
-                }
-                (VarType::Real, _) => {
-                    let j = b.real.push(v.value_reference);
-                    b.real_sources.push((j, k));
-                }
-                (VarType::Integer, Signal::Constant(Value::Integer(i))) => {
-                    let j = b.int.push(v.value_reference);
-                    b.int.val[j] = *i;
-                }
-                (VarType::Boolean, Signal::Constant(Value::Boolean(x))) => {
-                    let j = b.boolean.push(v.value_reference);
-                    b.boolean.val[j] = to_fmi_bool(*x);
-                }
-                (VarType::String, Signal::Constant(Value::String(s))) => {
-                    let j = b.string.push(v.value_reference);
-                    b.string.val[j] = s.as_bytes().to_vec();
-                }
-                _ => return Err(mismatch()),
-            }
-        }
-
-        let mut columns = Vec::new();
-        let mut const_strings = Vec::new();
-        for (_, col) in &plan.columns {
-            let stored = |(ty, i): StoreRef| match ty {
-                VarType::Real => Col::Real(i),
-                VarType::Integer => Col::Integer(i),
-                VarType::Boolean => Col::Boolean(i),
-                _ => Col::String(i),
-            };
-            columns.push(match *col {
-                Column::Signal(k) => Col::Signal(k),
-                Column::Var(r) => {
-                    if let Some(k) = source_of(r) {
-                        match &sources[k] {
-                            Signal::Constant(Value::Integer(i)) => Col::ConstInteger(*i),
-                            Signal::Constant(Value::Boolean(b)) => Col::ConstBoolean(*b),
-                            Signal::Constant(Value::String(s)) => {
-                                const_strings.push(s.as_bytes().to_vec());
-                                Col::ConstString(const_strings.len() - 1)
-                            }
-                            _ => Col::Source(k),
-                        }
-                    } else if let Some(c) = connection_to(r) {
-                        // A connected input holds the value of its source (converted by
-                        // the same expression as the value set).
-                        match c.conversion {
-                            Some(u) => Col::Converted(store(c.from).1, u),
-                            None => stored(store(c.from)),
-                        }
-                    } else {
-                        stored(store(r))
-                    }
-                }
-            });
-        }
-
-        let mut ops = Vec::new();
-        match plan.algorithm {
-            Algorithm::GaussSeidel => {
-                for &s in &plan.order {
-                    if !fwd[s].is_empty() {
-                        ops.push(Op::Set {
-                            inst: s,
-                            late: false,
-                        });
-                    }
-                    if !gets[s].is_empty() {
-                        ops.push(Op::Get(s));
-                    }
-                }
-                for &s in &plan.order {
-                    if !back[s].is_empty() {
-                        ops.push(Op::Set {
-                            inst: s,
-                            late: true,
-                        });
-                    }
-                }
-            }
-            Algorithm::Jacobi => {
-                for &s in &plan.order {
-                    if !gets[s].is_empty() {
-                        ops.push(Op::Get(s));
-                    }
-                }
-                for &s in &plan.order {
-                    if !fwd[s].is_empty() {
-                        ops.push(Op::Set {
-                            inst: s,
-                            late: false,
-                        });
-                    }
-                }
-            }
-        }
+        let layout = Layout::new(plan, &mds);
+        let mut wiring = wire_connections(plan, &layout);
+        let (sources, source_values) = wire_sources(plan, &layout, &mut wiring.fwd)?;
+        let (columns, const_strings) = record_columns(plan, &layout, &sources);
+        let ops = exchange_ops(plan, &layout.gets, &wiring.fwd, &wiring.back);
+        let Layout { gets, stores, .. } = layout;
+        let Wiring {
+            fwd,
+            back,
+            nan_watch,
+            feeds,
+        } = wiring;
 
         let names: Vec<String> = plan.columns.iter().map(|(n, _)| n.clone()).collect();
         let rec = Recorder::create(csv, &names)?;
@@ -570,8 +653,7 @@ impl Simulation {
             back,
             ops,
             nan_watch,
-            conn_sources,
-            conn_texts,
+            feeds,
             sources,
             source_values,
             signals: plan.signals.iter().map(|(_, s)| s.clone()).collect(),
@@ -587,8 +669,18 @@ impl Simulation {
             ended_early: None,
         };
 
-        let stop = plan.time(plan.steps);
-        for (i, ip) in plan.instances.iter().enumerate() {
+        sim.instantiate(fmus, &mds)?;
+        Ok(sim)
+    }
+
+    /// Step 1 of the algorithm: instantiates every instance (its GUID checked against
+    /// the scenario's pin), sets up its experiment and applies its settings.
+    fn instantiate(&mut self, fmus: &mut [Fmu], mds: &[ModelDescription]) -> Result<()> {
+        let (start, stop) = (self.plan.start, self.plan.time(self.plan.steps));
+        for i in 0..self.plan.instances.len() {
+            // A copy of this instance's plan (a few values), as the calls below borrow
+            // the simulation mutably.
+            let ip = self.plan.instances[i].clone();
             let fmu = &mut fmus[i];
             let lib = fmu.load()?;
             let md = &fmu.model_description;
@@ -609,15 +701,15 @@ impl Simulation {
                 &fmu.resource_uri(),
                 false,
                 ip.logging,
-                sim.log.clone(),
+                self.log.clone(),
             )?;
-            sim.insts.push(inst);
-            sim.health.push(Health::Instantiated);
-            let st = sim.insts[i].setup_experiment(ip.tolerance, plan.start, Some(stop));
-            sim.check(i, st, "fmi2SetupExperiment", plan.start)?;
-            sim.apply_settings(i, &ip.settings, &mds[i].variables)?;
+            self.insts.push(inst);
+            self.health.push(Health::Instantiated);
+            let st = self.insts[i].setup_experiment(ip.tolerance, start, Some(stop));
+            self.check(i, st, "fmi2SetupExperiment", start)?;
+            self.apply_settings(i, &ip.settings, &mds[i].variables)?;
         }
-        Ok(sim)
+        Ok(())
     }
 
     /// Sets parameters and start values: one call per type.
@@ -829,13 +921,13 @@ impl Simulation {
         // Integers, Booleans and strings are compared through a lossless image:
         // integers and booleans as f64, strings by a hash of their bytes.
         let st = &self.stores;
-        self.conn_sources
+        self.feeds
             .iter()
-            .map(|&(_, ty, i)| match ty {
-                VarType::Real => st.real[i],
-                VarType::Integer | VarType::Enumeration => st.int[i] as f64,
-                VarType::Boolean => st.boolean[i] as f64,
-                VarType::String => {
+            .map(|f| match f.store {
+                (VarType::Real, i) => st.real[i],
+                (VarType::Integer | VarType::Enumeration, i) => st.int[i] as f64,
+                (VarType::Boolean, i) => st.boolean[i] as f64,
+                (VarType::String, i) => {
                     use std::hash::{Hash, Hasher};
                     let mut h = std::collections::hash_map::DefaultHasher::new();
                     st.string[i].hash(&mut h);
@@ -876,10 +968,15 @@ impl Simulation {
                 }
                 changing = moving
                     .iter()
-                    .map(|&i| format!("{} (now {}, before {})", self.conn_texts[i], now[i], p[i]))
+                    .map(|&i| {
+                        format!(
+                            "{} (now {}, before {})",
+                            self.feeds[i].connections, now[i], p[i]
+                        )
+                    })
                     .collect::<Vec<_>>()
                     .join("; ");
-            } else if self.conn_sources.is_empty() {
+            } else if self.feeds.is_empty() {
                 converged = true;
                 break;
             }
