@@ -216,6 +216,17 @@ fn run_scenario(
     Ok(())
 }
 
+/// `orchestrator sweep`: runs the sweep (or its shard), or joins finished shards.
+fn run_sweep(file: &Path, merge: &[PathBuf], opts: &cosim::sweep::Options) -> cosim::Result<()> {
+    let sweep = cosim::sweep::Sweep::load(file)?;
+    if merge.is_empty() {
+        cosim::sweep::run(&sweep, opts)?;
+    } else {
+        cosim::sweep::merge(&sweep, merge, opts)?;
+    }
+    Ok(())
+}
+
 /// The `identify` command's JSON: the fit with the file it was fitted on.
 #[derive(serde::Serialize)]
 struct IdentifyOutput<'a> {
@@ -251,8 +262,7 @@ fn main() -> ExitCode {
             keep_csv,
             keep_worst,
             no_figures,
-        }) => cosim::sweep::Sweep::load(&sweep)
-            .and_then(|s| {
+        }) => {
             let opts = cosim::sweep::Options {
                 out: out.unwrap_or_else(|| {
                     PathBuf::from("results").join(sweep.file_stem().unwrap_or_default())
@@ -267,13 +277,8 @@ fn main() -> ExitCode {
                 quiet: cli.quiet,
                 methods: elbow_experiment::methods(),
             };
-            if merge.is_empty() {
-                cosim::sweep::run(&s, &opts).map(|_| ())
-            } else {
-                cosim::sweep::merge(&s, &merge, &opts).map(|_| ())
-            }
-        })
-            .map_err(Failure::from),
+            run_sweep(&sweep, &merge, &opts).map_err(Failure::from)
+        }
         Some(Cmd::Identify {
             csv,
             angle,
