@@ -21,6 +21,7 @@ pub mod reflex;
 pub mod voluntary;
 
 pub use fmu::{PatientFmu, PatientVars};
+pub use patient::PatientError;
 
 /// Muscle names in arm26's file order, the order of every per-muscle array and of the
 /// FMU's `excitation.<m>`, `fiber_length.<m>`, ... variables (the arm FMU's order).

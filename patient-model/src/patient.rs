@@ -111,9 +111,35 @@ pub struct PatientParams {
     pub seed: u64,
 }
 
+/// Why the patient model refused a value; the message names it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PatientError {
+    /// A parameter outside its domain.
+    Parameter(String),
+    /// A restored state that is not physical.
+    State(String),
+    /// A step that cannot be taken: its size, or a sensed signal that is not finite.
+    Step(String),
+    /// The internal muscle model could not be built from arm26.
+    MuscleModel(String),
+}
+
+impl std::fmt::Display for PatientError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PatientError::Parameter(m)
+            | PatientError::State(m)
+            | PatientError::Step(m)
+            | PatientError::MuscleModel(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for PatientError {}
+
 impl PatientParams {
     /// Checks every parameter, naming the first bad one.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), PatientError> {
         let v = &self.voluntary;
         let r = &self.reflex;
         let unit = |x: f64| (0.0..=1.0).contains(&x);
@@ -226,7 +252,9 @@ impl PatientParams {
             ),
         ];
         match checks.iter().find(|c| !c.2) {
-            Some((name, value, _, want)) => Err(format!("{name} = {value} must be {want}")),
+            Some((name, value, _, want)) => Err(PatientError::Parameter(format!(
+                "{name} = {value} must be {want}"
+            ))),
             None => Ok(()),
         }
     }
@@ -285,7 +313,7 @@ impl Patient {
         muscles: Arc<MuscleModel>,
         t0: f64,
         first: &Sensed,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, PatientError> {
         params.validate()?;
         let span = params.feedback_delay.max(params.reflex_delay);
         let state = PatientState {
@@ -312,10 +340,12 @@ impl Patient {
         params: PatientParams,
         muscles: Arc<MuscleModel>,
         state: PatientState,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, PatientError> {
         params.validate()?;
         if !(0.0..=1.0).contains(&state.effort) || !state.fatigue.iter().all(|c| c.is_valid()) {
-            return Err("patient state: effort or fatigue fractions out of [0, 1]".into());
+            return Err(PatientError::State(
+                "patient state: effort or fatigue fractions out of [0, 1]".into(),
+            ));
         }
         let mut p = Patient {
             params,
@@ -343,12 +373,16 @@ impl Patient {
     }
 
     /// Advances from `t` (the current time) to `t + h` having sensed `sensed` at `t`.
-    pub fn step(&mut self, t: f64, h: f64, sensed: &Sensed) -> Result<(), String> {
+    pub fn step(&mut self, t: f64, h: f64, sensed: &Sensed) -> Result<(), PatientError> {
         if !(h > 0.0 && h.is_finite()) {
-            return Err(format!("step {h} must be positive and finite"));
+            return Err(PatientError::Step(format!(
+                "step {h} must be positive and finite"
+            )));
         }
         if let Some((i, v)) = sensed.first_non_finite() {
-            return Err(format!("sensed signal {i} = {v} is not finite"));
+            return Err(PatientError::Step(format!(
+                "sensed signal {i} = {v} is not finite"
+            )));
         }
         let p = self.params;
         self.state.history.push(Sample {
@@ -436,7 +470,8 @@ impl Patient {
 }
 
 /// The internal model of the own muscles, built once from arm26.
-pub fn build_muscle_model() -> Result<MuscleModel, String> {
-    let arm = Arm26Model::from_osim_str(arm26::ARM26_OSIM).map_err(|e| e.to_string())?;
+pub fn build_muscle_model() -> Result<MuscleModel, PatientError> {
+    let arm = Arm26Model::from_osim_str(arm26::ARM26_OSIM)
+        .map_err(|e| PatientError::MuscleModel(e.to_string()))?;
     Ok(MuscleModel::new(arm))
 }

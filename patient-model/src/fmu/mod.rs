@@ -68,8 +68,8 @@ pub struct PatientFmu {
     patient: Option<Patient>,
 }
 
-fn invalid(message: String) -> ModelError {
-    ModelError::error(format!("patient parameters refused: {message}"))
+fn invalid(e: impl std::fmt::Display) -> ModelError {
+    ModelError::error(format!("patient parameters refused: {e}"))
 }
 
 impl PatientFmu {
