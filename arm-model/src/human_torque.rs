@@ -5,6 +5,8 @@
 //! It stands in for the muscles until the arm26 plant lands; its third derivative is not
 //! zero, so it also exercises the observer's `tau_h''' = 0` assumption.
 
+use crate::error::ArmError;
+
 /// One sine term `amplitude sin(omega t + phase)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SineTerm {
@@ -33,7 +35,7 @@ impl HumanTorqueProfile {
     }
 
     /// Checks that every coefficient is finite, naming the first bad one.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ArmError> {
         for (i, s) in self.terms.iter().enumerate() {
             for (what, v) in [
                 ("amplitude", s.amplitude),
@@ -41,10 +43,10 @@ impl HumanTorqueProfile {
                 ("phase", s.phase),
             ] {
                 if !v.is_finite() {
-                    return Err(format!(
+                    return Err(ArmError::Parameter(format!(
                         "human torque term {} {what} must be finite, got {v}",
                         i + 1
-                    ));
+                    )));
                 }
             }
         }
@@ -81,7 +83,7 @@ mod tests {
         bad.terms[1].phase = f64::NAN;
         assert_eq!(
             bad.validate().unwrap_err(),
-            "human torque term 2 phase must be finite, got NaN"
+            ArmError::Parameter("human torque term 2 phase must be finite, got NaN".into())
         );
     }
 }

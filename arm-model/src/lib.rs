@@ -14,6 +14,7 @@
 //!   difference for the velocity (`theta_measured`, `theta_dot_measured`).
 #![warn(missing_docs)]
 
+pub mod error;
 pub mod fmu;
 pub mod human_torque;
 pub mod muscle_plant;
@@ -21,4 +22,5 @@ pub mod point_mass;
 pub mod sensor;
 pub mod subject;
 
+pub use error::ArmError;
 pub use fmu::{ArmFmu, ArmVars, MODEL_ARM26, MODEL_POINT_MASS};

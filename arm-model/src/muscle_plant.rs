@@ -9,6 +9,8 @@
 //! numbers do not change. A state restored from bytes therefore continues bit for bit
 //! like the original.
 
+use crate::error::ArmError;
+
 use std::sync::Arc;
 
 use arm26::{Arm26Model, Inputs, Outputs, State, Stats, N_MUSCLES};
@@ -67,25 +69,28 @@ pub struct MusclePlant {
 
 /// Builds arm26 from the `.osim` file embedded in the `arm26` crate and checks that its
 /// muscles are the six this FMU names, in the same order.
-pub fn build_model() -> Result<Arm26Model, String> {
-    let model = Arm26Model::from_osim_str(arm26::ARM26_OSIM).map_err(|e| e.to_string())?;
+pub fn build_model() -> Result<Arm26Model, ArmError> {
+    let model =
+        Arm26Model::from_osim_str(arm26::ARM26_OSIM).map_err(|e| ArmError::Model(e.to_string()))?;
     if model.muscle_names() != MUSCLES {
-        return Err(format!(
+        return Err(ArmError::Model(format!(
             "arm26 muscles are {:?}, the FMU's variables name {MUSCLES:?}",
             model.muscle_names()
-        ));
+        )));
     }
     Ok(model)
 }
 
 /// Checks that every excitation is in [0, 1], naming the first bad one.
-pub fn check_excitations(excitation: &[f64; N_MUSCLES]) -> Result<(), String> {
+pub fn check_excitations(excitation: &[f64; N_MUSCLES]) -> Result<(), ArmError> {
     match excitation
         .iter()
         .zip(MUSCLES)
         .find(|(u, _)| !(0.0..=1.0).contains(*u))
     {
-        Some((u, m)) => Err(format!("excitation.{m} = {u} is outside [0, 1]")),
+        Some((u, m)) => Err(ArmError::Input(format!(
+            "excitation.{m} = {u} is outside [0, 1]"
+        ))),
         None => Ok(()),
     }
 }
@@ -101,14 +106,14 @@ impl MusclePlant {
         theta_start: f64,
         theta_dot_start: f64,
         excitation: &[f64; N_MUSCLES],
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ArmError> {
         check_excitations(excitation)?;
         let activation: [f64; N_MUSCLES] = std::array::from_fn(|i| {
             excitation[i].clamp(model.muscles[i].p.minimum_activation, 1.0)
         });
         let mut state = model
             .equilibrate(theta_start, theta_dot_start, &activation)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| ArmError::Physics(e.to_string()))?;
         state.time = t0;
         Ok(MusclePlant {
             model,
@@ -182,26 +187,30 @@ impl MusclePlant {
     /// The plant with the state [`MusclePlant::save`] wrote; every value is checked
     /// against [`SAVED_FIELDS`] (finite, within its physical range) and the error names
     /// the field.
-    pub fn restore(model: Arc<Arm26Model>, v: &[f64; SAVED_LEN]) -> Result<Self, String> {
+    pub fn restore(model: Arc<Arm26Model>, v: &[f64; SAVED_LEN]) -> Result<Self, ArmError> {
         let mut at = 0;
         for (field, len) in SAVED_FIELDS {
             field
                 .check_all(&v[at..at + len])
-                .map_err(|e| format!("arm26 state: {e}"))?;
+                .map_err(|e| ArmError::State(format!("arm26 state: {e}")))?;
             at += len;
         }
         if v[6 + 2 * N_MUSCLES] != 1.0 {
-            return Err("not an arm26 state record".into());
+            return Err(ArmError::State("not an arm26 state record".into()));
         }
         let hint = v[3 + 2 * N_MUSCLES];
         if hint <= 0.0 {
-            return Err(format!("arm26 integrator step {hint} must be > 0"));
+            return Err(ArmError::State(format!(
+                "arm26 integrator step {hint} must be > 0"
+            )));
         }
-        let counter = |x: f64| -> Result<u64, String> {
+        let counter = |x: f64| -> Result<u64, ArmError> {
             if x >= 0.0 && x.fract() == 0.0 && x < 9.007_199_254_740_992e15 {
                 Ok(x as u64)
             } else {
-                Err(format!("arm26 integrator counter {x} is not a count"))
+                Err(ArmError::State(format!(
+                    "arm26 integrator counter {x} is not a count"
+                )))
             }
         };
         let state = State {
@@ -305,7 +314,10 @@ mod tests {
             &[0.1, 0.1, 0.1, 1.5, 0.1, 0.1],
         )
         .unwrap_err();
-        assert_eq!(err, "excitation.BIClong = 1.5 is outside [0, 1]");
+        assert_eq!(
+            err,
+            ArmError::Input("excitation.BIClong = 1.5 is outside [0, 1]".into())
+        );
         let p = MusclePlant::new(model.clone(), 0.0, 1.0, 0.0, &[0.1; 6]).unwrap();
         let mut v = p.save();
         v[6 + 2 * N_MUSCLES] = 0.0;

@@ -8,6 +8,8 @@
 //! conservation and that 1 ms, 10 ms and single 2 s communication steps agree to
 //! 1e-10 rad.
 
+use crate::error::ArmError;
+
 use crate::human_torque::HumanTorqueProfile;
 
 /// Longest internal RK4 substep, s.
@@ -30,12 +32,12 @@ pub struct PointMassParams {
 
 impl PointMassParams {
     /// Checks every parameter, naming the first bad one.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ArmError> {
         if !(self.inertia.is_finite() && self.inertia > 0.0) {
-            return Err(format!(
+            return Err(ArmError::Parameter(format!(
                 "inertia must be finite and > 0 kg.m2, got {}",
                 self.inertia
-            ));
+            )));
         }
         for (name, v) in [
             ("gravity_torque", self.gravity_torque),
@@ -43,7 +45,9 @@ impl PointMassParams {
             ("theta_dot_start", self.theta_dot_start),
         ] {
             if !v.is_finite() {
-                return Err(format!("{name} must be finite, got {v}"));
+                return Err(ArmError::Parameter(format!(
+                    "{name} must be finite, got {v}"
+                )));
             }
         }
         self.human.validate()
@@ -59,7 +63,7 @@ pub struct PointMassArm {
 
 impl PointMassArm {
     /// A plant at its start state, after checking `params`.
-    pub fn new(params: PointMassParams) -> Result<Self, String> {
+    pub fn new(params: PointMassParams) -> Result<Self, ArmError> {
         params.validate()?;
         Ok(PointMassArm {
             params,
@@ -221,11 +225,17 @@ mod tests {
     fn bad_parameters_are_named() {
         let mut p = params(quiet());
         p.inertia = 0.0;
-        assert!(PointMassArm::new(p).unwrap_err().starts_with("inertia"));
+        let e = PointMassArm::new(p).unwrap_err();
+        assert!(
+            matches!(&e, ArmError::Parameter(m) if m.starts_with("inertia")),
+            "{e}"
+        );
         let mut p = params(quiet());
         p.theta_dot_start = f64::INFINITY;
-        assert!(PointMassArm::new(p)
-            .unwrap_err()
-            .starts_with("theta_dot_start"));
+        let e = PointMassArm::new(p).unwrap_err();
+        assert!(
+            matches!(&e, ArmError::Parameter(m) if m.starts_with("theta_dot_start")),
+            "{e}"
+        );
     }
 }

@@ -31,6 +31,8 @@
 //! asked for. At the start the velocity filter holds the true start velocity (the
 //! state a master initialises, as the controller's observer starts from it).
 
+use crate::error::ArmError;
+
 use noise::SplitMix64;
 
 /// The sensor's parameters.
@@ -65,19 +67,21 @@ impl SensorParams {
     }
 
     /// The parameters checked: a message naming the first one out of range.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ArmError> {
         if self.encoder_counts < 0 {
-            return Err(format!(
+            return Err(ArmError::Parameter(format!(
                 "encoder_counts must be >= 0 (0: an ideal angle), got {}",
                 self.encoder_counts
-            ));
+            )));
         }
         for (name, v) in [
             ("angle_noise", self.angle_noise),
             ("velocity_filter", self.velocity_filter),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} must be finite and >= 0, got {v}"));
+                return Err(ArmError::Parameter(format!(
+                    "{name} must be finite and >= 0, got {v}"
+                )));
             }
         }
         Ok(())
@@ -106,7 +110,12 @@ pub struct Sensor {
 
 impl Sensor {
     /// The sensor at the start time `t0`, reading the start state.
-    pub fn new(params: SensorParams, t0: f64, theta: f64, theta_dot: f64) -> Result<Self, String> {
+    pub fn new(
+        params: SensorParams,
+        t0: f64,
+        theta: f64,
+        theta_dot: f64,
+    ) -> Result<Self, ArmError> {
         params.validate()?;
         // Every i32 is a seed: its two's-complement bits.
         let mut rng = SplitMix64::new(params.seed as u32 as u64);
@@ -175,10 +184,16 @@ impl Sensor {
     }
 
     /// The sensor of `params` continued from [`Sensor::save`]'s values.
-    pub fn restore(params: SensorParams, rng_state: u64, values: [f64; 3]) -> Result<Self, String> {
+    pub fn restore(
+        params: SensorParams,
+        rng_state: u64,
+        values: [f64; 3],
+    ) -> Result<Self, ArmError> {
         params.validate()?;
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-            return Err(format!("sensor state: a value is not finite ({v})"));
+            return Err(ArmError::State(format!(
+                "sensor state: a value is not finite ({v})"
+            )));
         }
         Ok(Sensor {
             params,
@@ -256,11 +271,20 @@ mod tests {
     #[test]
     fn bad_parameters_are_named() {
         let e = Sensor::new(encoder(-1, 0.0, 0.0), 0.0, 0.0, 0.0).unwrap_err();
-        assert!(e.contains("encoder_counts"), "{e}");
+        assert!(
+            matches!(&e, ArmError::Parameter(m) if m.contains("encoder_counts")),
+            "{e}"
+        );
         let e = Sensor::new(encoder(0, f64::NAN, 0.0), 0.0, 0.0, 0.0).unwrap_err();
-        assert!(e.contains("angle_noise"), "{e}");
+        assert!(
+            matches!(&e, ArmError::Parameter(m) if m.contains("angle_noise")),
+            "{e}"
+        );
         let e = Sensor::new(encoder(0, 0.0, -1.0), 0.0, 0.0, 0.0).unwrap_err();
-        assert!(e.contains("velocity_filter"), "{e}");
+        assert!(
+            matches!(&e, ArmError::Parameter(m) if m.contains("velocity_filter")),
+            "{e}"
+        );
     }
 
     #[test]

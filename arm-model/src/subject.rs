@@ -10,6 +10,8 @@
 //! With every strength 1 and no load, the model is arm26's unchanged (not recomputed:
 //! the same numbers bit for bit).
 
+use crate::error::ArmError;
+
 use arm26::geom::Vec3;
 use arm26::{Arm26Model, N_MUSCLES};
 
@@ -43,20 +45,22 @@ impl Subject {
     }
 
     /// Checks the values, naming the first bad one (`names` are the muscles').
-    pub fn validate(&self, names: &[&str; N_MUSCLES]) -> Result<(), String> {
+    pub fn validate(&self, names: &[&str; N_MUSCLES]) -> Result<(), ArmError> {
         if let Some((s, m)) = self
             .strength
             .iter()
             .zip(names)
             .find(|(s, _)| !(**s > 0.0 && s.is_finite()))
         {
-            return Err(format!("strength.{m} = {s} must be positive and finite"));
+            return Err(ArmError::Parameter(format!(
+                "strength.{m} = {s} must be positive and finite"
+            )));
         }
         if !(self.hand_load_mass >= 0.0 && self.hand_load_mass.is_finite()) {
-            return Err(format!(
+            return Err(ArmError::Parameter(format!(
                 "hand_load_mass = {} must be >= 0 and finite",
                 self.hand_load_mass
-            ));
+            )));
         }
         Ok(())
     }
@@ -128,6 +132,9 @@ mod tests {
             ..Subject::default()
         };
         let e = bad.validate(&base.muscle_names()).unwrap_err();
-        assert!(e.contains("strength.TRImed"), "{e}");
+        assert!(
+            matches!(&e, ArmError::Parameter(m) if m.contains("strength.TRImed")),
+            "{e}"
+        );
     }
 }

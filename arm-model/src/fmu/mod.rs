@@ -79,7 +79,7 @@ pub struct ArmFmu {
     out_of_range: bool,
 }
 
-fn invalid(message: String) -> ModelError {
+fn invalid(message: impl std::fmt::Display) -> ModelError {
     ModelError::error(format!("arm parameters refused: {message}"))
 }
 

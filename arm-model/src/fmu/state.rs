@@ -58,7 +58,7 @@ impl ArmFmu {
                     .map_err(|e| StateError(e.message))?;
                 self.plant_subject = subject;
                 Some(Plant::Muscles(
-                    MusclePlant::restore(model, &v).map_err(StateError)?,
+                    MusclePlant::restore(model, &v).map_err(|e| StateError(e.to_string()))?,
                 ))
             }
             other => return Err(StateError(format!("arm state: unknown plant tag {other}"))),
@@ -73,7 +73,7 @@ impl ArmFmu {
                 for (field, &v) in SENSOR_FIELDS.iter().zip(&values) {
                     field.check(v, None)?;
                 }
-                Some(Sensor::restore(params, rng, values).map_err(StateError)?)
+                Some(Sensor::restore(params, rng, values).map_err(|e| StateError(e.to_string()))?)
             }
         };
         self.out_of_range = out_of_range;
