@@ -44,6 +44,8 @@
 //! error is bounded by the band itself, and the band is kept when the patient supplies
 //! enough of `d`.
 
+use crate::error::ControllerError;
+
 use crate::premise::Memberships;
 use crate::reference::{ReferenceSample, SineReference};
 use fmi2_slave::{Field, StateError, StateReader, StateWriter};
@@ -60,13 +62,13 @@ pub enum AssistanceSource {
 
 impl AssistanceSource {
     /// From the FMU parameter `assistance_source` (0: estimate, 1: error only).
-    pub fn from_code(code: i32) -> Result<Self, String> {
+    pub fn from_code(code: i32) -> Result<Self, ControllerError> {
         match code {
             0 => Ok(AssistanceSource::TorqueEstimate),
             1 => Ok(AssistanceSource::ErrorOnly),
-            _ => Err(format!(
+            _ => Err(ControllerError::Parameter(format!(
                 "assistance_source must be 0 (torque estimate) or 1 (error only), got {code}"
-            )),
+            ))),
         }
     }
 
@@ -105,14 +107,16 @@ pub struct AssistParams {
 
 impl AssistParams {
     /// Checks every parameter, naming the FMU parameter at fault.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ControllerError> {
         let within = |name: &str, v: f64, lo: f64, hi: f64, open_lo: bool| {
             let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
             if ok {
                 Ok(())
             } else {
                 let l = if open_lo { "(" } else { "[" };
-                Err(format!("{name} must be in {l}{lo}, {hi}], got {v}"))
+                Err(ControllerError::Parameter(format!(
+                    "{name} must be in {l}{lo}, {hi}], got {v}"
+                )))
             }
         };
         within("lambda_min", self.lambda_min, 0.0, 1.0, true)?;
@@ -126,7 +130,9 @@ impl AssistParams {
         within("error_band", self.band, 0.0, f64::MAX, false)?;
         within("forgetting_factor", self.forgetting, 0.0, 1.0, false)?;
         if self.forgetting == 1.0 {
-            return Err("forgetting_factor must be < 1 (1 never adapts), got 1".into());
+            return Err(ControllerError::Parameter(
+                "forgetting_factor must be < 1 (1 never adapts), got 1".into(),
+            ));
         }
         within("error_gain", self.error_gain, 0.0, f64::MAX, false)?;
         within(
@@ -138,7 +144,9 @@ impl AssistParams {
         )?;
         within("speed_scale_min", self.speed_scale_min, 0.0, 1.0, true)?;
         if let Some(v) = self.f_lambda_min.iter().flatten().find(|v| !v.is_finite()) {
-            return Err(format!("gains at lambda_min must be finite, got {v}"));
+            return Err(ControllerError::Parameter(format!(
+                "gains at lambda_min must be finite, got {v}"
+            )));
         }
         Ok(())
     }
@@ -594,13 +602,21 @@ mod tests {
     fn bad_parameters_are_named() {
         let mut p = params(AssistanceSource::TorqueEstimate);
         p.lambda_min = 0.0;
-        assert!(p.validate().unwrap_err().contains("lambda_min"));
+        assert!(p.validate().unwrap_err().to_string().contains("lambda_min"));
         let mut p = params(AssistanceSource::TorqueEstimate);
         p.lambda_start = 0.05;
-        assert!(p.validate().unwrap_err().contains("lambda_start"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("lambda_start"));
         let mut p = params(AssistanceSource::TorqueEstimate);
         p.forgetting = 1.0;
-        assert!(p.validate().unwrap_err().contains("forgetting_factor"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("forgetting_factor"));
         assert!(AssistanceSource::from_code(2).is_err());
     }
 }

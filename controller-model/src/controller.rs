@@ -9,6 +9,8 @@
 //! [`Controller::step`] advances the observer from `t` to `t + h` holding `theta(t)`,
 //! `theta_dot(t)` and `tau_robot(t)`.
 
+use crate::error::ControllerError;
+
 use crate::assist::{Assist, AssistParams, AssistState};
 use crate::gains::Gains;
 use crate::law::ControlLaw;
@@ -47,28 +49,30 @@ pub struct ControllerParams {
 
 impl ControllerParams {
     /// Checks every parameter, naming the first bad one.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ControllerError> {
         self.model.validate()?;
         self.bounds.validate()?;
         self.reference.validate()?;
         self.gains.validate()?;
         if let Some(v) = self.observer_start.iter().find(|v| !v.is_finite()) {
-            return Err(format!("observer start values must be finite, got {v}"));
+            return Err(ControllerError::Parameter(format!(
+                "observer start values must be finite, got {v}"
+            )));
         }
         if !(self.tau_max.is_finite() && self.tau_max >= 0.0) {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "tau_max must be finite and >= 0 N.m (0: no limit), got {}",
                 self.tau_max
-            ));
+            )));
         }
         if let Some(a) = &self.assist {
             a.validate()?;
             if self.reference.omega.is_nan() || self.reference.omega <= 0.0 {
-                return Err(format!(
+                return Err(ControllerError::Parameter(format!(
                     "assist-as-needed adapts once per cycle of the reference: \
                      reference_omega must be > 0, got {}",
                     self.reference.omega
-                ));
+                )));
             }
         }
         Ok(())
@@ -123,7 +127,7 @@ pub struct Controller {
 
 impl Controller {
     /// Builds a controller after checking `params`.
-    pub fn new(params: ControllerParams) -> Result<Self, String> {
+    pub fn new(params: ControllerParams) -> Result<Self, ControllerError> {
         params.validate()?;
         Ok(Controller {
             params,
@@ -354,7 +358,10 @@ mod tests {
                 ..paper_params()
             })
             .unwrap_err();
-            assert!(e.contains("tau_max"), "{e}");
+            assert!(
+                matches!(&e, ControllerError::Parameter(m) if m.contains("tau_max")),
+                "{e}"
+            );
         }
     }
 
@@ -362,10 +369,16 @@ mod tests {
     fn bad_parameters_are_refused_with_their_name() {
         let mut p = paper_params();
         p.model.length = 0.0;
-        assert!(Controller::new(p).unwrap_err().contains("l must be"));
+        assert!(Controller::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("l must be"));
         let mut p = paper_params();
         p.bounds.z_min = 2.0;
-        assert!(Controller::new(p).unwrap_err().contains("z_min < z_max"));
+        assert!(Controller::new(p)
+            .unwrap_err()
+            .to_string()
+            .contains("z_min < z_max"));
     }
 
     #[test]

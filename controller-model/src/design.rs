@@ -4,6 +4,8 @@
 //! of the controller and of the observer error, largest stable communication step), so
 //! the FMU can expose them and warn when the master's step exceeds what is certified.
 
+use crate::error::ControllerError;
+
 use std::time::{Duration, Instant};
 
 use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};
@@ -88,7 +90,7 @@ pub struct CertifiedGains {
 
 impl DesignRequest {
     /// Checks the request, naming the FMU parameter at fault.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ControllerError> {
         self.model.validate()?;
         self.bounds.validate()?;
         for (name, v) in [
@@ -96,7 +98,9 @@ impl DesignRequest {
             ("observer_decay_rate", self.observer_decay),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} must be finite and >= 0 1/s, got {v}"));
+                return Err(ControllerError::Parameter(format!(
+                    "{name} must be finite and >= 0 1/s, got {v}"
+                )));
             }
         }
         Ok(())
@@ -119,7 +123,7 @@ impl DesignRequest {
     /// checker before it is returned) and the largest stable communication step. An
     /// infeasible request gives the solver's message: what was asked and what is
     /// achievable.
-    pub fn synthesize(&self) -> Result<CertifiedGains, String> {
+    pub fn synthesize(&self) -> Result<CertifiedGains, ControllerError> {
         self.synthesize_for(ObserverOutput::AngleAndVelocity)
     }
 
@@ -128,39 +132,41 @@ impl DesignRequest {
     /// column of `L0`, `L1` (the second is 0, so the observer of [`crate::observer`]
     /// with `C = [I_2 0]` is exactly the angle-only one), and the largest certified step
     /// is that of the loop whose law feeds back the observer's velocity.
-    pub fn synthesize_angle_only(&self) -> Result<CertifiedGains, String> {
+    pub fn synthesize_angle_only(&self) -> Result<CertifiedGains, ControllerError> {
         self.synthesize_for(ObserverOutput::AngleOnly)
     }
 
-    fn synthesize_for(&self, output: ObserverOutput) -> Result<CertifiedGains, String> {
+    fn synthesize_for(&self, output: ObserverOutput) -> Result<CertifiedGains, ControllerError> {
         self.validate()?;
         let start = Instant::now();
         let elbow = self.elbow();
         let g = elbow
             .synthesize_with(output)
-            .map_err(|e| format!("gain synthesis failed: {e}"))?;
+            .map_err(|e| ControllerError::Design(format!("gain synthesis failed: {e}")))?;
         let gains = Gains { f: g.f, l: g.l };
-        gains
-            .validate()
-            .map_err(|e| format!("gain synthesis returned unusable gains: {e}"))?;
+        gains.validate().map_err(|e| {
+            ControllerError::Design(format!("gain synthesis returned unusable gains: {e}"))
+        })?;
         if output == ObserverOutput::AngleOnly
             && gains
                 .l
                 .iter()
                 .any(|l| l.column(1).iter().any(|&x| x != 0.0))
         {
-            return Err("the angle-only synthesis returned a velocity gain".into());
+            return Err(ControllerError::Design(
+                "the angle-only synthesis returned a velocity gain".into(),
+            ));
         }
         self.eigenvalue_guard(&gains, g.controller_decay, g.observer_decay)
             .map_err(|e| {
-                format!(
+                ControllerError::Design(format!(
                     "gain synthesis returned gains whose certificate an eigenvalue check \
                      contradicts ({e}); the solver is not trustworthy for these parameters"
-                )
+                ))
             })?;
         let lp = elbow
             .sampled_loop(&gains.f, &gains.l, output)
-            .map_err(|e| format!("sampled-data check failed: {e}"))?;
+            .map_err(|e| ControllerError::Design(format!("sampled-data check failed: {e}")))?;
         Ok(CertifiedGains {
             gains,
             source: GainSource::Synthesized,
@@ -180,14 +186,14 @@ impl DesignRequest {
     /// cannot certify are still returned (the user asked for them), with a warning per
     /// failed proof and a certified decay rate of 0; the requested decay rates are not
     /// used.
-    pub fn certify_user(&self, gains: Gains) -> Result<CertifiedGains, String> {
+    pub fn certify_user(&self, gains: Gains) -> Result<CertifiedGains, ControllerError> {
         self.validate()?;
         gains.validate()?;
         let start = Instant::now();
         let elbow = self.elbow();
         let model = elbow
             .controller_model()
-            .map_err(|e| format!("gain check failed: {e}"))?;
+            .map_err(|e| ControllerError::Design(format!("gain check failed: {e}")))?;
         let f: Vec<DMatrix<f64>> = gains
             .f
             .iter()
@@ -236,7 +242,7 @@ impl DesignRequest {
         }
         let lp = elbow
             .sampled_loop(&gains.f, &gains.l, ObserverOutput::AngleAndVelocity)
-            .map_err(|e| format!("gain check failed: {e}"))?;
+            .map_err(|e| ControllerError::Design(format!("gain check failed: {e}")))?;
         Ok(CertifiedGains {
             gains,
             source: GainSource::User,
@@ -257,13 +263,12 @@ impl DesignRequest {
     /// certified over the whole range). The largest stable step is the smaller of the
     /// loops at both ends (at level `lambda` the loop is the plain one with gains
     /// `lambda F`). An infeasible `lambda_min` gives the smallest certifiable level.
-    pub fn synthesize_assisted(&self, lambda_min: f64) -> Result<CertifiedGains, String> {
+    pub fn synthesize_assisted(&self, lambda_min: f64) -> Result<CertifiedGains, ControllerError> {
         let start = Instant::now();
         let mut d = self.synthesize()?;
-        let a = self
-            .elbow()
-            .synthesize_assisted(lambda_min)
-            .map_err(|e| format!("assist-as-needed gain synthesis failed: {e}"))?;
+        let a = self.elbow().synthesize_assisted(lambda_min).map_err(|e| {
+            ControllerError::Design(format!("assist-as-needed gain synthesis failed: {e}"))
+        })?;
         d.gains.f = a.f[1];
         d.f_lambda_min = Some(a.f[0]);
         d.controller_decay = a.controller_decay;
@@ -279,12 +284,12 @@ impl DesignRequest {
         &self,
         gains: Gains,
         lambda_min: f64,
-    ) -> Result<CertifiedGains, String> {
+    ) -> Result<CertifiedGains, ControllerError> {
         let mut d = self.certify_user(gains)?;
         let elbow = self.elbow();
         let conds = elbow
             .assisted_conditions(&gains.f, lambda_min)
-            .map_err(|e| format!("gain check failed: {e}"))?;
+            .map_err(|e| ControllerError::Design(format!("gain check failed: {e}")))?;
         d.f_lambda_min = Some(gains.f);
         d.controller_decay = match certify(&conds) {
             Ok(c) => c.decay,
@@ -309,14 +314,14 @@ impl DesignRequest {
         gains: &Gains,
         f_lambda_min: &[[f64; 2]; 2],
         lambda_min: f64,
-    ) -> Result<Option<f64>, String> {
+    ) -> Result<Option<f64>, ControllerError> {
         let scaled = f_lambda_min.map(|r| r.map(|x| x * lambda_min));
         let mut step: Option<f64> = Some(f64::INFINITY);
         for f in [gains.f, scaled] {
             let lp = self
                 .elbow()
                 .sampled_loop(&f, &gains.l, ObserverOutput::AngleAndVelocity)
-                .map_err(|e| format!("gain check failed: {e}"))?;
+                .map_err(|e| ControllerError::Design(format!("gain check failed: {e}")))?;
             step = match (step, max_stable_step(&lp, STEP_SEARCH.0, STEP_SEARCH.1)) {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 _ => None,
@@ -334,9 +339,11 @@ impl DesignRequest {
         gains: &Gains,
         controller_decay: f64,
         observer_decay: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControllerError> {
         let elbow = self.elbow();
-        let model = elbow.controller_model().map_err(|e| e.to_string())?;
+        let model = elbow
+            .controller_model()
+            .map_err(|e| ControllerError::Design(e.to_string()))?;
         let c = ElbowDesign::output_matrix(ObserverOutput::AngleAndVelocity);
         let ao = elbow.observer_vertices_with(elbow.inv_inertia());
         for (i, (fi, li)) in gains.f.iter().zip(&gains.l).enumerate() {
@@ -353,11 +360,11 @@ impl DesignRequest {
                 let abscissa = spectral_abscissa(&h);
                 let limit = -alpha * (1.0 - 1e-3);
                 if abscissa.is_nan() || abscissa > limit {
-                    return Err(format!(
+                    return Err(ControllerError::Design(format!(
                         "{what} has an eigenvalue with real part {abscissa:.6e}, but a \
                          decay rate of {alpha:.6} 1/s needs at most {:.6}",
                         -alpha
-                    ));
+                    )));
                 }
             }
         }
@@ -371,11 +378,11 @@ impl DesignRequest {
         gains: &Gains,
         h: f64,
         output: ObserverOutput,
-    ) -> Result<f64, String> {
+    ) -> Result<f64, ControllerError> {
         let lp = self
             .elbow()
             .sampled_loop(&gains.f, &gains.l, output)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| ControllerError::Design(e.to_string()))?;
         Ok(lp.spectral_radius(h))
     }
 }
@@ -419,19 +426,21 @@ impl RobustRequest {
         })
     }
 
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), ControllerError> {
         if !(self.hinf_gamma.is_finite() && self.hinf_gamma >= 0.0) {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "hinf_gamma must be finite and >= 0 rad/(N.m) (0: minimise), got {}",
                 self.hinf_gamma
-            ));
+            )));
         }
         for (name, v) in [
             ("initial_error_max", self.initial_errors[0]),
             ("initial_error_rate_max", self.initial_errors[1]),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be finite and > 0, got {v}"));
+                return Err(ControllerError::Parameter(format!(
+                    "{name} must be finite and > 0, got {v}"
+                )));
             }
         }
         Ok(())
@@ -479,17 +488,17 @@ pub fn feedforward_peak(model: &NominalModel, reference: &SineReference) -> f64 
 /// `|m l^2 th_d'' + m g l sin(th_d) - tau_human_hat|` the law can ask for (the
 /// FMU's `feedforward_reserve`, by default [`feedforward_peak`]). Refused, with both
 /// numbers, when nothing is left.
-pub fn feedback_bound(tau_max: f64, feedforward_reserve: f64) -> Result<f64, String> {
+pub fn feedback_bound(tau_max: f64, feedforward_reserve: f64) -> Result<f64, ControllerError> {
     let u = tau_max - feedforward_reserve;
     if u > 0.0 && u.is_finite() {
         Ok(u)
     } else {
-        Err(format!(
+        Err(ControllerError::Parameter(format!(
             "tau_max = {tau_max} N.m leaves nothing to the feedback: the feedforward \
              m l^2 theta_d'' + m g l sin(theta_d) - tau_human_hat is reserved \
              {feedforward_reserve:.6} N.m (feedforward_reserve, or by default the peak over \
              the built-in sine); tau_max must exceed that"
-        ))
+        )))
     }
 }
 
@@ -499,8 +508,12 @@ fn rows_to_f(gains: &[DMatrix<f64>]) -> [[f64; 2]; 2] {
 
 impl DesignRequest {
     /// The uncertain tracking-error model of `robust` (the polytope of `lmi::robust`).
-    pub fn uncertain_model(&self, robust: &RobustRequest) -> Result<UncertainModel, String> {
-        elbow_model(&self.elbow(), &robust.ranges).map_err(|e| format!("robust design: {e}"))
+    pub fn uncertain_model(
+        &self,
+        robust: &RobustRequest,
+    ) -> Result<UncertainModel, ControllerError> {
+        elbow_model(&self.elbow(), &robust.ranges)
+            .map_err(|e| ControllerError::Design(format!("robust design: {e}")))
     }
 
     /// The robust design: the controller from `lmi::robust` (decay rate at every corner
@@ -512,7 +525,10 @@ impl DesignRequest {
     /// loop. Without an attenuation request the L2 gain of the decay-rate design is
     /// certified afterwards ([`certify_gamma`]). An infeasible request is refused naming
     /// what cannot be met and, where a further solve finds it, what can.
-    pub fn synthesize_robust(&self, robust: &RobustRequest) -> Result<CertifiedGains, String> {
+    pub fn synthesize_robust(
+        &self,
+        robust: &RobustRequest,
+    ) -> Result<CertifiedGains, ControllerError> {
         self.validate()?;
         robust.validate()?;
         let start = Instant::now();
@@ -526,20 +542,26 @@ impl DesignRequest {
         let design = match problem.solve() {
             Ok(d) => d,
             Err(LmiError::Infeasible { .. }) => {
-                return Err(format!(
+                return Err(ControllerError::Design(format!(
                     "robust gain synthesis infeasible: {} cannot be met; {}",
                     robust.asked(self.controller_decay),
                     self.robust_diagnosis(&problem)
-                ))
+                )))
             }
-            Err(e) => return Err(format!("robust gain synthesis failed: {e}")),
+            Err(e) => {
+                return Err(ControllerError::Design(format!(
+                    "robust gain synthesis failed: {e}"
+                )))
+            }
         };
         let gamma = match design.gamma {
             Some(g) => g,
             None => {
                 certify_gamma(&model, &design.gains)
                     .map_err(|e| {
-                        format!("robust gain synthesis: the L2 gain of the gains found: {e}")
+                        ControllerError::Design(format!(
+                            "robust gain synthesis: the L2 gain of the gains found: {e}"
+                        ))
                     })?
                     .0
             }
@@ -548,7 +570,7 @@ impl DesignRequest {
         let obs = elbow
             .observer_problem(ObserverOutput::AngleAndVelocity)
             .and_then(|p| p.solve())
-            .map_err(|e| format!("gain synthesis failed: {e}"))?;
+            .map_err(|e| ControllerError::Design(format!("gain synthesis failed: {e}")))?;
         let mut l = [SMatrix::<f64, 5, 2>::zeros(); 2];
         for (li, g) in l.iter_mut().zip(&obs.gains) {
             *li = SMatrix::from_fn(|i, j| g[(i, j)]);
@@ -557,20 +579,22 @@ impl DesignRequest {
             f: rows_to_f(&design.gains),
             l,
         };
-        gains
-            .validate()
-            .map_err(|e| format!("robust gain synthesis returned unusable gains: {e}"))?;
+        gains.validate().map_err(|e| {
+            ControllerError::Design(format!(
+                "robust gain synthesis returned unusable gains: {e}"
+            ))
+        })?;
         // The nominal model lies inside the polytope: its eigenvalues must agree.
         self.eigenvalue_guard(&gains, design.certified_decay, obs.certified_decay)
             .map_err(|e| {
-                format!(
+                ControllerError::Design(format!(
                     "robust gain synthesis returned gains whose certificate an eigenvalue \
                      check contradicts ({e}); the solver is not trustworthy for these parameters"
-                )
+                ))
             })?;
         let lp = elbow
             .sampled_loop(&gains.f, &gains.l, ObserverOutput::AngleAndVelocity)
-            .map_err(|e| format!("gain check failed: {e}"))?;
+            .map_err(|e| ControllerError::Design(format!("gain check failed: {e}")))?;
         let RobustDesign {
             certified_decay,
             region,
@@ -748,6 +772,8 @@ mod tests {
             ..paper_request()
         };
         let e = r.synthesize().unwrap_err();
+        assert!(matches!(e, ControllerError::Design(_)), "{e:?}");
+        let e = e.to_string();
         assert!(e.contains("infeasible"), "{e}");
         assert!(e.contains("100000"), "{e}");
         assert!(e.contains("largest feasible decay rate"), "{e}");
@@ -770,7 +796,7 @@ mod tests {
             Err(e) => assert!(
                 ["eigenvalue", "infeasible", "numerical failure"]
                     .iter()
-                    .any(|w| e.contains(w)),
+                    .any(|w| e.to_string().contains(w)),
                 "{e}"
             ),
             Ok(d) => r
@@ -782,7 +808,8 @@ mod tests {
         assert!(paper_request().eigenvalue_guard(&g, 30.0, 15.0).is_ok());
         let e = paper_request()
             .eigenvalue_guard(&g, 30.0, 100.0)
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("A_o0 - L_0 C"), "{e}");
     }
 
@@ -795,6 +822,7 @@ mod tests {
         assert!(r
             .synthesize()
             .unwrap_err()
+            .to_string()
             .contains("controller_decay_rate"));
         let r = DesignRequest {
             bounds: PremiseBounds {
@@ -803,7 +831,11 @@ mod tests {
             },
             ..paper_request()
         };
-        assert!(r.synthesize().unwrap_err().contains("z_min < z_max"));
+        assert!(r
+            .synthesize()
+            .unwrap_err()
+            .to_string()
+            .contains("z_min < z_max"));
     }
 
     #[test]

@@ -5,6 +5,8 @@
 //! initialization ([`crate::design`]) or takes the user's. The paper's published gains
 //! ([`Gains::published`]) are test fixtures only, never a default.
 
+use crate::error::ControllerError;
+
 use nalgebra::SMatrix;
 
 /// The paper's `F0`, `F1` (see [`Gains::published`]).
@@ -79,11 +81,14 @@ impl Gains {
     }
 
     /// Checks that every gain is finite.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ControllerError> {
         for (k, f) in self.f.iter().enumerate() {
             for (j, v) in f.iter().enumerate() {
                 if !v.is_finite() {
-                    return Err(format!("gain F{k}[{}] must be finite, got {v}", j + 1));
+                    return Err(ControllerError::Parameter(format!(
+                        "gain F{k}[{}] must be finite, got {v}",
+                        j + 1
+                    )));
                 }
             }
         }
@@ -92,11 +97,11 @@ impl Gains {
                 for j in 0..2 {
                     let v = l[(i, j)];
                     if !v.is_finite() {
-                        return Err(format!(
+                        return Err(ControllerError::Parameter(format!(
                             "gain L{k}[{},{}] must be finite, got {v}",
                             i + 1,
                             j + 1
-                        ));
+                        )));
                     }
                 }
             }
@@ -125,10 +130,14 @@ mod tests {
         g.l[1][(2, 1)] = f64::NAN;
         assert_eq!(
             g.validate().unwrap_err(),
-            "gain L1[3,2] must be finite, got NaN"
+            ControllerError::Parameter("gain L1[3,2] must be finite, got NaN".into())
         );
         let mut g = Gains::published();
         g.f[0][0] = f64::INFINITY;
-        assert!(g.validate().unwrap_err().starts_with("gain F0[1]"));
+        assert!(g
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("gain F0[1]"));
     }
 }

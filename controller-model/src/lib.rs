@@ -21,6 +21,7 @@
 pub mod assist;
 pub mod controller;
 pub mod design;
+pub mod error;
 pub mod expm;
 pub mod fmu;
 pub mod gains;
@@ -30,4 +31,5 @@ pub mod observer;
 pub mod premise;
 pub mod reference;
 
+pub use error::ControllerError;
 pub use fmu::{ControllerFmu, ControllerVars};

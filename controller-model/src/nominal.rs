@@ -1,6 +1,8 @@
 //! The controller's belief about the elbow: eq. (23) of the paper,
 //! `tau_r = m l^2 th'' + m g l sin(th) - tau_h`.
 
+use crate::error::ControllerError;
+
 /// Nominal point-mass model of the forearm that the controller and observer are built on.
 ///
 /// The true plant differs from it (arm26's forearm is not a point mass at 0.21 m); that
@@ -32,18 +34,24 @@ impl NominalModel {
     }
 
     /// Checks that the model is physical: finite, `m > 0`, `l > 0`, `g >= 0`.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ControllerError> {
         if !(self.mass.is_finite() && self.mass > 0.0) {
-            return Err(format!("m must be finite and > 0 kg, got {}", self.mass));
+            return Err(ControllerError::Parameter(format!(
+                "m must be finite and > 0 kg, got {}",
+                self.mass
+            )));
         }
         if !(self.length.is_finite() && self.length > 0.0) {
-            return Err(format!("l must be finite and > 0 m, got {}", self.length));
+            return Err(ControllerError::Parameter(format!(
+                "l must be finite and > 0 m, got {}",
+                self.length
+            )));
         }
         if !(self.gravity.is_finite() && self.gravity >= 0.0) {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "g must be finite and >= 0 m/s2, got {}",
                 self.gravity
-            ));
+            )));
         }
         Ok(())
     }

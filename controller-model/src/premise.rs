@@ -14,6 +14,8 @@
 //! the designed gains) and [`Memberships::clamped`] is set so the caller can warn; the
 //! LMI guarantee then no longer covers that state, which is what the warning says.
 
+use crate::error::ControllerError;
+
 /// Robust `sin(x)/x`, equal to 1 at `x = 0` and accurate near it.
 pub fn sinc(x: f64) -> f64 {
     // Below 1e-4 the Taylor series 1 - x^2/6 + x^4/120 is exact to double precision,
@@ -46,18 +48,18 @@ pub struct Memberships {
 
 impl PremiseBounds {
     /// Checks that the bounds are finite and `z_min < z_max`.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ControllerError> {
         if !(self.z_min.is_finite() && self.z_max.is_finite()) {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "premise bounds must be finite, got z_min = {}, z_max = {}",
                 self.z_min, self.z_max
-            ));
+            )));
         }
         if self.z_min >= self.z_max {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "premise bounds need z_min < z_max, got z_min = {}, z_max = {}",
                 self.z_min, self.z_max
-            ));
+            )));
         }
         Ok(())
     }

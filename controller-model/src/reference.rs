@@ -3,6 +3,8 @@
 //! By default a sine, `th_d(t) = A sin(w t + phi) + c` (the paper uses
 //! `1.57 sin(t + 1.5 pi) + 1.5`); a master may instead feed the trajectory through inputs.
 
+use crate::error::ControllerError;
+
 /// Desired angle and its derivatives at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReferenceSample {
@@ -39,7 +41,7 @@ impl SineReference {
     }
 
     /// Checks that every coefficient is finite.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ControllerError> {
         for (name, v) in [
             ("reference amplitude", self.amplitude),
             ("reference angular frequency", self.omega),
@@ -47,7 +49,9 @@ impl SineReference {
             ("reference offset", self.offset),
         ] {
             if !v.is_finite() {
-                return Err(format!("{name} must be finite, got {v}"));
+                return Err(ControllerError::Parameter(format!(
+                    "{name} must be finite, got {v}"
+                )));
             }
         }
         Ok(())
@@ -100,6 +104,6 @@ mod tests {
             phase: 0.0,
             offset: 0.0,
         };
-        assert!(r.validate().unwrap_err().contains("amplitude"));
+        assert!(r.validate().unwrap_err().to_string().contains("amplitude"));
     }
 }

@@ -10,6 +10,8 @@
 //! Files: `variables.rs` (the table), `hooks.rs` (the [`fmi2_slave::Model`] impl),
 //! `state.rs` (the saved internal state), `docs.rs` (the FMU's documentation).
 
+use crate::error::ControllerError;
+
 use crate::assist::{AssistParams, AssistState, AssistanceSource};
 use crate::controller::{Controller, ControllerInputs, ControllerParams};
 use crate::design::{
@@ -59,17 +61,17 @@ pub struct ControllerFmu {
     /// there needs the gains) for the parameters of its key, reused by
     /// fmi2ExitInitializationMode and dropped there: the synthesis runs once per set of
     /// design parameters.
-    pending: Option<(DesignKey, Result<CertifiedGains, String>)>,
+    pending: Option<(DesignKey, Result<CertifiedGains, ControllerError>)>,
 }
 
-fn invalid(message: String) -> ModelError {
+fn invalid(message: impl std::fmt::Display) -> ModelError {
     ModelError::error(format!("controller parameters refused: {message}"))
 }
 
 impl ControllerFmu {
     /// The design for the current parameters: synthesized or the user's gains checked,
     /// computed once per set of design parameters.
-    fn design(&mut self, vars: &ControllerVars) -> Result<CertifiedGains, String> {
+    fn design(&mut self, vars: &ControllerVars) -> Result<CertifiedGains, ControllerError> {
         let key = vars.design_key();
         if let Some((k, r)) = &self.pending {
             if *k == key {

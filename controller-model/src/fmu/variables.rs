@@ -1,6 +1,8 @@
 //! The variable table: the one source of truth for the FMU's interface and its
 //! `modelDescription.xml`, and what the hooks read from it.
 
+use crate::error::ControllerError;
+
 use super::*;
 
 fmi2_slave::variables! {
@@ -462,7 +464,7 @@ impl ControllerVars {
 
     /// What the robust design is asked for (see [`RobustRequest`]), or why the
     /// parameters cannot ask it, naming the parameter.
-    pub fn robust_request(&self) -> Result<RobustRequest, String> {
+    pub fn robust_request(&self) -> Result<RobustRequest, ControllerError> {
         let r = self.ranges();
         for (name, v) in [
             ("m_min", self.m_min),
@@ -471,9 +473,9 @@ impl ControllerVars {
             ("l_max", self.l_max),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!(
+                return Err(ControllerError::Parameter(format!(
                     "{name} must be finite and > 0 (0: the point value), got {v}"
-                ));
+                )));
             }
         }
         for (x, lo, hi, what) in [
@@ -481,34 +483,34 @@ impl ControllerVars {
             (self.l, r.l_min, r.l_max, "l"),
         ] {
             if !(lo <= x && x <= hi) {
-                return Err(format!(
+                return Err(ControllerError::Parameter(format!(
                     "the nominal {what} = {x} must lie in [{what}_min, {what}_max] = [{lo}, {hi}]"
-                ));
+                )));
             }
         }
         if !(self.tau_max.is_finite() && self.tau_max >= 0.0) {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "tau_max must be finite and >= 0 N.m (0: no limit), got {}",
                 self.tau_max
-            ));
+            )));
         }
         if !(self.feedforward_reserve.is_finite() && self.feedforward_reserve >= 0.0) {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "feedforward_reserve must be finite and >= 0 N.m (0: the built-in sine's \
                  feedforward peak), got {}",
                 self.feedforward_reserve
-            ));
+            )));
         }
         let feedback_max = if self.tau_max > 0.0 {
             let reserve = if self.feedforward_reserve > 0.0 {
                 self.feedforward_reserve
             } else if self.reference_from_inputs {
-                return Err(
+                return Err(ControllerError::Parameter(
                     "tau_max > 0 with reference_from_inputs needs feedforward_reserve > 0: \
                      the feedforward's peak of a reference from the inputs is not known at \
                      initialization"
                         .into(),
-                );
+                ));
             } else {
                 feedforward_peak(&self.params().model, &self.params().reference)
             };
@@ -526,12 +528,12 @@ impl ControllerVars {
 
     /// Checks the integer switches, naming the parameter (the rest is checked by
     /// [`ControllerParams::validate`]).
-    pub fn check_switches(&self) -> Result<(), String> {
+    pub fn check_switches(&self) -> Result<(), ControllerError> {
         if !matches!(self.assistance_mode, 0 | 1) {
-            return Err(format!(
+            return Err(ControllerError::Parameter(format!(
                 "assistance_mode must be 0 (the paper's law) or 1 (assist-as-needed), got {}",
                 self.assistance_mode
-            ));
+            )));
         }
         AssistanceSource::from_code(self.assistance_source)?;
         match self.observer_output {
@@ -547,35 +549,35 @@ impl ControllerVars {
                     None
                 };
                 if let Some(what) = not_with {
-                    return Err(format!(
+                    return Err(ControllerError::Parameter(format!(
                         "observer_output = 2 (angle only) is not available with {what}: \
                          the angle-only observer is synthesized for the nominal design"
-                    ));
+                    )));
                 }
             }
             other => {
-                return Err(format!(
+                return Err(ControllerError::Parameter(format!(
                     "observer_output must be 1 (angle and velocity) or 2 (angle only), got {other}"
-                ))
+                )))
             }
         }
         if self.is_robust() {
             if self.assistance_mode == 1 {
-                return Err(
+                return Err(ControllerError::Parameter(
                     "the robust design (m_min ... l_max wider than m, l, hinf_gamma or \
                      tau_max) is not available with assistance_mode = 1: the \
                      assist-as-needed gains are synthesized over the assistance levels on \
                      the nominal model only"
                         .into(),
-                );
+                ));
             }
             if !self.synthesize_gains {
-                return Err(
+                return Err(ControllerError::Parameter(
                     "the robust design (m_min ... l_max wider than m, l, hinf_gamma or \
                      tau_max) needs synthesize_gains = true: user gains are certified on \
                      the nominal model only"
                         .into(),
-                );
+                ));
             }
             self.robust_request()?;
         }
