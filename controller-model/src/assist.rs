@@ -153,7 +153,7 @@ impl AssistParams {
 }
 
 /// Sums over the current cycle.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 struct CycleSums {
     /// Steps.
     n: f64,
@@ -170,8 +170,9 @@ struct CycleSums {
     abs_robot: f64,
 }
 
-/// The adaptation's state: level, scales, the current cycle and its sums.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The adaptation's state: level, scales, the current cycle and its sums. A saved FMU
+/// state carries it in this field order (`fmi2_slave::state_record`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AssistState {
     /// Assistance level `lambda`.
     pub lambda: f64,
@@ -194,8 +195,9 @@ pub struct AssistState {
     sums: CycleSums,
 }
 
-/// Saved fields of [`AssistState`], in record order, with their physical ranges: a
-/// restored state outside is corrupt, and refused naming the entry.
+/// The physical ranges of the fields of [`AssistState`], in the order of
+/// `AssistState::values`: a restored state outside is corrupt, and refused naming the
+/// entry.
 pub const ASSIST_FIELDS: [Field; 16] = [
     Field::new("assist lambda", 0.0, 1.0),
     Field::new("assist capacity", 0.0, 1.0),
@@ -241,6 +243,7 @@ impl AssistState {
         }
     }
 
+    /// Every field, in the order of [`ASSIST_FIELDS`] (for the range checks).
     fn values(&self) -> [f64; 16] {
         let s = &self.sums;
         [
@@ -265,36 +268,17 @@ impl AssistState {
 
     /// Writes the state (FMU state save).
     pub fn save(&self, out: &mut StateWriter) {
-        out.f64s(&self.values());
+        fmi2_slave::state_record::save(out, self);
     }
 
     /// Reads a state written by [`Self::save`], every entry checked against
     /// [`ASSIST_FIELDS`].
     pub fn restore(input: &mut StateReader<'_>) -> Result<Self, StateError> {
-        let v = input.f64_array::<16>()?;
-        for (field, &x) in ASSIST_FIELDS.iter().zip(&v) {
+        let s: AssistState = fmi2_slave::state_record::restore(input)
+            .map_err(|e| StateError(format!("assist state: {e}")))?;
+        for (field, x) in ASSIST_FIELDS.iter().zip(s.values()) {
             field.check(x, None)?;
         }
-        let s = AssistState {
-            lambda: v[0],
-            capacity: v[1],
-            amplitude_scale: v[2],
-            speed_scale: v[3],
-            cycle_start: v[4],
-            cycle_tracking_rms: v[5],
-            cycle_human_share: v[6],
-            time_in_band: v[7],
-            time_total: v[8],
-            sums: CycleSums {
-                n: v[9],
-                excess2: v[10],
-                error2: v[11],
-                human_req: v[12],
-                req2: v[13],
-                abs_human: v[14],
-                abs_robot: v[15],
-            },
-        };
         if s.time_in_band > s.time_total {
             return Err(StateError(format!(
                 "assist time_in_band = {} exceeds time_total = {}",

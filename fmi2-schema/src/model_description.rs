@@ -116,6 +116,11 @@ impl Variable {
     }
 }
 
+/// An output (by variable index) and the variables it depends on, `None` when the
+/// `dependencies` attribute is absent (the standard's "depends on all inputs and
+/// states").
+pub type OutputDependencies = (usize, Option<Vec<usize>>);
+
 /// What a `<SimpleType>` gives the variables declared with it.
 #[derive(Clone, Debug, Default)]
 struct SimpleType {
@@ -217,326 +222,58 @@ pub struct ModelDescription {
     /// Output dependencies from `<ModelStructure><Outputs>`: for each output (by variable
     /// index into [`Self::variables`]), the indices it depends on, or `None` when the
     /// attribute is absent (the standard's "depends on all inputs and states").
-    pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
+    pub output_dependencies: Vec<OutputDependencies>,
     by_name: HashMap<String, usize>,
 }
 
 impl ModelDescription {
     /// Parses the text of a `modelDescription.xml`; `origin` names the file in errors.
+    /// Each element is read by its own function below, in file order.
     pub fn parse(xml: &str, origin: &str) -> Result<Self, Error> {
-        let err = |msg: String| Error {
-            path: origin.to_owned(),
-            message: msg,
-        };
-        crate::xml_depth::check_depth(xml).map_err(err)?;
-        let doc = roxmltree::Document::parse(xml).map_err(|e| err(e.to_string()))?;
+        let r = Reader { origin };
+        crate::xml_depth::check_depth(xml).map_err(|m| r.err(m))?;
+        let doc = roxmltree::Document::parse(xml).map_err(|e| r.err(e.to_string()))?;
         let root = doc.root_element();
         if root.tag_name().name() != "fmiModelDescription" {
-            return Err(err(format!(
+            return Err(r.err(format!(
                 "root element is <{}>, expected <fmiModelDescription>",
                 root.tag_name().name()
             )));
         }
-        let attr = |n: roxmltree::Node, a: &str| n.attribute(a).map(str::to_owned);
-        let req = |n: roxmltree::Node, a: &str| {
-            n.attribute(a)
-                .map(str::to_owned)
-                .ok_or_else(|| err(format!("<{}> has no attribute {a:?}", n.tag_name().name())))
-        };
-        let fmi_version = req(root, "fmiVersion")?;
-        let model_name = req(root, "modelName")?;
+        let child = |name: &str| root.children().find(|c| c.has_tag_name(name));
+        let fmi_version = r.req(root, "fmiVersion")?;
+        let model_name = r.req(root, "modelName")?;
         // FMI 3.0 names it instantiationToken; a missing guid is reported by the version check.
         let guid = attr(root, "guid").unwrap_or_default();
-
-        let child = |name: &str| root.children().find(|c| c.has_tag_name(name));
-
         let co_simulation = child("CoSimulation")
-            .map(|cs| -> Result<CoSimulation, Error> {
-                let flag = |a: &str| -> Result<bool, Error> {
-                    match cs.attribute(a) {
-                        None => Ok(false),
-                        Some("true") | Some("1") => Ok(true),
-                        Some("false") | Some("0") => Ok(false),
-                        Some(v) => Err(err(format!(
-                            "<CoSimulation {a}={}> is not a boolean",
-                            quoted(v)
-                        ))),
-                    }
-                };
-                Ok(CoSimulation {
-                    model_identifier: req(cs, "modelIdentifier")?,
-                    needs_execution_tool: flag("needsExecutionTool")?,
-                    can_handle_variable_step: flag("canHandleVariableCommunicationStepSize")?,
-                    can_interpolate_inputs: flag("canInterpolateInputs")?,
-                    max_output_derivative_order: cs
-                        .attribute("maxOutputDerivativeOrder")
-                        .and_then(|v| v.parse().ok())
-                        .unwrap_or(0),
-                    can_run_asynchronously: flag("canRunAsynchronuously")?,
-                    only_once_per_process: flag("canBeInstantiatedOnlyOncePerProcess")?,
-                    cannot_use_memory_functions: flag("canNotUseMemoryManagementFunctions")?,
-                    can_get_set_state: flag("canGetAndSetFMUstate")?,
-                    can_serialize_state: flag("canSerializeFMUstate")?,
-                    provides_directional_derivative: flag("providesDirectionalDerivative")?,
-                })
-            })
+            .map(|cs| r.co_simulation(cs))
             .transpose()?;
-
-        let num = |n: roxmltree::Node, a: &str| -> Result<Option<f64>, Error> {
-            n.attribute(a)
-                .map(|v| {
-                    v.trim().parse::<f64>().map_err(|_| {
-                        err(format!(
-                            "<{} {a}={}> is not a number",
-                            n.tag_name().name(),
-                            quoted(v)
-                        ))
-                    })
-                })
-                .transpose()
-        };
         let default_experiment = child("DefaultExperiment")
-            .map(|de| -> Result<DefaultExperiment, Error> {
-                Ok(DefaultExperiment {
-                    start_time: num(de, "startTime")?,
-                    stop_time: num(de, "stopTime")?,
-                    tolerance: num(de, "tolerance")?,
-                    step_size: num(de, "stepSize")?,
-                })
-            })
+            .map(|de| r.default_experiment(de))
             .transpose()?;
-
-        let mut unit_definitions = Vec::new();
-        if let Some(ud) = child("UnitDefinitions") {
-            for u in ud.children().filter(|c| c.has_tag_name("Unit")) {
-                let base_unit = match u.children().find(|c| c.has_tag_name("BaseUnit")) {
-                    None => None,
-                    Some(b) => {
-                        let mut exponents = [0; 8];
-                        for (e, a) in exponents.iter_mut().zip(BaseUnit::EXPONENT_NAMES) {
-                            if let Some(v) = b.attribute(a) {
-                                *e = v.trim().parse().map_err(|_| {
-                                    err(format!("<BaseUnit {a}={}> is not an integer", quoted(v)))
-                                })?;
-                            }
-                        }
-                        Some(BaseUnit {
-                            exponents,
-                            factor: num(b, "factor")?.unwrap_or(1.0),
-                            offset: num(b, "offset")?.unwrap_or(0.0),
-                        })
-                    }
-                };
-                unit_definitions.push(UnitDefinition {
-                    name: req(u, "name")?,
-                    base_unit,
-                });
-            }
-        }
-
-        // Declared types: <TypeDefinitions><SimpleType name=..><Real unit=.. min=.. max=../>
-        // or <Enumeration><Item name=.. value=../>...</Enumeration>.
-        let mut types: HashMap<String, SimpleType> = HashMap::new();
-        if let Some(td) = child("TypeDefinitions") {
-            for st in td.children().filter(|c| c.has_tag_name("SimpleType")) {
-                let (Some(name), Some(elem)) =
-                    (st.attribute("name"), st.children().find(|c| c.is_element()))
-                else {
-                    continue;
-                };
-                let mut items = Vec::new();
-                if elem.has_tag_name("Enumeration") {
-                    for item in elem.children().filter(|c| c.has_tag_name("Item")) {
-                        let n = req(item, "name")?;
-                        let v = req(item, "value")?;
-                        let v = v.trim().parse::<i32>().map_err(|_| {
-                            err(format!(
-                                "type {name:?}: item {n:?} has value {}, not an integer",
-                                quoted(&v)
-                            ))
-                        })?;
-                        items.push((n, v));
-                    }
-                }
-                types.insert(
-                    name.to_owned(),
-                    SimpleType {
-                        unit: attr(elem, "unit"),
-                        min: num(elem, "min")?,
-                        max: num(elem, "max")?,
-                        items,
-                    },
-                );
-            }
-        }
-
-        let mut variables = Vec::new();
-        if let Some(mv) = child("ModelVariables") {
-            for sv in mv.children().filter(|c| c.has_tag_name("ScalarVariable")) {
-                let name = req(sv, "name")?;
-                let vr_text = req(sv, "valueReference")?;
-                let value_reference = vr_text.trim().parse::<u32>().map_err(|_| {
-                    err(format!(
-                        "variable {name:?}: valueReference {vr_text:?} is not an unsigned integer"
-                    ))
-                })?;
-                let causality = match sv.attribute("causality") {
-                    None => Causality::Local,
-                    Some(c) => Causality::parse(c).ok_or_else(|| {
-                        err(format!("variable {name:?}: unknown causality {c:?}"))
-                    })?,
-                };
-                let variability = match sv.attribute("variability") {
-                    None => Variability::Continuous,
-                    Some(v) => Variability::parse(v).ok_or_else(|| {
-                        err(format!(
-                            "variable {name:?}: unknown variability {}",
-                            quoted(v)
-                        ))
-                    })?,
-                };
-                let initial = match sv.attribute("initial") {
-                    None => None,
-                    Some(i) => Some(Initial::parse(i).ok_or_else(|| {
-                        err(format!("variable {name:?}: unknown initial {}", quoted(i)))
-                    })?),
-                };
-                let elem = sv
-                    .children()
-                    .find(|c| c.is_element())
-                    .ok_or_else(|| err(format!("variable {name:?} has no type element")))?;
-                let var_type = match elem.tag_name().name() {
-                    "Real" => VarType::Real,
-                    "Integer" => VarType::Integer,
-                    "Boolean" => VarType::Boolean,
-                    "String" => VarType::String,
-                    "Enumeration" => VarType::Enumeration,
-                    other => {
-                        return Err(err(format!(
-                            "variable {name:?}: unknown type element <{other}>"
-                        )))
-                    }
-                };
-                let start = match elem.attribute("start") {
-                    None => None,
-                    Some(s) => Some(
-                        match var_type {
-                            VarType::Real => s.trim().parse::<f64>().ok().map(StartValue::Real),
-                            VarType::Integer | VarType::Enumeration => {
-                                s.trim().parse::<i32>().ok().map(StartValue::Integer)
-                            }
-                            VarType::Boolean => match s.trim() {
-                                "true" | "1" => Some(StartValue::Boolean(true)),
-                                "false" | "0" => Some(StartValue::Boolean(false)),
-                                _ => None,
-                            },
-                            VarType::String => Some(StartValue::String(s.to_owned())),
-                        }
-                        .ok_or_else(|| {
-                            err(format!(
-                                "variable {name:?}: start {} is not a valid {var_type}",
-                                quoted(s)
-                            ))
-                        })?,
-                    ),
-                };
-                let declared_type = attr(elem, "declaredType");
-                let declared = declared_type.as_ref().and_then(|t| types.get(t));
-                let unit = attr(elem, "unit").or_else(|| declared.and_then(|t| t.unit.clone()));
-                let bounded = matches!(
-                    var_type,
-                    VarType::Real | VarType::Integer | VarType::Enumeration
-                );
-                let (min, max) = if bounded {
-                    (
-                        num(elem, "min")?.or(declared.and_then(|t| t.min)),
-                        num(elem, "max")?.or(declared.and_then(|t| t.max)),
-                    )
-                } else {
-                    (None, None)
-                };
-                let items = match (var_type, declared) {
-                    (VarType::Enumeration, Some(t)) => t.items.clone(),
-                    _ => Vec::new(),
-                };
-                variables.push(Variable {
-                    name,
-                    value_reference,
-                    var_type,
-                    causality,
-                    variability,
-                    initial,
-                    unit,
-                    declared_type,
-                    start,
-                    description: attr(sv, "description"),
-                    min,
-                    max,
-                    items,
-                });
-            }
-        }
-
-        // Variables of one exchange type with one value reference are aliases (FMI 2.0,
-        // 2.2.7): allowed, except that two inputs may not share one, since each input
-        // is set on its own and the master would drive one variable twice.
-        let mut inputs: HashMap<(VarType, u32), usize> = HashMap::new();
-        for (i, v) in variables.iter().enumerate() {
-            if v.causality != Causality::Input {
-                continue;
-            }
-            let key = (v.var_type.exchange_type(), v.value_reference);
-            if let Some(j) = inputs.insert(key, i) {
-                return Err(err(format!(
-                    "inputs {:?} and {:?} share the valueReference {} of type {}; two inputs \
-                     may not be aliases (FMI 2.0, 2.2.7), so one of them cannot be set",
-                    variables[j].name, v.name, v.value_reference, key.0
-                )));
-            }
-        }
-
-        let mut output_dependencies = Vec::new();
-        if let Some(outputs) =
-            child("ModelStructure").and_then(|ms| ms.children().find(|c| c.has_tag_name("Outputs")))
+        let unit_definitions = match child("UnitDefinitions") {
+            Some(ud) => r.unit_definitions(ud)?,
+            None => Vec::new(),
+        };
+        let types = match child("TypeDefinitions") {
+            Some(td) => r.type_definitions(td)?,
+            None => HashMap::new(),
+        };
+        let variables = match child("ModelVariables") {
+            Some(mv) => mv
+                .children()
+                .filter(|c| c.has_tag_name("ScalarVariable"))
+                .map(|sv| r.variable(sv, &types))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => Vec::new(),
+        };
+        r.check_input_aliases(&variables)?;
+        let output_dependencies = match child("ModelStructure")
+            .and_then(|ms| ms.children().find(|c| c.has_tag_name("Outputs")))
         {
-            let index = |text: &str| -> Result<usize, Error> {
-                let i: usize = text.parse().map_err(|_| {
-                    err(format!(
-                        "ModelStructure index {} is not a number",
-                        quoted(text)
-                    ))
-                })?;
-                if i == 0 || i > variables.len() {
-                    return Err(err(format!(
-                        "ModelStructure index {i} is outside 1..={}",
-                        variables.len()
-                    )));
-                }
-                Ok(i - 1)
-            };
-            for u in outputs.children().filter(|c| c.has_tag_name("Unknown")) {
-                let i = index(&req(u, "index")?)?;
-                let deps = u
-                    .attribute("dependencies")
-                    .map(|d| {
-                        d.split_whitespace()
-                            .map(index)
-                            .collect::<Result<Vec<_>, _>>()
-                    })
-                    .transpose()?;
-                if variables[i].causality != Causality::Output {
-                    return Err(err(format!(
-                        "<ModelStructure><Outputs> lists {:?} (index {}), which is {}, not an \
-                         output; <Outputs> must list exactly the outputs",
-                        variables[i].name,
-                        i + 1,
-                        variables[i].causality
-                    )));
-                }
-                output_dependencies.push((i, deps));
-            }
-        }
-
+            Some(outputs) => r.output_dependencies(outputs, &variables)?,
+            None => Vec::new(),
+        };
         let by_name = variables
             .iter()
             .enumerate()
@@ -581,6 +318,331 @@ impl ModelDescription {
             Some((_, Some(deps))) => deps.contains(&input),
             _ => true,
         }
+    }
+}
+
+/// An attribute's value, if present.
+fn attr(n: roxmltree::Node, a: &str) -> Option<String> {
+    n.attribute(a).map(str::to_owned)
+}
+
+/// Reads the elements of one file, naming it in every error.
+struct Reader<'a> {
+    origin: &'a str,
+}
+
+impl Reader<'_> {
+    fn err(&self, message: String) -> Error {
+        Error {
+            path: self.origin.to_owned(),
+            message,
+        }
+    }
+
+    /// A required attribute.
+    fn req(&self, n: roxmltree::Node, a: &str) -> Result<String, Error> {
+        n.attribute(a)
+            .map(str::to_owned)
+            .ok_or_else(|| self.err(format!("<{}> has no attribute {a:?}", n.tag_name().name())))
+    }
+
+    /// An optional number.
+    fn num(&self, n: roxmltree::Node, a: &str) -> Result<Option<f64>, Error> {
+        n.attribute(a)
+            .map(|v| {
+                v.trim().parse::<f64>().map_err(|_| {
+                    self.err(format!(
+                        "<{} {a}={}> is not a number",
+                        n.tag_name().name(),
+                        quoted(v)
+                    ))
+                })
+            })
+            .transpose()
+    }
+
+    /// `<CoSimulation>`: the model identifier and the capability flags.
+    fn co_simulation(&self, cs: roxmltree::Node) -> Result<CoSimulation, Error> {
+        let flag = |a: &str| -> Result<bool, Error> {
+            match cs.attribute(a) {
+                None => Ok(false),
+                Some("true") | Some("1") => Ok(true),
+                Some("false") | Some("0") => Ok(false),
+                Some(v) => {
+                    Err(self.err(format!("<CoSimulation {a}={}> is not a boolean", quoted(v))))
+                }
+            }
+        };
+        Ok(CoSimulation {
+            model_identifier: self.req(cs, "modelIdentifier")?,
+            needs_execution_tool: flag("needsExecutionTool")?,
+            can_handle_variable_step: flag("canHandleVariableCommunicationStepSize")?,
+            can_interpolate_inputs: flag("canInterpolateInputs")?,
+            max_output_derivative_order: cs
+                .attribute("maxOutputDerivativeOrder")
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0),
+            can_run_asynchronously: flag("canRunAsynchronuously")?,
+            only_once_per_process: flag("canBeInstantiatedOnlyOncePerProcess")?,
+            cannot_use_memory_functions: flag("canNotUseMemoryManagementFunctions")?,
+            can_get_set_state: flag("canGetAndSetFMUstate")?,
+            can_serialize_state: flag("canSerializeFMUstate")?,
+            provides_directional_derivative: flag("providesDirectionalDerivative")?,
+        })
+    }
+
+    /// `<DefaultExperiment>`.
+    fn default_experiment(&self, de: roxmltree::Node) -> Result<DefaultExperiment, Error> {
+        Ok(DefaultExperiment {
+            start_time: self.num(de, "startTime")?,
+            stop_time: self.num(de, "stopTime")?,
+            tolerance: self.num(de, "tolerance")?,
+            step_size: self.num(de, "stepSize")?,
+        })
+    }
+
+    /// `<UnitDefinitions>`: each `<Unit>` with its `<BaseUnit>`, if any.
+    fn unit_definitions(&self, ud: roxmltree::Node) -> Result<Vec<UnitDefinition>, Error> {
+        let mut units = Vec::new();
+        for u in ud.children().filter(|c| c.has_tag_name("Unit")) {
+            let base_unit = match u.children().find(|c| c.has_tag_name("BaseUnit")) {
+                None => None,
+                Some(b) => {
+                    let mut exponents = [0; 8];
+                    for (e, a) in exponents.iter_mut().zip(BaseUnit::EXPONENT_NAMES) {
+                        if let Some(v) = b.attribute(a) {
+                            *e = v.trim().parse().map_err(|_| {
+                                self.err(format!("<BaseUnit {a}={}> is not an integer", quoted(v)))
+                            })?;
+                        }
+                    }
+                    Some(BaseUnit {
+                        exponents,
+                        factor: self.num(b, "factor")?.unwrap_or(1.0),
+                        offset: self.num(b, "offset")?.unwrap_or(0.0),
+                    })
+                }
+            };
+            units.push(UnitDefinition {
+                name: self.req(u, "name")?,
+                base_unit,
+            });
+        }
+        Ok(units)
+    }
+
+    /// `<TypeDefinitions>`: `<SimpleType name=..><Real unit=.. min=.. max=../>` or
+    /// `<Enumeration><Item name=.. value=../>...</Enumeration>`, by name.
+    fn type_definitions(&self, td: roxmltree::Node) -> Result<HashMap<String, SimpleType>, Error> {
+        let mut types = HashMap::new();
+        for st in td.children().filter(|c| c.has_tag_name("SimpleType")) {
+            let (Some(name), Some(elem)) =
+                (st.attribute("name"), st.children().find(|c| c.is_element()))
+            else {
+                continue;
+            };
+            let mut items = Vec::new();
+            if elem.has_tag_name("Enumeration") {
+                for item in elem.children().filter(|c| c.has_tag_name("Item")) {
+                    let n = self.req(item, "name")?;
+                    let v = self.req(item, "value")?;
+                    let v = v.trim().parse::<i32>().map_err(|_| {
+                        self.err(format!(
+                            "type {name:?}: item {n:?} has value {}, not an integer",
+                            quoted(&v)
+                        ))
+                    })?;
+                    items.push((n, v));
+                }
+            }
+            types.insert(
+                name.to_owned(),
+                SimpleType {
+                    unit: attr(elem, "unit"),
+                    min: self.num(elem, "min")?,
+                    max: self.num(elem, "max")?,
+                    items,
+                },
+            );
+        }
+        Ok(types)
+    }
+
+    /// One `<ScalarVariable>`, with what its declared type gives it (unit, bounds,
+    /// enumeration items) where it does not say.
+    fn variable(
+        &self,
+        sv: roxmltree::Node,
+        types: &HashMap<String, SimpleType>,
+    ) -> Result<Variable, Error> {
+        let name = self.req(sv, "name")?;
+        let vr_text = self.req(sv, "valueReference")?;
+        let value_reference = vr_text.trim().parse::<u32>().map_err(|_| {
+            self.err(format!(
+                "variable {name:?}: valueReference {vr_text:?} is not an unsigned integer"
+            ))
+        })?;
+        let causality = match sv.attribute("causality") {
+            None => Causality::Local,
+            Some(c) => Causality::parse(c)
+                .ok_or_else(|| self.err(format!("variable {name:?}: unknown causality {c:?}")))?,
+        };
+        let variability = match sv.attribute("variability") {
+            None => Variability::Continuous,
+            Some(v) => Variability::parse(v).ok_or_else(|| {
+                self.err(format!(
+                    "variable {name:?}: unknown variability {}",
+                    quoted(v)
+                ))
+            })?,
+        };
+        let initial = match sv.attribute("initial") {
+            None => None,
+            Some(i) => Some(Initial::parse(i).ok_or_else(|| {
+                self.err(format!("variable {name:?}: unknown initial {}", quoted(i)))
+            })?),
+        };
+        let elem = sv
+            .children()
+            .find(|c| c.is_element())
+            .ok_or_else(|| self.err(format!("variable {name:?} has no type element")))?;
+        let var_type = match elem.tag_name().name() {
+            "Real" => VarType::Real,
+            "Integer" => VarType::Integer,
+            "Boolean" => VarType::Boolean,
+            "String" => VarType::String,
+            "Enumeration" => VarType::Enumeration,
+            other => {
+                return Err(self.err(format!("variable {name:?}: unknown type element <{other}>")))
+            }
+        };
+        let start = match elem.attribute("start") {
+            None => None,
+            Some(s) => Some(start_value(var_type, s).ok_or_else(|| {
+                self.err(format!(
+                    "variable {name:?}: start {} is not a valid {var_type}",
+                    quoted(s)
+                ))
+            })?),
+        };
+        let declared_type = attr(elem, "declaredType");
+        let declared = declared_type.as_ref().and_then(|t| types.get(t));
+        let unit = attr(elem, "unit").or_else(|| declared.and_then(|t| t.unit.clone()));
+        let bounded = matches!(
+            var_type,
+            VarType::Real | VarType::Integer | VarType::Enumeration
+        );
+        let (min, max) = if bounded {
+            (
+                self.num(elem, "min")?.or(declared.and_then(|t| t.min)),
+                self.num(elem, "max")?.or(declared.and_then(|t| t.max)),
+            )
+        } else {
+            (None, None)
+        };
+        let items = match (var_type, declared) {
+            (VarType::Enumeration, Some(t)) => t.items.clone(),
+            _ => Vec::new(),
+        };
+        Ok(Variable {
+            name,
+            value_reference,
+            var_type,
+            causality,
+            variability,
+            initial,
+            unit,
+            declared_type,
+            start,
+            description: attr(sv, "description"),
+            min,
+            max,
+            items,
+        })
+    }
+
+    /// Variables of one exchange type with one value reference are aliases (FMI 2.0,
+    /// 2.2.7): allowed, except that two inputs may not share one, since each input is
+    /// set on its own and the master would drive one variable twice.
+    fn check_input_aliases(&self, variables: &[Variable]) -> Result<(), Error> {
+        let mut inputs: HashMap<(VarType, u32), usize> = HashMap::new();
+        for (i, v) in variables.iter().enumerate() {
+            if v.causality != Causality::Input {
+                continue;
+            }
+            let key = (v.var_type.exchange_type(), v.value_reference);
+            if let Some(j) = inputs.insert(key, i) {
+                return Err(self.err(format!(
+                    "inputs {:?} and {:?} share the valueReference {} of type {}; two inputs \
+                     may not be aliases (FMI 2.0, 2.2.7), so one of them cannot be set",
+                    variables[j].name, v.name, v.value_reference, key.0
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// `<ModelStructure><Outputs>`: each output's dependencies (variable indices), or
+    /// `None` without the attribute; it must list outputs only.
+    fn output_dependencies(
+        &self,
+        outputs: roxmltree::Node,
+        variables: &[Variable],
+    ) -> Result<Vec<OutputDependencies>, Error> {
+        let index = |text: &str| -> Result<usize, Error> {
+            let i: usize = text.parse().map_err(|_| {
+                self.err(format!(
+                    "ModelStructure index {} is not a number",
+                    quoted(text)
+                ))
+            })?;
+            if i == 0 || i > variables.len() {
+                return Err(self.err(format!(
+                    "ModelStructure index {i} is outside 1..={}",
+                    variables.len()
+                )));
+            }
+            Ok(i - 1)
+        };
+        let mut deps_of = Vec::new();
+        for u in outputs.children().filter(|c| c.has_tag_name("Unknown")) {
+            let i = index(&self.req(u, "index")?)?;
+            let deps = u
+                .attribute("dependencies")
+                .map(|d| {
+                    d.split_whitespace()
+                        .map(index)
+                        .collect::<Result<Vec<_>, _>>()
+                })
+                .transpose()?;
+            if variables[i].causality != Causality::Output {
+                return Err(self.err(format!(
+                    "<ModelStructure><Outputs> lists {:?} (index {}), which is {}, not an \
+                     output; <Outputs> must list exactly the outputs",
+                    variables[i].name,
+                    i + 1,
+                    variables[i].causality
+                )));
+            }
+            deps_of.push((i, deps));
+        }
+        Ok(deps_of)
+    }
+}
+
+/// A start value written as the standard spells values of `var_type`.
+fn start_value(var_type: VarType, s: &str) -> Option<StartValue> {
+    match var_type {
+        VarType::Real => s.trim().parse::<f64>().ok().map(StartValue::Real),
+        VarType::Integer | VarType::Enumeration => {
+            s.trim().parse::<i32>().ok().map(StartValue::Integer)
+        }
+        VarType::Boolean => match s.trim() {
+            "true" | "1" => Some(StartValue::Boolean(true)),
+            "false" | "0" => Some(StartValue::Boolean(false)),
+            _ => None,
+        },
+        VarType::String => Some(StartValue::String(s.to_owned())),
     }
 }
 
