@@ -10,7 +10,6 @@
 //! like the original.
 
 use crate::error::ArmError;
-
 use std::sync::Arc;
 
 use arm26::{Arm26Model, Inputs, Outputs, State, Stats, N_MUSCLES};

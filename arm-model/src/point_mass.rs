@@ -9,7 +9,6 @@
 //! 1e-10 rad.
 
 use crate::error::ArmError;
-
 use crate::human_torque::HumanTorqueProfile;
 
 /// Longest internal RK4 substep, s.

@@ -32,7 +32,6 @@
 //! state a master initialises, as the controller's observer starts from it).
 
 use crate::error::ArmError;
-
 use noise::SplitMix64;
 
 /// The sensor's parameters.

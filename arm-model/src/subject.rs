@@ -11,7 +11,6 @@
 //! the same numbers bit for bit).
 
 use crate::error::ArmError;
-
 use arm26::geom::Vec3;
 use arm26::{Arm26Model, N_MUSCLES};
 

@@ -45,7 +45,6 @@
 //! enough of `d`.
 
 use crate::error::ControllerError;
-
 use crate::premise::Memberships;
 use crate::reference::{ReferenceSample, SineReference};
 use fmi2_slave::{Field, StateError, StateReader, StateWriter};

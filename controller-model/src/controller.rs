@@ -9,9 +9,8 @@
 //! [`Controller::step`] advances the observer from `t` to `t + h` holding `theta(t)`,
 //! `theta_dot(t)` and `tau_robot(t)`.
 
-use crate::error::ControllerError;
-
 use crate::assist::{Assist, AssistParams, AssistState};
+use crate::error::ControllerError;
 use crate::gains::Gains;
 use crate::law::ControlLaw;
 use crate::nominal::NominalModel;

@@ -5,7 +5,6 @@
 //! the FMU can expose them and warn when the master's step exceeds what is certified.
 
 use crate::error::ControllerError;
-
 use std::time::{Duration, Instant};
 
 use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};

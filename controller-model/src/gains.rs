@@ -6,7 +6,6 @@
 //! ([`Gains::published`]) are test fixtures only, never a default.
 
 use crate::error::ControllerError;
-
 use nalgebra::SMatrix;
 
 /// The paper's `F0`, `F1` (see [`Gains::published`]).

@@ -158,7 +158,7 @@ impl Methods {
 
     /// Resolves a spec: its method, the method's keys and the generic ones (`assign`
     /// targets `"instance.variable"`, each a quantity of the method).
-    pub fn configure(&self, spec: &IdentificationSpec) -> Result<Configured<'_>> {
+    pub fn configure(&self, spec: &IdentificationSpec) -> Result<Box<dyn Fit>> {
         let method = self.get(spec)?;
         let fit = method.configure(spec)?;
         for (target, q) in &spec.assign {
@@ -178,22 +178,12 @@ impl Methods {
                 });
             }
         }
-        Ok(Configured { method, fit })
+        Ok(fit)
     }
-}
 
-/// A spec resolved against its method.
-pub struct Configured<'a> {
-    /// The method.
-    pub method: &'a dyn Method,
-    /// The fit.
-    pub fit: Box<dyn Fit>,
-}
-
-impl Configured<'_> {
-    /// Fits on the CSV of `spec.run`.
+    /// Resolves `spec` and fits it on `csv`, the CSV of `spec.run`.
     pub fn identify(&self, spec: &IdentificationSpec, csv: &Path) -> Result<Identified> {
-        let fitted = self.fit.fit(csv)?;
+        let fitted = self.configure(spec)?.fit(csv)?;
         Ok(Identified {
             run: spec.run.clone(),
             model: spec.model.clone(),
@@ -255,12 +245,11 @@ mod tests {
     fn the_method_keys_reach_the_method_and_the_stage_checks_assign() {
         let methods = Methods::none().with(Mean);
         let s = spec("name = \"a\"\nrun = \"r\"\nmodel = \"mean\"\ncolumn = \"x\"\nassign = { \"p.k\" = \"mean\" }");
-        let c = methods.configure(&s).unwrap();
-        assert_eq!(c.fit.columns(), ["x"]);
+        assert_eq!(methods.configure(&s).unwrap().columns(), ["x"]);
         let dir = tempfile::tempdir().unwrap();
         let csv = dir.path().join("r.csv");
         std::fs::write(&csv, "time,x\n0,1\n1,3\n").unwrap();
-        let id = c.identify(&s, &csv).unwrap();
+        let id = methods.identify(&s, &csv).unwrap();
         assert_eq!(id.quantity("mean"), Some(2.0));
         let json = serde_json::to_value(&id).unwrap();
         assert_eq!(json["run"], "r");

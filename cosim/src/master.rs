@@ -315,11 +315,11 @@ fn to_fmi_bool(b: bool) -> fmi2Boolean {
 /// Which store a variable of exchange type `ty` lives in, and its index there.
 type StoreRef = (VarType, usize);
 
-/// An output that feeds connections: where its value is stored, and the connections it
-/// feeds as written in the scenario (named when the initialization does not converge).
+/// An output that feeds connections: where its value is stored (one place per output,
+/// the stores being shared by every instance), and the connections it feeds as written
+/// in the scenario (named when the initialization does not converge).
 #[derive(Clone, Debug)]
 struct Feed {
-    instance: usize,
     store: StoreRef,
     connections: String,
 }
@@ -446,14 +446,9 @@ fn wire_connections(plan: &RunPlan, layout: &Layout<'_>) -> Wiring {
                 variable: layout.var(c.from).name.clone(),
             });
         }
-        match w
-            .feeds
-            .iter_mut()
-            .find(|f| f.instance == c.from.instance && f.store == (ty, idx))
-        {
+        match w.feeds.iter_mut().find(|f| f.store == (ty, idx)) {
             Some(f) => f.connections = format!("{}, {}", f.connections, c.text),
             None => w.feeds.push(Feed {
-                instance: c.from.instance,
                 store: (ty, idx),
                 connections: c.text.clone(),
             }),

@@ -718,7 +718,7 @@ fn plan_columns(
                 context: c,
                 message: format!(
                     "no signal {r:?}{}",
-                    did_you_mean(&closest(r, signals.iter().map(|(n, _)| n.as_str())))
+                    suggest(r, signals.iter().map(|(n, _)| n.as_str()))
                 ),
             });
         } else {
@@ -727,15 +727,6 @@ fn plan_columns(
         }
     }
     Ok(columns)
-}
-
-/// ` (did you mean a, b?)`, or nothing without candidates.
-fn did_you_mean(candidates: &[String]) -> String {
-    if candidates.is_empty() {
-        String::new()
-    } else {
-        format!(" (did you mean {}?)", candidates.join(", "))
-    }
 }
 
 /// Every metric's signal and reference is a recorded column.
@@ -747,7 +738,7 @@ fn check_metric_columns(cx: &Names<'_>, run: &RunSpec, columns: &[(String, Colum
                     context: cx.ctx(&format!("metric {:?}", m.name)),
                     message: format!(
                         "{s:?} is not recorded{}",
-                        did_you_mean(&closest(s, columns.iter().map(|(n, _)| n.as_str())))
+                        suggest(s, columns.iter().map(|(n, _)| n.as_str()))
                     ),
                 });
             }

@@ -154,7 +154,7 @@ pub fn check(scenario: &Scenario, methods: &Methods) -> Result<Vec<RunPlan>> {
         plans.push(plan);
     }
     for id in &scenario.identification {
-        let configured = methods.configure(id)?;
+        let fit = methods.configure(id)?;
         if scenario
             .identification
             .iter()
@@ -177,7 +177,7 @@ pub fn check(scenario: &Scenario, methods: &Methods) -> Result<Vec<RunPlan>> {
                 ),
             });
         };
-        for col in configured.fit.columns() {
+        for col in fit.columns() {
             if !p.columns.iter().any(|(n, _)| *n == col) {
                 return Err(Error::Invalid {
                     context: id.context(),
@@ -407,7 +407,7 @@ pub fn run_runs(
         let r = r?;
         // Identifications fitted on this run, for the runs after it.
         for id in scenario.identification.iter().filter(|i| i.run == run.name) {
-            let result = opts.methods.configure(id)?.identify(id, &r.csv)?;
+            let result = opts.methods.identify(id, &r.csv)?;
             log.note(&format!(
                 "identification {:?} on run {:?}: {}",
                 id.name, run.name, result.fitted.note

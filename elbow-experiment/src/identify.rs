@@ -217,15 +217,27 @@ impl PendulumSpec {
         Ok(())
     }
 
-    /// Fits on a CSV (a `time` column and the named ones).
-    pub fn identify_csv(&self, csv: &Path) -> Result<Pendulum> {
-        self.validate().map_err(|message| Error::Invalid {
-            context: format!("identification on {}", csv.display()),
-            message,
-        })?;
+    /// The recorded columns the fit reads: angle, velocity, then the torques.
+    pub fn columns(&self) -> Vec<&str> {
         let mut names = vec![self.angle.as_str(), self.velocity.as_str()];
         names.extend(self.torque.names());
-        let (time, data) = read_columns(csv, &names)?;
+        names
+    }
+
+    /// Fits on a CSV (a `time` column and the named ones).
+    pub fn identify_csv(&self, csv: &Path) -> Result<Pendulum> {
+        self.fit_csv(csv, &format!("identification on {}", csv.display()))
+    }
+
+    /// [`Self::identify_csv`], its own errors under `context` (those of reading the
+    /// CSV name the file themselves).
+    fn fit_csv(&self, csv: &Path, context: &str) -> Result<Pendulum> {
+        let invalid = |message| Error::Invalid {
+            context: context.to_owned(),
+            message,
+        };
+        self.validate().map_err(invalid)?;
+        let (time, data) = read_columns(csv, &self.columns())?;
         let torque: Vec<f64> = (0..time.len())
             .map(|i| data[2..].iter().map(|c| c[i]).sum())
             .collect();
@@ -241,10 +253,7 @@ impl PendulumSpec {
             &self.nuisance,
             self.gravity,
         )
-        .map_err(|message| Error::Invalid {
-            context: format!("identification on {}", csv.display()),
-            message,
-        })
+        .map_err(invalid)
     }
 }
 
@@ -273,22 +282,12 @@ struct PendulumFit {
 
 impl Fit for PendulumFit {
     fn columns(&self) -> Vec<String> {
-        [self.spec.angle.as_str(), self.spec.velocity.as_str()]
-            .into_iter()
-            .chain(self.spec.torque.names())
-            .map(str::to_owned)
-            .collect()
+        self.spec.columns().into_iter().map(str::to_owned).collect()
     }
 
     fn fit(&self, csv: &Path) -> Result<Fitted> {
-        let p = self.spec.identify_csv(csv).map_err(|e| match e {
-            Error::Invalid { message, .. } => Error::Invalid {
-                context: format!("identification {:?} on {}", self.name, csv.display()),
-                message,
-            },
-            other => other,
-        })?;
-        Ok(p.fitted())
+        let context = format!("identification {:?} on {}", self.name, csv.display());
+        Ok(self.spec.fit_csv(csv, &context)?.fitted())
     }
 }
 

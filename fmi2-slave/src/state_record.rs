@@ -605,7 +605,10 @@ mod tests {
         save(&mut w, &Plant::Empty);
         let bytes = w.into_bytes();
         let mut r = StateReader::new(&bytes);
-        assert_eq!(restore::<Record>(&mut r).unwrap(), sample());
+        let first: Record = restore(&mut r).unwrap();
+        assert_eq!(first, sample());
+        // -0.0 == 0.0, so the equality does not see the sign: the bits do.
+        assert_eq!(first.gains[1][1].to_bits(), (-0.0f64).to_bits());
         let back: Record = restore(&mut r).unwrap();
         match back.plant {
             Some(Plant::Muscles(v)) => assert!(v[0].is_nan()),
@@ -613,8 +616,6 @@ mod tests {
         }
         assert_eq!(restore::<Plant>(&mut r).unwrap(), Plant::Empty);
         r.finish().unwrap();
-        // -0.0 keeps its sign (bit pattern)
-        assert!(sample().gains[1][1].is_sign_negative());
     }
 
     #[test]

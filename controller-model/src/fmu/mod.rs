@@ -10,13 +10,12 @@
 //! Files: `variables.rs` (the table), `hooks.rs` (the [`fmi2_slave::Model`] impl),
 //! `state.rs` (the saved internal state), `docs.rs` (the FMU's documentation).
 
-use crate::error::ControllerError;
-
 use crate::assist::{AssistParams, AssistState, AssistanceSource};
 use crate::controller::{Controller, ControllerInputs, ControllerParams};
 use crate::design::{
     feedback_bound, feedforward_peak, CertifiedGains, DesignRequest, GainSource, RobustRequest,
 };
+use crate::error::ControllerError;
 use crate::gains::Gains;
 use crate::nominal::NominalModel;
 use crate::premise::PremiseBounds;

@@ -1,8 +1,6 @@
 //! The variable table: the one source of truth for the FMU's interface and its
 //! `modelDescription.xml`, and what the hooks read from it.
 
-use crate::error::ControllerError;
-
 use super::*;
 
 fmi2_slave::variables! {
