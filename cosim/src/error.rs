@@ -28,37 +28,13 @@ pub enum Error {
         /// Why.
         source: std::io::Error,
     },
-    /// The `.fmu` archive could not be unpacked.
+    /// An archive (an SSP, an FMU inside one) could not be read.
     #[error("{path}: not a valid FMU archive: {message}")]
     Archive {
         /// The archive.
         path: PathBuf,
         /// Why.
         message: String,
-    },
-    /// The FMU is not FMI 2.0.
-    #[error("{path}: fmiVersion is {version:?}; this master runs FMI 2.0 FMUs only")]
-    UnsupportedVersion {
-        /// The FMU.
-        path: PathBuf,
-        /// Its fmiVersion.
-        version: String,
-    },
-    /// The FMU has no `<CoSimulation>` element.
-    #[error("{path}: the FMU does not support co-simulation (no <CoSimulation> element)")]
-    NoCoSimulation {
-        /// The FMU.
-        path: PathBuf,
-    },
-    /// No binary for this platform.
-    #[error("{path}: no binary for this platform: expected {expected}; the FMU has {}", if available.is_empty() { "no binaries at all".to_owned() } else { format!("binaries for {}", available.join(", ")) })]
-    MissingBinary {
-        /// The FMU.
-        path: PathBuf,
-        /// The path looked for, relative to the FMU root.
-        expected: String,
-        /// Platform folders found under `binaries/`.
-        available: Vec<String>,
     },
     /// The scenario pins a GUID the FMU does not have.
     #[error("instance {instance:?}: GUID mismatch: the scenario expects {expected}, the FMU {path} has {found}")]

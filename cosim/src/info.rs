@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use crate::error::Result;
-use crate::fmu::Fmu;
+use fmi2_host::Fmu;
 
 /// What `info` prints for an SSP archive: the system (its components and the
 /// connections, parameter values and experiment it declares, as `run FILE.ssp` would

@@ -1,10 +1,10 @@
 //! A generic FMI 2.0 co-simulation library: it knows FMUs and scenarios, no paper.
 //!
 //! The split follows fmpy: the `fmi2_host` crate is the thin, safe layer over one
-//! loaded FMU (the model description, the library, one method per C function, all its
-//! `unsafe`), and [`master`] is the co-simulation algorithm written on top of it; the
-//! one `unsafe` module here is [`guard`], the signal handlers that report crashes and
-//! keep the recorded rows. Around them: [`fmu`] unpacks and loads FMUs, [`scenario`]
+//! FMU (unpacking it, its model description, the library, one method per C function,
+//! all its `unsafe`), and [`master`] is the co-simulation algorithm written on top of
+//! it; the one `unsafe` module here is [`guard`], the signal handlers that report
+//! crashes and keep the recorded rows. Around them: [`scenario`]
 //! reads scenario files, [`plan`] checks a scenario against the FMUs, [`signal`]
 //! evaluates sources, [`record`] streams the CSV, [`metrics`] and [`plot`] turn results
 //! into numbers and figures, [`identification`] runs the fits a program registers on
@@ -18,7 +18,6 @@
 #![warn(missing_docs)]
 
 pub mod error;
-pub mod fmu;
 pub mod guard;
 pub mod identification;
 pub mod info;

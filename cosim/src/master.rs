@@ -48,13 +48,13 @@ use std::sync::Arc;
 use fmi2_sys::{fmi2Boolean, fmi2False, fmi2Status, fmi2True};
 
 use crate::error::{Error, Result};
-use crate::fmu::Fmu;
 use crate::guard;
 use crate::log::LogSink;
 use crate::plan::{Column, RunPlan, VarRef};
 use crate::record::Recorder;
 use crate::scenario::Algorithm;
 use crate::signal::{Signal, Value};
+use fmi2_host::Fmu;
 use fmi2_host::{current_call, Instance, StringScratch};
 use fmi2_schema::model_description::{ModelDescription, VarType};
 use fmi2_schema::units::Conversion;

@@ -9,12 +9,12 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::fmu::Fmu;
 use crate::identification::{Identified, Methods};
 use crate::log::LogSink;
 use crate::master::Simulation;
 use crate::plan::{effective_run, plan_run, run_instances, RunPlan};
 use crate::scenario::{RunSpec, Scenario};
+use fmi2_host::Fmu;
 
 /// Options of a scenario run.
 #[derive(Clone, Debug)]
@@ -84,7 +84,7 @@ pub fn open_fmus(scenario: &Scenario, run: &RunSpec) -> Result<Vec<Fmu>> {
         .iter()
         .map(|n| {
             let path = scenario.resolve_path(&scenario.fmu[n].path)?;
-            if !path.exists() && crate::ssp::import::fmu_in_archive(&path).is_none() {
+            if !fmi2_host::archive::exists(&path) {
                 return Err(Error::Invalid {
                     context: format!("fmu.{n}"),
                     message: format!(

@@ -39,41 +39,85 @@ pub struct Instance<M: Model> {
     strings: Vec<CString>,
 }
 
+/// Why `fmi2Instantiate` refused to create an instance (the message is also logged).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum InstantiateError {
+    /// The model's variable table fails its own check (a bug of the model crate).
+    InvalidTable(Vec<String>),
+    /// An fmuType other than fmi2CoSimulation (its raw value).
+    UnsupportedType(i32),
+    /// The GUID the importer passed is not this binary's.
+    GuidMismatch {
+        /// The GUID given.
+        given: String,
+        /// This FMU's.
+        expected: String,
+    },
+    /// An empty instanceName.
+    EmptyName,
+}
+
+impl std::fmt::Display for InstantiateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("fmi2Instantiate: ")?;
+        match self {
+            Self::InvalidTable(problems) => write!(
+                f,
+                "the model's variable table is invalid: {}",
+                problems.join("; ")
+            ),
+            Self::UnsupportedType(t) => {
+                let kind = if *t == fmi2Type::ModelExchange.0 {
+                    "fmi2ModelExchange".to_string()
+                } else {
+                    format!("fmi2Type({t})")
+                };
+                write!(
+                    f,
+                    "fmuType {kind} is not supported: this FMU is fmi2CoSimulation only"
+                )
+            }
+            Self::GuidMismatch { given, expected } => write!(
+                f,
+                "GUID {given:?} does not match this FMU's GUID {expected:?} (the \
+                 modelDescription.xml and the binary come from different builds)"
+            ),
+            Self::EmptyName => f.write_str("instanceName is empty"),
+        }
+    }
+}
+
+impl std::error::Error for InstantiateError {}
+
 impl<M: Model> Instance<M> {
     /// fmi2Instantiate: checks the model's table, the fmuType and the GUID; the error
     /// names what is wrong (it has also been logged).
-    pub fn new(name: &str, fmu_type: fmi2Type, guid: &str, logger: Logger) -> Result<Self, String> {
-        let refuse = |msg: String| {
-            let msg = format!("fmi2Instantiate: {msg}");
-            logger.log(fmi2Status::Error, LogCategory::StatusError, &msg);
-            Err(msg)
+    pub fn new(
+        name: &str,
+        fmu_type: fmi2Type,
+        guid: &str,
+        logger: Logger,
+    ) -> Result<Self, InstantiateError> {
+        let refuse = |e: InstantiateError| {
+            logger.log(fmi2Status::Error, LogCategory::StatusError, &e.to_string());
+            Err(e)
         };
         let table = M::Variables::table();
         if let Err(problems) = table.check() {
-            return refuse(format!(
-                "the model's variable table is invalid: {}",
-                problems.join("; ")
-            ));
+            return refuse(InstantiateError::InvalidTable(problems));
         }
         if fmu_type != fmi2Type::CoSimulation {
-            let kind = if fmu_type == fmi2Type::ModelExchange {
-                "fmi2ModelExchange".to_string()
-            } else {
-                format!("fmi2Type({})", fmu_type.0)
-            };
-            return refuse(format!(
-                "fmuType {kind} is not supported: this FMU is fmi2CoSimulation only"
-            ));
+            return refuse(InstantiateError::UnsupportedType(fmu_type.0));
         }
         let expected = crate::guid::guid_of::<M>(&table);
         if guid != expected {
-            return refuse(format!(
-                "GUID {guid:?} does not match this FMU's GUID {expected:?} (the \
-                 modelDescription.xml and the binary come from different builds)"
-            ));
+            return refuse(InstantiateError::GuidMismatch {
+                given: guid.to_owned(),
+                expected,
+            });
         }
         if name.is_empty() {
-            return refuse("instanceName is empty".into());
+            return refuse(InstantiateError::EmptyName);
         }
         let vars = M::Variables::default();
         let model = M::new(&vars);

@@ -5,6 +5,7 @@ mod common;
 
 use common::{logger, Faulty, Log};
 use fmi2_slave::example::{Oscillator, OscillatorVars};
+use fmi2_slave::instance::InstantiateError;
 use fmi2_slave::state::State;
 use fmi2_slave::sys::{fmi2Status, fmi2StatusKind, fmi2Type};
 use fmi2_slave::{Instance, Variables};
@@ -196,12 +197,24 @@ fn fmu_state_serialization_round_trip_and_rejection() {
 fn instantiate_checks() {
     let r = Log::new();
     let guid = fmi2_slave::guid::<Oscillator>();
-    assert!(
-        Instance::<Oscillator>::new("a", fmi2Type::ModelExchange, &guid, logger(&r, "a")).is_err()
+    let refused = |name: &str, t: fmi2Type, guid: &str| {
+        Instance::<Oscillator>::new(name, t, guid, logger(&r, "a")).map(|_| ())
+    };
+    assert_eq!(
+        refused("a", fmi2Type::ModelExchange, &guid),
+        Err(InstantiateError::UnsupportedType(fmi2Type::ModelExchange.0))
     );
     assert!(r.has(E, "fmuType fmi2ModelExchange is not supported"));
-    assert!(
-        Instance::<Oscillator>::new("a", fmi2Type::CoSimulation, "{x}", logger(&r, "a")).is_err()
+    assert_eq!(
+        refused("a", fmi2Type(7), &guid).unwrap_err().to_string(),
+        "fmi2Instantiate: fmuType fmi2Type(7) is not supported: this FMU is fmi2CoSimulation only"
+    );
+    assert_eq!(
+        refused("a", fmi2Type::CoSimulation, "{x}"),
+        Err(InstantiateError::GuidMismatch {
+            given: "{x}".into(),
+            expected: guid.clone()
+        })
     );
     assert!(r.has(E, "GUID \"{x}\" does not match"));
     // Messages travel as the argument of a "%s" format, never as the format: printf
@@ -211,10 +224,11 @@ fn instantiate_checks() {
             .is_err()
     );
     assert!(r.has(E, "GUID \"%s%n%d%%\" does not match"), "{}", r.dump());
-    assert!(
-        Instance::<Oscillator>::new("", fmi2Type::CoSimulation, &guid, logger(&r, "a")).is_err()
+    assert_eq!(
+        refused("", fmi2Type::CoSimulation, &guid),
+        Err(InstantiateError::EmptyName)
     );
-    assert!(r.has(E, "instanceName is empty"));
+    assert!(r.has(E, "fmi2Instantiate: instanceName is empty"));
     // The faulty model's GUID is not the oscillator's.
     assert_ne!(fmi2_slave::guid::<Faulty>(), guid);
 }

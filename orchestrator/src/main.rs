@@ -15,12 +15,12 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use cosim::fmu::Fmu;
 use cosim::info;
 use cosim::runner::{self, Options};
 use cosim::scenario::Scenario;
 use elbow_experiment::identify::{Columns, Nuisance, PendulumSpec, RIGID_PENDULUM};
 use elbow_experiment::paper;
+use fmi2_host::Fmu;
 
 #[derive(Parser)]
 #[command(
@@ -332,7 +332,7 @@ fn main() -> ExitCode {
         }
         Some(Cmd::Info { fmu }) => Fmu::open(&fmu)
             .map(|f| print!("{}", info::describe(&f)))
-            .map_err(Failure::from),
+            .map_err(|e| Failure::from(cosim::Error::from(e))),
         Some(Cmd::Check { scenario }) => Scenario::load(&scenario).and_then(|s| {
             let plans = runner::check(&s, &elbow_experiment::methods())?;
             for p in &plans {

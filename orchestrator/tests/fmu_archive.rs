@@ -28,7 +28,7 @@ fn a_broken_binary_is_named_inside_the_archive() {
     std::fs::write(root.join("binaries/linux64/testfmu.so"), b"not an ELF file").unwrap();
     let fmu = dir.path().join("broken.fmu");
     zip_fmu(&root, &fmu);
-    let mut f = cosim::fmu::Fmu::open(&fmu).unwrap();
+    let mut f = fmi2_host::Fmu::open(&fmu).unwrap();
     let e = f.load().unwrap_err().to_string();
     let expected = format!("{}#binaries/linux64/testfmu.so: cannot load", fmu.display());
     assert!(e.starts_with(&expected), "{e}");
@@ -45,7 +45,7 @@ fn an_archive_without_model_description_says_so() {
     std::fs::remove_file(root.join("modelDescription.xml")).unwrap();
     let fmu = dir.path().join("nomd.fmu");
     zip_fmu(&root, &fmu);
-    let e = cosim::fmu::Fmu::open(&fmu).unwrap_err().to_string();
+    let e = fmi2_host::Fmu::open(&fmu).unwrap_err().to_string();
     assert_eq!(
         e,
         format!(
@@ -117,7 +117,7 @@ fn folders_left_by_a_killed_run_are_removed_by_the_next() {
 
 #[test]
 fn in_a_reuse_scope_each_thread_unpacks_an_archive_once() {
-    use cosim::fmu::{Fmu, ReuseUnpacked};
+    use fmi2_host::{Fmu, ReuseUnpacked};
     let dir = tempfile::tempdir().unwrap();
     let root = build_test_fmu(dir.path(), "t", &[]);
     let fmu = dir.path().join("t.fmu");

@@ -119,7 +119,7 @@ fn loads_archives_and_removes_the_unpacked_copy() {
         })
         .map(|e| e.path())
         .collect();
-    let fmu = cosim::fmu::Fmu::open(&archive).unwrap();
+    let fmu = fmi2_host::Fmu::open(&archive).unwrap();
     let root = fmu.root.clone();
     assert!(root.join("binaries/linux64/testfmu.so").is_file());
     assert!(!before.contains(&root));

@@ -91,7 +91,7 @@ fn paper_scenario_reproduces_the_papers_claims() {
     // and gravity torque (from the osim file) as start values of the point-mass
     // parameters, to 3 or 4 digits.
     let arm = &plans[0].instances[0].path;
-    let fmu = cosim::fmu::Fmu::open(arm).unwrap();
+    let fmu = fmi2_host::Fmu::open(arm).unwrap();
     let md = &fmu.model_description;
     let start = |n: &str| {
         md.variables

@@ -13,11 +13,11 @@ use std::path::{Path, PathBuf};
 use super::xml_out::XmlOut;
 use super::{ANNOTATION_TYPE, NS_EXO, NS_SSC, NS_SSD, NS_SSV};
 use crate::error::{Error, Result};
-use crate::fmu::Fmu;
 use crate::plan::{effective_run, plan_run, Column, RunPlan, VarRef};
 use crate::runner::open_fmus;
 use crate::scenario::{Algorithm, Scenario};
 use crate::signal::{Signal, Value};
+use fmi2_host::Fmu;
 use fmi2_schema::model_description::{BaseUnit, Causality, ModelDescription, VarType, Variable};
 
 /// What [`export_run`] wrote.

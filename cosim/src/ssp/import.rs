@@ -4,7 +4,7 @@
 //!
 //! The system becomes one scenario table, merged and checked like any scenario file:
 //! each `<Component>` an instance `[fmu.NAME]` whose `path` names the FMU inside the
-//! archive (`FILE.ssp#resources/x.fmu`, read by [`crate::fmu::Fmu::open`] without
+//! archive (`FILE.ssp#resources/x.fmu`, read by [`fmi2_host::Fmu::open`] without
 //! unpacking the archive) or beside it; the `<Connections>` the connections of one run
 //! named after the `<System>`; the parameter values of every `<ParameterBinding>`
 //! (inline or in `.ssv` files, at the system or the component level, system level
@@ -32,8 +32,7 @@ use fmi2_schema::model_description::{ModelDescription, VarType};
 /// kilobytes; this only stops a zip bomb from being read whole.
 pub const MAX_XML_BYTES: u64 = 16 << 20;
 
-/// Separator between an `.ssp` archive and an entry inside it in an FMU path.
-pub const ENTRY_SEPARATOR: char = '#';
+pub use fmi2_host::archive::ENTRY_SEPARATOR;
 
 /// The scenario table of the SSP archive at `path` (see the module doc).
 pub fn scenario_table(path: &Path) -> Result<toml::Table> {
@@ -395,22 +394,6 @@ pub fn scenario_table(path: &Path) -> Result<toml::Table> {
     Ok(table)
 }
 
-/// Reads the bytes of an FMU named `ARCHIVE.ssp#ENTRY`, if `path` has that form and
-/// the archive exists; `None` for an ordinary path.
-pub fn fmu_in_archive(path: &Path) -> Option<Result<Vec<u8>>> {
-    let text = path.to_str()?;
-    let (archive, entry) = text.rsplit_once(ENTRY_SEPARATOR)?;
-    let archive = Path::new(archive);
-    if !archive
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
-        || !archive.is_file()
-    {
-        return None;
-    }
-    Some(Archive::open(archive).and_then(|mut a| a.bytes(entry, u64::MAX)))
-}
-
 struct Component {
     path: PathBuf,
     md: ModelDescription,
@@ -680,7 +663,7 @@ impl Archive {
 }
 
 fn read_model_description(fmu: &Path) -> Result<ModelDescription> {
-    let bytes = match fmu_in_archive(fmu) {
+    let bytes = match fmi2_host::archive::nested_entry(fmu) {
         Some(b) => b?,
         None => std::fs::read(fmu).map_err(|e| Error::io(fmu, e))?,
     };

@@ -210,7 +210,7 @@ impl Progress {
 /// Runs the sweep (or its shard) into `opts.out`, resuming from the folder's journal.
 pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
     // The check of case 0 and the reruns of --keep-worst unpack each FMU once.
-    let _reuse = crate::fmu::ReuseUnpacked::begin();
+    let _reuse = fmi2_host::ReuseUnpacked::begin();
     let metrics = metric_columns(sweep, &opts.methods)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     crate::guard::install();
@@ -265,7 +265,7 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
             scope.spawn(move || {
                 // This worker's cases share one unpacked copy of each FMU (its library
                 // loaded once), so a sweep's memory does not grow with its case count.
-                let _reuse = crate::fmu::ReuseUnpacked::begin();
+                let _reuse = fmi2_host::ReuseUnpacked::begin();
                 loop {
                     if stop.load(Ordering::Relaxed) || crate::guard::stop_signal().is_some() {
                         return;
@@ -405,7 +405,7 @@ pub fn finish(
 /// Joins the folders of shards (or any folders of cases of this sweep) into `opts.out`:
 /// every case once, the same table as the unsharded sweep.
 pub fn merge(sweep: &Sweep, dirs: &[PathBuf], opts: &Options) -> Result<Report> {
-    let _reuse = crate::fmu::ReuseUnpacked::begin();
+    let _reuse = fmi2_host::ReuseUnpacked::begin();
     let metrics = metric_columns(sweep, &opts.methods)?;
     let print = fingerprint(sweep, &metrics);
     let mut records: BTreeMap<u64, Record> = BTreeMap::new();

@@ -6,6 +6,87 @@
 //! `-x^2` is `-(x^2)`), parentheses, the constant `pi` and the functions `sqrt exp ln
 //! log10 sin cos tan abs` of one argument and `min max pow` of two.
 
+/// What is wrong with an expression's text.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ExprError {
+    /// Digits that do not make a number (`1.2.3`).
+    #[error("{0:?} is not a number")]
+    NotANumber(String),
+    /// A character no token starts with.
+    #[error("unexpected character {character:?} at {column}")]
+    UnexpectedCharacter {
+        /// The character.
+        character: char,
+        /// Its column, from 1.
+        column: usize,
+    },
+    /// A call of a function not in the list.
+    #[error("unknown function {0:?} (known: {known})", known = function_names())]
+    UnknownFunction(String),
+    /// A call whose argument list is not closed.
+    #[error("missing ')' after the arguments of {0}")]
+    UnclosedCall(String),
+    /// A call with the wrong number of arguments.
+    #[error("{function} takes {arity} argument(s), got {got}")]
+    Arity {
+        /// The function.
+        function: String,
+        /// How many it takes.
+        arity: usize,
+        /// How many it was given.
+        got: usize,
+    },
+    /// A parenthesis not closed.
+    #[error("missing ')'")]
+    UnclosedParenthesis,
+    /// An operator where an operand belongs.
+    #[error("unexpected {0:?}")]
+    UnexpectedOperator(char),
+    /// The text ends where an operand belongs.
+    #[error("the expression ends too early")]
+    EndsEarly,
+    /// Text after a complete expression (the first token left, as lexed).
+    #[error("unexpected {0} after the expression")]
+    Trailing(String),
+}
+
+/// What is wrong with a table, or with where it is read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TableError {
+    /// x and y of different lengths.
+    #[error("x has {x} values and y {y}")]
+    Lengths {
+        /// Length of x.
+        x: usize,
+        /// Length of y.
+        y: usize,
+    },
+    /// Fewer than two points.
+    #[error("a table needs at least two points")]
+    TooFewPoints,
+    /// A NaN or infinite x or y.
+    #[error("every x and y must be finite")]
+    NotFinite,
+    /// x not strictly increasing.
+    #[error("x must be strictly increasing")]
+    NotIncreasing,
+    /// Read outside its x range (a table is not extrapolated).
+    #[error("{x} is outside the table's x range [{lo}, {hi}]")]
+    OutOfRange {
+        /// Where it was read.
+        x: f64,
+        /// Its first x.
+        lo: f64,
+        /// Its last x.
+        hi: f64,
+    },
+}
+
+/// The functions an expression may call, for [`ExprError::UnknownFunction`].
+fn function_names() -> String {
+    FUNCTIONS.map(|(f, _)| f).join(", ")
+}
+
 /// A parsed expression.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Expr {
@@ -42,7 +123,7 @@ enum Tok {
     Op(char),
 }
 
-fn lex(s: &str) -> Result<Vec<Tok>, String> {
+fn lex(s: &str) -> Result<Vec<Tok>, ExprError> {
     let b = s.as_bytes();
     let mut out = Vec::new();
     let mut i = 0;
@@ -70,7 +151,7 @@ fn lex(s: &str) -> Result<Vec<Tok>, String> {
             let text = &s[start..i];
             out.push(Tok::Num(
                 text.parse()
-                    .map_err(|_| format!("{text:?} is not a number"))?,
+                    .map_err(|_| ExprError::NotANumber(text.to_owned()))?,
             ));
         } else if c.is_ascii_alphabetic() || c == '_' {
             let start = i;
@@ -82,7 +163,10 @@ fn lex(s: &str) -> Result<Vec<Tok>, String> {
             out.push(Tok::Op(c));
             i += 1;
         } else {
-            return Err(format!("unexpected character {c:?} at {}", i + 1));
+            return Err(ExprError::UnexpectedCharacter {
+                character: c,
+                column: i + 1,
+            });
         }
     }
     Ok(out)
@@ -106,7 +190,7 @@ impl Parser {
         }
     }
     // sum := product (('+' | '-') product)*
-    fn sum(&mut self) -> Result<Expr, String> {
+    fn sum(&mut self) -> Result<Expr, ExprError> {
         let mut e = self.product()?;
         loop {
             let op = match self.peek() {
@@ -118,7 +202,7 @@ impl Parser {
         }
     }
     // product := unary (('*' | '/') unary)*
-    fn product(&mut self) -> Result<Expr, String> {
+    fn product(&mut self) -> Result<Expr, ExprError> {
         let mut e = self.unary()?;
         loop {
             let op = match self.peek() {
@@ -130,7 +214,7 @@ impl Parser {
         }
     }
     // unary := '-' unary | power
-    fn unary(&mut self) -> Result<Expr, String> {
+    fn unary(&mut self) -> Result<Expr, ExprError> {
         if self.eat('-') {
             return Ok(Expr::Neg(Box::new(self.unary()?)));
         }
@@ -140,14 +224,14 @@ impl Parser {
         self.power()
     }
     // power := atom ('^' unary)?
-    fn power(&mut self) -> Result<Expr, String> {
+    fn power(&mut self) -> Result<Expr, ExprError> {
         let base = self.atom()?;
         if self.eat('^') {
             return Ok(Expr::Bin('^', Box::new(base), Box::new(self.unary()?)));
         }
         Ok(base)
     }
-    fn atom(&mut self) -> Result<Expr, String> {
+    fn atom(&mut self) -> Result<Expr, ExprError> {
         match self.toks.get(self.pos).cloned() {
             Some(Tok::Num(x)) => {
                 self.pos += 1;
@@ -157,21 +241,21 @@ impl Parser {
                 self.pos += 1;
                 if self.eat('(') {
                     let Some(&(_, arity)) = FUNCTIONS.iter().find(|(f, _)| *f == n) else {
-                        let known: Vec<&str> = FUNCTIONS.iter().map(|(f, _)| *f).collect();
-                        return Err(format!(
-                            "unknown function {n:?} (known: {})",
-                            known.join(", ")
-                        ));
+                        return Err(ExprError::UnknownFunction(n));
                     };
                     let mut args = vec![self.sum()?];
                     while self.eat(',') {
                         args.push(self.sum()?);
                     }
                     if !self.eat(')') {
-                        return Err(format!("missing ')' after the arguments of {n}"));
+                        return Err(ExprError::UnclosedCall(n));
                     }
                     if args.len() != arity {
-                        return Err(format!("{n} takes {arity} argument(s), got {}", args.len()));
+                        return Err(ExprError::Arity {
+                            function: n,
+                            arity,
+                            got: args.len(),
+                        });
                     }
                     Ok(Expr::Call(n, args))
                 } else if n == "pi" {
@@ -184,29 +268,26 @@ impl Parser {
                 self.pos += 1;
                 let e = self.sum()?;
                 if !self.eat(')') {
-                    return Err("missing ')'".into());
+                    return Err(ExprError::UnclosedParenthesis);
                 }
                 Ok(e)
             }
-            Some(Tok::Op(c)) => Err(format!("unexpected {c:?}")),
-            None => Err("the expression ends too early".into()),
+            Some(Tok::Op(c)) => Err(ExprError::UnexpectedOperator(c)),
+            None => Err(ExprError::EndsEarly),
         }
     }
 }
 
 impl Expr {
     /// Parses `text`, or says what is wrong with it.
-    pub fn parse(text: &str) -> Result<Self, String> {
+    pub fn parse(text: &str) -> Result<Self, ExprError> {
         let mut p = Parser {
             toks: lex(text)?,
             pos: 0,
         };
         let e = p.sum()?;
         if p.pos != p.toks.len() {
-            return Err(format!(
-                "unexpected {:?} after the expression",
-                p.toks[p.pos]
-            ));
+            return Err(ExprError::Trailing(format!("{:?}", p.toks[p.pos])));
         }
         Ok(e)
     }
@@ -270,28 +351,31 @@ pub struct Table {
 
 impl Table {
     /// Checks the table: at least two points, as many x as y, all finite, x increasing.
-    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, String> {
+    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, TableError> {
         if x.len() != y.len() {
-            return Err(format!("x has {} values and y {}", x.len(), y.len()));
+            return Err(TableError::Lengths {
+                x: x.len(),
+                y: y.len(),
+            });
         }
         if x.len() < 2 {
-            return Err("a table needs at least two points".into());
+            return Err(TableError::TooFewPoints);
         }
         if x.iter().chain(&y).any(|v| !v.is_finite()) {
-            return Err("every x and y must be finite".into());
+            return Err(TableError::NotFinite);
         }
         if x.windows(2).any(|w| w[1] <= w[0]) {
-            return Err("x must be strictly increasing".into());
+            return Err(TableError::NotIncreasing);
         }
         Ok(Self { x, y })
     }
 
     /// y at `x` by linear interpolation; outside [x₀, xₙ] an error giving the range
     /// (a table is not extrapolated).
-    pub fn at(&self, x: f64) -> Result<f64, String> {
+    pub fn at(&self, x: f64) -> Result<f64, TableError> {
         let (lo, hi) = (self.x[0], self.x[self.x.len() - 1]);
         if !(lo..=hi).contains(&x) {
-            return Err(format!("{x} is outside the table's x range [{lo}, {hi}]"));
+            return Err(TableError::OutOfRange { x, lo, hi });
         }
         let i = self
             .x
@@ -336,9 +420,12 @@ mod tests {
             ("min(1)", "takes 2"),
             ("(1", "missing ')'"),
             ("1 2", "after the expression"),
-            ("1 $ 2", "unexpected character '$'"),
+            ("1 $ 2", "unexpected character '$' at 3"),
+            ("1.2.3", "\"1.2.3\" is not a number"),
+            ("sqrt(2", "missing ')' after the arguments of sqrt"),
+            ("*2", "unexpected '*'"),
         ] {
-            let e = Expr::parse(s).unwrap_err();
+            let e = Expr::parse(s).unwrap_err().to_string();
             assert!(e.contains(want), "{s}: {e}");
         }
     }
@@ -349,7 +436,13 @@ mod tests {
         assert_eq!(t.at(0.5).unwrap(), 5.0);
         assert_eq!(t.at(3.0).unwrap(), 30.0);
         assert_eq!(t.at(2.0).unwrap(), 20.0);
-        assert!(t.at(3.5).unwrap_err().contains("outside"));
-        assert!(Table::new(vec![1.0, 1.0], vec![0.0, 1.0]).is_err());
+        assert_eq!(
+            t.at(3.5).unwrap_err().to_string(),
+            "3.5 is outside the table's x range [0, 3]"
+        );
+        assert_eq!(
+            Table::new(vec![1.0, 1.0], vec![0.0, 1.0]),
+            Err(TableError::NotIncreasing)
+        );
     }
 }

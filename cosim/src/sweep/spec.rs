@@ -486,7 +486,8 @@ impl Sweep {
             let known = &names[..names.len() - 1];
             let rule = match (&d.expr, &d.of, &d.x, &d.y) {
                 (Some(e), None, None, None) => {
-                    let e = Expr::parse(e).map_err(|m| invalid(path, format!("{key}: expr"), m))?;
+                    let e = Expr::parse(e)
+                        .map_err(|m| invalid(path, format!("{key}: expr"), m.to_string()))?;
                     if let Some(n) = e
                         .names()
                         .into_iter()
@@ -515,7 +516,7 @@ impl Sweep {
                         ));
                     }
                     let t = Table::new(x.clone(), y.clone())
-                        .map_err(|m| invalid(path, format!("{key}: x, y"), m))?;
+                        .map_err(|m| invalid(path, format!("{key}: x, y"), m.to_string()))?;
                     Rule::Table(of.clone(), t)
                 }
                 _ => {
@@ -675,7 +676,7 @@ impl Sweep {
                         invalid(
                             &self.file,
                             format!("sweep.derived {:?}, case {k}", d.name),
-                            m,
+                            m.to_string(),
                         )
                     })?
                 }

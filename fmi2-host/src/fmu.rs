@@ -25,8 +25,9 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use crate::archive::{inside, unpack};
 use crate::error::{Error, Result};
-use fmi2_host::{Error as HostError, Library};
+use crate::library::Library;
 use fmi2_schema::model_description::ModelDescription;
 
 /// The platform folder under `binaries/` for this build, and the library suffix.
@@ -41,16 +42,6 @@ pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_point
 } else {
     ("win32", "dll")
 };
-
-/// Most entries an FMU archive may hold: a zip of many tiny entries is refused before
-/// it fills the temporary folder's file system with inodes.
-pub const MAX_ARCHIVE_ENTRIES: usize = 65_536;
-/// Most bytes an FMU archive may unpack to (4 GiB). Counted as bytes are written, not
-/// from the sizes the archive declares, so a zip bomb with lying headers stops here too.
-pub const MAX_UNPACKED_BYTES: u64 = 4 << 30;
-/// Prefix of the temporary folders FMUs are unpacked into; the process id follows, so
-/// folders left by a killed run can be recognised and removed ([`remove_stale_temp`]).
-const TEMP_PREFIX: &str = "exo-cosim-fmu-";
 
 /// A loaded FMU.
 #[derive(Debug)]
@@ -242,8 +233,7 @@ impl Fmu {
         if let Some(l) = &self.library {
             return Ok(l.clone());
         }
-        let lib =
-            Library::load(&self.binary_path()?).map_err(|e| self.named_outside(Error::Host(e)))?;
+        let lib = Library::load(&self.binary_path()?).map_err(|e| self.named_outside(e))?;
         self.library = Some(lib.clone());
         Ok(lib)
     }
@@ -261,21 +251,17 @@ impl Fmu {
                 path: rename(path),
                 source,
             },
-            Error::Host(HostError::LoadLibrary { path, message }) => {
-                Error::Host(HostError::LoadLibrary {
-                    path: rename(path),
-                    message: message.replace(
-                        &self.root.display().to_string(),
-                        &self.path.display().to_string(),
-                    ),
-                })
-            }
-            Error::Host(HostError::MissingFunction { path, function }) => {
-                Error::Host(HostError::MissingFunction {
-                    path: rename(path),
-                    function,
-                })
-            }
+            Error::LoadLibrary { path, message } => Error::LoadLibrary {
+                path: rename(path),
+                message: message.replace(
+                    &self.root.display().to_string(),
+                    &self.path.display().to_string(),
+                ),
+            },
+            Error::MissingFunction { path, function } => Error::MissingFunction {
+                path: rename(path),
+                function,
+            },
             other => other,
         }
     }
@@ -296,220 +282,9 @@ impl Fmu {
     }
 }
 
-/// Unpacks the archive `path` (an `.fmu`, or `ARCHIVE.ssp#resources/x.fmu`) into a new
-/// temporary folder.
-fn unpack(path: &Path) -> Result<tempfile::TempDir> {
-    // Once per process, before this run adds folders of its own.
-    static CLEAN: std::sync::Once = std::sync::Once::new();
-    CLEAN.call_once(remove_stale_temp);
-    let temp = tempfile::Builder::new()
-        .prefix(&format!("{TEMP_PREFIX}{}-", std::process::id()))
-        .tempdir()
-        .map_err(|e| Error::io(std::env::temp_dir(), e))?;
-    match crate::ssp::import::fmu_in_archive(path) {
-        // An FMU inside an .ssp (`ARCHIVE.ssp#resources/x.fmu`), read from memory.
-        Some(bytes) => unzip(std::io::Cursor::new(bytes?), path, temp.path())?,
-        None => {
-            let file = fs::File::open(path).map_err(|e| Error::io(path, e))?;
-            unzip(file, path, temp.path())?
-        }
-    }
-    Ok(temp)
-}
-
-/// `file` (under the unpacked `root`) named as an entry of `archive`.
-fn inside(archive: &Path, root: &Path, file: &Path) -> PathBuf {
-    match file.strip_prefix(root) {
-        Ok(rel) => PathBuf::from(format!("{}#{}", archive.display(), rel.display())),
-        Err(_) => file.to_owned(),
-    }
-}
-
-/// Removes the FMU folders that runs killed before they could clean up (kill -9, a
-/// crash inside an FMU) left in the temporary directory: those whose process id is no
-/// longer running. Folders of live processes, this one included, are left alone.
-pub fn remove_stale_temp() {
-    remove_stale_in(&std::env::temp_dir());
-}
-
-fn remove_stale_in(dir: &Path) {
-    let Ok(entries) = fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let name = e.file_name();
-        let Some(pid) = name
-            .to_str()
-            .and_then(|n| n.strip_prefix(TEMP_PREFIX))
-            .and_then(|rest| rest.split('-').next())
-            .and_then(|pid| pid.parse::<u32>().ok())
-        else {
-            continue;
-        };
-        if pid != std::process::id() && !process_alive(pid) && e.path().is_dir() {
-            // Best effort: another run may be removing it at the same time.
-            let _ = fs::remove_dir_all(e.path());
-        }
-    }
-}
-
-/// Whether a process with this id runs (on Linux, from /proc; elsewhere assumed, so
-/// nothing is removed).
-fn process_alive(pid: u32) -> bool {
-    if cfg!(target_os = "linux") {
-        Path::new(&format!("/proc/{pid}")).exists()
-    } else {
-        true
-    }
-}
-
-/// Unpacks a zip archive, refusing entries that would escape `dest` and archives over
-/// [`MAX_ARCHIVE_ENTRIES`] entries or [`MAX_UNPACKED_BYTES`] unpacked.
-fn unzip(reader: impl Read + std::io::Seek, archive: &Path, dest: &Path) -> Result<()> {
-    unzip_limited(
-        reader,
-        archive,
-        dest,
-        MAX_ARCHIVE_ENTRIES,
-        MAX_UNPACKED_BYTES,
-    )
-}
-
-fn unzip_limited(
-    reader: impl Read + std::io::Seek,
-    archive: &Path,
-    dest: &Path,
-    max_entries: usize,
-    max_bytes: u64,
-) -> Result<()> {
-    let bad = |message: String| Error::Archive {
-        path: archive.to_owned(),
-        message,
-    };
-    let mut zip = zip::ZipArchive::new(reader).map_err(|e| bad(e.to_string()))?;
-    if zip.len() > max_entries {
-        return Err(bad(format!(
-            "it has {} entries, more than the {max_entries} an FMU may have",
-            zip.len()
-        )));
-    }
-    let mut unpacked = 0u64;
-    for i in 0..zip.len() {
-        let mut entry = zip.by_index(i).map_err(|e| bad(e.to_string()))?;
-        let Some(rel) = entry.enclosed_name() else {
-            return Err(bad(format!(
-                "entry {:?} points outside the archive",
-                entry.name()
-            )));
-        };
-        let out = dest.join(rel);
-        if entry.is_dir() {
-            fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
-            continue;
-        }
-        if let Some(parent) = out.parent() {
-            fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
-        }
-        let name = entry.name().to_owned();
-        let mut f = fs::File::create(&out).map_err(|e| Error::io(&out, e))?;
-        // One byte more than allowed is read, so that reaching the limit is detected.
-        let room = max_bytes - unpacked;
-        let n = std::io::copy(&mut (&mut entry).take(room + 1), &mut f)
-            .map_err(|e| bad(format!("entry {name:?}: {e}")))?;
-        if n > room {
-            return Err(bad(format!(
-                "it unpacks to more than {max_bytes} bytes (at entry {name:?}); an FMU that large is refused"
-            )));
-        }
-        unpacked += n;
-        #[cfg(unix)]
-        if let Some(mode) = entry.unix_mode() {
-            use std::os::unix::fs::PermissionsExt;
-            let _ = fs::set_permissions(&out, fs::Permissions::from_mode(mode & 0o777 | 0o600));
-        }
-    }
-    Ok(())
-}
-
 impl Drop for Fmu {
     fn drop(&mut self) {
         // Unload the library before the temporary folder holding it is removed.
         self.library = None;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::io::Write;
-
-    /// A zip in memory of `entries` (name, bytes).
-    fn zip_of(entries: &[(&str, Vec<u8>)]) -> std::io::Cursor<Vec<u8>> {
-        let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-        let opts = zip::write::SimpleFileOptions::default();
-        for (name, bytes) in entries {
-            z.start_file(*name, opts).unwrap();
-            z.write_all(bytes).unwrap();
-        }
-        let mut c = z.finish().unwrap();
-        c.set_position(0);
-        c
-    }
-
-    #[test]
-    fn archives_over_the_byte_limit_are_refused_naming_the_entry() {
-        let dir = tempfile::tempdir().unwrap();
-        let entries = [("a.txt", vec![b'x'; 600]), ("b.txt", vec![b'y'; 400])];
-        // Exactly at the limit: unpacked.
-        unzip_limited(zip_of(&entries), Path::new("m.fmu"), dir.path(), 10, 1000).unwrap();
-        assert_eq!(fs::read(dir.path().join("b.txt")).unwrap().len(), 400);
-        // One byte less: refused at the entry that crosses it. Highly compressible
-        // content, as in a zip bomb, is counted unpacked.
-        let dir = tempfile::tempdir().unwrap();
-        let e = unzip_limited(zip_of(&entries), Path::new("m.fmu"), dir.path(), 10, 999)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.starts_with("m.fmu: not a valid FMU archive: it unpacks to more than 999 bytes")
-                && e.contains("\"b.txt\""),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn archives_with_too_many_entries_are_refused() {
-        let dir = tempfile::tempdir().unwrap();
-        let entries: Vec<_> = (0..3).map(|i| (["a", "b", "c"][i], vec![1u8])).collect();
-        let e = unzip_limited(zip_of(&entries), Path::new("m.fmu"), dir.path(), 2, 1000)
-            .unwrap_err()
-            .to_string();
-        assert_eq!(
-            e,
-            "m.fmu: not a valid FMU archive: it has 3 entries, more than the 2 an FMU may have"
-        );
-        // Refused before anything is written.
-        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
-    }
-
-    #[test]
-    fn stale_folders_of_dead_processes_are_removed_and_live_ones_kept() {
-        let dir = tempfile::tempdir().unwrap();
-        // A process id that has ended: a child waited for.
-        let mut child = std::process::Command::new("true").spawn().unwrap();
-        let dead = child.id();
-        child.wait().unwrap();
-        let stale = dir.path().join(format!("{TEMP_PREFIX}{dead}-abc"));
-        let mine = dir
-            .path()
-            .join(format!("{TEMP_PREFIX}{}-def", std::process::id()));
-        // pid 1 always runs.
-        let live = dir.path().join(format!("{TEMP_PREFIX}1-ghi"));
-        let other = dir.path().join("exo-cosim-fmu-notapid");
-        for d in [&stale, &mine, &live, &other] {
-            fs::create_dir_all(d.join("binaries")).unwrap();
-        }
-        remove_stale_in(dir.path());
-        assert!(!stale.exists() || process_alive(dead));
-        assert!(mine.exists() && live.exists() && other.exists());
     }
 }
