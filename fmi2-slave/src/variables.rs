@@ -122,6 +122,45 @@ pub struct Dep {
     pub same_element: bool,
 }
 
+/// A list of [`Dep`]s, for a set of dependencies many variables share: declared once
+/// as a `const` and named in [`variables!`](crate::variables!) as `depends_on: SET`.
+/// `deps![a, b, c[i]]` is the same list as `depends_on: [a, b, c[i]]`.
+///
+/// ```
+/// use fmi2_slave::variables::Dep;
+/// const DESIGN: [Dep; 2] = fmi2_slave::deps![m, l];
+/// assert_eq!(DESIGN[1], Dep { field: "l", same_element: false });
+/// ```
+#[macro_export]
+macro_rules! deps {
+    ($($dep:ident $([$each:ident])?),* $(,)?) => {
+        [$($crate::variables::Dep {
+            field: ::std::stringify!($dep),
+            same_element: $crate::__fmi2_present!($($each)?),
+        }),*]
+    };
+}
+
+/// `a` followed by `b`, in a `const` (a named set that extends another):
+/// `const MORE: [Dep; SET.len() + 1] = concat_deps(&SET, &deps![x]);`. A length `N`
+/// other than `a.len() + b.len()` stops the build (a panic in const evaluation).
+pub const fn concat_deps<const N: usize>(a: &[Dep], b: &[Dep]) -> [Dep; N] {
+    assert!(
+        N == a.len() + b.len(),
+        "concat_deps: N is not a.len() + b.len()"
+    );
+    let mut out = [Dep {
+        field: "",
+        same_element: false,
+    }; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = if i < a.len() { a[i] } else { b[i - a.len()] };
+        i += 1;
+    }
+    out
+}
+
 /// Reads one element of one field of a variables struct.
 pub type Getter<V> = fn(&V, usize) -> Value;
 /// Writes one element of one field; `false` on a type mismatch.
@@ -545,6 +584,19 @@ macro_rules! __fmi2_opt {
     };
 }
 
+/// A `depends_on` as a `&'static [Dep]`: a list `[a, b[i]]` or a named set (used by
+/// the macro).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_deps {
+    ([$($dep:ident $([$each:ident])?),* $(,)?]) => {
+        &$crate::deps![$($dep $([$each])?),*]
+    };
+    ($set:ident) => {
+        &$set
+    };
+}
+
 /// `Some(Initial::X)` or `None` (used by the macro).
 #[doc(hidden)]
 #[macro_export]
@@ -578,7 +630,8 @@ macro_rules! __fmi2_initial {
 ///     [declared_type: "<Name>",]   // SimpleType name, e.g. "Angle"
 ///     description: "<text>",       // also the field's doc comment
 ///     [depends_on: [field, ...],]  // outputs / calculated parameters; field[i]: only
-///                                  // the element at this variable's own position
+///                                  // the element at this variable's own position;
+///                                  // or a named set: depends_on: SET (see deps!)
 /// },
 /// ```
 ///
@@ -627,7 +680,7 @@ macro_rules! variables {
                     $(unit: $unit:expr,)?
                     $(declared_type: $dtype:expr,)?
                     description: $desc:literal
-                    $(, depends_on: [$($dep:ident $([$each:ident])?),* $(,)?])?
+                    $(, depends_on: $deps:tt)?
                     $(,)?
                 }
             ),* $(,)?
@@ -672,10 +725,7 @@ macro_rules! variables {
                                 declared_type: $crate::__fmi2_opt!($($dtype)?),
                                 description: $desc,
                                 depends_on: $crate::__fmi2_opt!(
-                                    $(&[$($crate::variables::Dep {
-                                        field: ::std::stringify!($dep),
-                                        same_element: $crate::__fmi2_present!($($each)?),
-                                    }),*])?
+                                    $($crate::__fmi2_deps!($deps))?
                                 ),
                                 getter: {
                                     fn get(v: &$sname, i: usize) -> $crate::Value {

@@ -1,5 +1,6 @@
 //! The variable table: names, value references, accessors, and the rule checks.
 use fmi2_slave::example::OscillatorVars;
+use fmi2_slave::variables::{concat_deps, Dep};
 use fmi2_slave::{Causality, Initial, Value, VarType, Variability, Variables};
 
 #[test]
@@ -171,6 +172,9 @@ fn lookups_agree_with_a_scan_for_compact_and_sparse_references() {
 
 const SIDES: [&str; 2] = ["left", "right"];
 
+/// A named dependency set, built from two lists (as a model extends a shared set).
+const SIDE_INPUTS: [Dep; 2] = concat_deps(&fmi2_slave::deps![gain], &fmi2_slave::deps![push[i]]);
+
 fmi2_slave::variables! {
     /// A keyed array and per-element dependencies.
     pub struct KeyedVars {
@@ -189,6 +193,10 @@ fmi2_slave::variables! {
         total: f64 {
             vr: 5, name: "total", causality: Output, variability: Continuous,
             description: "Sum of both forces", depends_on: [push],
+        },
+        scaled: [f64; 2] {
+            vr: 6, name: "scaled", keys: &SIDES, causality: Output, variability: Continuous,
+            description: "Scaled force on the {key} side", depends_on: SIDE_INPUTS,
         },
     }
 }
@@ -224,7 +232,9 @@ fn keyed_arrays_name_elements_by_key_and_depend_element_by_element() {
             "gain",
             "force.left",
             "force.right",
-            "total"
+            "total",
+            "scaled.left",
+            "scaled.right"
         ]
     );
     assert_eq!(
@@ -243,6 +253,14 @@ fn keyed_arrays_name_elements_by_key_and_depend_element_by_element() {
     assert_eq!(v("force.right").depends_on_variable(v("gain")), Some(true));
     assert_eq!(v("total").depends_on_variable(v("push.right")), Some(true));
     assert_eq!(v("push.left").depends_on_variable(v("gain")), None);
+    // A named set means what the same list written in place means.
+    for (other, want) in [("gain", true), ("push.right", true), ("push.left", false)] {
+        assert_eq!(
+            v("scaled.right").depends_on_variable(v(other)),
+            Some(want),
+            "{other}"
+        );
+    }
 }
 
 #[test]

@@ -2,6 +2,40 @@
 //! `modelDescription.xml`, and what the hooks read from it.
 
 use super::*;
+use fmi2_slave::variables::{concat_deps, Dep};
+
+/// What the gain design reads (the nominal model, the parameter ranges, the requested
+/// rates and bounds, the user gains): the gains in use and every certified figure
+/// depend on exactly these.
+#[rustfmt::skip] // one line per kind of input, not one per name
+const DESIGN_INPUTS: [Dep; 23] = fmi2_slave::deps![
+    m, l, g, z_min, z_max,
+    m_min, m_max, l_min, l_max,
+    controller_decay_rate, observer_decay_rate, hinf_gamma, tau_max,
+    initial_error_max, initial_error_rate_max, feedforward_reserve,
+    synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user,
+];
+
+/// The design and the assist-as-needed level it is blended down to.
+const DESIGN_AND_ASSIST: [Dep; DESIGN_INPUTS.len() + 2] = concat_deps(
+    &DESIGN_INPUTS,
+    &fmi2_slave::deps![assistance_mode, lambda_min],
+);
+
+/// What the robot torque reads in the step: the design, the measured and desired
+/// motion, the observer's start and the assist-as-needed law's settings.
+#[rustfmt::skip] // one line per kind of input, not one per name
+const TAU_ROBOT_INPUTS: [Dep; DESIGN_INPUTS.len() + 20] = concat_deps(
+    &DESIGN_INPUTS,
+    &fmi2_slave::deps![
+        theta, theta_dot,
+        theta_d_in, theta_d_dot_in, theta_d_ddot_in, reference_from_inputs,
+        reference_amplitude, reference_omega, reference_phase, reference_offset,
+        tau_human_hat_start,
+        assistance_mode, assistance_source, lambda_min, lambda_start, error_band,
+        forgetting_factor, error_gain, amplitude_scale_min, speed_scale_min,
+    ],
+);
 
 fmi2_slave::variables! {
     /// Variables of the controller FMU.
@@ -35,17 +69,7 @@ fmi2_slave::variables! {
             vr: 10, name: "tau_robot", causality: Output, variability: Continuous,
             unit: "N.m",
             description: "Robot torque at the elbow, computed-torque law (24) with PDC feedback",
-            depends_on: [
-                theta, theta_dot, theta_d_in, theta_d_dot_in, theta_d_ddot_in,
-                m, l, g, z_min, z_max, reference_amplitude, reference_omega,
-                reference_phase, reference_offset, reference_from_inputs,
-                tau_human_hat_start, controller_decay_rate, observer_decay_rate, synthesize_gains,
-                f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user,
-                assistance_mode, assistance_source, lambda_min, lambda_start, error_band,
-                forgetting_factor, error_gain, amplitude_scale_min, speed_scale_min,
-                m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max,
-                initial_error_rate_max, feedforward_reserve,
-            ],
+            depends_on: TAU_ROBOT_INPUTS,
         },
         tau_human_hat: f64 {
             vr: 11, name: "tau_human_hat", causality: Output, variability: Continuous,
@@ -168,53 +192,53 @@ fmi2_slave::variables! {
             vr: 73, name: "controller_decay_certified", causality: CalculatedParameter,
             variability: Fixed, unit: "1/s",
             description: "Largest tracking-error decay rate certified for F0, F1 by a common Lyapunov matrix (all vertex pairs, Tanaka relaxation); 0 if stability is not certified",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         observer_decay_certified: f64 {
             vr: 74, name: "observer_decay_certified", causality: CalculatedParameter,
             variability: Fixed, unit: "1/s",
             description: "Largest estimation-error decay rate certified for L0, L1 by a common Lyapunov matrix; 0 if stability is not certified",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         max_certified_step: f64 {
             vr: 75, name: "max_certified_step", causality: CalculatedParameter,
             variability: Fixed, unit: "s",
             description: "Largest communication step for which the sampled-data loop (inputs held over the step) is stable at every vertex pair, searched in [1e-5, 1] s; 0 if none; a longer step is warned",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         f0_1: f64 {
             vr: 40, name: "F0[1]", causality: CalculatedParameter, variability: Fixed,
             unit: "N.m/rad",
             description: "PDC gain F0 in use on the tracking error e (vertex z_min): synthesized, or F0_user[1] when synthesize_gains is false",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         f0_2: f64 {
             vr: 41, name: "F0[2]", causality: CalculatedParameter, variability: Fixed,
             unit: "N.m.s/rad",
             description: "PDC gain F0 in use on the tracking error rate e' (vertex z_min): synthesized, or F0_user[2] when synthesize_gains is false",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         f1_1: f64 {
             vr: 42, name: "F1[1]", causality: CalculatedParameter, variability: Fixed,
             unit: "N.m/rad",
             description: "PDC gain F1 in use on the tracking error e (vertex z_max): synthesized, or F1_user[1] when synthesize_gains is false",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         f1_2: f64 {
             vr: 43, name: "F1[2]", causality: CalculatedParameter, variability: Fixed,
             unit: "N.m.s/rad",
             description: "PDC gain F1 in use on the tracking error rate e' (vertex z_max): synthesized, or F1_user[2] when synthesize_gains is false",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         l0: [[f64; 2]; 5] {
             vr: 50, name: "L0", causality: CalculatedParameter, variability: Fixed,
             description: "Observer gain L0 in use (vertex z_min): synthesized, or L0_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         l1: [[f64; 2]; 5] {
             vr: 60, name: "L1", causality: CalculatedParameter, variability: Fixed,
             description: "Observer gain L1 in use (vertex z_max): synthesized, or L1_user when synthesize_gains is false; row i = state (theta, theta_dot, tau_h, tau_h', tau_h''), column j = output error (theta, theta_dot), SI units",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve],
+            depends_on: DESIGN_INPUTS,
         },
         f0_user_1: f64 {
             vr: 80, name: "F0_user[1]", causality: Parameter, variability: Fixed,
@@ -294,7 +318,7 @@ fmi2_slave::variables! {
         f_lambda_min: [[f64; 2]; 2] {
             vr: 130, name: "F_lambda_min", causality: CalculatedParameter, variability: Fixed,
             description: "Assist-as-needed: PDC gains at the level lambda_min, row k = vertex (z_min, z_max), column = (e, e'); F0, F1 are those at full assistance and the law blends them linearly in the level; equal to F0, F1 when assistance_mode = 0",
-            depends_on: [m, l, g, z_min, z_max, controller_decay_rate, observer_decay_rate, synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user, m_min, m_max, l_min, l_max, hinf_gamma, tau_max, initial_error_max, initial_error_rate_max, feedforward_reserve, assistance_mode, lambda_min],
+            depends_on: DESIGN_AND_ASSIST,
         },
         assistance_level: f64 {
             vr: 140, name: "assistance_level", causality: Output, variability: Continuous,
