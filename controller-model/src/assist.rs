@@ -194,28 +194,6 @@ pub struct AssistState {
     sums: CycleSums,
 }
 
-/// The physical ranges of the fields of [`AssistState`], in the order of
-/// `AssistState::values`: a restored state outside is corrupt, and refused naming the
-/// entry.
-pub const ASSIST_FIELDS: [Field; 16] = [
-    Field::new("assist lambda", 0.0, 1.0),
-    Field::new("assist capacity", 0.0, 1.0),
-    Field::new("assist amplitude_scale", 0.0, 1.0),
-    Field::new("assist speed_scale", 0.0, 1.0),
-    Field::new("assist cycle_start", -1e12, 1e12),
-    Field::new("assist cycle_tracking_rms", 0.0, 1e3),
-    Field::new("assist cycle_human_share", 0.0, 1.0),
-    Field::new("assist time_in_band", 0.0, 1e12),
-    Field::new("assist time_total", 0.0, 1e12),
-    Field::new("assist cycle steps", 0.0, 1e15),
-    Field::new("assist cycle excess^2", 0.0, 1e30),
-    Field::new("assist cycle error^2", 0.0, 1e30),
-    Field::new("assist cycle tau_h_hat tau_req", -1e30, 1e30),
-    Field::new("assist cycle tau_req^2", 0.0, 1e30),
-    Field::new("assist cycle |tau_h_hat|", 0.0, 1e30),
-    Field::new("assist cycle |tau_robot|", 0.0, 1e30),
-];
-
 impl AssistState {
     /// The state at the start `t0` of the first cycle.
     pub fn new(p: &AssistParams, t0: f64) -> Self {
@@ -242,26 +220,38 @@ impl AssistState {
         }
     }
 
-    /// Every field, in the order of [`ASSIST_FIELDS`] (for the range checks).
-    fn values(&self) -> [f64; 16] {
+    /// Every field with its physical range: a restored state outside is corrupt, and
+    /// refused naming the entry. Each value sits beside its own range, so a new field
+    /// cannot be checked against another's.
+    fn ranged(&self) -> [(Field, f64); 16] {
         let s = &self.sums;
+        let f = Field::new;
         [
-            self.lambda,
-            self.capacity,
-            self.amplitude_scale,
-            self.speed_scale,
-            self.cycle_start,
-            self.cycle_tracking_rms,
-            self.cycle_human_share,
-            self.time_in_band,
-            self.time_total,
-            s.n,
-            s.excess2,
-            s.error2,
-            s.human_req,
-            s.req2,
-            s.abs_human,
-            s.abs_robot,
+            (f("assist lambda", 0.0, 1.0), self.lambda),
+            (f("assist capacity", 0.0, 1.0), self.capacity),
+            (f("assist amplitude_scale", 0.0, 1.0), self.amplitude_scale),
+            (f("assist speed_scale", 0.0, 1.0), self.speed_scale),
+            (f("assist cycle_start", -1e12, 1e12), self.cycle_start),
+            (
+                f("assist cycle_tracking_rms", 0.0, 1e3),
+                self.cycle_tracking_rms,
+            ),
+            (
+                f("assist cycle_human_share", 0.0, 1.0),
+                self.cycle_human_share,
+            ),
+            (f("assist time_in_band", 0.0, 1e12), self.time_in_band),
+            (f("assist time_total", 0.0, 1e12), self.time_total),
+            (f("assist cycle steps", 0.0, 1e15), s.n),
+            (f("assist cycle excess^2", 0.0, 1e30), s.excess2),
+            (f("assist cycle error^2", 0.0, 1e30), s.error2),
+            (
+                f("assist cycle tau_h_hat tau_req", -1e30, 1e30),
+                s.human_req,
+            ),
+            (f("assist cycle tau_req^2", 0.0, 1e30), s.req2),
+            (f("assist cycle |tau_h_hat|", 0.0, 1e30), s.abs_human),
+            (f("assist cycle |tau_robot|", 0.0, 1e30), s.abs_robot),
         ]
     }
 
@@ -270,12 +260,11 @@ impl AssistState {
         fmi2_slave::state_record::save(out, self);
     }
 
-    /// Reads a state written by [`Self::save`], every entry checked against
-    /// [`ASSIST_FIELDS`].
+    /// Reads a state written by [`Self::save`], every entry checked against its range.
     pub fn restore(input: &mut StateReader<'_>) -> Result<Self, StateError> {
         let s: AssistState = fmi2_slave::state_record::restore(input)
             .map_err(|e| StateError(format!("assist state: {e}")))?;
-        for (field, x) in ASSIST_FIELDS.iter().zip(s.values()) {
+        for (field, x) in s.ranged() {
             field.check(x, None)?;
         }
         if s.time_in_band > s.time_total {
@@ -579,6 +568,14 @@ mod tests {
         let bytes = w.into_bytes();
         let e = AssistState::restore(&mut StateReader::new(&bytes)).unwrap_err();
         assert!(e.0.contains("assist lambda"), "{}", e.0);
+        // Each value is checked against its own range: the last of the sums too.
+        let mut bad = a.state;
+        bad.sums.abs_robot = -1.0;
+        let mut w = StateWriter::new();
+        bad.save(&mut w);
+        let bytes = w.into_bytes();
+        let e = AssistState::restore(&mut StateReader::new(&bytes)).unwrap_err();
+        assert!(e.0.starts_with("assist cycle |tau_robot| = -1"), "{}", e.0);
     }
 
     #[test]

@@ -25,9 +25,7 @@ pub struct Target {
     pub names: Vec<(u32, String)>,
     /// A value reference no variable has.
     pub unknown_vr: u32,
-    /// The functions of the loaded binary, for raw calls (valid while this Target lives).
-    pub lib: Api,
-    /// The loaded binary, kept loaded for [`Self::lib`].
+    /// The loaded binary.
     pub library: Arc<Library>,
 }
 
@@ -60,7 +58,6 @@ fn of<M: Model>(fmu: Fmu) -> Target {
         fixed_parameter,
         names: vars.iter().map(|v| (v.vr, v.name.clone())).collect(),
         unknown_vr: vars.iter().map(|v| v.vr).max().unwrap_or(0) + 1000,
-        lib: *library.api(),
         library,
     }
 }
@@ -78,6 +75,11 @@ impl Target {
     /// Every FMU.
     pub fn all() -> Vec<Target> {
         Fmu::ALL.into_iter().map(Target::load).collect()
+    }
+
+    /// The functions of the loaded binary, for raw calls.
+    pub fn lib(&self) -> &Api {
+        self.library.api()
     }
 
     /// The name of a value reference.

@@ -12,8 +12,8 @@ const H: f64 = 1e-3;
 
 fn pair<'a>(c: &'a Target, a: &'a Target, tag: &str) -> (Slave<'a>, Slave<'a>) {
     (
-        Slave::new(&c.lib, &format!("controller-{tag}"), &c.guid).expect("controller"),
-        Slave::new(&a.lib, &format!("arm-{tag}"), &a.guid).expect("arm"),
+        Slave::new(c.lib(), &format!("controller-{tag}"), &c.guid).expect("controller"),
+        Slave::new(a.lib(), &format!("arm-{tag}"), &a.guid).expect("arm"),
     )
 }
 

@@ -40,7 +40,7 @@ fn steps_beyond_the_documented_maximum_are_refused_naming_it() {
         for h in [max * (1.0 + 1e-9), 500.0, 1e6, 1e300] {
             let (st, log) = returns(&format!("{} fmi2DoStep(h = {h})", fmu.name()), move || {
                 let t = Target::load(fmu);
-                let s = Slave::new(&t.lib, "big", &t.guid).expect("instantiate");
+                let s = Slave::new(t.lib(), "big", &t.guid).expect("instantiate");
                 s.initialize();
                 let st = s.do_step(0.0, h);
                 (st, s.log.dump())
@@ -57,7 +57,7 @@ fn steps_beyond_the_documented_maximum_are_refused_naming_it() {
             &format!("{} fmi2DoStep(h = {max})", fmu.name()),
             move || {
                 let t = Target::load(fmu);
-                let s = Slave::new(&t.lib, "max", &t.guid).expect("instantiate");
+                let s = Slave::new(t.lib(), "max", &t.guid).expect("instantiate");
                 s.initialize();
                 let st = s.do_step(0.0, max);
                 (st, s.log.dump())
@@ -70,7 +70,7 @@ fn steps_beyond_the_documented_maximum_are_refused_naming_it() {
 
 /// A serialized state of `fmu` after 20 steps of 1 ms, and the slave that made it.
 fn stepped_state(t: &Target) -> (Slave<'_>, Vec<u8>) {
-    let s = Slave::new(&t.lib, "corrupt", &t.guid).expect("instantiate");
+    let s = Slave::new(t.lib(), "corrupt", &t.guid).expect("instantiate");
     s.initialize();
     for k in 0..20 {
         assert_eq!(
@@ -184,7 +184,7 @@ fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
                 let (lib_fmu, bad) = (fmu, bad.clone());
                 move || {
                     let t = Target::load(lib_fmu);
-                    let s = Slave::new(&t.lib, "d", &t.guid).expect("instantiate");
+                    let s = Slave::new(t.lib(), "d", &t.guid).expect("instantiate");
                     s.initialize();
                     let (st, h) = s.deserialize(&bad);
                     let stepped = if st == fmi2Status::OK {

@@ -19,16 +19,16 @@ fn freed_message(s: &Slave, function: &str) -> bool {
 #[test]
 fn double_free_and_calls_after_free_are_refused_with_a_message() {
     for t in Target::all() {
-        let s = Slave::new(&t.lib, "freed", &t.guid).expect("instantiate");
+        let s = Slave::new(t.lib(), "freed", &t.guid).expect("instantiate");
         s.initialize();
         let (_, state) = s.get_state();
         let (_, bytes) = s.serialize(state);
         // SAFETY: a live instance, freed once.
-        unsafe { (t.lib.free_instance)(s.c) };
+        unsafe { (t.lib().free_instance)(s.c) };
         s.log.clear();
         // SAFETY: what is tested: the freed component is a checked handle, the FMU must
         // not touch the freed instance.
-        unsafe { (t.lib.free_instance)(s.c) };
+        unsafe { (t.lib().free_instance)(s.c) };
         assert!(
             freed_message(&s, "fmi2FreeInstance"),
             "{}: {}",
@@ -60,20 +60,20 @@ fn double_free_and_calls_after_free_are_refused_with_a_message() {
 #[test]
 fn stale_components_stay_refused_after_many_new_instances() {
     for t in Target::all() {
-        let first = Slave::new(&t.lib, "first", &t.guid).expect("instantiate");
+        let first = Slave::new(t.lib(), "first", &t.guid).expect("instantiate");
         let stale = first.c;
         // SAFETY: a live instance, freed once (Drop frees again: refused).
-        unsafe { (t.lib.free_instance)(stale) };
+        unsafe { (t.lib().free_instance)(stale) };
         // Enough instantiations to reuse the freed slot (past the quarantine).
         for k in 0..200 {
-            let s = Slave::new(&t.lib, &format!("n{k}"), &t.guid).expect("instantiate");
+            let s = Slave::new(t.lib(), &format!("n{k}"), &t.guid).expect("instantiate");
             assert_ne!(s.c, stale, "a new instance never gets the old handle");
             s.initialize();
         }
-        let live = Slave::new(&t.lib, "live", &t.guid).expect("instantiate");
+        let live = Slave::new(t.lib(), "live", &t.guid).expect("instantiate");
         live.initialize();
         // SAFETY: a stale handle; refused by the registry, not dereferenced.
-        let st = unsafe { (t.lib.do_step)(stale, 0.0, 1e-3, fmi2False) };
+        let st = unsafe { (t.lib().do_step)(stale, 0.0, 1e-3, fmi2False) };
         assert_eq!(st, E, "{}", t.fmu.name());
         // The live instance was not touched by the stale call.
         assert_eq!(
@@ -90,9 +90,9 @@ fn invented_and_foreign_components_are_refused() {
     let targets = Target::all();
     for t in &targets {
         let other = targets.iter().find(|o| o.fmu != t.fmu).unwrap();
-        let o = Slave::new(&other.lib, "other", &other.guid).expect("instantiate");
+        let o = Slave::new(other.lib(), "other", &other.guid).expect("instantiate");
         o.initialize();
-        let mine = Slave::new(&t.lib, "mine", &t.guid).expect("instantiate");
+        let mine = Slave::new(t.lib(), "mine", &t.guid).expect("instantiate");
         mine.initialize();
         let invented = [
             1usize as fmi2Component,
@@ -106,9 +106,9 @@ fn invented_and_foreign_components_are_refused() {
             // SAFETY: what is tested: none of these is a live component of `t`; they
             // are decoded and refused, never dereferenced.
             unsafe {
-                assert_eq!((t.lib.do_step)(c, 0.0, 1e-3, fmi2False), E, "{c:?}");
-                assert_eq!((t.lib.reset)(c), E, "{c:?}");
-                (t.lib.free_instance)(c);
+                assert_eq!((t.lib().do_step)(c, 0.0, 1e-3, fmi2False), E, "{c:?}");
+                assert_eq!((t.lib().reset)(c), E, "{c:?}");
+                (t.lib().free_instance)(c);
             }
         }
         // Both real instances still work.

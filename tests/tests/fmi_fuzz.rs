@@ -118,7 +118,7 @@ fn valid_states(s: &Slave) -> Vec<Vec<u8>> {
 /// One state input: deserialized, and if accepted, restored, stepped and read. Returns
 /// why it is wrong, if it is.
 fn try_state(t: &Target, bytes: &[u8]) -> Result<(), String> {
-    let s = Slave::new(&t.lib, "fuzz", &t.guid).ok_or("instantiate refused")?;
+    let s = Slave::new(t.lib(), "fuzz", &t.guid).ok_or("instantiate refused")?;
     s.initialize();
     let (st, h) = s.deserialize(bytes);
     if !defined(st) {
@@ -197,7 +197,7 @@ fn random_and_mutated_states_give_a_defined_status_and_finite_outputs() {
             60 + cases / 10,
             move || {
                 let t = Target::load(fmu);
-                let s = Slave::new(&t.lib, "valid", &t.guid).expect("instantiate");
+                let s = Slave::new(t.lib(), "valid", &t.guid).expect("instantiate");
                 let valid = valid_states(&s);
                 let mut rng = Rng::new(seed ^ fmu as u64);
                 for case in 0..cases {
@@ -357,7 +357,7 @@ fn random_call_sequences_give_defined_statuses() {
                 let t = Target::load(fmu);
                 let mut rng = Rng::new(seed ^ 0x5e9 ^ fmu as u64);
                 for case in 0..cases {
-                    let s = Slave::new(&t.lib, "seq", &t.guid).expect("instantiate");
+                    let s = Slave::new(t.lib(), "seq", &t.guid).expect("instantiate");
                     let mut states = Vec::new();
                     let mut time = 0.0;
                     let free_at = if rng.chance(30) {
@@ -369,7 +369,7 @@ fn random_call_sequences_give_defined_statuses() {
                         if k == free_at {
                             // SAFETY: what is tested: later calls (and the drop) use a freed
                             // component, which the FMU must refuse.
-                            unsafe { (t.lib.free_instance)(s.c) };
+                            unsafe { (t.lib().free_instance)(s.c) };
                         }
                         if let Err(why) = random_call(&mut rng, &t, &s, &mut states, &mut time) {
                             panic!(
@@ -397,7 +397,7 @@ fn minus_1e308_at_every_offset_of_a_state_gives_a_defined_status() {
     for fmu in Fmu::ALL {
         let n = returns(&format!("{} -1e308 sweep", fmu.name()), 300, move || {
             let t = Target::load(fmu);
-            let s = Slave::new(&t.lib, "valid", &t.guid).expect("instantiate");
+            let s = Slave::new(t.lib(), "valid", &t.guid).expect("instantiate");
             let good = valid_states(&s).pop().expect("a state");
             let offsets = 12..good.len() - 16;
             for k in offsets.clone() {

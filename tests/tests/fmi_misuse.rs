@@ -30,7 +30,7 @@ fn expect_error(t: &Target, s: &Slave, status: fmi2Status, needle: &str) {
 }
 
 fn slave<'a>(t: &'a Target, name: &str) -> Slave<'a> {
-    Slave::new(&t.lib, name, &t.guid)
+    Slave::new(t.lib(), name, &t.guid)
         .unwrap_or_else(|| panic!("{}: instantiate refused a valid call", t.fmu.name()))
 }
 
@@ -94,7 +94,7 @@ fn wrong_call_order_is_refused_naming_function_and_state() {
             "fmi2DoStep: not allowed in state terminated",
         );
         // SAFETY: live instance.
-        let st = unsafe { (t.lib.cancel_step)(s.c) };
+        let st = unsafe { (t.lib().cancel_step)(s.c) };
         expect_error(&t, &s, st, "fmi2CancelStep: not allowed in state error");
     }
 }
@@ -244,38 +244,38 @@ fn null_pointers_are_refused() {
         let mut out = [0.0];
         // SAFETY (all calls below): a live instance and deliberately null arrays with a
         // non-zero count, which the FMU must refuse without reading them.
-        let st = unsafe { (t.lib.get_real)(s.c, std::ptr::null(), 1, out.as_mut_ptr()) };
+        let st = unsafe { (t.lib().get_real)(s.c, std::ptr::null(), 1, out.as_mut_ptr()) };
         expect_error(&t, &s, st, "vr is a null pointer but its count is 1");
         s.reset();
         s.initialize();
-        let st = unsafe { (t.lib.get_real)(s.c, vr.as_ptr(), 1, std::ptr::null_mut()) };
+        let st = unsafe { (t.lib().get_real)(s.c, vr.as_ptr(), 1, std::ptr::null_mut()) };
         expect_error(&t, &s, st, "value is a null pointer but its count is 1");
         s.reset();
-        let st = unsafe { (t.lib.set_real)(s.c, t.inputs.as_ptr(), 1, std::ptr::null()) };
+        let st = unsafe { (t.lib().set_real)(s.c, t.inputs.as_ptr(), 1, std::ptr::null()) };
         expect_error(&t, &s, st, "value is a null pointer");
         s.reset();
         // nvr = 0 with null arrays is a valid empty call.
         s.initialize();
-        let st = unsafe { (t.lib.get_real)(s.c, std::ptr::null(), 0, std::ptr::null_mut()) };
+        let st = unsafe { (t.lib().get_real)(s.c, std::ptr::null(), 0, std::ptr::null_mut()) };
         assert_eq!(st, OK, "{}", s.log.dump());
-        let st = unsafe { (t.lib.set_debug_logging)(s.c, fmi2True, 2, std::ptr::null()) };
+        let st = unsafe { (t.lib().set_debug_logging)(s.c, fmi2True, 2, std::ptr::null()) };
         expect_error(&t, &s, st, "categories is a null pointer");
         s.reset();
-        let st = unsafe { (t.lib.get_fmu_state)(s.c, std::ptr::null_mut()) };
+        let st = unsafe { (t.lib().get_fmu_state)(s.c, std::ptr::null_mut()) };
         expect_error(&t, &s, st, "FMUstate is a null pointer");
         s.reset();
-        let st = unsafe { (t.lib.set_fmu_state)(s.c, std::ptr::null_mut()) };
+        let st = unsafe { (t.lib().set_fmu_state)(s.c, std::ptr::null_mut()) };
         expect_error(&t, &s, st, "FMUstate is a null pointer");
         s.reset();
         let (_, state) = s.get_state();
-        let st = unsafe { (t.lib.serialized_fmu_state_size)(s.c, state, std::ptr::null_mut()) };
+        let st = unsafe { (t.lib().serialized_fmu_state_size)(s.c, state, std::ptr::null_mut()) };
         expect_error(&t, &s, st, "size is a null pointer");
         s.reset();
-        let st = unsafe { (t.lib.serialize_fmu_state)(s.c, state, std::ptr::null_mut(), 100000) };
+        let st = unsafe { (t.lib().serialize_fmu_state)(s.c, state, std::ptr::null_mut(), 100000) };
         expect_error(&t, &s, st, "serializedState is a null pointer");
         s.reset();
         let st = unsafe {
-            (t.lib.deserialize_fmu_state)(s.c, std::ptr::null(), 10, std::ptr::null_mut())
+            (t.lib().deserialize_fmu_state)(s.c, std::ptr::null(), 10, std::ptr::null_mut())
         };
         expect_error(
             &t,
@@ -286,7 +286,7 @@ fn null_pointers_are_refused() {
         s.reset();
         let mut x = 0.0;
         let st = unsafe {
-            (t.lib.get_real_status)(
+            (t.lib().get_real_status)(
                 s.c,
                 fmi2StatusKind::LastSuccessfulTime,
                 std::ptr::null_mut(),
@@ -297,16 +297,16 @@ fn null_pointers_are_refused() {
         // A null component: nothing to log to, but an fmi2Error and no crash.
         unsafe {
             assert_eq!(
-                (t.lib.do_step)(std::ptr::null_mut(), 0.0, 1e-3, fmi2False),
+                (t.lib().do_step)(std::ptr::null_mut(), 0.0, 1e-3, fmi2False),
                 E
             );
             assert_eq!(
-                (t.lib.get_real)(std::ptr::null_mut(), vr.as_ptr(), 1, out.as_mut_ptr()),
+                (t.lib().get_real)(std::ptr::null_mut(), vr.as_ptr(), 1, out.as_mut_ptr()),
                 E
             );
-            assert_eq!((t.lib.reset)(std::ptr::null_mut()), E);
-            assert_eq!((t.lib.enter_initialization_mode)(std::ptr::null_mut()), E);
-            (t.lib.free_instance)(std::ptr::null_mut());
+            assert_eq!((t.lib().reset)(std::ptr::null_mut()), E);
+            assert_eq!((t.lib().enter_initialization_mode)(std::ptr::null_mut()), E);
+            (t.lib().free_instance)(std::ptr::null_mut());
         }
     }
 }
@@ -320,13 +320,15 @@ fn instantiate_refuses_bad_arguments_with_a_message() {
         let name = CString::new("inst").unwrap();
         let guid = CString::new(t.guid.clone()).unwrap();
         let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
-        let inst =
-            |name: *const i8, ty: fmi2Type, guid: *const i8, cb: *const fmi2CallbackFunctions| {
-                // SAFETY: every pointer is null or valid; refusing is what is tested.
-                unsafe {
-                    (t.lib.instantiate)(name, ty, guid, std::ptr::null(), cb, fmi2False, fmi2False)
-                }
-            };
+        let inst = |name: *const i8,
+                    ty: fmi2Type,
+                    guid: *const i8,
+                    cb: *const fmi2CallbackFunctions| {
+            // SAFETY: every pointer is null or valid; refusing is what is tested.
+            unsafe {
+                (t.lib().instantiate)(name, ty, guid, std::ptr::null(), cb, fmi2False, fmi2False)
+            }
+        };
         assert!(inst(name.as_ptr(), fmi2Type::CoSimulation, wrong.as_ptr(), &cb).is_null());
         assert!(
             log.has(
@@ -379,8 +381,8 @@ fn instantiate_refuses_bad_arguments_with_a_message() {
         assert!(!c.is_null());
         // SAFETY: live instance; errors with no logger must not crash.
         unsafe {
-            assert_eq!((t.lib.do_step)(c, 0.0, 1e-3, fmi2False), E);
-            (t.lib.free_instance)(c);
+            assert_eq!((t.lib().do_step)(c, 0.0, 1e-3, fmi2False), E);
+            (t.lib().free_instance)(c);
         }
     }
 }
@@ -528,7 +530,7 @@ fn garbage_serialized_states_are_refused() {
         let mut buf = [0u8; 4];
         // SAFETY: live instance, buffer of 4 bytes declared as 4.
         let st = unsafe {
-            (t.lib.serialize_fmu_state)(s.c, state, buf.as_mut_ptr() as *mut fmi2Byte, 4)
+            (t.lib().serialize_fmu_state)(s.c, state, buf.as_mut_ptr() as *mut fmi2Byte, 4)
         };
         expect_error(
             &t,
@@ -561,7 +563,7 @@ fn unknown_log_category_and_unsupported_functions() {
         let mut dv = [0.0];
         // SAFETY: live instance and valid arrays.
         let st = unsafe {
-            (t.lib.get_directional_derivative)(
+            (t.lib().get_directional_derivative)(
                 s.c,
                 vr.as_ptr(),
                 1,
@@ -577,7 +579,7 @@ fn unknown_log_category_and_unsupported_functions() {
         let order = [1];
         // SAFETY: live instance and valid arrays.
         let st = unsafe {
-            (t.lib.set_real_input_derivatives)(
+            (t.lib().set_real_input_derivatives)(
                 s.c,
                 t.inputs.as_ptr(),
                 1,
@@ -590,7 +592,7 @@ fn unknown_log_category_and_unsupported_functions() {
         s.initialize();
         // SAFETY: live instance and valid arrays.
         let st = unsafe {
-            (t.lib.get_real_output_derivatives)(
+            (t.lib().get_real_output_derivatives)(
                 s.c,
                 vr.as_ptr(),
                 1,

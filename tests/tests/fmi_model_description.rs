@@ -128,7 +128,7 @@ fn the_binary_accepts_the_guid_of_its_xml() {
     ] {
         let t = Target::load(fmu);
         assert!(
-            Slave::new(&t.lib, "guid", &md.guid).is_some(),
+            Slave::new(t.lib(), "guid", &md.guid).is_some(),
             "{}: the binary refuses the GUID of the generated XML: rebuild with `cargo fmu`",
             fmu.name()
         );
