@@ -246,8 +246,8 @@ fn crash_message(sig: i32) -> String {
     }
 }
 
-/// Name and description of a signal.
-fn signal_name(sig: i32) -> (&'static str, &'static str) {
+/// Name and description of a signal (`("SIGSEGV", "segmentation fault")`).
+pub fn signal_name(sig: i32) -> (&'static str, &'static str) {
     match sig {
         libc::SIGSEGV => ("SIGSEGV", "segmentation fault"),
         libc::SIGBUS => ("SIGBUS", "bus error"),

@@ -79,6 +79,29 @@ enum Cmd {
         /// Draw no figures.
         #[arg(long)]
         no_figures: bool,
+        /// Run each case in a child process of its own: an FMU that crashes, calls
+        /// exit() or hangs (see --call-timeout) ends only its case, recorded as failed
+        /// with the instance, the FMI call and the time, and the sweep goes on.
+        #[arg(long)]
+        isolate: bool,
+        /// With --isolate: end a case when one FMI call takes longer than this
+        /// (seconds), naming the instance and the call.
+        #[arg(long, value_name = "SECONDS", value_parser = parse_timeout, requires = "isolate")]
+        call_timeout: Option<f64>,
+    },
+    /// One case of a sweep in this process, its record printed as a JSON line: what
+    /// `sweep --isolate` runs in each child.
+    #[command(hide = true)]
+    SweepCase {
+        /// The sweep file.
+        sweep: PathBuf,
+        /// The case index.
+        index: u64,
+        /// The case's folder (its CSVs and fmu.log).
+        dir: PathBuf,
+        /// End the case when one FMI call takes longer than this (seconds).
+        #[arg(long, value_name = "SECONDS", value_parser = parse_timeout)]
+        call_timeout: Option<f64>,
     },
     /// Show an FMU's capabilities and variables (or an SSP's components and theirs).
     Info {
@@ -227,6 +250,17 @@ fn run_sweep(file: &Path, merge: &[PathBuf], opts: &cosim::sweep::Options) -> co
     Ok(())
 }
 
+/// How `sweep --isolate` runs a case: this binary's hidden `sweep-case` command.
+fn isolation(call_timeout: Option<f64>) -> cosim::Result<cosim::sweep::isolate::Isolation> {
+    let program = std::env::current_exe()
+        .map_err(|e| cosim::Error::io("the orchestrator's own executable", e))?;
+    let mut args: Vec<std::ffi::OsString> = vec!["--quiet".into(), "sweep-case".into()];
+    if let Some(t) = call_timeout {
+        args.extend(["--call-timeout".into(), t.to_string().into()]);
+    }
+    Ok(cosim::sweep::isolate::Isolation { program, args })
+}
+
 /// The `identify` command's JSON: the fit with the file it was fitted on.
 #[derive(serde::Serialize)]
 struct IdentifyOutput<'a> {
@@ -262,22 +296,42 @@ fn main() -> ExitCode {
             keep_csv,
             keep_worst,
             no_figures,
+            isolate,
+            call_timeout,
         }) => {
-            let opts = cosim::sweep::Options {
-                out: out.unwrap_or_else(|| {
-                    PathBuf::from("results").join(sweep.file_stem().unwrap_or_default())
-                }),
-                jobs: jobs.unwrap_or_else(|| {
-                    std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
-                }),
-                shard,
-                keep_csv,
-                keep_worst,
-                figures: !no_figures,
-                quiet: cli.quiet,
-                methods: elbow_experiment::methods(),
-            };
-            run_sweep(&sweep, &merge, &opts).map_err(Failure::from)
+            match isolate.then(|| isolation(call_timeout)).transpose() {
+                Err(e) => Err(Failure::from(e)),
+                Ok(isolate) => {
+                let opts = cosim::sweep::Options {
+                    out: out.unwrap_or_else(|| {
+                        PathBuf::from("results").join(sweep.file_stem().unwrap_or_default())
+                    }),
+                    jobs: jobs.unwrap_or_else(|| {
+                        std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+                    }),
+                    shard,
+                    keep_csv,
+                    keep_worst,
+                    figures: !no_figures,
+                    quiet: cli.quiet,
+                    methods: elbow_experiment::methods(),
+                    isolate,
+                };
+                    run_sweep(&sweep, &merge, &opts).map_err(Failure::from)
+                }
+            }
+        }
+        Some(Cmd::SweepCase {
+            sweep,
+            index,
+            dir,
+            call_timeout,
+        }) => {
+            cosim::guard::set_call_timeout(
+                call_timeout.map(std::time::Duration::from_secs_f64),
+            );
+            cosim::sweep::isolate::serve_case(&sweep, index, &dir, &elbow_experiment::methods())
+                .map_err(Failure::from)
         }
         Some(Cmd::Identify {
             csv,

@@ -249,13 +249,17 @@ def _ship_by_value() -> None:
 def run_sweep(sweep: Path, out: Path, *, client, orchestrator: Path,
               shards: Optional[int] = None, jobs_per_shard: Optional[int] = None,
               env: Optional[Dict[str, str]] = None, no_figures: bool = False,
-              timeout: Optional[float] = None, log=None) -> SweepReport:
+              timeout: Optional[float] = None, isolate: bool = False,
+              call_timeout: Optional[float] = None, log=None) -> SweepReport:
     """Runs `sweep` as `shards` Dask tasks on `client`'s cluster, then merges into `out`.
 
     `shards` defaults to the number of workers; `jobs_per_shard` to the thread count of
     the worker running each shard. `env` is added to each shard's environment (for
     example CARGO_TARGET_DIR, which scenarios use to find the FMUs). `timeout` bounds
-    the wait for all shards (seconds; None: no bound). Progress goes to `log` (a
+    the wait for all shards (seconds; None: no bound). `isolate` runs each case of a
+    shard in a child process (`orchestrator sweep --isolate`), so a crashing FMU fails
+    only its case; `call_timeout` (seconds, with `isolate`) ends a case whose FMI call
+    hangs. Progress goes to `log` (a
     callable taking a line; None: stderr). Raises DaskSweepError listing every failed
     shard with its stderr, or the merge's error; the shard folders stay in
     `out/shards/` either way.
@@ -272,7 +276,15 @@ def run_sweep(sweep: Path, out: Path, *, client, orchestrator: Path,
         shards = max(1, len(workers))
     if shards < 1:
         raise DaskSweepError(f"--shards {shards}: need at least 1", 2)
+    if call_timeout is not None and not isolate:
+        raise DaskSweepError("--call-timeout needs --isolate (a hung call ends the "
+                             "process that makes it)", 2)
     extra = ["--no-figures"] if no_figures else []
+    shard_extra = ["--no-figures"]
+    if isolate:
+        shard_extra.append("--isolate")
+    if call_timeout is not None:
+        shard_extra += ["--call-timeout", repr(float(call_timeout))]
     (out / "shards").mkdir(parents=True, exist_ok=True)
     _ship_by_value()
     report = SweepReport(out=out)
@@ -280,7 +292,7 @@ def run_sweep(sweep: Path, out: Path, *, client, orchestrator: Path,
     futures = {}
     for i in range(1, shards + 1):
         argv = shard_argv(orchestrator, sweep, out, i, shards, jobs_per_shard,
-                          ["--no-figures"])
+                          shard_extra)
         fut = client.submit(run_shard, i, shards, argv, str(sweep.parent), dict(env or {}),
                             jobs_per_shard is None, pure=False,
                             key=f"exo-sweep-shard-{i}-of-{shards}-{os.getpid()}-{time.time_ns()}")
@@ -382,6 +394,11 @@ def parser() -> argparse.ArgumentParser:
                    help="give up waiting for the shards after S seconds (default: none)")
     p.add_argument("--no-figures", action="store_true",
                    help="draw no figures when merging")
+    p.add_argument("--isolate", action="store_true",
+                   help="run each case in a child process: a crashing FMU fails only "
+                        "its case (orchestrator sweep --isolate)")
+    p.add_argument("--call-timeout", type=float, metavar="S",
+                   help="with --isolate: end a case whose FMI call takes longer than S")
     return p
 
 
@@ -398,7 +415,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             report = run_sweep(sweep, args.out, client=client, orchestrator=orchestrator,
                                shards=args.shards, jobs_per_shard=args.jobs_per_shard,
                                env=dict(args.env), no_figures=args.no_figures,
-                               timeout=args.timeout)
+                               timeout=args.timeout, isolate=args.isolate,
+                               call_timeout=args.call_timeout)
         finally:
             client.close()
     except DaskSweepError as e:

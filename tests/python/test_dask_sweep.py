@@ -159,6 +159,33 @@ def test_the_dask_route_gives_the_table_of_jobs_1(cluster, sweep_file, arm_fmu):
     assert (d / "dask" / "tracking_rms_rad_vs_controller.m.png").is_file()
 
 
+def test_isolated_cases_on_dask_give_the_same_table(cluster, sweep_file, arm_fmu):
+    """--isolate passes through to every shard: each case in a child process of the
+    orchestrator on the worker, the table the same as one in-process run."""
+    env = _env(arm_fmu)
+    exe = orchestrator_binary()
+    d = sweep_file.parent
+    p, _ = _run([str(exe), "--quiet", "sweep", str(sweep_file), "--out", str(d / "plain"),
+                 "--jobs", "1", "--no-figures"], env, d)
+    assert p.returncode == 0, p.stderr
+    p, _ = _dask_sweep([sweep_file, "--scheduler", cluster.scheduler_address,
+                        "--out", d / "iso", "--shards", 2, "--orchestrator", exe,
+                        "--env", f"CARGO_TARGET_DIR={arm_fmu.parent.parent}",
+                        "--isolate", "--call-timeout", 60,
+                        "--connect-timeout", 30, "--timeout", COMMAND_TIMEOUT], env, d)
+    assert p.returncode == 0, p.stdout + p.stderr
+    header, plain = _table(d / "plain" / "cases.csv")
+    h, iso = _table(d / "iso" / "cases.csv")
+    assert h == header
+    status = header.index("status")
+    assert all(r[status] == "ok" for r in iso.values()), iso
+    assert iso == plain
+    p, _ = _dask_sweep([sweep_file, "--scheduler", cluster.scheduler_address,
+                        "--out", d / "bad", "--orchestrator", exe, "--call-timeout", 1],
+                       env, d)
+    assert p.returncode == 2 and "--call-timeout needs --isolate" in p.stderr, p.stderr
+
+
 def test_a_failing_shard_is_reported_with_its_stderr(cluster, sweep_file, arm_fmu):
     env = _env(arm_fmu)
     d = sweep_file.parent

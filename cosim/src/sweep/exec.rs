@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Instant;
 
+use super::isolate::{run_case_isolated, Isolation};
 use super::spec::{Case, Sweep};
 use super::table::{fingerprint, Header, Journal, Record};
 use crate::error::{Error, Result};
@@ -35,6 +36,9 @@ pub struct Options {
     pub quiet: bool,
     /// The identification methods the scenario's `[[identification]]` may name.
     pub methods: Methods,
+    /// Run each case in a child process (`--isolate`), so that a crash ends only its
+    /// case; `None`: every case in this process, on the worker threads.
+    pub isolate: Option<Isolation>,
 }
 
 /// What a sweep produced.
@@ -278,8 +282,11 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
                     } else {
                         work.join(case.index.to_string())
                     };
-                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        run_case(sweep, case, metrics, &dir, &opts.methods)
+                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match &opts
+                        .isolate
+                    {
+                        Some(iso) => run_case_isolated(sweep, case, metrics, &dir, iso),
+                        None => run_case(sweep, case, metrics, &dir, &opts.methods),
                     }));
                     if !keep {
                         let _ = std::fs::remove_dir_all(&dir);

@@ -4,7 +4,8 @@
 //!
 //! [`spec`] reads the sweep file and expands its cases, [`sample`] draws the random
 //! axes, [`expr`] computes derived values, [`exec`] runs the cases on a thread pool
-//! (and merges shards), [`table`] keeps the journal and writes `cases.csv` /
+//! (and merges shards), [`isolate`] runs each case in a child process when asked,
+//! [`table`] keeps the journal and writes `cases.csv` /
 //! `cases.jsonl`, [`summary`] and [`figures`] say what the population did.
 //!
 //! The output folder: `journal.jsonl` (the record of every finished case, what a
@@ -16,6 +17,7 @@
 pub mod exec;
 pub mod expr;
 pub mod figures;
+pub mod isolate;
 pub mod sample;
 pub mod spec;
 pub mod summary;

@@ -42,6 +42,45 @@ pub struct Record {
     pub wall_time_s: f64,
 }
 
+impl Record {
+    /// The record as one line of JSON (no line break), as the journal holds it and an
+    /// isolated case's process prints it.
+    pub fn to_json_line(&self) -> String {
+        json!({
+            "index": self.index,
+            "status": if self.error.is_some() { "failed" } else { "ok" },
+            "error": self.error.clone().unwrap_or_default(),
+            "wall_time_s": num(self.wall_time_s),
+            "metrics": self.metrics.iter().map(|m| m.map(num)).collect::<Vec<_>>(),
+        })
+        .to_string()
+    }
+
+    /// Reads a record written by [`Self::to_json_line`].
+    pub fn from_json_line(line: &str) -> std::result::Result<Self, String> {
+        let v: Value = serde_json::from_str(line).map_err(|e| format!("not a record ({e})"))?;
+        Self::from_json(&v).map_err(str::to_owned)
+    }
+
+    fn from_json(v: &Value) -> std::result::Result<Self, &'static str> {
+        let index = v["index"].as_u64().ok_or("no index")?;
+        let metrics = v["metrics"]
+            .as_array()
+            .ok_or("no metrics")?
+            .iter()
+            .map(parse_num)
+            .collect();
+        let error =
+            (v["status"] != "ok").then(|| v["error"].as_str().unwrap_or_default().to_owned());
+        Ok(Record {
+            index,
+            metrics,
+            error,
+            wall_time_s: parse_num(&v["wall_time_s"]).unwrap_or(f64::NAN),
+        })
+    }
+}
+
 /// What the journal's header holds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Header {
@@ -162,15 +201,7 @@ impl Journal {
 
     /// Appends one record, whole, and syncs it to disk.
     pub fn append(&mut self, r: &Record) -> Result<()> {
-        let line = json!({
-            "index": r.index,
-            "status": if r.error.is_some() { "failed" } else { "ok" },
-            "error": r.error.clone().unwrap_or_default(),
-            "wall_time_s": num(r.wall_time_s),
-            "metrics": r.metrics.iter().map(|m| m.map(num)).collect::<Vec<_>>(),
-        })
-        .to_string()
-            + "\n";
+        let line = r.to_json_line() + "\n";
         self.file
             .write_all(line.as_bytes())
             .and_then(|()| self.file.sync_data())
@@ -222,23 +253,7 @@ pub fn read(path: &Path) -> Result<(Header, Vec<Record>, u64)> {
                     .collect(),
             });
         } else {
-            let index = v["index"]
-                .as_u64()
-                .ok_or_else(|| bad(line_no, "no index"))?;
-            let metrics = v["metrics"]
-                .as_array()
-                .ok_or_else(|| bad(line_no, "no metrics"))?
-                .iter()
-                .map(parse_num)
-                .collect();
-            let error =
-                (v["status"] != "ok").then(|| v["error"].as_str().unwrap_or_default().to_owned());
-            records.push(Record {
-                index,
-                metrics,
-                error,
-                wall_time_s: parse_num(&v["wall_time_s"]).unwrap_or(f64::NAN),
-            });
+            records.push(Record::from_json(&v).map_err(|m| bad(line_no, m))?);
         }
         good_len += n as u64;
     }

@@ -1,0 +1,149 @@
+//! `orchestrator sweep --isolate`: an FMU that segfaults, calls `exit()` or hangs ends
+//! only its case, recorded as failed with the instance, the call and the time, while
+//! the other cases run (issue 19, point 2). Without `--isolate` the same crash ends the
+//! whole sweep, as it ends a run.
+
+mod common;
+use common::fault::{model::function, model::kind, *};
+
+/// A sweep of the two-FMU fault scenario over `b.fault` (at t = 0.5 in fmi2DoStep).
+fn fault_sweep(d: &std::path::Path, faults: &[i32]) -> std::path::PathBuf {
+    let a = fault_fmu(d, "a", None);
+    two_fmu_scenario(
+        d,
+        &a,
+        &a,
+        "",
+        &format!("fault_in = {}, fault_at = 0.5", function::DO_STEP),
+        (1.0, 0.01),
+        "",
+    );
+    let sweep = d.join("sweep.toml");
+    let values: Vec<String> = faults.iter().map(i32::to_string).collect();
+    std::fs::write(
+        &sweep,
+        format!(
+            "extends = \"scenario.toml\"\n[sweep]\n[[sweep.axis]]\nname = \"b.fault\"\nvalues = [{}]\n",
+            values.join(", ")
+        ),
+    )
+    .unwrap();
+    sweep
+}
+
+/// `cases.csv` as (status, error) by case, with the header checked.
+fn outcomes(out: &std::path::Path) -> Vec<(String, String)> {
+    let mut r = csv::Reader::from_path(out.join("cases.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (index, status, error) = (col("index"), col("status"), col("error"));
+    r.records()
+        .enumerate()
+        .map(|(i, row)| {
+            let row = row.unwrap();
+            assert_eq!(row[index].parse::<usize>().unwrap(), i);
+            (row[status].to_owned(), row[error].to_owned())
+        })
+        .collect()
+}
+
+#[test]
+fn isolated_cases_that_crash_exit_or_hang_fail_alone_naming_the_fmu_call_and_time() {
+    let d = tempfile::tempdir().unwrap();
+    let faults = [
+        kind::NONE,
+        kind::SEGFAULT,
+        kind::NONE,
+        kind::EXIT,
+        kind::HANG,
+        kind::ABORT,
+        kind::NONE,
+    ];
+    let sweep = fault_sweep(d.path(), &faults);
+    let out = d.path().join("out");
+    let o = orchestrator(&[
+        "--quiet",
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--isolate",
+        "--call-timeout",
+        "1",
+        "--no-figures",
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    let got = outcomes(&out);
+    assert_eq!(got.len(), faults.len());
+    for (i, (status, error)) in got.iter().enumerate() {
+        let expect: &[&str] = match faults[i] {
+            kind::NONE => {
+                assert_eq!((status.as_str(), error.as_str()), ("ok", ""), "case {i}");
+                continue;
+            }
+            kind::SEGFAULT => &[
+                "the case's process was killed by SIGSEGV (segmentation fault)",
+                "FMU instance \"b\" crashed (SIGSEGV, segmentation fault) in fmi2DoStep at t = 0.5",
+            ],
+            kind::ABORT => &[
+                "the case's process was killed by SIGABRT (abort)",
+                "FMU instance \"b\" crashed (SIGABRT, abort) in fmi2DoStep at t = 0.5",
+            ],
+            kind::EXIT => &[
+                "the case's process exited with status",
+                "FMU instance \"b\" called exit() in fmi2DoStep at t = 0.5",
+            ],
+            kind::HANG => &[
+                "the case's process exited with status 124",
+                "FMU instance \"b\": fmi2DoStep at t = 0.5 did not return within 1 s (--call-timeout)",
+            ],
+            _ => unreachable!(),
+        };
+        assert_eq!(status, "failed", "case {i}: {error}");
+        for part in expect {
+            assert!(error.contains(part), "case {i}: {error:?} lacks {part:?}");
+        }
+    }
+    // The summary counts them, and no case's folder is left behind.
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    assert_eq!(summary["failed"], 4, "{summary}");
+    assert!(!out.join(".work").exists());
+}
+
+#[test]
+fn without_isolate_a_crashing_case_ends_the_sweep_and_with_it_the_sweep_goes_on() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fault_sweep(d.path(), &[kind::NONE, kind::SEGFAULT, kind::NONE]);
+    let out = d.path().join("out");
+    let args = |isolate: bool| {
+        let mut a = vec![
+            "--quiet",
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--no-figures",
+        ];
+        if isolate {
+            a.push("--isolate");
+        }
+        a
+    };
+    let o = orchestrator(&args(false));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(signal_of(&o), Some(libc::SIGSEGV), "{e}");
+    assert!(!out.join("cases.csv").exists());
+    // Started again with --isolate, it resumes from the journal (case 0 done) and ends.
+    let o = orchestrator(&args(true));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = outcomes(&out);
+    assert_eq!(got[0].0, "ok");
+    assert_eq!(got[1].0, "failed");
+    assert_eq!(got[2].0, "ok");
+}
