@@ -44,6 +44,16 @@ pub enum Error {
         /// Why.
         message: String,
     },
+    /// A file of the FMU is larger than this master reads.
+    #[error("{path}: its {what} is larger than {} MiB, the most this master reads", limit >> 20)]
+    TooLarge {
+        /// The FMU.
+        path: PathBuf,
+        /// Which file.
+        what: &'static str,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// The FMU is not FMI 2.0.
     #[error("{path}: fmiVersion is {version:?}; this master runs FMI 2.0 FMUs only")]
     UnsupportedVersion {

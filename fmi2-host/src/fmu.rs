@@ -43,6 +43,11 @@ pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_point
     ("win32", "dll")
 };
 
+/// Largest `modelDescription.xml` read (128 MiB): a model of a hundred thousand
+/// variables describes them in tens of megabytes; this stops a zip bomb's description
+/// from being read into memory whole.
+pub const MAX_MODEL_DESCRIPTION_BYTES: u64 = 128 << 20;
+
 /// A loaded FMU.
 #[derive(Debug)]
 pub struct Fmu {
@@ -159,9 +164,14 @@ impl Fmu {
             },
         };
         let md_path = root.join("modelDescription.xml");
-        let mut xml = String::new();
+        let mut bytes = Vec::new();
         fs::File::open(&md_path)
-            .and_then(|mut f| f.read_to_string(&mut xml))
+            .and_then(|f| {
+                // At most one byte past the limit, so a larger file is known without
+                // reading it whole into memory.
+                f.take(MAX_MODEL_DESCRIPTION_BYTES + 1)
+                    .read_to_end(&mut bytes)
+            })
             .map_err(|e| match e.kind() {
                 std::io::ErrorKind::NotFound if temp.is_some() => Error::Archive {
                     path: path.to_owned(),
@@ -169,6 +179,19 @@ impl Fmu {
                 },
                 _ => Error::io(inside(path, &root, &md_path), e),
             })?;
+        if bytes.len() as u64 > MAX_MODEL_DESCRIPTION_BYTES {
+            return Err(Error::TooLarge {
+                path: path.to_owned(),
+                what: "modelDescription.xml",
+                limit: MAX_MODEL_DESCRIPTION_BYTES,
+            });
+        }
+        let xml = String::from_utf8(bytes).map_err(|e| {
+            Error::io(
+                inside(path, &root, &md_path),
+                std::io::Error::new(std::io::ErrorKind::InvalidData, e),
+            )
+        })?;
         let model_description = ModelDescription::parse(&xml, &path.display().to_string())?;
         if !model_description.fmi_version.starts_with("2.") {
             return Err(Error::UnsupportedVersion {
@@ -286,5 +309,27 @@ impl Drop for Fmu {
     fn drop(&mut self) {
         // Unload the library before the temporary folder holding it is removed.
         self.library = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_model_description_over_the_limit_is_refused_unread() {
+        let dir = tempfile::tempdir().unwrap();
+        let md = fs::File::create(dir.path().join("modelDescription.xml")).unwrap();
+        // Sparse: no disk is used, and the reader must not read it whole.
+        md.set_len(MAX_MODEL_DESCRIPTION_BYTES + 1).unwrap();
+        let e = Fmu::open(dir.path()).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "{}: its modelDescription.xml is larger than 128 MiB, the most this master \
+                 reads",
+                dir.path().display()
+            )
+        );
     }
 }
