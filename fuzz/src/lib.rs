@@ -115,22 +115,6 @@ impl<M: Model> Default for Fmu<M> {
     }
 }
 
-/// Values a hostile master would set.
-const SPECIAL: [f64; 12] = [
-    0.0,
-    -0.0,
-    1.0,
-    -1.0,
-    1e-3,
-    0.5,
-    1e308,
-    -1e308,
-    f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    3.0,
-];
-
 impl<M: Model> Target for Fmu<M> {
     fn state_case(&mut self, bytes: &[u8]) {
         if !self.initialize() {
@@ -158,7 +142,7 @@ impl<M: Model> Target for Fmu<M> {
         let mut saved = Vec::new();
         for op in ops.chunks(2) {
             let (code, arg) = (op[0], op.get(1).copied().unwrap_or(0));
-            let x = SPECIAL[usize::from(arg) % SPECIAL.len()];
+            let x = tests::hostile::REALS[usize::from(arg) % tests::hostile::REALS.len()];
             match code % 12 {
                 0 => {
                     self.inst.setup_experiment(None, 0.0, None);

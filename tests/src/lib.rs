@@ -3,6 +3,7 @@
 //! (with `testkit::Log`).
 //!
 //! - [`binaries`]: where `cargo fmu` / `cargo build --release` put the shared libraries;
+//! - [`hostile`]: values a hostile master would set;
 //! - [`coupled`]: a minimal fixed-step loop coupling controller and arm;
 //! - [`slave`]: one instance of a loaded FMU with typed helpers for the tests;
 //! - [`state_bytes`]: corrupting serialized FMU states with the checksum fixed up;
@@ -11,6 +12,7 @@
 
 pub mod binaries;
 pub mod coupled;
+pub mod hostile;
 pub mod slave;
 pub mod state_bytes;
 pub mod target;

@@ -42,22 +42,9 @@ impl Rng {
     }
     /// A value a hostile master would try.
     fn real(&mut self) -> f64 {
-        const SPECIAL: [f64; 12] = [
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            1e-3,
-            0.5,
-            1e308,
-            -1e308,
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::MIN_POSITIVE,
-        ];
+        use tests::hostile::REALS;
         match self.below(3) {
-            0 => SPECIAL[self.below(SPECIAL.len())],
+            0 => REALS[self.below(REALS.len())],
             1 => f64::from_bits(self.next()),
             _ => {
                 (self.next() as f64 / u64::MAX as f64 - 0.5) * 10f64.powi(self.below(12) as i32 - 4)
