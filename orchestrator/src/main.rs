@@ -35,6 +35,46 @@ struct Cli {
     quiet: bool,
 }
 
+/// The flags of `orchestrator sweep`.
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// The sweep file.
+    sweep: PathBuf,
+    /// Output folder (default results/<sweep file name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Run only shard I of N (1 <= I <= N): the cases whose index is I-1 modulo N.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    shard: Option<(u64, u64)>,
+    /// Join the folders of finished shards into --out (the same table as one
+    /// unsharded sweep) instead of running.
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "shard")]
+    merge: Vec<PathBuf>,
+    /// Keep the run CSVs of these cases (comma-separated indices) in
+    /// <out>/cases/<index>/.
+    #[arg(long, value_name = "INDICES", value_delimiter = ',')]
+    keep_csv: Vec<u64>,
+    /// After the sweep, run again the K cases with the largest METRIC, keeping
+    /// their CSVs in <out>/cases/<index>/.
+    #[arg(long, value_name = "K:METRIC", value_parser = parse_worst)]
+    keep_worst: Option<(usize, String)>,
+    /// Draw no figures.
+    #[arg(long)]
+    no_figures: bool,
+    /// Run each case in a child process of its own: an FMU that crashes, calls
+    /// exit() or hangs (see --call-timeout) ends only its case, recorded as failed
+    /// with the instance, the FMI call and the time, and the sweep goes on.
+    #[arg(long)]
+    isolate: bool,
+    /// With --isolate: end a case when one FMI call takes longer than this
+    /// (seconds), naming the instance and the call.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_timeout, requires = "isolate")]
+    call_timeout: Option<f64>,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a scenario: CSV per run, summary.json, figures.
@@ -52,43 +92,7 @@ enum Cmd {
     /// Run a scenario over many cases (a sweep file: a scenario and its [sweep] axes)
     /// on every core: cases.csv, cases.jsonl, summary and figures. Killed and started
     /// again, it goes on from the cases done (journal.jsonl).
-    Sweep {
-        /// The sweep file.
-        sweep: PathBuf,
-        /// Output folder (default results/<sweep file name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: every core).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Run only shard I of N (1 <= I <= N): the cases whose index is I-1 modulo N.
-        #[arg(long, value_name = "I/N", value_parser = parse_shard)]
-        shard: Option<(u64, u64)>,
-        /// Join the folders of finished shards into --out (the same table as one
-        /// unsharded sweep) instead of running.
-        #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "shard")]
-        merge: Vec<PathBuf>,
-        /// Keep the run CSVs of these cases (comma-separated indices) in
-        /// <out>/cases/<index>/.
-        #[arg(long, value_name = "INDICES", value_delimiter = ',')]
-        keep_csv: Vec<u64>,
-        /// After the sweep, run again the K cases with the largest METRIC, keeping
-        /// their CSVs in <out>/cases/<index>/.
-        #[arg(long, value_name = "K:METRIC", value_parser = parse_worst)]
-        keep_worst: Option<(usize, String)>,
-        /// Draw no figures.
-        #[arg(long)]
-        no_figures: bool,
-        /// Run each case in a child process of its own: an FMU that crashes, calls
-        /// exit() or hangs (see --call-timeout) ends only its case, recorded as failed
-        /// with the instance, the FMI call and the time, and the sweep goes on.
-        #[arg(long)]
-        isolate: bool,
-        /// With --isolate: end a case when one FMI call takes longer than this
-        /// (seconds), naming the instance and the call.
-        #[arg(long, value_name = "SECONDS", value_parser = parse_timeout, requires = "isolate")]
-        call_timeout: Option<f64>,
-    },
+    Sweep(SweepArgs),
     /// One case of a sweep in this process, its record printed as a JSON line: what
     /// `sweep --isolate` runs in each child.
     #[command(hide = true)]
@@ -240,12 +244,31 @@ fn run_scenario(
 }
 
 /// `orchestrator sweep`: runs the sweep (or its shard), or joins finished shards.
-fn run_sweep(file: &Path, merge: &[PathBuf], opts: &cosim::sweep::Options) -> cosim::Result<()> {
-    let sweep = cosim::sweep::Sweep::load(file)?;
-    if merge.is_empty() {
-        cosim::sweep::run(&sweep, opts)?;
+fn run_sweep(args: SweepArgs, quiet: bool) -> cosim::Result<()> {
+    let isolate = args
+        .isolate
+        .then(|| isolation(args.call_timeout))
+        .transpose()?;
+    let opts = cosim::sweep::Options {
+        out: args.out.unwrap_or_else(|| {
+            PathBuf::from("results").join(args.sweep.file_stem().unwrap_or_default())
+        }),
+        jobs: args.jobs.unwrap_or_else(|| {
+            std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+        }),
+        shard: args.shard,
+        keep_csv: args.keep_csv,
+        keep_worst: args.keep_worst,
+        figures: !args.no_figures,
+        quiet,
+        methods: elbow_experiment::methods(),
+        isolate,
+    };
+    let sweep = cosim::sweep::Sweep::load(&args.sweep)?;
+    if args.merge.is_empty() {
+        cosim::sweep::run(&sweep, &opts)?;
     } else {
-        cosim::sweep::merge(&sweep, merge, opts)?;
+        cosim::sweep::merge(&sweep, &args.merge, &opts)?;
     }
     Ok(())
 }
@@ -287,40 +310,7 @@ fn main() -> ExitCode {
             });
             run_scenario(&scenario, out, cli.quiet, false)
         }
-        Some(Cmd::Sweep {
-            sweep,
-            out,
-            jobs,
-            shard,
-            merge,
-            keep_csv,
-            keep_worst,
-            no_figures,
-            isolate,
-            call_timeout,
-        }) => {
-            match isolate.then(|| isolation(call_timeout)).transpose() {
-                Err(e) => Err(Failure::from(e)),
-                Ok(isolate) => {
-                let opts = cosim::sweep::Options {
-                    out: out.unwrap_or_else(|| {
-                        PathBuf::from("results").join(sweep.file_stem().unwrap_or_default())
-                    }),
-                    jobs: jobs.unwrap_or_else(|| {
-                        std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
-                    }),
-                    shard,
-                    keep_csv,
-                    keep_worst,
-                    figures: !no_figures,
-                    quiet: cli.quiet,
-                    methods: elbow_experiment::methods(),
-                    isolate,
-                };
-                    run_sweep(&sweep, &merge, &opts).map_err(Failure::from)
-                }
-            }
-        }
+        Some(Cmd::Sweep(args)) => run_sweep(args, cli.quiet).map_err(Failure::from),
         Some(Cmd::SweepCase {
             sweep,
             index,
