@@ -147,3 +147,77 @@ fn without_isolate_a_crashing_case_ends_the_sweep_and_with_it_the_sweep_goes_on(
     assert_eq!(got[1].0, "failed");
     assert_eq!(got[2].0, "ok");
 }
+
+/// Whether a process whose command line mentions `needle` still runs.
+fn running_with(needle: &str) -> bool {
+    std::fs::read_dir("/proc").unwrap().flatten().any(|e| {
+        std::fs::read(e.path().join("cmdline"))
+            .map(|c| String::from_utf8_lossy(&c).contains(needle))
+            .unwrap_or(false)
+    })
+}
+
+#[test]
+fn sigterm_to_the_sweep_alone_kills_its_hung_child_and_a_resume_runs_the_case_again() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fault_sweep(d.path(), &[kind::NONE, kind::HANG]);
+    let out = d.path().join("out");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_orchestrator"))
+        .args(["--quiet", "sweep", sweep.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .args(["--jobs", "1", "--no-figures", "--isolate"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Case 0 journaled, case 1 hung in its child (no --call-timeout).
+    let journal = out.join("journal.jsonl");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while std::fs::read_to_string(&journal).map_or(0, |j| j.lines().count()) < 2 {
+        assert!(std::time::Instant::now() < deadline, "case 0 never ended");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // SAFETY: kill(2) on the pid of a child this test spawned and has not reaped.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+    let started = std::time::Instant::now();
+    let status = child.wait().unwrap();
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(10),
+        "the sweep took {:?} to stop",
+        started.elapsed()
+    );
+    assert!(!status.success());
+    let mut e = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut e).unwrap();
+    assert!(e.contains("stopped by SIGTERM"), "{e}");
+    // The hung case's child is gone, not orphaned.
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    assert!(
+        !running_with(out.to_str().unwrap()),
+        "a case's process outlived the sweep"
+    );
+    // Resumed with a call timeout, case 1 runs again (it was not journaled) and fails
+    // by the timeout; case 0 comes from the journal.
+    let o = orchestrator(&[
+        "--quiet",
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+        "--no-figures",
+        "--isolate",
+        "--call-timeout",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = outcomes(&out);
+    assert_eq!(got[0].0, "ok");
+    assert_eq!(got[1].0, "failed");
+    assert!(
+        got[1].1.contains("did not return within 0.5 s"),
+        "{}",
+        got[1].1
+    );
+}
