@@ -678,12 +678,23 @@ fn read_model_description(fmu: &Path) -> Result<ModelDescription> {
             path: fmu.to_owned(),
             message: "no modelDescription.xml".into(),
         })?;
+    // The limit of an unpacked FMU's description, one byte past it read so that a
+    // larger one is refused by name rather than cut.
+    let limit = fmi2_host::fmu::MAX_MODEL_DESCRIPTION_BYTES;
     let mut xml = String::new();
     entry
         .by_ref()
-        .take(MAX_XML_BYTES)
+        .take(limit + 1)
         .read_to_string(&mut xml)
         .map_err(|e| Error::io(fmu, e))?;
+    if xml.len() as u64 > limit {
+        return Err(fmi2_host::Error::TooLarge {
+            path: fmu.to_owned(),
+            what: "modelDescription.xml",
+            limit,
+        }
+        .into());
+    }
     Ok(ModelDescription::parse(&xml, &fmu.display().to_string())?)
 }
 
