@@ -164,13 +164,22 @@ impl Fmu {
             },
         };
         let md_path = root.join("modelDescription.xml");
+        let too_large = || Error::TooLarge {
+            path: path.to_owned(),
+            what: "modelDescription.xml",
+            limit: MAX_MODEL_DESCRIPTION_BYTES,
+        };
         let mut bytes = Vec::new();
         fs::File::open(&md_path)
             .and_then(|f| {
-                // At most one byte past the limit, so a larger file is known without
-                // reading it whole into memory.
+                // Its declared length first, so a larger file is refused unread.
+                if f.metadata()?.len() > MAX_MODEL_DESCRIPTION_BYTES {
+                    return Ok(None);
+                }
+                // And at most one byte past the limit, should it grow meanwhile.
                 f.take(MAX_MODEL_DESCRIPTION_BYTES + 1)
                     .read_to_end(&mut bytes)
+                    .map(Some)
             })
             .map_err(|e| match e.kind() {
                 std::io::ErrorKind::NotFound if temp.is_some() => Error::Archive {
@@ -178,13 +187,10 @@ impl Fmu {
                     message: "it has no modelDescription.xml at its root".into(),
                 },
                 _ => Error::io(inside(path, &root, &md_path), e),
-            })?;
+            })?
+            .ok_or_else(too_large)?;
         if bytes.len() as u64 > MAX_MODEL_DESCRIPTION_BYTES {
-            return Err(Error::TooLarge {
-                path: path.to_owned(),
-                what: "modelDescription.xml",
-                limit: MAX_MODEL_DESCRIPTION_BYTES,
-            });
+            return Err(too_large());
         }
         let xml = String::from_utf8(bytes).map_err(|e| {
             Error::io(

@@ -31,6 +31,27 @@ fn fault_sweep(d: &std::path::Path, faults: &[i32]) -> std::path::PathBuf {
     sweep
 }
 
+/// `orchestrator --quiet sweep SWEEP --out OUT --jobs JOBS --no-figures EXTRA...`.
+fn sweep_into(
+    sweep: &std::path::Path,
+    out: &std::path::Path,
+    jobs: &str,
+    extra: &[&str],
+) -> std::process::Output {
+    let mut args = vec![
+        "--quiet",
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        jobs,
+        "--no-figures",
+    ];
+    args.extend_from_slice(extra);
+    orchestrator(&args)
+}
+
 /// `cases.csv` as (status, error) by case, with the header checked.
 fn outcomes(out: &std::path::Path) -> Vec<(String, String)> {
     let mut r = csv::Reader::from_path(out.join("cases.csv")).unwrap();
@@ -61,19 +82,7 @@ fn isolated_cases_that_crash_exit_or_hang_fail_alone_naming_the_fmu_call_and_tim
     ];
     let sweep = fault_sweep(d.path(), &faults);
     let out = d.path().join("out");
-    let o = orchestrator(&[
-        "--quiet",
-        "sweep",
-        sweep.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-        "--isolate",
-        "--call-timeout",
-        "1",
-        "--no-figures",
-    ]);
+    let o = sweep_into(&sweep, &out, "2", &["--isolate", "--call-timeout", "1"]);
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{e}");
     let got = outcomes(&out);
@@ -119,28 +128,12 @@ fn without_isolate_a_crashing_case_ends_the_sweep_and_with_it_the_sweep_goes_on(
     let d = tempfile::tempdir().unwrap();
     let sweep = fault_sweep(d.path(), &[kind::NONE, kind::SEGFAULT, kind::NONE]);
     let out = d.path().join("out");
-    let args = |isolate: bool| {
-        let mut a = vec![
-            "--quiet",
-            "sweep",
-            sweep.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "1",
-            "--no-figures",
-        ];
-        if isolate {
-            a.push("--isolate");
-        }
-        a
-    };
-    let o = orchestrator(&args(false));
+    let o = sweep_into(&sweep, &out, "1", &[]);
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(signal_of(&o), Some(libc::SIGSEGV), "{e}");
     assert!(!out.join("cases.csv").exists());
     // Started again with --isolate, it resumes from the journal (case 0 done) and ends.
-    let o = orchestrator(&args(true));
+    let o = sweep_into(&sweep, &out, "1", &["--isolate"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let got = outcomes(&out);
     assert_eq!(got[0].0, "ok");
@@ -198,19 +191,7 @@ fn sigterm_to_the_sweep_alone_kills_its_hung_child_and_a_resume_runs_the_case_ag
     );
     // Resumed with a call timeout, case 1 runs again (it was not journaled) and fails
     // by the timeout; case 0 comes from the journal.
-    let o = orchestrator(&[
-        "--quiet",
-        "sweep",
-        sweep.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "1",
-        "--no-figures",
-        "--isolate",
-        "--call-timeout",
-        "0.5",
-    ]);
+    let o = sweep_into(&sweep, &out, "1", &["--isolate", "--call-timeout", "0.5"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let got = outcomes(&out);
     assert_eq!(got[0].0, "ok");

@@ -142,8 +142,7 @@ pub fn run_case_isolated(
             ),
         });
     }
-    let record = Record::from_json_line(&answer["record"].to_string());
-    Ok(match record {
+    Ok(match Record::from_json(&answer["record"]) {
         Ok(r) if r.index == case.index && r.metrics.len() == metrics.len() => r,
         Ok(r) => failed(format!(
             "the case's process answered for case {} with {} metrics, not case {} with {}",
@@ -237,8 +236,8 @@ pub fn serve_case(file: &Path, index: u64, dir: &Path, methods: &Methods) -> Res
         })?;
     let metrics = metric_columns(&sweep, methods)?;
     let record = run_case(&sweep, case, &metrics, dir, methods)?;
-    let record: Value = serde_json::from_str(&record.to_json_line()).expect("a record is JSON");
-    let answer = json!({ "fingerprint": fingerprint(&sweep, &metrics), "record": record });
+    let answer =
+        json!({ "fingerprint": fingerprint(&sweep, &metrics), "record": record.to_json() });
     crate::output::write_atomically(&dir.join(RECORD_FILE), answer.to_string().as_bytes())
 }
 

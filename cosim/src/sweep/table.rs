@@ -43,9 +43,9 @@ pub struct Record {
 }
 
 impl Record {
-    /// The record as one line of JSON (no line break), as the journal holds it and an
-    /// isolated case's process prints it.
-    pub fn to_json_line(&self) -> String {
+    /// The record as JSON, as a journal line holds it and an isolated case's process
+    /// writes it.
+    pub fn to_json(&self) -> Value {
         json!({
             "index": self.index,
             "status": if self.error.is_some() { "failed" } else { "ok" },
@@ -53,16 +53,10 @@ impl Record {
             "wall_time_s": num(self.wall_time_s),
             "metrics": self.metrics.iter().map(|m| m.map(num)).collect::<Vec<_>>(),
         })
-        .to_string()
     }
 
-    /// Reads a record written by [`Self::to_json_line`].
-    pub fn from_json_line(line: &str) -> std::result::Result<Self, String> {
-        let v: Value = serde_json::from_str(line).map_err(|e| format!("not a record ({e})"))?;
-        Self::from_json(&v).map_err(str::to_owned)
-    }
-
-    fn from_json(v: &Value) -> std::result::Result<Self, &'static str> {
+    /// Reads a record written by [`Self::to_json`], or says what it lacks.
+    pub fn from_json(v: &Value) -> std::result::Result<Self, &'static str> {
         let index = v["index"].as_u64().ok_or("no index")?;
         let metrics = v["metrics"]
             .as_array()
@@ -201,7 +195,7 @@ impl Journal {
 
     /// Appends one record, whole, and syncs it to disk.
     pub fn append(&mut self, r: &Record) -> Result<()> {
-        let line = r.to_json_line() + "\n";
+        let line = r.to_json().to_string() + "\n";
         self.file
             .write_all(line.as_bytes())
             .and_then(|()| self.file.sync_data())
