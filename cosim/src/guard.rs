@@ -23,6 +23,8 @@
 //!
 //! The CSV writer threads are the "normal context" that does the real work (formatting,
 //! locks, files), so the handlers themselves only store atomics, `write(2)` and sleep.
+//! A run whose rows stay in memory has no writer: a [`Watchdog`] thread polls in its
+//! place (the watchdog and the stop grace), a writer with nothing to write.
 
 use std::ffi::c_int;
 use std::sync::atomic::{AtomicBool, AtomicI32, AtomicU32, AtomicU64, Ordering};
@@ -34,6 +36,9 @@ use std::time::Duration;
 /// How long the step loop may take to notice a SIGINT/SIGTERM before the process is
 /// ended from the writer thread (an FMU call that does not return).
 pub const STOP_GRACE: Duration = Duration::from_secs(2);
+/// How often a writer (or a [`Watchdog`]) that has nothing else to do polls for an
+/// emergency, a hung FMU call or an unheeded stop signal.
+pub const POLL: Duration = Duration::from_millis(20);
 /// How long a signal handler waits for the writers to write what they hold.
 const DRAIN_WAIT: Duration = Duration::from_secs(5);
 /// Exit status when `--call-timeout` ended the process (as timeout(1)).
@@ -217,6 +222,69 @@ impl Poller {
                 }
             }
         }
+    }
+}
+
+/// The poller of a run that has no CSV writer (its rows are kept in memory): a thread
+/// that polls [`Poller::poll`] every [`POLL`], counted as a writer with nothing to
+/// write, so that `--call-timeout` and the stop grace hold for it as for a run written
+/// to CSV. Stopped and joined when dropped.
+pub struct Watchdog {
+    stop: std::sync::Arc<(Mutex<bool>, std::sync::Condvar)>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Watchdog {
+    /// Starts the thread.
+    pub fn start() -> std::io::Result<Self> {
+        let stop = std::sync::Arc::new((Mutex::new(false), std::sync::Condvar::new()));
+        let theirs = stop.clone();
+        writer_spawning();
+        let thread = std::thread::Builder::new()
+            .name("watchdog".into())
+            .spawn(move || {
+                writer_started();
+                let _count = WriterCount;
+                let mut poller = Poller::default();
+                let (lock, wake) = &*theirs;
+                let mut stopped = lock.lock().unwrap_or_else(|e| e.into_inner());
+                while !*stopped {
+                    stopped = wake
+                        .wait_timeout(stopped, POLL)
+                        .map(|(g, _)| g)
+                        .unwrap_or_else(|e| e.into_inner().0);
+                    if let Action::Drain = poller.poll() {
+                        drop(stopped);
+                        // Nothing to write: report (or tell the handler) and end.
+                        poller.drained();
+                    }
+                }
+            })
+            .inspect_err(|_| writer_stopped())?;
+        Ok(Self {
+            stop,
+            thread: Some(thread),
+        })
+    }
+}
+
+impl Drop for Watchdog {
+    fn drop(&mut self) {
+        let (lock, wake) = &*self.stop;
+        *lock.lock().unwrap_or_else(|e| e.into_inner()) = true;
+        wake.notify_one();
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Counts a writer (or a watchdog) out when its thread ends, also by a panic.
+pub struct WriterCount;
+
+impl Drop for WriterCount {
+    fn drop(&mut self) {
+        writer_stopped();
     }
 }
 

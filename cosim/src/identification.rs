@@ -1,4 +1,4 @@
-//! Identification stages: a fit on the recorded CSV of one run whose quantities set
+//! Identification stages: a fit on the recorded rows (CSV or table) of one run whose quantities set
 //! parameters of the runs after it (`[[identification]]` in a scenario, `use_identified`
 //! in a run).
 //!
@@ -13,12 +13,12 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::path::Path;
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::{Error, Result};
+use crate::table::Source;
 
 /// `[[identification]]`: a fit on the CSV of one run. The keys besides `name`, `run`,
 /// `model` and `assign` are the method's own, in `options`.
@@ -62,8 +62,8 @@ pub trait Method: Send + Sync {
 pub trait Fit: Send + Sync {
     /// The recorded columns it reads (checked against the run before anything runs).
     fn columns(&self) -> Vec<String>;
-    /// Fits on a run's CSV.
-    fn fit(&self, csv: &Path) -> Result<Fitted>;
+    /// Fits on a run's rows: its CSV, or the table a sweep case kept in memory.
+    fn fit(&self, rows: Source<'_>) -> Result<Fitted>;
 }
 
 /// What a fit found.
@@ -181,9 +181,13 @@ impl Methods {
         Ok(fit)
     }
 
-    /// Resolves `spec` and fits it on `csv`, the CSV of `spec.run`.
-    pub fn identify(&self, spec: &IdentificationSpec, csv: &Path) -> Result<Identified> {
-        let fitted = self.configure(spec)?.fit(csv)?;
+    /// Resolves `spec` and fits it on `rows`, the rows of `spec.run`.
+    pub fn identify<'a>(
+        &self,
+        spec: &IdentificationSpec,
+        rows: impl Into<Source<'a>>,
+    ) -> Result<Identified> {
+        let fitted = self.configure(spec)?.fit(rows.into())?;
         Ok(Identified {
             run: spec.run.clone(),
             model: spec.model.clone(),
@@ -225,8 +229,8 @@ mod tests {
         fn columns(&self) -> Vec<String> {
             vec![self.0.clone()]
         }
-        fn fit(&self, csv: &Path) -> Result<Fitted> {
-            let (_, data) = crate::metrics::read_columns(csv, &[self.0.as_str()])?;
+        fn fit(&self, rows: Source<'_>) -> Result<Fitted> {
+            let (_, data) = crate::metrics::read_columns(rows, &[self.0.as_str()])?;
             let mean = data[0].iter().sum::<f64>() / data[0].len() as f64;
             Ok(Fitted {
                 quantities: [("mean".to_owned(), mean)].into(),

@@ -6,7 +6,7 @@
 //! it; the one `unsafe` module here is [`guard`], the signal handlers that report
 //! crashes and keep the recorded rows. Around them: [`scenario`]
 //! reads scenario files, [`plan`] checks a scenario against the FMUs, [`signal`]
-//! evaluates sources, [`record`] streams the CSV, [`metrics`] and [`plot`] turn results
+//! evaluates sources, [`record`] streams the CSV (or [`table`] keeps the rows in memory), [`metrics`] and [`plot`] turn results
 //! into numbers and figures, [`identification`] runs the fits a program registers on
 //! recorded runs and hands their results to later runs, [`output`] keeps the output folder's lock and status, [`runner`]
 //! ties a whole scenario together, [`sweep`] runs a scenario over a population of
@@ -33,5 +33,6 @@ pub mod scenario;
 pub mod signal;
 pub mod ssp;
 pub mod sweep;
+pub mod table;
 
 pub use error::{Error, Result};

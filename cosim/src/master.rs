@@ -42,7 +42,6 @@
 
 use std::collections::HashMap;
 use std::ops::Range;
-use std::path::Path;
 use std::sync::Arc;
 
 use fmi2_sys::{fmi2Boolean, fmi2False, fmi2Status, fmi2True};
@@ -51,9 +50,10 @@ use crate::error::{Error, Result};
 use crate::guard;
 use crate::log::LogSink;
 use crate::plan::{Column, RunPlan, VarRef};
-use crate::record::Recorder;
+use crate::record::{Destination, Sink};
 use crate::scenario::Algorithm;
 use crate::signal::{Signal, Value};
+use crate::table::Table;
 use fmi2_host::Fmu;
 use fmi2_host::{current_call, Instance, StringScratch};
 use fmi2_schema::model_description::{ModelDescription, VarType};
@@ -250,6 +250,8 @@ pub struct RunStats {
     pub steps: u64,
     /// Rows written (steps + 1).
     pub rows: u64,
+    /// The rows, when they were recorded into memory ([`Destination::Memory`]).
+    pub table: Option<Table>,
     /// Exchanges made by the initialization fixed point.
     pub init_iterations: usize,
 }
@@ -283,7 +285,7 @@ pub struct Simulation {
     /// the run says so: [`Simulation::nan_columns`]).
     first_nan: Vec<Option<f64>>,
     const_strings: Vec<Vec<u8>>,
-    rec: Recorder,
+    rec: Sink,
     scratch: StringScratch,
     log: Arc<LogSink>,
     k: u64,
@@ -618,8 +620,14 @@ fn exchange_ops(plan: &RunPlan, gets: &[Gets], fwd: &[Sets], back: &[Sets]) -> V
 
 impl Simulation {
     /// Instantiates every instance of `plan` (step 1 of the algorithm) and prepares
-    /// all buffers; `fmus[i]` is the loaded FMU of `plan.instances[i]`.
-    pub fn new(plan: &RunPlan, fmus: &mut [Fmu], log: Arc<LogSink>, csv: &Path) -> Result<Self> {
+    /// all buffers; `fmus[i]` is the loaded FMU of `plan.instances[i]`; the rows go to
+    /// `to`, a CSV path or a table in memory.
+    pub fn new<'a>(
+        plan: &RunPlan,
+        fmus: &mut [Fmu],
+        log: Arc<LogSink>,
+        to: impl Into<Destination<'a>>,
+    ) -> Result<Self> {
         let n = plan.instances.len();
         let mds: Vec<ModelDescription> = fmus.iter().map(|f| f.model_description.clone()).collect();
         let layout = Layout::new(plan, &mds);
@@ -636,7 +644,7 @@ impl Simulation {
         } = wiring;
 
         let names: Vec<String> = plan.columns.iter().map(|(n, _)| n.clone()).collect();
-        let rec = Recorder::create(csv, &names)?;
+        let rec = Sink::open(to.into(), &names, plan.steps.saturating_add(1))?;
 
         let mut sim = Simulation {
             plan: plan.clone(),
@@ -1088,10 +1096,12 @@ impl Simulation {
         if let Some(e) = first_err {
             return Err(e);
         }
+        let rows = self.rec.rows();
         Ok(RunStats {
             steps: self.k,
-            rows: self.rec.rows(),
+            rows,
             init_iterations: self.init_iterations,
+            table: self.rec.take_table(),
         })
     }
 }

@@ -39,10 +39,10 @@
 //! more histogram), counted with strace.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::scenario::{After, MetricKind, MetricSpec};
+use crate::table::Source;
 
 mod rows;
 mod select;
@@ -52,10 +52,14 @@ pub use rows::Rows;
 pub use select::Percentile;
 pub use validate::validate;
 
-/// Reads the `time` column and the named columns of a CSV written by the recorder
-/// (whole, for the figures and the identification; the metrics stream it).
-pub fn read_columns(csv_path: &Path, names: &[&str]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
-    let mut rows = Rows::open(csv_path, names)?;
+/// Reads the `time` column and the named columns of a run's rows, a CSV written by the
+/// recorder or a table kept in memory (whole, for the figures and the identification;
+/// the metrics stream them).
+pub fn read_columns<'a>(
+    source: impl Into<Source<'a>>,
+    names: &[&str],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let mut rows = Rows::open(source, names)?;
     let mut time = Vec::new();
     let mut data = vec![Vec::new(); names.len()];
     let (mut t, mut row) = (0.0, vec![0.0; names.len()]);
@@ -443,10 +447,14 @@ struct Running {
     acc: Acc,
 }
 
-/// Computes a run's metrics from its CSV, reading it in passes row by row (memory
-/// independent of the run's length). Values are `None` when undefined (no settling,
+/// Computes a run's metrics from its rows (its CSV or its table), reading them in
+/// passes row by row (memory independent of the run's length). Values are `None` when undefined (no settling,
 /// no samples in the window).
-pub fn compute(csv_path: &Path, specs: &[MetricSpec]) -> Result<BTreeMap<String, Option<f64>>> {
+pub fn compute<'a>(
+    source: impl Into<Source<'a>>,
+    specs: &[MetricSpec],
+) -> Result<BTreeMap<String, Option<f64>>> {
+    let source = source.into();
     if specs.is_empty() {
         return Ok(BTreeMap::new());
     }
@@ -518,7 +526,7 @@ pub fn compute(csv_path: &Path, specs: &[MetricSpec]) -> Result<BTreeMap<String,
         if running.is_empty() {
             break;
         }
-        let mut rows = Rows::open(csv_path, &names)?;
+        let mut rows = Rows::open(source, &names)?;
         let mut t = 0.0;
         while rows.next_row(&mut t, &mut values)? {
             for m in &mut running {
@@ -534,7 +542,7 @@ pub fn compute(csv_path: &Path, specs: &[MetricSpec]) -> Result<BTreeMap<String,
                 Ended::Next(acc) => running.push(Running { acc, ..m }),
                 Ended::Changed => {
                     return Err(Error::Invalid {
-                        context: csv_path.display().to_string(),
+                        context: source.to_string(),
                         message: "changed while its metrics were computed".into(),
                     })
                 }

@@ -29,6 +29,7 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 
 use crate::error::{Error, Result};
+use crate::table::Table;
 
 /// Chunks in the ring: one being filled, the others queued or being written.
 pub const CHUNKS: usize = 4;
@@ -37,9 +38,9 @@ const CHUNK_CELLS: usize = 8192;
 /// Longest text of a number field with its separator (`-2.2250738585072014e-308,`).
 const MAX_NUMBER_TEXT: usize = 25;
 
-/// One recorded field, unformatted.
-#[derive(Clone, Copy, Debug)]
-enum Cell {
+/// One recorded field, unformatted (also what a [`crate::table::Table`] holds).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Cell {
     Real(f64),
     Integer(i32),
     Boolean(bool),
@@ -488,6 +489,125 @@ impl Drop for Recorder {
     }
 }
 
+/// Where a run's rows go: a CSV file streamed by a [`Recorder`], or a [`Table`] in
+/// memory.
+#[derive(Clone, Copy, Debug)]
+pub enum Destination<'a> {
+    /// The CSV file at this path.
+    Csv(&'a Path),
+    /// A table in memory, named in messages by this label.
+    Memory(&'a str),
+}
+
+impl<'a> From<&'a Path> for Destination<'a> {
+    fn from(p: &'a Path) -> Self {
+        Destination::Csv(p)
+    }
+}
+
+impl<'a> From<&'a PathBuf> for Destination<'a> {
+    fn from(p: &'a PathBuf) -> Self {
+        Destination::Csv(p)
+    }
+}
+
+/// What records a run's rows, row by row, into its [`Destination`].
+pub enum Sink {
+    /// Into a CSV file.
+    Csv(Recorder),
+    /// Into a table; the watchdog polls in place of the CSV writer thread (see
+    /// [`crate::guard`]).
+    Memory(Table, crate::guard::Watchdog),
+}
+
+impl Sink {
+    /// Opens `to` for rows of `time` and `columns`; a table gets room for `rows` rows.
+    pub fn open(to: Destination<'_>, columns: &[String], rows: u64) -> Result<Self> {
+        Ok(match to {
+            Destination::Csv(path) => Sink::Csv(Recorder::create(path, columns)?),
+            Destination::Memory(label) => Sink::Memory(
+                Table::new(label, columns, usize::try_from(rows).unwrap_or(usize::MAX)),
+                crate::guard::Watchdog::start().map_err(|e| Error::io(label, e))?,
+            ),
+        })
+    }
+
+    /// Appends a Real field.
+    #[inline]
+    pub fn real(&mut self, x: f64) -> Result<()> {
+        self.push(Cell::Real(x))
+    }
+
+    /// Appends an Integer field.
+    #[inline]
+    pub fn integer(&mut self, i: i32) -> Result<()> {
+        self.push(Cell::Integer(i))
+    }
+
+    /// Appends a Boolean field.
+    #[inline]
+    pub fn boolean(&mut self, b: bool) -> Result<()> {
+        self.push(Cell::Boolean(b))
+    }
+
+    /// Appends a number field.
+    #[inline]
+    fn push(&mut self, cell: Cell) -> Result<()> {
+        match self {
+            Sink::Csv(r) => r.row.cells.push(cell),
+            Sink::Memory(t, _) => t.push(cell),
+        }
+        Ok(())
+    }
+
+    /// Appends a String field.
+    pub fn string(&mut self, s: &[u8]) -> Result<()> {
+        match self {
+            Sink::Csv(r) => r.string(s),
+            Sink::Memory(t, _) => t.push_string(s).map_err(|message| Error::Invalid {
+                context: t.label().to_owned(),
+                message: message.into(),
+            }),
+        }
+    }
+
+    /// Ends the current row.
+    #[inline]
+    pub fn end_row(&mut self) -> Result<()> {
+        match self {
+            Sink::Csv(r) => r.end_row(),
+            Sink::Memory(t, _) => {
+                t.end_row();
+                Ok(())
+            }
+        }
+    }
+
+    /// Complete rows recorded.
+    pub fn rows(&self) -> u64 {
+        match self {
+            Sink::Csv(r) => r.rows(),
+            Sink::Memory(t, _) => t.rows() as u64,
+        }
+    }
+
+    /// The table, taken out (an empty one stays), if the rows went to memory.
+    pub fn take_table(&mut self) -> Option<Table> {
+        match self {
+            Sink::Csv(_) => None,
+            Sink::Memory(t, _) => Some(std::mem::take(t)),
+        }
+    }
+
+    /// Writes every complete row (a table has nothing to write).
+    pub fn flush(&mut self) -> Result<()> {
+        match self {
+            Sink::Csv(r) => r.flush(),
+            Sink::Memory(..) => Ok(()),
+        }
+    }
+}
+
 /// Cells of a row of `columns` columns: `time`, the columns, and its end.
 fn row_cells(columns: usize) -> usize {
     columns + 2
@@ -518,7 +638,7 @@ fn append_rebased(c: &mut Chunk, row: &Chunk) {
 fn write_chunks(shared: Arc<Shared>, mut file: File, header: Vec<u8>, names: (PathBuf, PathBuf)) {
     let _stop = StopGuard(shared.clone());
     crate::guard::writer_started();
-    let _count = WriterCount;
+    let _count = crate::guard::WriterCount;
     let mut poller = crate::guard::Poller::default();
     let mut fmt = RowFormatter::new();
     let mut failed = false;
@@ -587,24 +707,12 @@ fn write_chunks(shared: Arc<Shared>, mut file: File, header: Vec<u8>, names: (Pa
     }
 }
 
-/// How often an idle writer checks for an emergency or a hung FMU call.
-const POLL: std::time::Duration = std::time::Duration::from_millis(20);
-
 fn wait<'a>(shared: &'a Shared, st: MutexGuard<'a, State>) -> MutexGuard<'a, State> {
     shared
         .to_writer
-        .wait_timeout(st, POLL)
+        .wait_timeout(st, crate::guard::POLL)
         .map(|(g, _)| g)
         .unwrap_or_else(|e| e.into_inner().0)
-}
-
-/// Counts the writer out when its thread ends.
-struct WriterCount;
-
-impl Drop for WriterCount {
-    fn drop(&mut self) {
-        crate::guard::writer_stopped();
-    }
 }
 
 /// The process is about to end (a crash, a hung call): writes every queued chunk and

@@ -13,7 +13,9 @@ use crate::identification::{Identified, Methods};
 use crate::log::LogSink;
 use crate::master::Simulation;
 use crate::plan::{effective_run, plan_run, run_instances, RunPlan};
+use crate::record::Destination;
 use crate::scenario::{RunSpec, Scenario};
+use crate::table::{Source, Table};
 use fmi2_host::Fmu;
 
 /// Options of a scenario run.
@@ -25,7 +27,16 @@ pub struct Options {
     pub quiet: bool,
     /// The identification methods a scenario's `[[identification]]` may name.
     pub methods: Methods,
+    /// Keep each run's rows in memory rather than writing `<out>/<run>.csv`, for runs
+    /// whose rows take at most [`MEMORY_LIMIT`] (a run longer than that is written as
+    /// usual): what a sweep case does when none of its CSVs is kept.
+    pub in_memory: bool,
 }
+
+/// The most bytes of rows ([`Table::bytes_for`]) a run keeps in memory under
+/// [`Options::in_memory`]: 64 MiB, 4.2 million fields (a 400 s run at 1 ms of nine
+/// columns). A sweep case holds its runs' tables until it ends, one case per job.
+pub const MEMORY_LIMIT: u64 = 64 << 20;
 
 /// What one run produced.
 #[derive(Clone, Debug, Serialize)]
@@ -50,8 +61,11 @@ pub struct RunReport {
     pub init_iterations: usize,
     /// Wall time from the first fmi2Instantiate to the last fmi2Terminate, in s.
     pub wall_time_s: f64,
-    /// The CSV.
+    /// The CSV (not written when the rows were kept in memory, in `table`).
     pub csv: PathBuf,
+    /// The rows, when they were kept in memory ([`Options::in_memory`]).
+    #[serde(skip)]
+    pub table: Option<Arc<Table>>,
     /// Metrics (null when undefined).
     pub metrics: BTreeMap<String, Option<f64>>,
     /// Set when an FMU asked to end the simulation before the stop time.
@@ -61,6 +75,16 @@ pub struct RunReport {
     /// output ends the run), each with the time of its first NaN.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub nan_columns: BTreeMap<String, f64>,
+}
+
+impl RunReport {
+    /// Where the run's rows are read from: its table, or else its CSV.
+    pub fn rows(&self) -> Source<'_> {
+        match &self.table {
+            Some(t) => Source::Memory(t),
+            None => Source::Csv(&self.csv),
+        }
+    }
 }
 
 /// What a scenario produced.
@@ -226,6 +250,12 @@ pub fn check(scenario: &Scenario, methods: &Methods) -> Result<Vec<RunPlan>> {
     Ok(plans)
 }
 
+/// Whether a run of `steps` steps recording `columns` columns keeps its rows in memory:
+/// when asked, and when they take at most [`MEMORY_LIMIT`].
+fn fits_in_memory(asked: bool, steps: u64, columns: usize) -> bool {
+    asked && Table::bytes_for(steps.saturating_add(1), columns) <= MEMORY_LIMIT
+}
+
 /// Runs one run: opens its FMUs, simulates into `<out>/<run>.csv`, computes metrics.
 pub fn execute_run(
     scenario: &Scenario,
@@ -240,8 +270,14 @@ pub fn execute_run(
         .iter()
         .for_each(|n| log.note(&format!("run {:?}: {n}", run.name)));
     let csv = opts.out.join(format!("{}.csv", run.name));
+    let label = csv.display().to_string();
+    let to = if fits_in_memory(opts.in_memory, plan.steps, plan.columns.len()) {
+        Destination::Memory(&label)
+    } else {
+        Destination::Csv(&csv)
+    };
     let started = Instant::now();
-    let mut sim = Simulation::new(&plan, &mut fmus, log.clone(), &csv)?;
+    let mut sim = Simulation::new(&plan, &mut fmus, log.clone(), to)?;
     sim.initialize()?;
     let bar = indicatif::ProgressBar::hidden();
     let mut shown = false;
@@ -289,7 +325,9 @@ pub fn execute_run(
         bar.finish_and_clear();
     }
     drop(fmus);
-    let metrics = crate::metrics::compute(&csv, &plan.metrics)?;
+    let table = stats.table.map(Arc::new);
+    let rows = table.as_deref().map_or(Source::Csv(&csv), Source::Memory);
+    let metrics = crate::metrics::compute(rows, &plan.metrics)?;
     Ok(RunReport {
         name: run.name.clone(),
         description: run.description.clone(),
@@ -306,6 +344,7 @@ pub fn execute_run(
         init_iterations: stats.init_iterations,
         wall_time_s: wall,
         csv,
+        table,
         metrics,
         ended_early,
         nan_columns: nan_columns.into_iter().collect(),
@@ -407,7 +446,7 @@ pub fn run_runs(
         let r = r?;
         // Identifications fitted on this run, for the runs after it.
         for id in scenario.identification.iter().filter(|i| i.run == run.name) {
-            let result = opts.methods.identify(id, &r.csv)?;
+            let result = opts.methods.identify(id, r.rows())?;
             log.note(&format!(
                 "identification {:?} on run {:?}: {}",
                 id.name, run.name, result.fitted.note
@@ -504,4 +543,18 @@ pub fn summary_table(
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_larger_than_the_memory_limit_are_written_to_csv() {
+        // 16 bytes a field: 4 Mi fields of time and 9 columns is 419,430 rows.
+        assert!(fits_in_memory(true, 419_429, 9));
+        assert!(!fits_in_memory(true, 419_430, 9));
+        assert!(!fits_in_memory(false, 10, 1));
+        assert!(!fits_in_memory(true, u64::MAX, 1));
+    }
 }

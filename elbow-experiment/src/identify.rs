@@ -37,6 +37,7 @@ use std::path::Path;
 
 use cosim::identification::{Fit, Fitted, IdentificationSpec, Method};
 use cosim::metrics::read_columns;
+use cosim::table::Source;
 use cosim::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -226,18 +227,21 @@ impl PendulumSpec {
 
     /// Fits on a CSV (a `time` column and the named ones).
     pub fn identify_csv(&self, csv: &Path) -> Result<Pendulum> {
-        self.fit_csv(csv, &format!("identification on {}", csv.display()))
+        self.fit_rows(
+            Source::Csv(csv),
+            &format!("identification on {}", csv.display()),
+        )
     }
 
-    /// [`Self::identify_csv`], its own errors under `context` (those of reading the
-    /// CSV name the file themselves).
-    fn fit_csv(&self, csv: &Path, context: &str) -> Result<Pendulum> {
+    /// [`Self::identify_csv`] on a run's rows (a CSV or a table), its own errors under
+    /// `context` (those of reading the rows name them themselves).
+    fn fit_rows(&self, rows: Source<'_>, context: &str) -> Result<Pendulum> {
         let invalid = |message| Error::Invalid {
             context: context.to_owned(),
             message,
         };
         self.validate().map_err(invalid)?;
-        let (time, data) = read_columns(csv, &self.columns())?;
+        let (time, data) = read_columns(rows, &self.columns())?;
         let torque: Vec<f64> = (0..time.len())
             .map(|i| data[2..].iter().map(|c| c[i]).sum())
             .collect();
@@ -285,9 +289,9 @@ impl Fit for PendulumFit {
         self.spec.columns().into_iter().map(str::to_owned).collect()
     }
 
-    fn fit(&self, csv: &Path) -> Result<Fitted> {
-        let context = format!("identification {:?} on {}", self.name, csv.display());
-        Ok(self.spec.fit_csv(csv, &context)?.fitted())
+    fn fit(&self, rows: Source<'_>) -> Result<Fitted> {
+        let context = format!("identification {:?} on {rows}", self.name);
+        Ok(self.spec.fit_rows(rows, &context)?.fitted())
     }
 }
 

@@ -106,6 +106,10 @@ enum Cmd {
         /// End the case when one FMI call takes longer than this (seconds).
         #[arg(long, value_name = "SECONDS", value_parser = parse_timeout)]
         call_timeout: Option<f64>,
+        /// Write the case's CSVs into its folder (a kept case); without, its rows
+        /// stay in memory.
+        #[arg(long)]
+        keep_csv: bool,
     },
     /// Show an FMU's capabilities and variables (or an SSP's components and theirs).
     Info {
@@ -238,6 +242,7 @@ fn run_scenario(
             out,
             quiet,
             methods,
+            in_memory: false,
         },
     )?;
     Ok(())
@@ -316,12 +321,19 @@ fn main() -> ExitCode {
             index,
             dir,
             call_timeout,
+            keep_csv,
         }) => {
             cosim::guard::set_call_timeout(
                 call_timeout.map(std::time::Duration::from_secs_f64),
             );
-            cosim::sweep::isolate::serve_case(&sweep, index, &dir, &elbow_experiment::methods())
-                .map_err(Failure::from)
+            cosim::sweep::isolate::serve_case(
+                &sweep,
+                index,
+                &dir,
+                keep_csv,
+                &elbow_experiment::methods(),
+            )
+            .map_err(Failure::from)
         }
         Some(Cmd::Identify {
             csv,

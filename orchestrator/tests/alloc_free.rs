@@ -1,6 +1,6 @@
 //! The step loop does not allocate: counted with a global allocator (in every thread,
 //! so the CSV writer thread is counted too) around `Simulation::step`, on two test
-//! FMUs exchanging every FMI type.
+//! FMUs exchanging every FMI type, with the rows written to CSV and kept in memory.
 
 mod common;
 use common::*;
@@ -12,6 +12,12 @@ static GLOBAL: testkit::alloc::Counting = testkit::alloc::Counting;
 
 #[test]
 fn the_step_loop_does_not_allocate() {
+    for in_memory in [false, true] {
+        step_loop_allocations(in_memory);
+    }
+}
+
+fn step_loop_allocations(in_memory: bool) {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_test_fmu(dir.path(), "t", &[]);
     let text = format!(
@@ -52,8 +58,13 @@ angular_frequency = 1.0
     let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
     let plan = cosim::plan::plan_run(&scenario, run, &mds).unwrap();
     let log = Arc::new(cosim::log::LogSink::new(None, true).unwrap());
-    let mut sim =
-        cosim::master::Simulation::new(&plan, &mut fmus, log, &dir.path().join("r.csv")).unwrap();
+    let csv = dir.path().join("r.csv");
+    let to = if in_memory {
+        cosim::record::Destination::Memory("r")
+    } else {
+        cosim::record::Destination::Csv(&csv)
+    };
+    let mut sim = cosim::master::Simulation::new(&plan, &mut fmus, log, to).unwrap();
     sim.initialize().unwrap();
     // Warm-up: buffers reach their steady capacity. The CSV recorder's ring of chunks
     // is filled once each (10 000 rows of 11 cells is more than the ring holds), so
@@ -90,7 +101,12 @@ angular_frequency = 1.0
     }
     let n = testkit::alloc::total() - before;
     assert_eq!(steps, 5000);
-    assert_eq!(n, 0, "{n} allocations in {steps} steps");
+    assert_eq!(
+        n, 0,
+        "{n} allocations in {steps} steps (in memory: {in_memory})"
+    );
     let stats = sim.finish().unwrap();
     assert_eq!(stats.steps, 15_000);
+    assert_eq!(stats.table.map(|t| t.rows()), in_memory.then_some(15_001));
+    assert_eq!(csv.is_file(), !in_memory);
 }

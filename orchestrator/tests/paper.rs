@@ -50,6 +50,7 @@ fn paper_scenario_reproduces_the_papers_claims() {
             out: dir.path().to_owned(),
             quiet: true,
             methods: elbow_experiment::methods(),
+            in_memory: false,
         },
     )
     .unwrap();
@@ -179,6 +180,7 @@ fn anatomical_scenario_meets_its_targets() {
             out: dir.path().to_owned(),
             quiet: true,
             methods: elbow_experiment::methods(),
+            in_memory: false,
         },
     )
     .unwrap();

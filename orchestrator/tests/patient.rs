@@ -30,6 +30,7 @@ fn run(file: &str) -> (tempfile::TempDir, serde_json::Value) {
             out: dir.path().to_owned(),
             quiet: true,
             methods: elbow_experiment::methods(),
+            in_memory: false,
         },
     )
     .unwrap();

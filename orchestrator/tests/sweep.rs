@@ -702,6 +702,56 @@ fn gain_step_tracks_below_the_certified_step_and_diverges_well_above_it() {
     );
 }
 
+/// A case whose CSVs nobody keeps holds its rows in memory; its metrics and its
+/// identification must be those of the same case written to CSV and read back, bit for
+/// bit. The paper's scenario has every kind of metric it uses (settling times that
+/// start later metrics, percentiles, jumps) and the identification whose fit the last
+/// run uses; two patients, its runs shortened to 3 s (the identification run keeps its
+/// own 8 s).
+#[test]
+fn cases_held_in_memory_give_the_table_of_cases_written_to_csv() {
+    ensure_fmus();
+    let d = tempfile::tempdir().unwrap();
+    let paper = elbow_experiment::paper::paper_scenario();
+    std::fs::write(
+        d.path().join("two.toml"),
+        format!(
+            "extends = {:?}\n[sweep]\n\
+             [[sweep.axis]]\nname = \"experiment.stop\"\nvalues = [3.0]\n\
+             [[sweep.axis]]\nname = \"arm.hand_load_mass\"\nvalues = [0.0, 0.5]\n",
+            paper.display().to_string()
+        ),
+    )
+    .unwrap();
+    ok(&sweep(
+        d.path(),
+        "two.toml",
+        &["--out", "mem", "--no-figures"],
+    ));
+    ok(&sweep(
+        d.path(),
+        "two.toml",
+        &["--out", "csv", "--no-figures", "--keep-csv", "0,1"],
+    ));
+    let (h_mem, mem) = table(&d.path().join("mem/cases.csv"));
+    let (h_csv, csv) = table(&d.path().join("csv/cases.csv"));
+    assert_eq!(h_mem, h_csv);
+    assert_eq!(mem, csv);
+    let col = |name: &str| h_mem.iter().position(|h| h == name).unwrap();
+    for row in mem.values() {
+        assert_eq!(row[col("status")], "ok", "{row:?}");
+        // The identification ran, and a metric after a settling time is a number.
+        for c in ["forearm.inertia", "tracking_rms_rad"] {
+            assert!(row[col(c)].parse::<f64>().is_ok(), "{c}: {row:?}");
+        }
+    }
+    assert!(d
+        .path()
+        .join("csv/cases/1/assisted_identified.csv")
+        .is_file());
+    assert!(!d.path().join("mem/cases").exists());
+}
+
 /// Peak RSS (KiB, GNU time) of a sweep of `cases` cases of 10 steps each of `fmu` (the
 /// test FMU as an archive), into `dir/<cases>`.
 fn sweep_peak_rss_kib(dir: &Path, fmu: &Path, cases: u64) -> u64 {

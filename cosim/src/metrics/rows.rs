@@ -1,34 +1,54 @@
-//! The recorded CSV read row by row, in memory that does not depend on its length.
+//! A run's recorded rows read one by one, from its CSV (in memory that does not depend
+//! on its length) or from the table it kept in memory.
 
 use std::fs::File;
-use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::table::{Source, Table};
 
-/// A CSV written by the recorder, open for one pass over the `time` column and some
-/// named columns.
-pub struct Rows {
-    rd: csv::Reader<File>,
+/// A run's rows, open for one pass over the `time` column and some named columns.
+pub struct Rows<'a> {
+    from: From<'a>,
     /// Field index of `time`, then of each named column.
     fields: Vec<usize>,
-    record: csv::ByteRecord,
     context: String,
 }
 
-impl Rows {
-    /// Opens `csv_path` and finds `time` and `names` in its header (an unknown name
-    /// is an error suggesting the closest columns).
-    pub fn open(csv_path: &Path, names: &[&str]) -> Result<Self> {
-        let context = csv_path.display().to_string();
+enum From<'a> {
+    Csv {
+        rd: csv::Reader<File>,
+        record: csv::ByteRecord,
+    },
+    Memory {
+        table: &'a Table,
+        next: usize,
+    },
+}
+
+impl<'a> Rows<'a> {
+    /// Opens `source` and finds `time` and `names` in its header (an unknown name is an
+    /// error suggesting the closest columns).
+    pub fn open(source: impl Into<Source<'a>>, names: &[&str]) -> Result<Self> {
+        let source = source.into();
+        let context = source.to_string();
         let bad = |message: String| Error::Invalid {
             context: context.clone(),
             message,
         };
-        let mut rd = csv::Reader::from_path(csv_path).map_err(|e| bad(e.to_string()))?;
-        let headers = rd.headers().map_err(|e| bad(e.to_string()))?.clone();
+        let (from, headers): (From<'a>, Vec<String>) = match source {
+            Source::Csv(path) => {
+                let mut rd = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+                let headers = rd.headers().map_err(|e| bad(e.to_string()))?;
+                let headers = headers.iter().map(str::to_owned).collect();
+                let record = csv::ByteRecord::new();
+                (From::Csv { rd, record }, headers)
+            }
+            Source::Memory(table) => (From::Memory { table, next: 0 }, table.columns().to_vec()),
+        };
         let idx = |n: &str| {
             headers.iter().position(|h| h == n).ok_or_else(|| {
-                let near = fmi2_schema::model_description::closest(n, headers.iter());
+                let near =
+                    fmi2_schema::model_description::closest(n, headers.iter().map(String::as_str));
                 let hint = if near.is_empty() {
                     String::new()
                 } else {
@@ -42,50 +62,64 @@ impl Rows {
             .map(idx)
             .collect::<Result<_>>()?;
         Ok(Self {
-            rd,
+            from,
             fields,
-            record: csv::ByteRecord::new(),
             context,
         })
     }
 
     /// Reads the next row into `time` and `values` (one per name, in order); false at
-    /// the end of the file.
+    /// the end.
     pub fn next_row(&mut self, time: &mut f64, values: &mut [f64]) -> Result<bool> {
-        let more = self
-            .rd
-            .read_byte_record(&mut self.record)
-            .map_err(|e| self.bad(e.to_string()))?;
-        if !more {
-            return Ok(false);
-        }
-        *time = self.number(self.fields[0])?;
-        for (v, k) in values.iter_mut().zip(1..) {
-            *v = self.number(self.fields[k])?;
-        }
-        Ok(true)
-    }
-
-    /// The field parsed as `str::parse::<f64>` does: the exact value the recorder wrote
-    /// (its shortest round-trip form).
-    fn number(&self, field: usize) -> Result<f64> {
-        let bytes = self.record.get(field).unwrap_or(b"");
-        std::str::from_utf8(bytes)
-            .ok()
-            .and_then(|s| s.parse::<f64>().ok())
-            .ok_or_else(|| {
-                let s = String::from_utf8_lossy(bytes);
-                self.bad(format!(
-                    "value {} is not a number",
-                    crate::error::quoted(&s)
-                ))
-            })
-    }
-
-    fn bad(&self, message: String) -> Error {
-        Error::Invalid {
+        let parsed = match &mut self.from {
+            From::Csv { rd, record } => {
+                let more = rd.read_byte_record(record).map_err(|e| Error::Invalid {
+                    context: self.context.clone(),
+                    message: e.to_string(),
+                })?;
+                if !more {
+                    return Ok(false);
+                }
+                let record = &*record;
+                fill(&self.fields, time, values, |f| csv_number(record, f))
+            }
+            From::Memory { table, next } => {
+                if *next >= table.rows() {
+                    return Ok(false);
+                }
+                let row = *next;
+                *next += 1;
+                fill(&self.fields, time, values, |f| table.number(row, f))
+            }
+        };
+        parsed.map(|()| true).map_err(|text| Error::Invalid {
             context: self.context.clone(),
-            message,
-        }
+            message: format!("value {} is not a number", crate::error::quoted(&text)),
+        })
     }
+}
+
+/// Puts the `time` field and the named fields of a row, read by `number`, into `time`
+/// and `values`; `Err` with the text of the first field that is not a number.
+fn fill(
+    fields: &[usize],
+    time: &mut f64,
+    values: &mut [f64],
+    number: impl Fn(usize) -> std::result::Result<f64, String>,
+) -> std::result::Result<(), String> {
+    *time = number(fields[0])?;
+    for (v, &f) in values.iter_mut().zip(&fields[1..]) {
+        *v = number(f)?;
+    }
+    Ok(())
+}
+
+/// The field parsed as `str::parse::<f64>` does: the exact value the recorder wrote
+/// (its shortest round-trip form).
+fn csv_number(record: &csv::ByteRecord, field: usize) -> std::result::Result<f64, String> {
+    let bytes = record.get(field).unwrap_or(b"");
+    std::str::from_utf8(bytes)
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .ok_or_else(|| String::from_utf8_lossy(bytes).into_owned())
 }

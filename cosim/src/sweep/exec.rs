@@ -99,14 +99,18 @@ pub fn metric_columns(sweep: &Sweep, methods: &Methods) -> Result<Vec<String>> {
     Ok(cols)
 }
 
-/// Runs one case in `dir` (created; the caller removes it), returning its metrics in
-/// the order of `metrics`. An interruption (SIGINT/SIGTERM) is returned as `Err`, as
-/// it is not an outcome of the case.
+/// Runs one case in `dir` (created; the caller removes it unless `keep_csv`),
+/// returning its metrics in the order of `metrics`. With `keep_csv` each run's CSV is
+/// written in `dir`; without, the rows stay in memory (up to
+/// [`crate::runner::MEMORY_LIMIT`] a run), and `dir` only gets the FMUs' log. An
+/// interruption (SIGINT/SIGTERM) is returned as `Err`, as it is not an outcome of the
+/// case.
 pub fn run_case(
     sweep: &Sweep,
     case: &Case,
     metrics: &[String],
     dir: &Path,
+    keep_csv: bool,
     methods: &Methods,
 ) -> std::result::Result<Record, Error> {
     let started = Instant::now();
@@ -118,6 +122,7 @@ pub fn run_case(
             out: dir.to_owned(),
             quiet: true,
             methods: methods.clone(),
+            in_memory: !keep_csv,
         };
         let (runs, identified) = crate::runner::run_runs(&scenario, &opts, &log, None)?;
         let mut values: BTreeMap<String, Option<f64>> = BTreeMap::new();
@@ -285,8 +290,8 @@ pub fn run(sweep: &Sweep, opts: &Options) -> Result<Report> {
                     let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match &opts
                         .isolate
                     {
-                        Some(iso) => run_case_isolated(sweep, case, metrics, &dir, iso),
-                        None => run_case(sweep, case, metrics, &dir, &opts.methods),
+                        Some(iso) => run_case_isolated(sweep, case, metrics, &dir, keep, iso),
+                        None => run_case(sweep, case, metrics, &dir, keep, &opts.methods),
                     }));
                     if !keep {
                         let _ = std::fs::remove_dir_all(&dir);
@@ -392,6 +397,7 @@ pub fn finish(
                 &sweep.cases[r.index as usize],
                 metrics,
                 &dir,
+                true,
                 &opts.methods,
             )?;
         }

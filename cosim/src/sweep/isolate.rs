@@ -39,11 +39,16 @@ const STDERR_KEPT: usize = 2000;
 /// The file in a case's folder that an isolated case's process writes its record to.
 pub const RECORD_FILE: &str = "record.json";
 
+/// The flag, after [`Isolation::args`], by which a child is told to write the case's
+/// CSVs (a case kept with `--keep-csv`); without it the rows stay in memory.
+pub const KEEP_CSV_FLAG: &str = "--keep-csv";
+
 /// How often a waiting worker looks at its child and at the stop signal.
 const POLL: Duration = Duration::from_millis(5);
 
 /// The command that runs one case in a child process: `program` with `args`, then
-/// the sweep file, the case index and the case folder (see the module doc).
+/// [`KEEP_CSV_FLAG`] for a kept case, `--`, the sweep file, the case index and the
+/// case folder (see the module doc).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Isolation {
     /// The program (the orchestrator binary itself, for `orchestrator sweep`).
@@ -60,6 +65,7 @@ pub fn run_case_isolated(
     case: &Case,
     metrics: &[String],
     dir: &Path,
+    keep_csv: bool,
     iso: &Isolation,
 ) -> std::result::Result<Record, Error> {
     let started = Instant::now();
@@ -67,6 +73,7 @@ pub fn run_case_isolated(
     let _ = std::fs::remove_file(&record_path);
     let mut child = Command::new(&iso.program)
         .args(&iso.args)
+        .args(keep_csv.then_some(KEEP_CSV_FLAG))
         .arg("--")
         .arg(&sweep.file)
         .arg(case.index.to_string())
@@ -214,11 +221,17 @@ fn last_words(stderr: &[u8]) -> Option<String> {
     })
 }
 
-/// The child's side: runs case `index` of the sweep file in `dir` and writes its
-/// record, with the sweep's fingerprint, to [`RECORD_FILE`] there (through a temporary
+/// The child's side: runs case `index` of the sweep file in `dir` (its CSVs written
+/// there if `keep_csv`, see [`super::exec::run_case`]) and writes its record, with the sweep's fingerprint, to [`RECORD_FILE`] there (through a temporary
 /// name, so a record is whole or absent). The crash handlers are installed, so a crash
 /// in an FMU is reported on stderr naming it before the process ends.
-pub fn serve_case(file: &Path, index: u64, dir: &Path, methods: &Methods) -> Result<()> {
+pub fn serve_case(
+    file: &Path,
+    index: u64,
+    dir: &Path,
+    keep_csv: bool,
+    methods: &Methods,
+) -> Result<()> {
     crate::guard::install();
     // The check of case 0 (for the metric columns) and the case's runs unpack each FMU
     // once.
@@ -235,7 +248,7 @@ pub fn serve_case(file: &Path, index: u64, dir: &Path, methods: &Methods) -> Res
             ),
         })?;
     let metrics = metric_columns(&sweep, methods)?;
-    let record = run_case(&sweep, case, &metrics, dir, methods)?;
+    let record = run_case(&sweep, case, &metrics, dir, keep_csv, methods)?;
     let answer =
         json!({ "fingerprint": fingerprint(&sweep, &metrics), "record": record.to_json() });
     crate::output::write_atomically(&dir.join(RECORD_FILE), answer.to_string().as_bytes())

@@ -84,6 +84,7 @@ pub fn run(path: &Path, dir: &Path) -> cosim::Result<cosim::runner::ScenarioRepo
             out: dir.join("out"),
             quiet: true,
             methods: elbow_experiment::methods(),
+            in_memory: false,
         },
     )
 }
