@@ -51,4 +51,20 @@ print("lmi times include the checker's re-verification of every returned gain; "
       "cvxpy's do not verify")
 print(f"target: both designs under 1 ms -> {'met' if r['both'] < 1e-3 else 'NOT met'} "
       f"({r['both'] * 1e3:.3f} ms; load average {sys.argv[3]})")
+print()
+print("robust designs (elbow-lmi/examples/robust-elbow.toml: m, l within +-30 %, 4 parameter "
+      "vertices, decay 30)")
+print(f"{'problem':<18}{'lmi (Rust)':>14}{'cvxpy total':>14}{'clarabel core':>15}"
+      f"{'ratio cvxpy/lmi':>17}{'iterations lmi/cvxpy':>22}")
+labels = {"robust_decay": "decay", "robust_bound": "+ |u| <= 50 N m",
+          "robust_gamma": "+ gamma < 3e-3"}
+for k, label in labels.items():
+    it = f"{r[k + '_iterations']} / {p[k + '_iterations']}"
+    print(f"{label:<18}{ms(r[k]):>14}{ms(p[k + '_cvxpy']):>14}{ms(p[k + '_clarabel_core']):>15}"
+          f"{p[k + '_cvxpy'] / r[k]:>16.1f}x{it:>22}")
+k = "robust_min_gamma"
+print(f"{'smallest gamma':<18}{ms(r[k]):>14}{ms(p[k + '_cvxpy']):>14}{ms(p[k + '_clarabel_core']):>15}"
+      f"{p[k + '_cvxpy'] / r[k]:>16.1f}x{p[k + '_solves']:>14} cvxpy SDPs")
+print(f"smallest gamma: lmi {r[k + '_gamma']:.6e} (certified from P), cvxpy "
+      f"{p[k + '_gamma']:.6e} (its last feasible bound); the bisection stops at 1e-3 relative")
 PYEOF
