@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod coupled;
 pub mod elbow;
 pub mod njoint;
 pub mod problem;

@@ -49,6 +49,9 @@ fn main() -> ExitCode {
                     if let Some(d) = o.observer_decay {
                         eprintln!("certified observer decay rate: {d:.4} rad/s");
                     }
+                    if let Some(d) = o.loop_decay {
+                        eprintln!("certified decay rate of the coupled loop: {d:.4} rad/s");
+                    }
                     if let Some(g) = o.gamma {
                         eprintln!("certified L2 gain (disturbance torque to angle error): {g:.6e} rad/(N m)");
                     }

@@ -12,6 +12,10 @@
 //!   `m_min`, `m_max`, `l_min`, `l_max` ([`ParameterRanges`]), optional `hinf_gamma`
 //!   (an L2 gain bound, `0` = minimise), optional `u_max` with `initial_errors`
 //!   (half-widths of the box of initial errors `[e, e']`): see `lmi::robust` and [`crate::robust`].
+//! * `"coupled_observer"`: [`ElbowDesign`] fields, the ranges, `F` (the controller
+//!   gains the loop uses), `loop_decay`, optional `observer_output`: observer gains `L`
+//!   for which the loop of controller and nominal observer decays at `loop_decay` for
+//!   every forearm of the ranges (`lmi::coupled`, [`crate::coupled`]).
 //!
 //! Check inputs (`lmi check FILE`), by `kind`:
 //! * `"controller"`: `a`, `b`, `F` (gains per vertex);
@@ -27,10 +31,14 @@
 //!   (required bound on the certified L2 gain), optional `u_max` with `initial_errors`
 //!   (the box must lie in the certified region): decay rate, L2 gain and region are
 //!   certified over every parameter vertex.
+//! * `"coupled_elbow"`: [`ElbowDesign`] fields, the ranges, `F`, `L`, optional
+//!   `observer_output` and `loop_decay` (a required rate): the decay rate of the loop of
+//!   controller and nominal observer over every forearm of the ranges.
 
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use crate::coupled::coupled_loop;
 use crate::elbow::{ElbowDesign, ObserverOutput};
 use crate::robust::{elbow_model, ParameterRanges};
 use lmi::check::{
@@ -38,6 +46,7 @@ use lmi::check::{
     Certificate, Condition,
 };
 use lmi::controller::{ControllerProblem, Objective};
+use lmi::coupled::{certify_coupled, CoupledObserverProblem};
 use lmi::error::LmiError;
 use lmi::observer::ObserverProblem;
 use lmi::pdc::{Disk, Pairing};
@@ -117,6 +126,24 @@ pub enum DesignFile {
         /// Half-widths of the box of initial errors `[e, e']` for `u_max`.
         #[serde(default)]
         initial_errors: Option<Vec<f64>>,
+    },
+    /// Observer gains for the loop of controller and nominal observer over ranges of
+    /// `m` and `l`.
+    CoupledObserver {
+        /// The nominal model (the observer's and the law's).
+        #[serde(flatten)]
+        design: ElbowDesign,
+        /// Ranges of `m` and `l`.
+        #[serde(flatten)]
+        ranges: ParameterRanges,
+        /// `F_0`, `F_1` (key `F`).
+        #[serde(rename = "F")]
+        f: Vec<Rows>,
+        /// Requested decay rate of the whole loop (rad/s).
+        loop_decay: f64,
+        /// Measured outputs of the observer (default angle and velocity).
+        #[serde(default = "default_output")]
+        observer_output: ObserverOutput,
     },
 }
 
@@ -212,6 +239,27 @@ pub enum CheckFile {
         #[serde(default)]
         initial_errors: Option<Vec<f64>>,
     },
+    /// The loop of controller and nominal observer over ranges of `m` and `l`.
+    CoupledElbow {
+        /// The nominal model (the observer's and the law's).
+        #[serde(flatten)]
+        design: ElbowDesign,
+        /// Ranges of `m` and `l`.
+        #[serde(flatten)]
+        ranges: ParameterRanges,
+        /// `F_0`, `F_1` (key `F`).
+        #[serde(rename = "F")]
+        f: Vec<Rows>,
+        /// `L_0`, `L_1` (key `L`).
+        #[serde(rename = "L")]
+        l: Vec<Rows>,
+        /// Measured outputs of the observer (default angle and velocity).
+        #[serde(default = "default_output")]
+        observer_output: ObserverOutput,
+        /// Required decay rate of the loop (rad/s).
+        #[serde(default)]
+        loop_decay: Option<f64>,
+    },
 }
 
 /// Convert file rows to a matrix, checking they are rectangular.
@@ -266,6 +314,9 @@ pub struct DesignOutput {
     pub controller_decay: Option<f64>,
     /// Certified observer decay rate.
     pub observer_decay: Option<f64>,
+    /// Certified decay rate of the loop of controller and observer (coupled designs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loop_decay: Option<f64>,
     /// Largest stable communication step (elbow only).
     pub max_certified_step: Option<f64>,
     /// Proven gain norm bound (gain-bounded controller problems).
@@ -296,6 +347,40 @@ fn eig_list(label: &str, e: &[Vec<nalgebra::Complex<f64>>]) -> Vec<(String, Vec<
 /// Run a design file.
 pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
     match file {
+        DesignFile::CoupledObserver {
+            design,
+            ranges,
+            f,
+            loop_decay,
+            observer_output,
+        } => {
+            let model = coupled_loop(design, ranges, &to_matrices("F", f)?, *observer_output)?;
+            let d = CoupledObserverProblem {
+                model: model.clone(),
+                decay: *loop_decay,
+            }
+            .solve()?;
+            let eigenvalues = model
+                .conditions(&d.gains)
+                .iter()
+                .map(|c| {
+                    let e = c.h.complex_eigenvalues();
+                    (c.label.clone(), e.iter().map(|z| [z.re, z.im]).collect())
+                })
+                .collect();
+            Ok(DesignOutput {
+                f: None,
+                l: Some(d.gains.iter().map(to_rows).collect()),
+                controller_decay: None,
+                observer_decay: None,
+                loop_decay: Some(d.certified_decay),
+                max_certified_step: None,
+                gain_norm_bound: None,
+                gamma: None,
+                region: None,
+                eigenvalues,
+            })
+        }
         DesignFile::Elbow {
             design,
             observer_output,
@@ -311,6 +396,7 @@ pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
                 l: Some(obs.gains.iter().map(to_rows).collect()),
                 controller_decay: Some(ctrl.certified_decay),
                 observer_decay: Some(obs.certified_decay),
+                loop_decay: None,
                 max_certified_step: lmi::sampled::max_stable_step(&lp, 1e-5, 1.0),
                 gain_norm_bound: None,
                 gamma: None,
@@ -348,6 +434,7 @@ pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
                 l: None,
                 controller_decay: Some(d.certified_decay),
                 observer_decay: None,
+                loop_decay: None,
                 max_certified_step: None,
                 gain_norm_bound: d.gain_norm_bound,
                 gamma: None,
@@ -367,6 +454,7 @@ pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
                 l: Some(d.gains.iter().map(to_rows).collect()),
                 controller_decay: None,
                 observer_decay: Some(d.certified_decay),
+                loop_decay: None,
                 max_certified_step: None,
                 gain_norm_bound: None,
                 gamma: None,
@@ -415,6 +503,7 @@ pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
                 l: None,
                 controller_decay: Some(d.certified_decay),
                 observer_decay: None,
+                loop_decay: None,
                 max_certified_step: None,
                 gain_norm_bound: None,
                 gamma: d.gamma,
@@ -613,6 +702,24 @@ pub fn run_check(file: &CheckFile) -> Vec<(String, Result<CertificateOutput, Lmi
             u_max,
             initial_errors,
         } => run_robust_check(design, ranges, f, *hinf_gamma, *u_max, initial_errors),
+        CheckFile::CoupledElbow {
+            design,
+            ranges,
+            f,
+            l,
+            observer_output,
+            loop_decay,
+        } => {
+            let cert = (|| {
+                let model = coupled_loop(design, ranges, &to_matrices("F", f)?, *observer_output)?;
+                certify_coupled(&model, &to_matrices("L", l)?).map(|c| cert_out("coupled loop", c))
+            })();
+            let cert = match loop_decay {
+                Some(need) => require_decay("coupled loop", cert, *need),
+                None => cert,
+            };
+            vec![("coupled loop".into(), cert)]
+        }
     }
 }
 

@@ -46,7 +46,7 @@ impl fmt::Display for LmiError {
 impl std::error::Error for LmiError {}
 
 /// Reject non-finite entries with a message naming the offending matrix.
-pub(crate) fn check_finite(name: &str, m: &nalgebra::DMatrix<f64>) -> Result<(), LmiError> {
+pub fn check_finite(name: &str, m: &nalgebra::DMatrix<f64>) -> Result<(), LmiError> {
     if m.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {

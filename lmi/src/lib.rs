@@ -25,6 +25,7 @@
 
 pub mod check;
 pub mod controller;
+pub mod coupled;
 pub mod error;
 #[cfg(test)]
 mod fixtures;
