@@ -15,6 +15,12 @@ for a short run of the same scenario (which removes unpacking, loading and start
 divided by the extra steps x FMUs; for fmpy, the Python process's CPU time over the
 same span as its wall time.
 
+The same run is also timed with its rows in memory, as the one case of a sweep (what
+`orchestrator sweep` does with a case whose CSVs are not kept: no formatting, no writer
+thread): the case's wall time and the process's CPU time for the long run minus those for
+the short one, per extra step and FMU. That is the master's exchange and its recording
+into memory, without the CSV.
+
 With --callgrind, the orchestrator's instruction counts per step per FMU are printed
 instead (valgrind's callgrind, the difference of two run lengths, per thread): unlike
 times they repeat exactly on a loaded machine. How the formatting splits between the two
@@ -93,6 +99,26 @@ def rust_run(s: Path, out: Path) -> tuple[dict, float]:
     return json.loads((out / "summary.json").read_text()), cpu
 
 
+def rust_sweep_case(s: Path, out: Path) -> tuple[float, float]:
+    """Runs the scenario as the one case of a sweep, whose rows stay in memory (no CSV is
+    formatted or written: what every case of `orchestrator sweep` does unless its CSVs
+    are kept); returns the case's wall time from cases.csv and the process's CPU time."""
+    sweep = s.with_name(s.stem + "_sweep.toml")
+    sweep.write_text(f'extends = "{s.name}"\n[sweep]\n[[sweep.axis]]\nname = "a.gain"\n'
+                     f'values = [1.0]\n')
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([str(orchestrator_binary()), "--quiet", "sweep", str(sweep), "--out", str(out),
+                    "--jobs", "1", "--no-figures"], check=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    with open(out / "cases.csv") as f:
+        header, row = f.readline().strip().split(","), f.readline().strip().split(",")
+    case = dict(zip(header, row))
+    if case["status"] != "ok":
+        sys.exit(f"bench-orchestrator: the sweep case failed: {case['error']}")
+    return float(case["wall_time_s"]), cpu
+
+
 def callgrind(tmp: Path, fmu: Path):
     """Instructions per step per FMU, per thread, from two run lengths under callgrind."""
     n1, n2 = 10_000, 20_000
@@ -155,13 +181,20 @@ def main():
             return
         s_rust, s_py = scenario(tmp, fmu, RUST_STEPS), scenario(tmp, fmu, PY_STEPS)
         s_base = scenario(tmp, fmu, RUST_BASE_STEPS)
-        rust, rust_cpu, py, py_cpu = [], [], [], []
+        rust, rust_cpu, py, py_cpu, mem, mem_cpu = [], [], [], [], [], []
+        extra = (RUST_STEPS - RUST_BASE_STEPS) * FMUS
         for i in range(REPS):
             # Interleaved, so both see the same machine load.
             summ, cpu = rust_run(s_rust, tmp / f"rust{i}")
             rust.append(summ["wall_time_s"] / (summ["steps"] * FMUS))
             base, cpu_base = rust_run(s_base, tmp / f"rustbase{i}")
             rust_cpu.append((cpu - cpu_base) / ((summ["steps"] - base["steps"]) * FMUS))
+            # The same run with its rows in memory, as a sweep case: the difference of the
+            # two lengths removes the case's unpacking, loading and metrics' fixed part.
+            (wall, cpu), (wall_base, cpu_base) = (rust_sweep_case(s_rust, tmp / f"mem{i}"),
+                                                  rust_sweep_case(s_base, tmp / f"membase{i}"))
+            mem.append((wall - wall_base) / extra)
+            mem_cpu.append((cpu - cpu_base) / extra)
             m = PythonMaster(s_py, "r", tmp / f"py{i}")
             t0, c0 = time.perf_counter(), time.process_time()
             m.simulate(tmp / f"py{i}.csv")
@@ -174,9 +207,13 @@ def main():
         print(f"  (2 test FMUs, 3 connections, 1 source, 3 recorded columns, {REPS} repetitions, interleaved)")
         print(f"  orchestrator (Rust)   wall median {r * 1e9:9.1f} ns   ({RUST_STEPS} steps; all: {ns(rust)} ns)")
         print(f"                        CPU  median {rc * 1e9:9.1f} ns   (both threads, {RUST_STEPS} - {RUST_BASE_STEPS} steps; all: {ns(rust_cpu)} ns)")
+        mm, mc = statistics.median(mem), statistics.median(mem_cpu)
+        print(f"  rows in memory        wall median {mm * 1e9:9.1f} ns   (one sweep case, {RUST_STEPS} - {RUST_BASE_STEPS} steps; all: {ns(mem)} ns)")
+        print(f"    (no CSV)            CPU  median {mc * 1e9:9.1f} ns   (all: {ns(mem_cpu)} ns)")
         print(f"  fmpy Python master    wall median {p * 1e9:9.1f} ns   ({PY_STEPS} steps; all: {ns(py)} ns)")
         print(f"                        CPU  median {pc * 1e9:9.1f} ns   (all: {ns(py_cpu)} ns)")
-        print(f"  ratio fmpy / orchestrator: wall {p / r:.1f}x, CPU {pc / rc:.1f}x   (target: orchestrator < 100 ns)")
+        print(f"  ratio fmpy / orchestrator: wall {p / r:.1f}x, CPU {pc / rc:.1f}x; rows in memory: wall {p / mm:.1f}x, CPU {pc / mc:.1f}x")
+        print(f"  target (issue 20): orchestrator < 50 ns wall and CPU; fmpy / orchestrator >= 400x")
 
         fmus = target_dir() / "fmu"
         scenario_runs(tmp, ROOT / "scenarios" / "paper.toml", ["arm", "controller"], fmus,
