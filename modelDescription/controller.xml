@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow controller" guid="{20fb1252-3f9c-1a88-6c8a-a9d73e03df87}" description="LMI-based computed-torque controller with PDC feedback and a Takagi-Sugeno observer of the human torque for an elbow exoskeleton (Ibarra, Moussa, Lauber, ACC 2024, section IV)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow controller" guid="{5d08cbcb-df0d-0dda-7720-65c55908becf}" description="LMI-based computed-torque controller with PDC feedback and a Takagi-Sugeno observer of the human torque for an elbow exoskeleton (Ibarra, Moussa, Lauber, ACC 2024, section IV)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -259,7 +259,7 @@
     <ScalarVariable name="controller_decay_certified" valueReference="73" description="Largest tracking-error decay rate certified for F0, F1 by a common Lyapunov matrix (all vertex pairs, Tanaka relaxation); 0 if stability is not certified" causality="calculatedParameter" variability="fixed">
       <Real declaredType="Frequency" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="observer_decay_certified" valueReference="74" description="Largest estimation-error decay rate certified for L0, L1 by a common Lyapunov matrix; 0 if stability is not certified" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="observer_decay_certified" valueReference="74" description="Largest estimation-error decay rate certified for L0, L1 by a common Lyapunov matrix; 0 if stability is not certified; with coupled_observer_decay &gt; 0, the decay rate certified for the loop of law and observer at every corner of the ranges" causality="calculatedParameter" variability="fixed">
       <Real declaredType="Frequency" unit="1/s"/>
     </ScalarVariable>
     <ScalarVariable name="max_certified_step" valueReference="75" description="Largest communication step for which the sampled-data loop (inputs held over the step) is stable at every vertex pair, searched in [1e-5, 1] s; 0 if none; a longer step is warned" causality="calculatedParameter" variability="fixed">
@@ -430,6 +430,9 @@
     <ScalarVariable name="observer_output" valueReference="161" description="What the observer measures: 1 = angle and velocity (the paper&apos;s, default), 2 = angle only (the theta_dot input is not read; the law feeds back theta_dot_hat); 2 needs synthesize_gains and the nominal design" causality="parameter" variability="fixed">
       <Integer start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="coupled_observer_decay" valueReference="162" description="Robust design: &gt; 0 designs the observer gains for the loop of the law and the nominal observer over the parameter ranges (lmi::coupled: under mismatch the torque estimate couples them, and the separation principle fails), which then decays at this rate at every corner, around rest; observer_decay_certified is that loop&apos;s certified rate. 0 (default): the observer of LMI (19) at observer_decay_rate, the nominal model&apos;s. Needs the robust design (ranges wider than m, l)" causality="parameter" variability="fixed">
+      <Real declaredType="Frequency" unit="1/s" start="0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -448,43 +451,43 @@
       <Unknown index="109"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="6" dependencies="1 2 3 4 5 11 12 13 14 15 16 17 18 19 20 23 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 82 83 84 85 86 87 88 89 100 101 102 103 104 105 106 107 108"/>
+      <Unknown index="6" dependencies="1 2 3 4 5 11 12 13 14 15 16 17 18 19 20 23 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 82 83 84 85 86 87 88 89 100 101 102 103 104 105 106 107 108 111"/>
       <Unknown index="7" dependencies="23"/>
       <Unknown index="8" dependencies="3 16 17 18 19 20"/>
       <Unknown index="9" dependencies="21"/>
       <Unknown index="10" dependencies="22"/>
-      <Unknown index="26" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="27" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="28" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="29" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="30" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="31" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="32" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="33" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="34" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="35" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="36" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="37" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="38" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="39" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="40" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="41" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="42" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="43" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="44" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="45" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="46" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="47" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="48" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="49" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="53" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="54" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="55" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108"/>
+      <Unknown index="26" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="27" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="28" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="29" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="30" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="31" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="32" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="33" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="34" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="35" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="36" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="37" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="38" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="39" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="40" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="41" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="42" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="43" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="44" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="45" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="46" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="47" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="48" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="49" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="53" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="54" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="55" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 100 101 102 103 104 105 106 107 108 111"/>
       <Unknown index="80" dependencies="4 16 17 18 19 20"/>
-      <Unknown index="90" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="91" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="92" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108"/>
-      <Unknown index="93" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108"/>
+      <Unknown index="90" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="91" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="92" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108 111"/>
+      <Unknown index="93" dependencies="11 12 13 14 15 50 51 52 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 81 83 100 101 102 103 104 105 106 107 108 111"/>
       <Unknown index="94"/>
       <Unknown index="95" dependencies="3 5 11 12 13 16 17 18 19 20"/>
       <Unknown index="96"/>

@@ -7,11 +7,13 @@
 use crate::error::ControllerError;
 use std::time::{Duration, Instant};
 
+use elbow_lmi::coupled::coupled_loop;
 use elbow_lmi::elbow::{ElbowDesign, ObserverOutput};
 use elbow_lmi::robust::{elbow_model, ParameterRanges};
 use lmi::check::{
     certify, controller_conditions, observer_conditions, spectral_abscissa, Condition,
 };
+use lmi::coupled::CoupledObserverProblem;
 use lmi::error::LmiError;
 use lmi::pdc::Pairing;
 use lmi::robust::{
@@ -397,6 +399,10 @@ pub struct RobustRequest {
     /// input bound (without one high gain makes it as small as wished, so it is then
     /// only certified for the decay-rate design).
     pub hinf_gamma: f64,
+    /// `> 0`: the observer gains are designed for the loop of the law and the nominal
+    /// observer over the ranges at this decay rate (`lmi::coupled`); `0`: the nominal
+    /// observer of LMI (19).
+    pub coupled_observer_decay: f64,
     /// Bound on the PDC feedback `u` (N.m) left by `tau_max` after the feedforward
     /// ([`feedback_bound`]); `None`: no input bound.
     pub feedback_max: Option<f64>,
@@ -566,12 +572,17 @@ impl DesignRequest {
             }
         };
         let elbow = self.elbow();
-        let obs = elbow
-            .observer_problem(ObserverOutput::AngleAndVelocity)
-            .and_then(|p| p.solve())
-            .map_err(|e| ControllerError::Design(format!("gain synthesis failed: {e}")))?;
+        let (observer_gains, observer_decay) = if robust.coupled_observer_decay > 0.0 {
+            self.coupled_observer(robust, &design.gains)?
+        } else {
+            let obs = elbow
+                .observer_problem(ObserverOutput::AngleAndVelocity)
+                .and_then(|p| p.solve())
+                .map_err(|e| ControllerError::Design(format!("gain synthesis failed: {e}")))?;
+            (obs.gains, obs.certified_decay)
+        };
         let mut l = [SMatrix::<f64, 5, 2>::zeros(); 2];
-        for (li, g) in l.iter_mut().zip(&obs.gains) {
+        for (li, g) in l.iter_mut().zip(&observer_gains) {
             *li = SMatrix::from_fn(|i, j| g[(i, j)]);
         }
         let gains = Gains {
@@ -584,7 +595,7 @@ impl DesignRequest {
             ))
         })?;
         // The nominal model lies inside the polytope: its eigenvalues must agree.
-        self.eigenvalue_guard(&gains, design.certified_decay, obs.certified_decay)
+        self.eigenvalue_guard(&gains, design.certified_decay, observer_decay)
             .map_err(|e| {
                 ControllerError::Design(format!(
                     "robust gain synthesis returned gains whose certificate an eigenvalue \
@@ -603,7 +614,7 @@ impl DesignRequest {
             gains,
             source: GainSource::Synthesized,
             controller_decay: certified_decay,
-            observer_decay: obs.certified_decay,
+            observer_decay,
             max_certified_step: max_stable_step(&lp, STEP_SEARCH.0, STEP_SEARCH.1),
             f_lambda_min: None,
             gamma: Some(gamma),
@@ -611,6 +622,36 @@ impl DesignRequest {
             warnings: Vec::new(),
             elapsed: start.elapsed(),
         })
+    }
+
+    /// Observer gains for the loop of the law (gains `f`) and the nominal observer over
+    /// the ranges (`lmi::coupled`), with the loop's certified decay rate; an infeasible
+    /// rate is refused with the largest feasible one.
+    fn coupled_observer(
+        &self,
+        robust: &RobustRequest,
+        f: &[DMatrix<f64>],
+    ) -> Result<(Vec<DMatrix<f64>>, f64), ControllerError> {
+        let model = coupled_loop(
+            &self.elbow(),
+            &robust.ranges,
+            f,
+            ObserverOutput::AngleAndVelocity,
+        )
+        .map_err(|e| ControllerError::Design(format!("coupled observer design: {e}")))?;
+        let d = CoupledObserverProblem {
+            model,
+            decay: robust.coupled_observer_decay,
+        }
+        .solve()
+        .map_err(|e| {
+            ControllerError::Design(format!(
+                "coupled observer design (coupled_observer_decay = {} 1/s over the ranges) \
+                 failed: {e}",
+                robust.coupled_observer_decay
+            ))
+        })?;
+        Ok((d.gains, d.certified_decay))
     }
 
     /// What of an infeasible robust `problem` can be met, found by further solves: the

@@ -8,15 +8,56 @@ mod common;
 use cosim::scenario::Scenario;
 use elbow_experiment::paper;
 
-/// `orchestrator run scenarios/robust.toml`; summary.json.
-fn run_robust() -> serde_json::Value {
-    let path = paper::paper_scenario()
+/// scenarios/robust.toml.
+fn robust_toml() -> std::path::PathBuf {
+    paper::paper_scenario()
         .parent()
         .unwrap()
-        .join("robust.toml");
+        .join("robust.toml")
+}
+
+/// `orchestrator run scenarios/robust.toml`: summary.json, and the folder holding the
+/// run CSVs (`out/<run>.csv`).
+fn run_robust() -> (serde_json::Value, tempfile::TempDir) {
+    let path = robust_toml();
     paper::ensure_fmus(&Scenario::load(&path).unwrap(), true).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    common::run_binary(&path, &dir.path().join("out"))
+    (common::run_binary(&path, &dir.path().join("out")), dir)
+}
+
+/// The disturbance torque of a run of a point-mass patient (I = `inertia`, G =
+/// `gravity_torque`) under the law `tau_r = I0 th_d'' - u + G0 sin(th_d) - tau_h^`, as
+/// the robust design's error model has it: `I e'' = u - G (sin th_d - sin th) + w`, so
+/// `w = (I - I0) th_d'' + (G - G0) sin(th_d) - (tau_h - tau_h^)`; and the run's angle
+/// error. The reference is robust.toml's `th_d = sin(t + 1.5 pi) + 1.15`, so
+/// `th_d'' = -(th_d - 1.15)`.
+fn disturbance_and_error(
+    csv: &std::path::Path,
+    inertia: f64,
+    gravity: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let (m0, l0, g) = (1.0942, 0.2541, 9.81); // the controller's model, robust.toml
+    let (i0, g0) = (m0 * l0 * l0, m0 * g * l0);
+    let (header, rows) = common::read_csv(csv);
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    let (th, thd, tau_h, tau_hat) = (
+        col("arm.theta"),
+        col("controller.theta_d"),
+        col("arm.tau_human"),
+        col("controller.tau_human_hat"),
+    );
+    rows.iter()
+        .map(|r| {
+            let acc = -(r[thd] - 1.15);
+            let w = (inertia - i0) * acc + (gravity - g0) * r[thd].sin() - (r[tau_h] - r[tau_hat]);
+            (w, r[thd] - r[th])
+        })
+        .unzip()
 }
 
 /// Metric `<what>_<run>` of the run; None when undefined.
@@ -32,7 +73,7 @@ fn metric(s: &serde_json::Value, what: &str, run: &str) -> Option<f64> {
 
 #[test]
 fn robust_gains_hold_every_patient_the_bound_holds_and_the_sensor_costs_what_it_says() {
-    let s = run_robust();
+    let (s, dir) = run_robust();
     let patients = [
         "light_short",
         "light_long",
@@ -51,11 +92,55 @@ fn robust_gains_hold_every_patient_the_bound_holds_and_the_sensor_costs_what_it_
         assert!(rms < 1e-4 && max < 1e-3, "{run}: rms {rms}, max {max}");
         assert!(metric(&s, "gamma_certified", &run).unwrap() > 0.0, "{run}");
     }
+    // The certified L2 gain, measured: each run starts on the reference (zero error, so
+    // the bounded real lemma's bound has no initial-state term), and the energy of the
+    // angle error stays below gamma^2 times that of the disturbance torque.
+    let scenario = Scenario::load(&robust_toml()).unwrap();
+    for p in patients {
+        let run = format!("robust_{p}");
+        let spec = scenario.run.iter().find(|r| r.name == run).unwrap();
+        let param = |k: &str| spec.parameters[k].as_float().unwrap();
+        let (w, e) = disturbance_and_error(
+            &dir.path().join(format!("out/{run}.csv")),
+            param("arm.inertia"),
+            param("arm.gravity_torque"),
+        );
+        assert!(
+            e[0].abs() < 1e-12,
+            "{run} starts off the reference: {}",
+            e[0]
+        );
+        let energy = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let ratio = energy(&e) / energy(&w);
+        let gamma = metric(&s, "gamma_certified", &run).unwrap();
+        eprintln!("{run}: ||e||_2 / ||w||_2 = {ratio:.3e}, certified gamma {gamma:.3e}");
+        assert!(
+            ratio < gamma,
+            "{run}: measured L2 ratio {ratio} >= certified {gamma}"
+        );
+    }
     let nominal = metric(&s, "tracking_rms", "nominal_heavy_long");
     assert!(
         nominal.is_none_or(|x| x > 1.0),
         "the nominal design at the heavy, long corner: {nominal:?}"
     );
+    // The observer designed for the coupled loop (10 1/s at every corner): at the heavy,
+    // long corner, where the nominal observer's loop decays slowest, it tracks 14 times
+    // closer (1.4e-6 against 1.9e-5 rad RMS); elsewhere as the robust runs do.
+    let nominal_observer = metric(&s, "tracking_rms", "robust_heavy_long").unwrap();
+    let coupled = metric(&s, "tracking_rms", "coupled_heavy_long").unwrap();
+    assert!(
+        coupled < nominal_observer / 5.0,
+        "{coupled} vs {nominal_observer}"
+    );
+    for p in ["heavy_long", "light_short", "nominal"] {
+        let run = format!("coupled_{p}");
+        let rms = metric(&s, "tracking_rms", &run).unwrap();
+        let max = metric(&s, "tracking_max", &run).unwrap();
+        assert!(rms < 1e-5 && max < 1e-5, "{run}: rms {rms}, max {max}");
+        let decay = metric(&s, "observer_decay_certified", &run).unwrap();
+        assert!(decay >= 10.0 * (1.0 - 1e-6), "{run}: {decay}");
+    }
     // The input bound: |tau_robot| never exceeds tau_max.
     for (run, tau_max) in [
         ("robust_tau_max_nominal", 3.6),

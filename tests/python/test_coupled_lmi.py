@@ -18,7 +18,9 @@ corner of (g/l, 1/(m l^2)). Then:
   coupled-elbow-check.toml fails;
 - the observer gains `lmi design elbow-lmi/examples/coupled-observer.toml` prints make
   every corner's loop decay at 5 1/s: cvxpy finds a common Lyapunov matrix (a full one,
-  in the plain coordinates) and `lmi check` agrees.
+  in the plain coordinates) and `lmi check` agrees;
+- the controller FMU with the ranges and coupled_observer_decay = 10 synthesizes gains
+  whose loop cvxpy certifies at that rate.
 """
 
 import tomllib
@@ -27,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from test_robust_lmi import run_lmi
-from test_synthesis_fmu import common_lyapunov_status
+from test_synthesis_fmu import F_NAMES, L_NAMES, common_lyapunov_status
+from test_synthesis_fmu import controller  # noqa: F401 (the fixture: one Instance per call)
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "elbow-lmi" / "examples"
@@ -118,3 +121,26 @@ def test_coupled_observer_gains_make_every_corner_decay_at_the_requested_rate():
     rc, out, err = run_lmi("check", EXAMPLES / "coupled-observer-check.toml")
     assert rc == 0, (out, err)
     assert out[0]["decay"] >= spec["loop_decay"], out
+
+
+def test_the_controller_fmus_coupled_observer_meets_its_certificate(controller):
+    """The controller FMU with the ranges and coupled_observer_decay = 10 (through fmpy):
+    its gains, read from F0[1] ... L1[5,2], make the loop built here decay at 10 1/s at
+    every corner, which cvxpy proves; the FMU's LMI (19) observer on the same controller
+    gains does not."""
+    ranges = dict(m_min=0.7 * 1.53, m_max=1.3 * 1.53, l_min=0.7 * 0.21, l_max=1.3 * 0.21)
+    spec = dict(m=1.53, l=0.21, g=9.81, z_min=-0.217, z_max=1.0, **ranges)
+    fmu = controller("coupled")
+    fmu.initialize(dict(ranges, coupled_observer_decay=10.0))
+    f = [np.array(fmu.get(row)) for row in F_NAMES]
+    l = [np.array([fmu.get(row) for row in rows]) for rows in L_NAMES]
+    decay = fmu.get(["observer_decay_certified"])[0]
+    assert decay >= 10.0 * (1 - 1e-6), decay
+    hs = conditions(spec, f, l)
+    assert max(np.linalg.eigvals(h).real.max() for h in hs) < -10.0
+    assert common_lyapunov_status(hs, 10.0 * (1 - 1e-3), verify_inaccurate=True) == "optimal"
+    plain = controller("robust")
+    plain.initialize(ranges)
+    assert np.allclose([plain.get(row) for row in F_NAMES], f)
+    l19 = [np.array([plain.get(row) for row in rows]) for rows in L_NAMES]
+    assert common_lyapunov_status(conditions(spec, f, l19), 10.0) != "optimal"

@@ -74,11 +74,19 @@ every corner. The feedforward reserve defaults to the peak of |m l^2 theta_d'' +
 (the human-torque estimate is not reserved unless <code>feedforward_reserve</code> says so); the guarantee
 |u| &lt;= u_max holds on the invariant ellipsoid e^T P e &lt;= rho that contains the box, for the disturbance-free error.
 With <code>tau_max &gt; 0</code> the FMU saturates |tau_robot| at tau_max whatever the law asks (the observer integrates the
-saturated torque) and warns once, with the time, when saturation is first reached. The observer and
-<code>max_certified_step</code> are the nominal model's. An infeasible request fails fmi2ExitInitializationMode with fmi2Error naming
+saturated torque) and warns once, with the time, when saturation is first reached. The observer is the
+nominal model's; by default its gains are LMI (19)'s. Under mismatch the torque estimate couples the observer to
+the law (the estimate takes up what the model gets wrong, and the law cancels it), and the separation principle
+fails: the paper's design is unstable at the heavy, long corner of +-30 %. With <code>coupled_observer_decay &gt; 0</code>
+the observer gains are designed for that loop (<code>lmi::coupled</code>, <code>elbow_lmi::coupled</code>): around rest, in the
+coordinates (theta, theta_dot, observer error), with P = diag(P_p, P_o) and W_k = P_o L_k,
+He(P A_ik^j) - He([0; W_k C]) + 2 alpha P &lt; 0 at every parameter corner j and Tanaka pair (i, k), so the loop with the
+robust F_k decays at that rate at every corner; <code>observer_decay_certified</code> is then the loop's certified rate.
+<code>max_certified_step</code> is the nominal model's. An infeasible request fails fmi2ExitInitializationMode with fmi2Error naming
 what cannot be met and what can (the largest feasible decay rate, the feedback bound the box needs, or the smallest certifiable
 gamma). The robust design needs <code>synthesize_gains = true</code> and <code>assistance_mode = 0</code>. (The descriptor form of Guerra,
-Lauber and colleagues is not used: <code>lmi::robust</code> implements the conditions above only.)</p>
+Lauber and colleagues is not used: on this plant it certifies the same decay rates and L2 gain as the standard form
+above, tests/python/test_descriptor_form.py.)</p>
 <p>Outputs at a communication point: tau_robot depends directly on theta, theta_dot (and the reference inputs);
 tau_human_hat, theta_hat, theta_dot_hat are the observer estimate.</p>
 <p>Largest communication step: 10 s. A longer <code>fmi2DoStep</code> is refused with fmi2Error and a message naming

@@ -64,7 +64,7 @@ impl Model for ControllerFmu {
             LogCategory::Events,
             &format!(
                 "gains {} in {:.3} ms: certified decay rates {:.4} 1/s (controller), \
-                 {:.4} 1/s (observer); largest stable communication step {} s",
+                 {:.4} 1/s ({}); largest stable communication step {} s",
                 match design.source {
                     GainSource::Synthesized => "synthesized",
                     GainSource::User => "from the user, checked",
@@ -72,6 +72,11 @@ impl Model for ControllerFmu {
                 design.elapsed.as_secs_f64() * 1e3,
                 design.controller_decay,
                 design.observer_decay,
+                if vars.coupled_observer_decay > 0.0 {
+                    "observer: the loop of law and observer at every corner of the ranges"
+                } else {
+                    "observer"
+                },
                 vars.max_certified_step,
             ),
         );

@@ -616,6 +616,77 @@ fn a_plus_minus_30_percent_design_certifies_over_the_range() {
 }
 
 #[test]
+fn a_coupled_observer_makes_the_loop_decay_at_every_corner_and_needs_the_ranges() {
+    let logger = Logger::silent("test");
+    let mut robust = ControllerVars::default();
+    plus_minus_30_percent(&mut robust);
+    init(&mut robust, &logger);
+    let mut vars = ControllerVars {
+        coupled_observer_decay: 10.0,
+        ..Default::default()
+    };
+    plus_minus_30_percent(&mut vars);
+    init(&mut vars, &logger);
+    let coupled = vars.gains_in_use();
+    // the same robust controller, other observer gains
+    assert_eq!(coupled.f, robust.gains_in_use().f);
+    assert_ne!(coupled.l, robust.gains_in_use().l);
+    assert!(vars.observer_decay_certified >= 10.0 * (1.0 - 1e-6));
+    // lmi's checker, with a full Lyapunov matrix of its own, over the 4 corners x 3
+    // pairs of the loop; the nominal observer's gains on the same loop certify less
+    let f: Vec<nalgebra::DMatrix<f64>> = coupled
+        .f
+        .iter()
+        .map(|r| nalgebra::DMatrix::from_row_slice(1, 2, r))
+        .collect();
+    let l = |g: &Gains| -> Vec<nalgebra::DMatrix<f64>> {
+        g.l.iter()
+            .map(|m| nalgebra::DMatrix::from_fn(5, 2, |i, j| m[(i, j)]))
+            .collect()
+    };
+    let model = elbow_lmi::coupled::coupled_loop(
+        &vars.design_request().elbow(),
+        &vars.ranges(),
+        &f,
+        elbow_lmi::elbow::ObserverOutput::AngleAndVelocity,
+    )
+    .unwrap();
+    let cert = lmi::coupled::certify_coupled(&model, &l(&coupled)).unwrap();
+    assert!(cert.decay >= 10.0 * 0.999, "{cert:?}");
+    let nominal = lmi::coupled::certify_coupled(&model, &l(&robust.gains_in_use()))
+        .map(|c| c.decay)
+        .unwrap_or(0.0);
+    assert!(nominal < 10.0, "{nominal}");
+    // without ranges there is nothing to couple over: refused, naming the parameter
+    let mut point = ControllerVars {
+        coupled_observer_decay: 10.0,
+        ..Default::default()
+    };
+    let mut m = ControllerFmu::new(&point);
+    let ctx = Context::new(0.0, Mode::Initialization, &logger);
+    let e = m.exit_initialization(&mut point, &ctx).unwrap_err();
+    assert!(
+        e.message.contains("coupled_observer_decay = 10") && e.message.contains("m_min"),
+        "{}",
+        e.message
+    );
+    // a rate the loop cannot reach is refused with the one it can
+    let mut fast = ControllerVars {
+        coupled_observer_decay: 1000.0,
+        ..Default::default()
+    };
+    plus_minus_30_percent(&mut fast);
+    let mut m = ControllerFmu::new(&fast);
+    let e = m.exit_initialization(&mut fast, &ctx).unwrap_err();
+    assert!(
+        e.message.contains("coupled_observer_decay = 1000")
+            && e.message.contains("largest feasible decay rate"),
+        "{}",
+        e.message
+    );
+}
+
+#[test]
 fn tau_max_bounds_the_design_saturates_and_warns_once() {
     let logger = Logger::silent("test");
     let mut vars = ControllerVars {

@@ -8,10 +8,10 @@ use fmi2_slave::variables::{concat_deps, Dep};
 /// rates and bounds, the user gains): the gains in use and every certified figure
 /// depend on exactly these.
 #[rustfmt::skip] // one line per kind of input, not one per name
-const DESIGN_INPUTS: [Dep; 23] = fmi2_slave::deps![
+const DESIGN_INPUTS: [Dep; 24] = fmi2_slave::deps![
     m, l, g, z_min, z_max,
     m_min, m_max, l_min, l_max,
-    controller_decay_rate, observer_decay_rate, hinf_gamma, tau_max,
+    controller_decay_rate, observer_decay_rate, hinf_gamma, tau_max, coupled_observer_decay,
     initial_error_max, initial_error_rate_max, feedforward_reserve,
     synthesize_gains, f0_user_1, f0_user_2, f1_user_1, f1_user_2, l0_user, l1_user,
 ];
@@ -197,7 +197,7 @@ fmi2_slave::variables! {
         observer_decay_certified: f64 {
             vr: 74, name: "observer_decay_certified", causality: CalculatedParameter,
             variability: Fixed, unit: "1/s",
-            description: "Largest estimation-error decay rate certified for L0, L1 by a common Lyapunov matrix; 0 if stability is not certified",
+            description: "Largest estimation-error decay rate certified for L0, L1 by a common Lyapunov matrix; 0 if stability is not certified; with coupled_observer_decay > 0, the decay rate certified for the loop of law and observer at every corner of the ranges",
             depends_on: DESIGN_INPUTS,
         },
         max_certified_step: f64 {
@@ -395,6 +395,11 @@ fmi2_slave::variables! {
             start: 0.0, unit: "N.m",
             description: "Input-bound design (tau_max > 0): the part of tau_max reserved for the feedforward m l^2 theta_d'' + m g l sin(theta_d) - tau_human_hat, the feedback getting the rest; 0 (default): the feedforward's peak over the built-in sine (the human-torque estimate not reserved); required (> 0) with reference_from_inputs",
         },
+        coupled_observer_decay: f64 {
+            vr: 162, name: "coupled_observer_decay", causality: Parameter, variability: Fixed,
+            start: 0.0, unit: "1/s",
+            description: "Robust design: > 0 designs the observer gains for the loop of the law and the nominal observer over the parameter ranges (lmi::coupled: under mismatch the torque estimate couples them, and the separation principle fails), which then decays at this rate at every corner, around rest; observer_decay_certified is that loop's certified rate. 0 (default): the observer of LMI (19) at observer_decay_rate, the nominal model's. Needs the robust design (ranges wider than m, l)",
+        },
         observer_output: i32 {
             vr: 161, name: "observer_output", causality: Parameter, variability: Fixed,
             start: 1,
@@ -510,6 +515,13 @@ impl ControllerVars {
                 )));
             }
         }
+        if !(self.coupled_observer_decay.is_finite() && self.coupled_observer_decay >= 0.0) {
+            return Err(ControllerError::Parameter(format!(
+                "coupled_observer_decay must be finite and >= 0 1/s (0: the nominal observer), \
+                 got {}",
+                self.coupled_observer_decay
+            )));
+        }
         if !(self.tau_max.is_finite() && self.tau_max >= 0.0) {
             return Err(ControllerError::Parameter(format!(
                 "tau_max must be finite and >= 0 N.m (0: no limit), got {}",
@@ -543,6 +555,7 @@ impl ControllerVars {
         Ok(RobustRequest {
             ranges: r,
             hinf_gamma: self.hinf_gamma,
+            coupled_observer_decay: self.coupled_observer_decay,
             feedback_max,
             initial_errors: [self.initial_error_max, self.initial_error_rate_max],
         })
@@ -582,6 +595,13 @@ impl ControllerVars {
                     "observer_output must be 1 (angle and velocity) or 2 (angle only), got {other}"
                 )))
             }
+        }
+        if self.coupled_observer_decay != 0.0 && !self.is_robust() {
+            return Err(ControllerError::Parameter(format!(
+                "coupled_observer_decay = {} designs the observer for a range of forearms: it \
+                 needs the robust design's ranges (m_min ... l_max wider than m, l)",
+                self.coupled_observer_decay
+            )));
         }
         if self.is_robust() {
             if self.assistance_mode == 1 {
@@ -683,6 +703,7 @@ impl ControllerVars {
             self.l_max,
             self.hinf_gamma,
             self.tau_max,
+            self.coupled_observer_decay,
             self.initial_error_max,
             self.initial_error_rate_max,
             self.feedforward_reserve,
