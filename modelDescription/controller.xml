@@ -430,7 +430,7 @@
     <ScalarVariable name="observer_output" valueReference="161" description="What the observer measures: 1 = angle and velocity (the paper&apos;s, default), 2 = angle only (the theta_dot input is not read; the law feeds back theta_dot_hat); 2 needs synthesize_gains and the nominal design" causality="parameter" variability="fixed">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="coupled_observer_decay" valueReference="162" description="Robust design: &gt; 0 designs the observer gains for the loop of the law and the nominal observer over the parameter ranges (lmi::coupled: under mismatch the torque estimate couples them, and the separation principle fails), which then decays at this rate at every corner, around rest; observer_decay_certified is that loop&apos;s certified rate. 0 (default): the observer of LMI (19) at observer_decay_rate, the nominal model&apos;s. Needs the robust design (ranges wider than m, l)" causality="parameter" variability="fixed">
+    <ScalarVariable name="coupled_observer_decay" valueReference="162" description="Robust design: &gt; 0 designs the observer gains for the loop of the law and the nominal observer over the parameter ranges (lmi::coupled: under mismatch the torque estimate couples them, and the separation principle fails), which then decays at this rate at every corner, around rest; observer_decay_certified is that loop&apos;s certified rate. observer_decay_rate is then not used. 0 (default): the observer of LMI (19) at observer_decay_rate, the nominal model&apos;s. Needs the robust design (ranges wider than m, l)" causality="parameter" variability="fixed">
       <Real declaredType="Frequency" unit="1/s" start="0"/>
     </ScalarVariable>
   </ModelVariables>

@@ -113,6 +113,9 @@ pub enum Action {
 /// State a writer keeps between polls (for the watchdog and the stop grace).
 #[derive(Debug, Default)]
 pub struct Poller {
+    /// The poller of a run whose rows are held in memory ([`Watchdog`]): nothing is
+    /// kept when it ends the process, and its messages say so.
+    rows_in_memory: bool,
     seen_call: Option<(u64, std::time::Instant)>,
     seen_stop: Option<std::time::Instant>,
     /// Set when this writer itself decided to end the process: (signal or exit
@@ -167,11 +170,16 @@ impl Poller {
                 if now - since >= Duration::from_millis(timeout) {
                     let msg = format!(
                         "FMU instance {:?}: {} at t = {} did not return within {} s \
-                         (--call-timeout); the run is ended, the rows recorded so far are kept",
+                         (--call-timeout); the run is ended, {}",
                         c.instance(),
                         c.function,
                         c.time,
-                        timeout as f64 / 1000.0
+                        timeout as f64 / 1000.0,
+                        if self.rows_in_memory {
+                            "its rows (held in memory) with it"
+                        } else {
+                            "the rows recorded so far are kept"
+                        }
                     );
                     self.ending = Some((Ending::Exit(EXIT_TIMEOUT), msg, "timed out"));
                     return Action::Drain;
@@ -245,7 +253,10 @@ impl Watchdog {
             .spawn(move || {
                 writer_started();
                 let _count = WriterCount;
-                let mut poller = Poller::default();
+                let mut poller = Poller {
+                    rows_in_memory: true,
+                    ..Poller::default()
+                };
                 let (lock, wake) = &*theirs;
                 let mut stopped = lock.lock().unwrap_or_else(|e| e.into_inner());
                 while !*stopped {
@@ -382,7 +393,7 @@ fn report_from_handler(sig: i32) {
             b.push(b" at t = ");
             let mut r = ryu::Buffer::new();
             b.push(r.format(c.time).as_bytes());
-            b.push(b"; writing the rows recorded so far\n");
+            b.push(b"; writing the CSV rows recorded so far\n");
         }
     }
     b.write_stderr();

@@ -31,6 +31,11 @@ use std::thread::JoinHandle;
 use crate::error::{Error, Result};
 use crate::table::Table;
 
+/// The most bytes of rows ([`Table::bytes_for`]) a run may hold in memory: 64 MiB, 4.2
+/// million fields (a 400 s run at 1 ms of nine columns). A sweep case holds one run's
+/// table at a time (see [`crate::runner::run_runs`]).
+pub const MEMORY_LIMIT: u64 = 64 << 20;
+
 /// Chunks in the ring: one being filled, the others queued or being written.
 pub const CHUNKS: usize = 4;
 /// Fields (plus one row end each) a chunk holds before it is handed to the writer.
@@ -273,24 +278,30 @@ impl Recorder {
         })
     }
 
+    /// Appends a number field to the row being recorded.
+    #[inline]
+    fn push(&mut self, cell: Cell) {
+        self.row.cells.push(cell);
+    }
+
     /// Appends a Real field.
     #[inline]
     pub fn real(&mut self, x: f64) -> Result<()> {
-        self.row.cells.push(Cell::Real(x));
+        self.push(Cell::Real(x));
         Ok(())
     }
 
     /// Appends an Integer field.
     #[inline]
     pub fn integer(&mut self, i: i32) -> Result<()> {
-        self.row.cells.push(Cell::Integer(i));
+        self.push(Cell::Integer(i));
         Ok(())
     }
 
     /// Appends a Boolean field, written as 0 or 1.
     #[inline]
     pub fn boolean(&mut self, b: bool) -> Result<()> {
-        self.row.cells.push(Cell::Boolean(b));
+        self.push(Cell::Boolean(b));
         Ok(())
     }
 
@@ -525,10 +536,25 @@ impl Sink {
     pub fn open(to: Destination<'_>, columns: &[String], rows: u64) -> Result<Self> {
         Ok(match to {
             Destination::Csv(path) => Sink::Csv(Recorder::create(path, columns)?),
-            Destination::Memory(label) => Sink::Memory(
-                Table::new(label, columns, usize::try_from(rows).unwrap_or(usize::MAX)),
-                crate::guard::Watchdog::start().map_err(|e| Error::io(label, e))?,
-            ),
+            Destination::Memory(label) => {
+                let bytes = Table::bytes_for(rows, columns.len());
+                if bytes > MEMORY_LIMIT {
+                    return Err(Error::Invalid {
+                        context: label.to_owned(),
+                        message: format!(
+                            "{rows} rows of {} columns take {bytes} bytes, more than the {} \
+                             a run may hold in memory: record it to CSV",
+                            columns.len() + 1,
+                            MEMORY_LIMIT
+                        ),
+                    });
+                }
+                let watchdog = crate::guard::Watchdog::start().map_err(|e| Error::Invalid {
+                    context: label.to_owned(),
+                    message: format!("could not start the watchdog thread of the run: {e}"),
+                })?;
+                Sink::Memory(Table::new(label, columns, rows as usize), watchdog)
+            }
         })
     }
 
@@ -554,7 +580,7 @@ impl Sink {
     #[inline]
     fn push(&mut self, cell: Cell) -> Result<()> {
         match self {
-            Sink::Csv(r) => r.row.cells.push(cell),
+            Sink::Csv(r) => r.push(cell),
             Sink::Memory(t, _) => t.push(cell),
         }
         Ok(())

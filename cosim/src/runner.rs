@@ -29,14 +29,13 @@ pub struct Options {
     pub methods: Methods,
     /// Keep each run's rows in memory rather than writing `<out>/<run>.csv`, for runs
     /// whose rows take at most [`MEMORY_LIMIT`] (a run longer than that is written as
-    /// usual): what a sweep case does when none of its CSVs is kept.
+    /// usual): what a sweep case does when none of its CSVs is kept ([`run_runs`]
+    /// drops each run's rows once its metrics and identifications have read them). Not
+    /// for [`run_scenario`], whose figures and `summary.json` need the CSVs.
     pub in_memory: bool,
 }
 
-/// The most bytes of rows ([`Table::bytes_for`]) a run keeps in memory under
-/// [`Options::in_memory`]: 64 MiB, 4.2 million fields (a 400 s run at 1 ms of nine
-/// columns). A sweep case holds its runs' tables until it ends, one case per job.
-pub const MEMORY_LIMIT: u64 = 64 << 20;
+pub use crate::record::MEMORY_LIMIT;
 
 /// What one run produced.
 #[derive(Clone, Debug, Serialize)]
@@ -63,7 +62,8 @@ pub struct RunReport {
     pub wall_time_s: f64,
     /// The CSV (not written when the rows were kept in memory, in `table`).
     pub csv: PathBuf,
-    /// The rows, when they were kept in memory ([`Options::in_memory`]).
+    /// The rows while they are kept in memory ([`Options::in_memory`]): from the end of
+    /// the run until [`run_runs`] has fitted its identifications.
     #[serde(skip)]
     pub table: Option<Arc<Table>>,
     /// Metrics (null when undefined).
@@ -354,6 +354,14 @@ pub fn execute_run(
 /// Runs every run of the scenario, then writes figures, `summary.json` and prints the
 /// summary table (unless quiet).
 pub fn run_scenario(scenario: &Scenario, opts: &Options) -> Result<ScenarioReport> {
+    if opts.in_memory {
+        return Err(Error::Invalid {
+            context: scenario.file.display().to_string(),
+            message: "a scenario run writes its CSVs (its figures and summary.json name them); \
+                      rows in memory are for sweep cases (runner::run_runs)"
+                .into(),
+        });
+    }
     check(scenario, &opts.methods)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     crate::guard::install();
@@ -453,6 +461,9 @@ pub fn run_runs(
             ));
             identified.insert(id.name.clone(), result);
         }
+        // Read by its metrics and identifications: a case holds one run's rows at a time.
+        let mut r = r;
+        r.table = None;
         runs.push(r);
     }
     Ok((runs, identified))

@@ -1,17 +1,19 @@
-//! A run's rows kept in memory instead of a CSV file, and [`Source`], where metrics,
-//! identifications and figures read a run's rows from (either).
+//! A run's rows kept in memory instead of a CSV file, and [`Source`], where metrics and
+//! identifications read a run's rows from (either; figures read CSVs).
 //!
 //! A sweep case whose CSVs nobody keeps records into a [`Table`]: its step thread then
-//! formats no number and no writer thread runs beside it, and the metrics parse no text
-//! back (formatting and parsing were about half of a small case's time), so a case is
-//! one thread. Each field keeps the value a CSV would give once read back: a Real its
+//! formats no number, no CSV writer thread runs beside it (only a watchdog that sleeps
+//! between polls, [`crate::guard::Watchdog`]), and the metrics parse no text back
+//! (formatting and parsing were about half of a small case's time), so a case keeps
+//! one core busy, not two. Each field keeps the value a CSV would give once read back: a Real its
 //! exact value (the CSV holds its shortest round-trip form), an Integer, a Boolean as 0
 //! or 1, a String its bytes. Metrics and identifications therefore give the same
 //! numbers, bit for bit, from either source.
 //!
 //! The table is reserved for every row of the run before the first step (and its
-//! String fields' bytes after the first row), so the step loop does not allocate. What it costs is
-//! [`Table::bytes_for`]: 16 bytes per field.
+//! String fields' bytes after the first row, up to [`crate::record::MEMORY_LIMIT`]), so
+//! the step loop does not allocate. What it costs is [`Table::bytes_for`], 16 bytes per
+//! field, plus the bytes of its String fields.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -79,8 +81,12 @@ impl Table {
 
     /// Appends a String field.
     pub(crate) fn push_string(&mut self, s: &[u8]) -> std::result::Result<(), &'static str> {
-        let (Ok(start), Ok(len)) = (u32::try_from(self.strings.len()), u32::try_from(s.len()))
-        else {
+        let end = self.strings.len().checked_add(s.len());
+        let (Some(Ok(_)), Ok(start), Ok(len)) = (
+            end.map(u32::try_from),
+            u32::try_from(self.strings.len()),
+            u32::try_from(s.len()),
+        ) else {
             return Err("string fields over 4 GiB in one run held in memory");
         };
         self.strings.extend_from_slice(s);
@@ -95,8 +101,10 @@ impl Table {
     pub(crate) fn end_row(&mut self) {
         if !self.strings.is_empty() && self.cells.len() == self.columns.len() {
             let rows = self.cells.capacity() / self.columns.len();
+            let want = self.strings.len().saturating_mul(rows.saturating_sub(1));
+            // long strings grow the arena as they come rather than reserve a guess
             self.strings
-                .reserve(self.strings.len().saturating_mul(rows.saturating_sub(1)));
+                .reserve(want.min(crate::record::MEMORY_LIMIT as usize));
         }
     }
 
@@ -108,15 +116,20 @@ impl Table {
             Cell::Integer(i) => Ok(f64::from(i)),
             Cell::Boolean(b) => Ok(if b { 1.0 } else { 0.0 }),
             Cell::Str { start, len } => {
-                let bytes = &self.strings[start as usize..(start + len) as usize];
-                std::str::from_utf8(bytes)
-                    .ok()
-                    .and_then(|s| s.parse::<f64>().ok())
-                    .ok_or_else(|| String::from_utf8_lossy(bytes).into_owned())
+                parse_number(&self.strings[start as usize..(start + len) as usize])
             }
             Cell::End => unreachable!("a table holds no row ends"),
         }
     }
+}
+
+/// A field's text as a number, as `str::parse::<f64>` reads it (the exact value the
+/// recorder wrote, in its shortest round-trip form); `Err` with the text otherwise.
+pub(crate) fn parse_number(bytes: &[u8]) -> std::result::Result<f64, String> {
+    std::str::from_utf8(bytes)
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .ok_or_else(|| String::from_utf8_lossy(bytes).into_owned())
 }
 
 /// Where a run's rows are read from: the CSV the recorder wrote, or the table it kept.

@@ -21,7 +21,8 @@
 //! (`(m l^2 - m0 l0^2) th_d''` and the like) that this does not bound. At the nominal
 //! forearm with `L` of the paper's LMI (19) the loop decays at the observer's rate (the
 //! separation principle); at the heavy, long corner of +-30 % with the nominal gains it
-//! is unstable, as the co-simulation shows it diverging (`tests` below).
+//! has an eigenvalue in the right half plane (the tests below), and the co-simulation of
+//! that patient diverges (`scenarios/robust.toml`, `nominal_heavy_long`).
 
 use lmi::coupled::CoupledLoop;
 use lmi::error::LmiError;
@@ -45,17 +46,25 @@ pub fn coupled_loop(
     let plant = elbow_model(design, ranges)?;
     let observer = design.observer_problem(output)?;
     let nv = plant.npremise_vertices();
-    if f.len() != nv || f.iter().any(|fk| fk.shape() != (1, 2)) {
+    if f.len() != nv {
         return Err(LmiError::InvalidInput(format!(
-            "the coupled loop needs {nv} controller gains F_k of 1x2, got {}",
+            "the coupled loop needs {nv} controller gains F_k (one per premise vertex), got {}",
             f.len()
         )));
     }
     for (k, fk) in f.iter().enumerate() {
+        if fk.shape() != (1, 2) {
+            return Err(LmiError::InvalidInput(format!(
+                "controller gain F_{k} is {}x{}, expected 1x2 (acting on [e, e'])",
+                fk.nrows(),
+                fk.ncols()
+            )));
+        }
         lmi::error::check_finite(&format!("F_{k}"), fk)?;
     }
-    // tau_r = F_k [e, e'] with e = -th, e' = -th' (or -th'^), minus tau_h^; in xi =
-    // (th, th', x^)
+    // The law tau_r = m0 l0^2 th_d'' - u + m0 g l0 sin(th_d) - tau_h^ with u = F_k [e, e'];
+    // at rest (th_d = 0) e = -th, e' = -th' (or -th'^ angle only), so
+    // tau_r = F_k [th, th'] - tau_h^; in xi = (th, th', x^)
     let law = |k: usize| {
         let mut row = DMatrix::zeros(1, 2 + NO);
         row[(0, 0)] = f[k][(0, 0)];
@@ -67,7 +76,7 @@ pub fn coupled_loop(
         row
     };
     let mut b_o = DMatrix::zeros(NO, 1);
-    b_o[(1, 0)] = 1.0 / (design.m * design.l * design.l);
+    b_o[(1, 0)] = design.inv_inertia();
     // (th, th', eps) = T (th, th', x^), T = [[I, 0], [E, -I]], E = [I; 0]; T^-1 = T
     let mut t = DMatrix::<f64>::identity(2 + NO, 2 + NO);
     t[(2, 0)] = 1.0;
@@ -114,18 +123,24 @@ mod tests {
             .fold(f64::NEG_INFINITY, f64::max)
     }
 
-    #[test]
-    fn the_nominal_loop_separates_at_the_nominal_forearm_and_is_unstable_at_a_heavy_long_one() {
-        let d = ElbowDesign::default();
+    /// The paper design's gains `(F_k, L_k)` as lmi matrices.
+    fn paper_gains(d: &ElbowDesign) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>) {
         let g = d.synthesize().unwrap();
-        let f: Vec<DMatrix<f64>> =
+        let f =
             g.f.iter()
                 .map(|r| DMatrix::from_row_slice(1, 2, r))
                 .collect();
-        let l: Vec<DMatrix<f64>> =
+        let l =
             g.l.iter()
                 .map(|m| DMatrix::from_column_slice(5, 2, m.as_slice()))
                 .collect();
+        (f, l)
+    }
+
+    #[test]
+    fn the_nominal_loop_separates_at_the_nominal_forearm_and_is_unstable_at_a_heavy_long_one() {
+        let d = ElbowDesign::default();
+        let (f, l) = paper_gains(&d);
         let point = ParameterRanges::point(d.m, d.l);
         let at_point = coupled_loop(&d, &point, &f, ObserverOutput::AngleAndVelocity).unwrap();
         // separation: the loop's slowest mode is the observer's (15 1/s), a full P
@@ -150,11 +165,7 @@ mod tests {
     #[test]
     fn observer_gains_for_the_coupled_loop_stabilise_every_forearm_of_the_ranges() {
         let d = ElbowDesign::default();
-        let g = d.synthesize().unwrap();
-        let f: Vec<DMatrix<f64>> =
-            g.f.iter()
-                .map(|r| DMatrix::from_row_slice(1, 2, r))
-                .collect();
+        let (f, l) = paper_gains(&d);
         let ranges = ParameterRanges::around(d.m, d.l, 0.3);
         let model = coupled_loop(&d, &ranges, &f, ObserverOutput::AngleAndVelocity).unwrap();
         let design = CoupledObserverProblem {
@@ -168,11 +179,7 @@ mod tests {
             decay_with(&model.conditions(&design.gains), &design.lyapunov) >= 5.0 * (1.0 - 1e-6)
         );
         assert!(worst_vertex_abscissa(&model, &design.gains) < -5.0 * (1.0 - 1e-6));
-        // the paper's observer gains on the same loop: no certificate
-        let l: Vec<DMatrix<f64>> =
-            g.l.iter()
-                .map(|m| DMatrix::from_column_slice(5, 2, m.as_slice()))
-                .collect();
+        // the paper's observer gains on the same loop: unstable at a corner
         assert!(worst_vertex_abscissa(&model, &l) > 0.0);
     }
 }

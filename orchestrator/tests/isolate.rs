@@ -141,6 +141,30 @@ fn without_isolate_a_crashing_case_ends_the_sweep_and_with_it_the_sweep_goes_on(
     assert_eq!(got[2].0, "ok");
 }
 
+/// A kept case run in a child process writes its run CSVs into its folder (the child
+/// is told so: without, its rows stay in memory); the others leave no folder.
+#[test]
+fn isolated_cases_kept_with_keep_csv_have_their_csvs() {
+    let d = tempfile::tempdir().unwrap();
+    let sweep = fault_sweep(d.path(), &[kind::NONE, kind::NONE]);
+    let out = d.path().join("out");
+    let o = sweep_into(&sweep, &out, "2", &["--isolate", "--keep-csv", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(outcomes(&out).iter().all(|(status, _)| status == "ok"));
+    let csvs = |case: &str| -> Vec<String> {
+        std::fs::read_dir(out.join("cases").join(case))
+            .map(|rd| {
+                rd.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .filter(|n| n.ends_with(".csv"))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    assert!(!csvs("1").is_empty(), "case 1 kept no CSV");
+    assert!(!out.join("cases").join("0").exists());
+}
+
 /// Whether a process whose command line mentions `needle` still runs.
 fn running_with(needle: &str) -> bool {
     std::fs::read_dir("/proc").unwrap().flatten().any(|e| {

@@ -33,11 +33,10 @@ fn run_robust() -> (serde_json::Value, tempfile::TempDir) {
 /// `th_d'' = -(th_d - 1.15)`.
 fn disturbance_and_error(
     csv: &std::path::Path,
+    (i0, g0): (f64, f64),
     inertia: f64,
     gravity: f64,
 ) -> (Vec<f64>, Vec<f64>) {
-    let (m0, l0, g) = (1.0942, 0.2541, 9.81); // the controller's model, robust.toml
-    let (i0, g0) = (m0 * l0 * l0, m0 * g * l0);
     let (header, rows) = common::read_csv(csv);
     let col = |n: &str| {
         header
@@ -96,19 +95,28 @@ fn robust_gains_hold_every_patient_the_bound_holds_and_the_sensor_costs_what_it_
     // the bounded real lemma's bound has no initial-state term), and the energy of the
     // angle error stays below gamma^2 times that of the disturbance torque.
     let scenario = Scenario::load(&robust_toml()).unwrap();
+    let model = |k: &str| scenario.fmu["controller"].parameters[k].as_float().unwrap();
+    let (m0, l0, g) = (model("m"), model("l"), model("g"));
     for p in patients {
         let run = format!("robust_{p}");
         let spec = scenario.run.iter().find(|r| r.name == run).unwrap();
         let param = |k: &str| spec.parameters[k].as_float().unwrap();
+        let csv = dir.path().join(format!("out/{run}.csv"));
         let (w, e) = disturbance_and_error(
-            &dir.path().join(format!("out/{run}.csv")),
+            &csv,
+            (m0 * l0 * l0, m0 * g * l0),
             param("arm.inertia"),
             param("arm.gravity_torque"),
         );
+        // at rest on the reference: e(0) = 0, and e'(0) = th_d'(0) - th'(0) with
+        // th_d'(0) = cos(1.5 pi), 0 to 2e-16
+        let (header, rows) = common::read_csv(&csv);
+        let velocity = header.iter().position(|h| h == "arm.theta_dot").unwrap();
         assert!(
-            e[0].abs() < 1e-12,
-            "{run} starts off the reference: {}",
-            e[0]
+            e[0].abs() < 1e-12 && rows[0][velocity] == 0.0,
+            "{run} starts off the reference: e(0) = {}, th'(0) = {}",
+            e[0],
+            rows[0][velocity]
         );
         let energy = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
         let ratio = energy(&e) / energy(&w);
@@ -148,6 +156,13 @@ fn robust_gains_hold_every_patient_the_bound_holds_and_the_sensor_costs_what_it_
     ] {
         let peak = metric(&s, "tau_robot_peak", run).unwrap();
         assert!(peak <= tau_max, "{run}: peak {peak} > {tau_max}");
+        // Saturated, the loop leaves the certified region (the human torque pushes it
+        // out) but stays bounded: 0.12 and 0.15 rad RMS, under 0.9 rad at most.
+        let max = metric(&s, "tracking_max", run).unwrap();
+        assert!(
+            max < 1.0,
+            "{run}: the saturated loop reached an error of {max} rad"
+        );
     }
     // The sensor: an encoder costs estimation accuracy, noise on top of it more; the
     // loop still tracks within 1e-3 rad RMS, the estimate within 10 %.

@@ -750,6 +750,29 @@ fn cases_held_in_memory_give_the_table_of_cases_written_to_csv() {
         .join("csv/cases/1/assisted_identified.csv")
         .is_file());
     assert!(!d.path().join("mem/cases").exists());
+    // The same case through the library, in a folder that stays: held in memory it
+    // writes no CSV (only the FMUs' log), kept it writes one per run; same metrics.
+    let sweep = cosim::sweep::Sweep::load(&d.path().join("two.toml")).unwrap();
+    let methods = elbow_experiment::methods();
+    let metrics = cosim::sweep::exec::metric_columns(&sweep, &methods).unwrap();
+    let case = |dir: &str, keep: bool| {
+        let dir = d.path().join(dir);
+        let case = &sweep.cases[0];
+        let r = cosim::sweep::exec::run_case(&sweep, case, &metrics, &dir, keep, &methods);
+        let mut csvs: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".csv"))
+            .collect();
+        csvs.sort();
+        (r.unwrap().metrics, csvs, dir.join("fmu.log").is_file())
+    };
+    let (in_memory, none, log) = case("case_mem", false);
+    let (written, four, _) = case("case_csv", true);
+    assert!(none.is_empty() && log, "{none:?}");
+    assert_eq!(four.len(), 4, "{four:?}");
+    assert_eq!(in_memory, written);
 }
 
 /// Peak RSS (KiB, GNU time) of a sweep of `cases` cases of 10 steps each of `fmu` (the

@@ -37,10 +37,11 @@ EXAMPLES = ROOT / "elbow-lmi" / "examples"
 
 
 def corners(p):
-    """(g/l, 1/(m l^2)) at the corners of the ranges."""
-    return [(p["g"] / l, 1 / (m * l * l))
-            for m, l in ((p["m_max"], p["l_max"]), (p["m_max"], p["l_min"]),
-                         (p["m_min"], p["l_max"]), (p["m_min"], p["l_min"]))]
+    """The corners of the box of (g/l, 1/(m l^2)) over the ranges (a box containing
+    every forearm of them: the loop is affine in these two, so its corners suffice)."""
+    return [(gl, b)
+            for b in (1 / (p["m_max"] * p["l_max"] ** 2), 1 / (p["m_min"] * p["l_min"] ** 2))
+            for gl in (p["g"] / p["l_max"], p["g"] / p["l_min"])]
 
 
 def loop(p, gl, b, f, l, i, k):
@@ -94,7 +95,7 @@ def test_the_paper_design_separates_at_its_forearm_and_is_unstable_at_the_heavy_
     hs = conditions(spec, f, l)
     heavy_long = [np.linalg.eigvals(h).real.max() for h in hs[:3]]
     assert max(heavy_long) > 1.0, heavy_long
-    assert common_lyapunov_status(hs, 0.0) != "optimal"
+    assert common_lyapunov_status(hs, 0.0) in ("infeasible", "infeasible_inaccurate")
     # the file holds the same gains, and lmi check refuses them
     assert np.allclose(np.asarray(spec["F"], dtype=float).reshape(2, 2), np.array(f))
     rc, out, err = run_lmi("check", EXAMPLES / "coupled-elbow-check.toml")
@@ -112,8 +113,8 @@ def test_coupled_observer_gains_make_every_corner_decay_at_the_requested_rate():
     worst = max(np.linalg.eigvals(h).real.max() for h in hs)
     assert worst < -spec["loop_decay"], worst
     assert common_lyapunov_status(hs, spec["loop_decay"] * (1 - 1e-3), verify_inaccurate=True) == "optimal"
-    # a rate the loop does not have (its slowest frozen mode) cannot be certified
-    assert common_lyapunov_status(hs, -worst * 1.05) != "optimal"
+    # a rate beyond the loop's slowest frozen mode cannot be certified
+    assert common_lyapunov_status(hs, -worst * 1.05) in ("infeasible", "infeasible_inaccurate")
     # lmi check of the same gains, stored in coupled-observer-check.toml
     check = tomllib.loads((EXAMPLES / "coupled-observer-check.toml").read_text())
     assert np.allclose(np.asarray(check["L"], dtype=float), np.asarray(design["L"], dtype=float),
@@ -143,4 +144,5 @@ def test_the_controller_fmus_coupled_observer_meets_its_certificate(controller):
     plain.initialize(ranges)
     assert np.allclose([plain.get(row) for row in F_NAMES], f)
     l19 = [np.array([plain.get(row) for row in rows]) for rows in L_NAMES]
-    assert common_lyapunov_status(conditions(spec, f, l19), 10.0) != "optimal"
+    assert common_lyapunov_status(conditions(spec, f, l19), 10.0) in (
+        "infeasible", "infeasible_inaccurate")

@@ -10,8 +10,9 @@ elbow-lmi/examples/robust-elbow.toml, written both ways over the same corners:
   through the redundancy x_bar = (x, x'): the Lyapunov matrix
   X_bar = [[X1, 0], [X3, X4]], V = x^T X1^-1 x, and
   He(A_bar X_bar) + 2 alpha diag(X1, 0) < 0 with A_bar = [[0, I], [A_i + B F_k, -E]],
-  M_k = F_k X1 (affine in E and in m l^2 (g/l), so the corners suffice: the
-  conditions are multi-affine in the two parameters).
+  M_k = F_k X1 (affine in E and in m l^2 (g/l): multi-affine in (g/l, m l^2), so the
+  corners of their box suffice, the same corners as the standard form's box of
+  (g/l, 1/(m l^2))).
 
 Both carry the input bound |F_k x| <= 50 N m on an ellipsoid holding the box of initial
 errors (0.05 rad, 0.5 rad/s). For this plant the two certify the same: the largest decay
@@ -35,9 +36,11 @@ EPS = 1e-6
 
 
 def corners(f):
-    """(g/l, 1/(m l^2)) at the corners of m, l within +-f of the paper's."""
-    ms, ls = (M * (1 - f), M * (1 + f)), (L * (1 - f), L * (1 + f))
-    return [(G / l, 1 / (m * l * l)) for m in ms[::-1] for l in ls[::-1]]
+    """The corners of the box of (g/l, 1/(m l^2)) over m, l within +-f of the paper's,
+    as lmi::robust takes them (elbow_lmi::robust::elbow_model): the box contains every
+    forearm of the ranges. The descriptor form takes the same box in (g/l, m l^2)."""
+    (m0, m1), (l0, l1) = (M * (1 - f), M * (1 + f)), (L * (1 - f), L * (1 + f))
+    return [(gl, b) for b in (1 / (m1 * l1 * l1), 1 / (m0 * l0 * l0)) for gl in (G / l1, G / l0)]
 
 
 def input_bound(x, ms):

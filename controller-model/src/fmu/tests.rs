@@ -653,10 +653,11 @@ fn a_coupled_observer_makes_the_loop_decay_at_every_corner_and_needs_the_ranges(
     .unwrap();
     let cert = lmi::coupled::certify_coupled(&model, &l(&coupled)).unwrap();
     assert!(cert.decay >= 10.0 * 0.999, "{cert:?}");
-    let nominal = lmi::coupled::certify_coupled(&model, &l(&robust.gains_in_use()))
-        .map(|c| c.decay)
-        .unwrap_or(0.0);
-    assert!(nominal < 10.0, "{nominal}");
+    match lmi::coupled::certify_coupled(&model, &l(&robust.gains_in_use())) {
+        Ok(c) => assert!(c.decay < 10.0, "{c:?}"),
+        Err(lmi::error::LmiError::Infeasible { .. }) => {}
+        Err(e) => panic!("the nominal observer's loop could not be checked: {e}"),
+    }
     // without ranges there is nothing to couple over: refused, naming the parameter
     let mut point = ControllerVars {
         coupled_observer_decay: 10.0,

@@ -398,7 +398,7 @@ fmi2_slave::variables! {
         coupled_observer_decay: f64 {
             vr: 162, name: "coupled_observer_decay", causality: Parameter, variability: Fixed,
             start: 0.0, unit: "1/s",
-            description: "Robust design: > 0 designs the observer gains for the loop of the law and the nominal observer over the parameter ranges (lmi::coupled: under mismatch the torque estimate couples them, and the separation principle fails), which then decays at this rate at every corner, around rest; observer_decay_certified is that loop's certified rate. 0 (default): the observer of LMI (19) at observer_decay_rate, the nominal model's. Needs the robust design (ranges wider than m, l)",
+            description: "Robust design: > 0 designs the observer gains for the loop of the law and the nominal observer over the parameter ranges (lmi::coupled: under mismatch the torque estimate couples them, and the separation principle fails), which then decays at this rate at every corner, around rest; observer_decay_certified is that loop's certified rate. observer_decay_rate is then not used. 0 (default): the observer of LMI (19) at observer_decay_rate, the nominal model's. Needs the robust design (ranges wider than m, l)",
         },
         observer_output: i32 {
             vr: 161, name: "observer_output", causality: Parameter, variability: Fixed,

@@ -4,17 +4,18 @@
 use std::fs::File;
 
 use crate::error::{Error, Result};
-use crate::table::{Source, Table};
+use crate::table::{parse_number, Source, Table};
 
 /// A run's rows, open for one pass over the `time` column and some named columns.
 pub struct Rows<'a> {
-    from: From<'a>,
+    from: Reader<'a>,
     /// Field index of `time`, then of each named column.
     fields: Vec<usize>,
     context: String,
 }
 
-enum From<'a> {
+/// What the rows come from.
+enum Reader<'a> {
     Csv {
         rd: csv::Reader<File>,
         record: csv::ByteRecord,
@@ -35,15 +36,15 @@ impl<'a> Rows<'a> {
             context: context.clone(),
             message,
         };
-        let (from, headers): (From<'a>, Vec<String>) = match source {
+        let (from, headers): (Reader<'a>, Vec<String>) = match source {
             Source::Csv(path) => {
                 let mut rd = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
                 let headers = rd.headers().map_err(|e| bad(e.to_string()))?;
                 let headers = headers.iter().map(str::to_owned).collect();
                 let record = csv::ByteRecord::new();
-                (From::Csv { rd, record }, headers)
+                (Reader::Csv { rd, record }, headers)
             }
-            Source::Memory(table) => (From::Memory { table, next: 0 }, table.columns().to_vec()),
+            Source::Memory(table) => (Reader::Memory { table, next: 0 }, table.columns().to_vec()),
         };
         let idx = |n: &str| {
             headers.iter().position(|h| h == n).ok_or_else(|| {
@@ -72,7 +73,7 @@ impl<'a> Rows<'a> {
     /// the end.
     pub fn next_row(&mut self, time: &mut f64, values: &mut [f64]) -> Result<bool> {
         let parsed = match &mut self.from {
-            From::Csv { rd, record } => {
+            Reader::Csv { rd, record } => {
                 let more = rd.read_byte_record(record).map_err(|e| Error::Invalid {
                     context: self.context.clone(),
                     message: e.to_string(),
@@ -83,7 +84,7 @@ impl<'a> Rows<'a> {
                 let record = &*record;
                 fill(&self.fields, time, values, |f| csv_number(record, f))
             }
-            From::Memory { table, next } => {
+            Reader::Memory { table, next } => {
                 if *next >= table.rows() {
                     return Ok(false);
                 }
@@ -114,12 +115,7 @@ fn fill(
     Ok(())
 }
 
-/// The field parsed as `str::parse::<f64>` does: the exact value the recorder wrote
-/// (its shortest round-trip form).
+/// The field of a CSV record as a number ([`parse_number`]).
 fn csv_number(record: &csv::ByteRecord, field: usize) -> std::result::Result<f64, String> {
-    let bytes = record.get(field).unwrap_or(b"");
-    std::str::from_utf8(bytes)
-        .ok()
-        .and_then(|s| s.parse::<f64>().ok())
-        .ok_or_else(|| String::from_utf8_lossy(bytes).into_owned())
+    parse_number(record.get(field).unwrap_or(b""))
 }
