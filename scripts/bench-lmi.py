@@ -21,9 +21,13 @@ import json
 import statistics
 import sys
 import time
+from pathlib import Path
 
 import cvxpy as cp
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python"))
+from test_robust_lmi import corners  # noqa: E402 (the robust designs' parameter corners)
 
 M, L, G, ZMIN, ZMAX = 1.53, 0.21, 9.81, -0.217, 1.0
 EPS = 1e-4
@@ -125,12 +129,12 @@ BOX_MARGIN = 1e-5
 def robust_model():
     """elbow_lmi::robust::elbow_model: per parameter vertex (g/l, 1/(m l^2)) the two
     premise vertices (A_i, B_i) and B_w = B; C_z = [1, 0]."""
+    ranges = dict(m_min=M_RANGE[0], m_max=M_RANGE[1], l_min=L_RANGE[0], l_max=L_RANGE[1], g=G)
     vertices = []
-    for b in (1 / (M_RANGE[1] * L_RANGE[1] ** 2), 1 / (M_RANGE[0] * L_RANGE[0] ** 2)):
-        for gl in (G / L_RANGE[1], G / L_RANGE[0]):
-            a = [np.array([[0, 1], [-gl * z, 0]]) for z in (ZMIN, ZMAX)]
-            bb = np.array([[0], [b]])
-            vertices.append((a, [bb, bb], bb))
+    for gl, b in corners(ranges):
+        a = [np.array([[0, 1], [-gl * z, 0]]) for z in (ZMIN, ZMAX)]
+        bb = np.array([[0], [b]])
+        vertices.append((a, [bb, bb], bb))
     return vertices, np.array([[1.0, 0.0]])
 
 

@@ -1,6 +1,6 @@
-//! Identification stages: a fit on the recorded rows (CSV or table) of one run whose quantities set
-//! parameters of the runs after it (`[[identification]]` in a scenario, `use_identified`
-//! in a run).
+//! Identification stages: a fit on the recorded rows (CSV or table) of one run whose
+//! quantities set parameters of the runs after it (`[[identification]]` in a scenario,
+//! `use_identified` in a run).
 //!
 //! The library knows the stage, not the models: what is fitted, and how, is a
 //! [`Method`], and a scenario's `model = "..."` names one of the [`Methods`] the

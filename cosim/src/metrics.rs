@@ -448,8 +448,8 @@ struct Running {
 }
 
 /// Computes a run's metrics from its rows (its CSV or its table), reading them in
-/// passes row by row (memory independent of the run's length). Values are `None` when undefined (no settling,
-/// no samples in the window).
+/// passes row by row (memory independent of the run's length). Values are `None` when
+/// undefined (no settling, no samples in the window).
 pub fn compute<'a>(
     source: impl Into<Source<'a>>,
     specs: &[MetricSpec],

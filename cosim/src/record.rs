@@ -537,14 +537,14 @@ impl Sink {
         Ok(match to {
             Destination::Csv(path) => Sink::Csv(Recorder::create(path, columns)?),
             Destination::Memory(label) => {
-                let bytes = Table::bytes_for(rows, columns.len());
-                if bytes > MEMORY_LIMIT {
+                if !Table::fits(rows, columns.len()) {
                     return Err(Error::Invalid {
                         context: label.to_owned(),
                         message: format!(
-                            "{rows} rows of {} columns take {bytes} bytes, more than the {} \
+                            "{rows} rows of {} columns take {} bytes, more than the {} \
                              a run may hold in memory: record it to CSV",
                             columns.len() + 1,
+                            Table::bytes_for(rows, columns.len()),
                             MEMORY_LIMIT
                         ),
                     });

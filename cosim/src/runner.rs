@@ -250,12 +250,6 @@ pub fn check(scenario: &Scenario, methods: &Methods) -> Result<Vec<RunPlan>> {
     Ok(plans)
 }
 
-/// Whether a run of `steps` steps recording `columns` columns keeps its rows in memory:
-/// when asked, and when they take at most [`MEMORY_LIMIT`].
-fn fits_in_memory(asked: bool, steps: u64, columns: usize) -> bool {
-    asked && Table::bytes_for(steps.saturating_add(1), columns) <= MEMORY_LIMIT
-}
-
 /// Runs one run: opens its FMUs, simulates into `<out>/<run>.csv`, computes metrics.
 pub fn execute_run(
     scenario: &Scenario,
@@ -271,7 +265,8 @@ pub fn execute_run(
         .for_each(|n| log.note(&format!("run {:?}: {n}", run.name)));
     let csv = opts.out.join(format!("{}.csv", run.name));
     let label = csv.display().to_string();
-    let to = if fits_in_memory(opts.in_memory, plan.steps, plan.columns.len()) {
+    let rows = plan.steps.saturating_add(1);
+    let to = if opts.in_memory && Table::fits(rows, plan.columns.len()) {
         Destination::Memory(&label)
     } else {
         Destination::Csv(&csv)
@@ -451,7 +446,7 @@ pub fn run_runs(
             },
             Err(e) => status_run(&run.name, "failed", &e.to_string()),
         }
-        let r = r?;
+        let mut r = r?;
         // Identifications fitted on this run, for the runs after it.
         for id in scenario.identification.iter().filter(|i| i.run == run.name) {
             let result = opts.methods.identify(id, r.rows())?;
@@ -462,7 +457,6 @@ pub fn run_runs(
             identified.insert(id.name.clone(), result);
         }
         // Read by its metrics and identifications: a case holds one run's rows at a time.
-        let mut r = r;
         r.table = None;
         runs.push(r);
     }
@@ -554,18 +548,4 @@ pub fn summary_table(
         );
     }
     s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn runs_larger_than_the_memory_limit_are_written_to_csv() {
-        // 16 bytes a field: 4 Mi fields of time and 9 columns is 419,430 rows.
-        assert!(fits_in_memory(true, 419_429, 9));
-        assert!(!fits_in_memory(true, 419_430, 9));
-        assert!(!fits_in_memory(false, 10, 1));
-        assert!(!fits_in_memory(true, u64::MAX, 1));
-    }
 }

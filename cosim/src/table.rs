@@ -5,10 +5,10 @@
 //! formats no number, no CSV writer thread runs beside it (only a watchdog that sleeps
 //! between polls, [`crate::guard::Watchdog`]), and the metrics parse no text back
 //! (formatting and parsing were about half of a small case's time), so a case keeps
-//! one core busy, not two. Each field keeps the value a CSV would give once read back: a Real its
-//! exact value (the CSV holds its shortest round-trip form), an Integer, a Boolean as 0
-//! or 1, a String its bytes. Metrics and identifications therefore give the same
-//! numbers, bit for bit, from either source.
+//! one core busy, not two. Each field keeps the value a CSV would give once read back:
+//! a Real its exact value (the CSV holds its shortest round-trip form), an Integer, a
+//! Boolean as 0 or 1, a String its bytes. Metrics and identifications therefore give
+//! the same numbers, bit for bit, from either source.
 //!
 //! The table is reserved for every row of the run before the first step (and its
 //! String fields' bytes after the first row, up to [`crate::record::MEMORY_LIMIT`]), so
@@ -55,6 +55,12 @@ impl Table {
         rows.saturating_mul(columns as u64 + 1).saturating_mul(cell)
     }
 
+    /// Whether `rows` rows of `columns` recorded columns may be held in memory: their
+    /// fields take at most [`crate::record::MEMORY_LIMIT`].
+    pub fn fits(rows: u64, columns: usize) -> bool {
+        Self::bytes_for(rows, columns) <= crate::record::MEMORY_LIMIT
+    }
+
     /// The name the table has in messages.
     pub fn label(&self) -> &str {
         &self.label
@@ -81,16 +87,19 @@ impl Table {
 
     /// Appends a String field.
     pub(crate) fn push_string(&mut self, s: &[u8]) -> std::result::Result<(), &'static str> {
-        let end = self.strings.len().checked_add(s.len());
-        let (Some(Ok(_)), Ok(start), Ok(len)) = (
-            end.map(u32::try_from),
-            u32::try_from(self.strings.len()),
-            u32::try_from(s.len()),
-        ) else {
+        let start = self.strings.len();
+        // start and len are at most the end, so they fit when it does
+        if start
+            .checked_add(s.len())
+            .is_none_or(|end| u32::try_from(end).is_err())
+        {
             return Err("string fields over 4 GiB in one run held in memory");
-        };
+        }
         self.strings.extend_from_slice(s);
-        self.cells.push(Cell::Str { start, len });
+        self.cells.push(Cell::Str {
+            start: start as u32,
+            len: s.len() as u32,
+        });
         Ok(())
     }
 
@@ -190,5 +199,13 @@ mod tests {
         assert_eq!(t.number(1, 2), Err("no".to_string()));
         assert_eq!(Source::from(&t).to_string(), "r.csv (in memory)");
         assert_eq!(Table::bytes_for(10, 2), 10 * 3 * 16);
+    }
+
+    #[test]
+    fn runs_larger_than_the_memory_limit_do_not_fit() {
+        // 16 bytes a field: 4 Mi fields of time and 9 columns is 419,430 rows.
+        assert!(Table::fits(419_430, 9));
+        assert!(!Table::fits(419_431, 9));
+        assert!(!Table::fits(u64::MAX, 1));
     }
 }

@@ -26,6 +26,7 @@
 
 use lmi::coupled::CoupledLoop;
 use lmi::error::LmiError;
+use lmi::ts::TsModel;
 use nalgebra::DMatrix;
 
 use crate::elbow::{ElbowDesign, ObserverOutput};
@@ -44,24 +45,9 @@ pub fn coupled_loop(
     output: ObserverOutput,
 ) -> Result<CoupledLoop, LmiError> {
     let plant = elbow_model(design, ranges)?;
+    plant.check_gains(f)?;
     let observer = design.observer_problem(output)?;
     let nv = plant.npremise_vertices();
-    if f.len() != nv {
-        return Err(LmiError::InvalidInput(format!(
-            "the coupled loop needs {nv} controller gains F_k (one per premise vertex), got {}",
-            f.len()
-        )));
-    }
-    for (k, fk) in f.iter().enumerate() {
-        if fk.shape() != (1, 2) {
-            return Err(LmiError::InvalidInput(format!(
-                "controller gain F_{k} is {}x{}, expected 1x2 (acting on [e, e'])",
-                fk.nrows(),
-                fk.ncols()
-            )));
-        }
-        lmi::error::check_finite(&format!("F_{k}"), fk)?;
-    }
     // The law tau_r = m0 l0^2 th_d'' - u + m0 g l0 sin(th_d) - tau_h^ with u = F_k [e, e'];
     // at rest (th_d = 0) e = -th, e' = -th' (or -th'^ angle only), so
     // tau_r = F_k [th, th'] - tau_h^; in xi = (th, th', x^)
@@ -84,25 +70,24 @@ pub fn coupled_loop(
     for q in 2..2 + NO {
         t[(q, q)] = -1.0;
     }
+    // The loop of the pair (i, k) on the plant `v`: plant and observer models of vertex
+    // i, both driven by the law of gains k.
+    let closed = |v: &TsModel, i: usize, k: usize| {
+        let mut m = DMatrix::zeros(2 + NO, 2 + NO);
+        m.view_mut((0, 0), (2, 2)).copy_from(&v.a[i]);
+        m.view_mut((2, 2), (NO, NO)).copy_from(&observer.a[i]);
+        let mut b = DMatrix::zeros(2 + NO, 1);
+        b.view_mut((0, 0), (2, 1)).copy_from(&v.b[i]);
+        b.view_mut((2, 0), (NO, 1)).copy_from(&b_o);
+        m += b * law(k);
+        &t * m * &t
+    };
     let loops = plant
         .vertices
         .iter()
         .map(|v| {
             (0..nv)
-                .map(|i| {
-                    (0..nv)
-                        .map(|k| {
-                            let mut m = DMatrix::zeros(2 + NO, 2 + NO);
-                            m.view_mut((0, 0), (2, 2)).copy_from(&v.a[i]);
-                            m.view_mut((2, 2), (NO, NO)).copy_from(&observer.a[i]);
-                            let mut b = DMatrix::zeros(2 + NO, 1);
-                            b.view_mut((0, 0), (2, 1)).copy_from(&v.b[i]);
-                            b.view_mut((2, 0), (NO, 1)).copy_from(&b_o);
-                            m += b * law(k);
-                            &t * m * &t
-                        })
-                        .collect()
-                })
+                .map(|i| (0..nv).map(|k| closed(v, i, k)).collect())
                 .collect()
         })
         .collect();

@@ -354,13 +354,13 @@ pub fn run_design(file: &DesignFile) -> Result<DesignOutput, LmiError> {
             loop_decay,
             observer_output,
         } => {
-            let model = coupled_loop(design, ranges, &to_matrices("F", f)?, *observer_output)?;
-            let d = CoupledObserverProblem {
-                model: model.clone(),
+            let problem = CoupledObserverProblem {
+                model: coupled_loop(design, ranges, &to_matrices("F", f)?, *observer_output)?,
                 decay: *loop_decay,
-            }
-            .solve()?;
-            let eigenvalues = model
+            };
+            let d = problem.solve()?;
+            let eigenvalues = problem
+                .model
                 .conditions(&d.gains)
                 .iter()
                 .map(|c| {

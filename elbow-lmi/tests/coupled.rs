@@ -53,8 +53,5 @@ fn a_coupled_file_with_gains_of_the_wrong_shape_is_refused_naming_them() {
         .replace("]], [[", "]], [[1.0, ");
     let file: DesignFile = parse("x.toml", &text).unwrap();
     let e = run_design(&file).unwrap_err().to_string();
-    assert!(
-        e.contains("controller gain F_0 is 1x3, expected 1x2"),
-        "{e}"
-    );
+    assert!(e.contains("F_0 is (1, 3), expected (1, 2)"), "{e}");
 }

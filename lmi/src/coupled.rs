@@ -323,10 +323,7 @@ impl CoupledObserverProblem {
                 DMatrix::from_fn(no, p, |q, r| lt[(q, r)] / s.d[np + q] * w)
             })
             .collect();
-        // P = D P~ D: V = x~^T P~ x~ with x~ = D x
-        let pt = big_p.eval(&sol);
-        let lyapunov = DMatrix::from_fn(n, n, |a, b| pt[(a, b)] * s.d[a] * s.d[b]);
-        let lyapunov = (&lyapunov + lyapunov.transpose()) * 0.5;
+        let lyapunov = s.unscale_lyapunov(&big_p.eval(&sol));
         let certified_decay = decay_with(&model.conditions(&gains), &lyapunov);
         if certified_decay < decay * (1.0 - 1e-6) {
             return Err(numerical(format!(

@@ -413,7 +413,7 @@ fn io_scaling(model: &UncertainModel, s: &Scaling) -> IoScaling {
 /// textbook matrix is `g~ P~`; back in physical units (state `D`, time `omega`, `w~ =
 /// gw w`, `z~ = gz z`) it is `g~ D P~ D / (omega gz^2)`.
 fn textbook_p(pt: &DMatrix<f64>, gamma_t: f64, s: &Scaling, io: &IoScaling) -> DMatrix<f64> {
-    unscale_p(pt, s) * (gamma_t / (s.omega * io.gz * io.gz))
+    s.unscale_lyapunov(pt) * (gamma_t / (s.omega * io.gz * io.gz))
 }
 
 /// Multiply the state and input scales by `kappa` so that the box of initial errors,
@@ -802,11 +802,6 @@ fn balance_conditions(conds: &[(usize, Condition)]) -> Scaling {
 }
 
 /// `P` in physical coordinates from `P~` (`x^T P x = x~^T P~ x~`, `x~ = D x`).
-fn unscale_p(pt: &DMatrix<f64>, s: &Scaling) -> DMatrix<f64> {
-    let p = DMatrix::from_fn(pt.nrows(), pt.ncols(), |i, j| pt[(i, j)] * s.d[i] * s.d[j]);
-    (&p + p.transpose()) * 0.5
-}
-
 fn solve_for_p(sdp: &Sdp, p: &LinMat, what: &str) -> Result<(Vec<f64>, DMatrix<f64>), LmiError> {
     match sdp.solve() {
         SdpOutcome::Solved { x, .. } => {
@@ -919,7 +914,7 @@ pub fn certify_region(
         ));
     }
     let (_, pt) = solve_for_p(&sdp, &p, &what)?;
-    let p_phys = unscale_p(&pt, &s);
+    let p_phys = s.unscale_lyapunov(&pt);
     region_with(model, gains, &p_phys, bound).ok_or_else(|| LmiError::Numerical {
         asked: what,
         detail: "the P found does not pass the closed-form verification".into(),

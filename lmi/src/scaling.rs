@@ -137,6 +137,15 @@ impl Scaling {
             x[(i, j)] / (self.d[i] * self.d[j])
         })
     }
+
+    /// A Lyapunov matrix back in physical coordinates, symmetrised: `P = D P~ D`
+    /// (`V = x~^T P~ x~` with `x~ = D x`).
+    pub fn unscale_lyapunov(&self, pt: &DMatrix<f64>) -> DMatrix<f64> {
+        let p = DMatrix::from_fn(pt.nrows(), pt.ncols(), |i, j| {
+            pt[(i, j)] * self.d[i] * self.d[j]
+        });
+        (&p + p.transpose()) * 0.5
+    }
 }
 
 #[cfg(test)]

@@ -93,8 +93,8 @@ enum Cmd {
     /// on every core: cases.csv, cases.jsonl, summary and figures. Killed and started
     /// again, it goes on from the cases done (journal.jsonl).
     Sweep(SweepArgs),
-    /// One case of a sweep in this process, its record printed as a JSON line: what
-    /// `sweep --isolate` runs in each child.
+    /// One case of a sweep in this process, its record written to record.json in the
+    /// case's folder: what `sweep --isolate` runs in each child.
     #[command(hide = true)]
     SweepCase {
         /// The sweep file.

@@ -25,18 +25,27 @@ fn run_robust() -> (serde_json::Value, tempfile::TempDir) {
     (common::run_binary(&path, &dir.path().join("out")), dir)
 }
 
+/// The model the controller's law inverts, and its sine reference `th_d = A sin(omega
+/// t + phase) + offset` (robust.toml's controller parameters).
+struct LawModel {
+    inertia: f64,
+    gravity_torque: f64,
+    omega: f64,
+    offset: f64,
+}
+
 /// The disturbance torque of a run of a point-mass patient (I = `inertia`, G =
-/// `gravity_torque`) under the law `tau_r = I0 th_d'' - u + G0 sin(th_d) - tau_h^`, as
-/// the robust design's error model has it: `I e'' = u - G (sin th_d - sin th) + w`, so
-/// `w = (I - I0) th_d'' + (G - G0) sin(th_d) - (tau_h - tau_h^)`; and the run's angle
-/// error. The reference is robust.toml's `th_d = sin(t + 1.5 pi) + 1.15`, so
-/// `th_d'' = -(th_d - 1.15)`.
+/// `gravity`) under the law `tau_r = I0 th_d'' - u + G0 sin(th_d) - tau_h^`, as the
+/// robust design's error model has it: `I e'' = u - G (sin th_d - sin th) + w`, so
+/// `w = (I - I0) th_d'' + (G - G0) sin(th_d) - (tau_h - tau_h^)`, with
+/// `th_d'' = -omega^2 (th_d - offset)` for the sine; the run's angle error; and its
+/// initial velocity.
 fn disturbance_and_error(
     csv: &std::path::Path,
-    (i0, g0): (f64, f64),
+    law: &LawModel,
     inertia: f64,
     gravity: f64,
-) -> (Vec<f64>, Vec<f64>) {
+) -> (Vec<f64>, Vec<f64>, f64) {
     let (header, rows) = common::read_csv(csv);
     let col = |n: &str| {
         header
@@ -44,19 +53,23 @@ fn disturbance_and_error(
             .position(|h| h == n)
             .unwrap_or_else(|| panic!("{n}"))
     };
-    let (th, thd, tau_h, tau_hat) = (
+    let (th, th_dot, thd, tau_h, tau_hat) = (
         col("arm.theta"),
+        col("arm.theta_dot"),
         col("controller.theta_d"),
         col("arm.tau_human"),
         col("controller.tau_human_hat"),
     );
-    rows.iter()
+    let (w, e) = rows
+        .iter()
         .map(|r| {
-            let acc = -(r[thd] - 1.15);
-            let w = (inertia - i0) * acc + (gravity - g0) * r[thd].sin() - (r[tau_h] - r[tau_hat]);
+            let acc = -law.omega * law.omega * (r[thd] - law.offset);
+            let w = (inertia - law.inertia) * acc + (gravity - law.gravity_torque) * r[thd].sin()
+                - (r[tau_h] - r[tau_hat]);
             (w, r[thd] - r[th])
         })
-        .unzip()
+        .unzip();
+    (w, e, rows[0][th_dot])
 }
 
 /// Metric `<what>_<run>` of the run; None when undefined.
@@ -97,26 +110,29 @@ fn robust_gains_hold_every_patient_the_bound_holds_and_the_sensor_costs_what_it_
     let scenario = Scenario::load(&robust_toml()).unwrap();
     let model = |k: &str| scenario.fmu["controller"].parameters[k].as_float().unwrap();
     let (m0, l0, g) = (model("m"), model("l"), model("g"));
+    let law = LawModel {
+        inertia: m0 * l0 * l0,
+        gravity_torque: m0 * g * l0,
+        omega: model("reference_omega"),
+        offset: model("reference_offset"),
+    };
     for p in patients {
         let run = format!("robust_{p}");
         let spec = scenario.run.iter().find(|r| r.name == run).unwrap();
         let param = |k: &str| spec.parameters[k].as_float().unwrap();
         let csv = dir.path().join(format!("out/{run}.csv"));
-        let (w, e) = disturbance_and_error(
+        let (w, e, velocity_0) = disturbance_and_error(
             &csv,
-            (m0 * l0 * l0, m0 * g * l0),
+            &law,
             param("arm.inertia"),
             param("arm.gravity_torque"),
         );
         // at rest on the reference: e(0) = 0, and e'(0) = th_d'(0) - th'(0) with
         // th_d'(0) = cos(1.5 pi), 0 to 2e-16
-        let (header, rows) = common::read_csv(&csv);
-        let velocity = header.iter().position(|h| h == "arm.theta_dot").unwrap();
         assert!(
-            e[0].abs() < 1e-12 && rows[0][velocity] == 0.0,
-            "{run} starts off the reference: e(0) = {}, th'(0) = {}",
-            e[0],
-            rows[0][velocity]
+            e[0].abs() < 1e-12 && velocity_0 == 0.0,
+            "{run} starts off the reference: e(0) = {}, th'(0) = {velocity_0}",
+            e[0]
         );
         let energy = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
         let ratio = energy(&e) / energy(&w);

@@ -28,20 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from test_robust_lmi import run_lmi
+# the loop is affine in (g/l, 1/(m l^2)), so the corners of their box suffice
+from test_robust_lmi import corners, run_lmi
 from test_synthesis_fmu import F_NAMES, L_NAMES, common_lyapunov_status
 from test_synthesis_fmu import controller  # noqa: F401 (the fixture: one Instance per call)
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "elbow-lmi" / "examples"
-
-
-def corners(p):
-    """The corners of the box of (g/l, 1/(m l^2)) over the ranges (a box containing
-    every forearm of them: the loop is affine in these two, so its corners suffice)."""
-    return [(gl, b)
-            for b in (1 / (p["m_max"] * p["l_max"] ** 2), 1 / (p["m_min"] * p["l_min"] ** 2))
-            for gl in (p["g"] / p["l_max"], p["g"] / p["l_min"])]
 
 
 def loop(p, gl, b, f, l, i, k):
@@ -93,7 +86,11 @@ def test_the_paper_design_separates_at_its_forearm_and_is_unstable_at_the_heavy_
     assert abs(slowest + 15.0) < 0.05, slowest
     assert common_lyapunov_status(hs, 14.0, verify_inaccurate=True) == "optimal"
     hs = conditions(spec, f, l)
+    # the first corner is the heavy, long one; hs[:2] its frozen vertex loops
     heavy_long = [np.linalg.eigvals(h).real.max() for h in hs[:3]]
+    print(f"paper design: slowest mode at the nominal forearm {slowest:.3f} 1/s; at the "
+          f"heavy, long corner of +-30 % the frozen vertex loops' largest real part "
+          f"{max(heavy_long[:2]):.3f} 1/s")
     assert max(heavy_long) > 1.0, heavy_long
     assert common_lyapunov_status(hs, 0.0) in ("infeasible", "infeasible_inaccurate")
     # the file holds the same gains, and lmi check refuses them

@@ -29,6 +29,8 @@ import itertools
 import cvxpy as cp
 import numpy as np
 
+from test_robust_lmi import corners as robust_corners
+
 M, L, G, ZMIN, ZMAX = 1.53, 0.21, 9.81, -0.217, 1.0
 U_MAX, BOX = 50.0, (0.05, 0.5)
 PAIRS = ((0, 0), (0, 1), (1, 1))
@@ -37,10 +39,10 @@ EPS = 1e-6
 
 def corners(f):
     """The corners of the box of (g/l, 1/(m l^2)) over m, l within +-f of the paper's,
-    as lmi::robust takes them (elbow_lmi::robust::elbow_model): the box contains every
-    forearm of the ranges. The descriptor form takes the same box in (g/l, m l^2)."""
-    (m0, m1), (l0, l1) = (M * (1 - f), M * (1 + f)), (L * (1 - f), L * (1 + f))
-    return [(gl, b) for b in (1 / (m1 * l1 * l1), 1 / (m0 * l0 * l0)) for gl in (G / l1, G / l0)]
+    as lmi::robust takes them (test_robust_lmi.corners). The descriptor form takes the
+    same box in (g/l, m l^2)."""
+    return robust_corners(dict(m_min=M * (1 - f), m_max=M * (1 + f), l_min=L * (1 - f),
+                               l_max=L * (1 + f), g=G))
 
 
 def input_bound(x, ms):

@@ -42,14 +42,20 @@ def run_lmi(cmd, path):
     return r.returncode, json.loads(r.stdout), r.stderr
 
 
+def corners(p):
+    """(g/l, 1/(m l^2)) at the corners of their box over the ranges `p` (m_min ...
+    l_max, g), in elbow_lmi::robust::elbow_model's order: a box containing every forearm
+    of the ranges, and the parameter vertices of every robust and coupled design."""
+    return [(gl, b)
+            for b in (1 / (p["m_max"] * p["l_max"] ** 2), 1 / (p["m_min"] * p["l_min"] ** 2))
+            for gl in (p["g"] / p["l_max"], p["g"] / p["l_min"])]
+
+
 def parameter_vertices(p):
     """(A_0, A_1, B) at each corner of (g/l, 1/(m l^2)) over the ranges."""
-    out = []
-    for b in (1 / (p["m_max"] * p["l_max"] ** 2), 1 / (p["m_min"] * p["l_min"] ** 2)):
-        for gl in (p["g"] / p["l_max"], p["g"] / p["l_min"]):
-            a = [np.array([[0.0, 1.0], [-gl * z, 0.0]]) for z in (p["z_min"], p["z_max"])]
-            out.append((a, np.array([[0.0], [b]])))
-    return out
+    return [([np.array([[0.0, 1.0], [-gl * z, 0.0]]) for z in (p["z_min"], p["z_max"])],
+             np.array([[0.0], [b]]))
+            for gl, b in corners(p)]
 
 
 def conditions(vertices, f):

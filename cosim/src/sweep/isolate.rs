@@ -222,8 +222,9 @@ fn last_words(stderr: &[u8]) -> Option<String> {
 }
 
 /// The child's side: runs case `index` of the sweep file in `dir` (its CSVs written
-/// there if `keep_csv`, see [`super::exec::run_case`]) and writes its record, with the sweep's fingerprint, to [`RECORD_FILE`] there (through a temporary
-/// name, so a record is whole or absent). The crash handlers are installed, so a crash
+/// there if `keep_csv`, see [`super::exec::run_case`]) and writes its record, with the
+/// sweep's fingerprint, to [`RECORD_FILE`] there (through a temporary name, so a record
+/// is whole or absent). The crash handlers are installed, so a crash
 /// in an FMU is reported on stderr naming it before the process ends.
 pub fn serve_case(
     file: &Path,
