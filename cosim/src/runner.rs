@@ -1,7 +1,7 @@
 //! Running a whole scenario: each run into its CSV, metrics, figures, `summary.json`
 //! and the terminal summary; and `check`, which resolves everything without running.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -31,7 +31,11 @@ pub struct Options {
     /// whose rows take at most [`MEMORY_LIMIT`] (a run longer than that is written as
     /// usual): what a sweep case does when none of its CSVs is kept ([`run_runs`]
     /// drops each run's rows once its metrics and identifications have read them). Not
-    /// for [`run_scenario`], whose figures and `summary.json` need the CSVs.
+    /// for [`run_scenario`], whose figures and `summary.json` need the CSVs. Such a run
+    /// records (and gets from its FMUs) only the columns its metrics and
+    /// identifications read ([`columns_read`]): nothing else reads its rows, so its
+    /// metrics are those of the full run, and a NaN in an output it does not record
+    /// goes unreported.
     pub in_memory: bool,
 }
 
@@ -250,6 +254,25 @@ pub fn check(scenario: &Scenario, methods: &Methods) -> Result<Vec<RunPlan>> {
     Ok(plans)
 }
 
+/// The recorded columns read once `run` is over: its metrics' signals and references,
+/// and the columns of the identifications fitted on it.
+pub fn columns_read(
+    scenario: &Scenario,
+    run: &RunSpec,
+    methods: &Methods,
+) -> Result<BTreeSet<String>> {
+    let mut read: BTreeSet<String> = run
+        .metric
+        .iter()
+        .flat_map(|m| std::iter::once(&m.signal).chain(m.reference.iter()))
+        .cloned()
+        .collect();
+    for id in scenario.identification.iter().filter(|i| i.run == run.name) {
+        read.extend(methods.configure(id)?.columns());
+    }
+    Ok(read)
+}
+
 /// Runs one run: opens its FMUs, simulates into `<out>/<run>.csv`, computes metrics.
 pub fn execute_run(
     scenario: &Scenario,
@@ -259,7 +282,11 @@ pub fn execute_run(
 ) -> Result<RunReport> {
     let mut fmus = open_fmus(scenario, run)?;
     let mds: Vec<_> = fmus.iter().map(|f| &f.model_description).collect();
-    let plan = plan_run(scenario, run, &mds)?;
+    let mut plan = plan_run(scenario, run, &mds)?;
+    if opts.in_memory {
+        let read = columns_read(scenario, run, &opts.methods)?;
+        plan.columns.retain(|(name, _)| read.contains(name));
+    }
     plan.notes
         .iter()
         .for_each(|n| log.note(&format!("run {:?}: {n}", run.name)));

@@ -834,3 +834,47 @@ fn a_sweeps_peak_memory_is_flat_in_its_case_count() {
         "peak RSS {many} KiB for 2000 cases against {few} KiB for 50"
     );
 }
+
+/// A run held in memory records, and gets from its FMUs, only the columns its metrics
+/// and identifications read; a run whose CSV is written records every column it names.
+/// The test FMU's run names three and its metric reads one.
+#[test]
+fn runs_held_in_memory_record_only_the_columns_they_are_read_for() {
+    let d = tempfile::tempdir().unwrap();
+    let fmu = build_test_fmu(d.path(), "testfmu", &[]);
+    let file = d.path().join("r.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "[experiment]\nstart = 0.0\nstop = 0.1\nstep = 0.001\n\
+             [fmu.a]\npath = {:?}\n\
+             [[run]]\nname = \"r\"\nrecord = [\"a.y\", \"a.x\", \"a.iy\"]\n\
+             [[run.metric]]\nname = \"y_final\"\nkind = \"final\"\nsignal = \"a.y\"\n",
+            fmu.display().to_string()
+        ),
+    )
+    .unwrap();
+    let scenario = cosim::scenario::Scenario::load(&file).unwrap();
+    let methods = cosim::identification::Methods::default();
+    let opts = |in_memory: bool| cosim::runner::Options {
+        out: d.path().to_path_buf(),
+        quiet: true,
+        methods: methods.clone(),
+        in_memory,
+    };
+    let log = std::sync::Arc::new(
+        cosim::log::LogSink::new(Some(&d.path().join("fmu.log")), true).unwrap(),
+    );
+    let run = &scenario.run[0];
+    let read = cosim::runner::columns_read(&scenario, run, &methods).unwrap();
+    assert_eq!(read.into_iter().collect::<Vec<_>>(), ["a.y"]);
+    let held = cosim::runner::execute_run(&scenario, run, &opts(true), log.clone()).unwrap();
+    let table = held.table.as_deref().expect("rows held in memory");
+    assert_eq!(table.columns(), ["time", "a.y"]);
+    assert!(!held.csv.exists());
+    let written = cosim::runner::execute_run(&scenario, run, &opts(false), log).unwrap();
+    let csv = std::fs::read_to_string(&written.csv).unwrap();
+    assert_eq!(csv.lines().next(), Some("time,a.y,a.x,a.iy"));
+    assert_eq!(held.metrics, written.metrics);
+    assert!(held.metrics["y_final"].is_some_and(f64::is_finite));
+}
