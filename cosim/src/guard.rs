@@ -4,8 +4,9 @@
 //! (the FMI calls themselves are made by `fmi2_host`).
 //!
 //! - **The current call.** Every FMI call is recorded by `fmi2_host::current_call`
-//!   (the instance, the function, the simulation time the master last set); the
-//!   handlers and the watchdog read it to say which call failed.
+//!   (the instance, the function, the simulation time the master last set), one record
+//!   per step thread; a crash handler reads the faulting thread's, a CSV writer or
+//!   watchdog that of the step thread it serves, to say which call failed.
 //! - **Crash.** The handler writes, with `write(2)` only, `FMU instance "b" crashed
 //!   (SIGSEGV, ...) in fmi2DoStep at t = 1.46`, then asks every CSV writer thread to
 //!   write what it holds (an emergency, `EMERGENCY`) and waits for them (at most a few seconds),
@@ -111,8 +112,10 @@ pub enum Action {
 }
 
 /// State a writer keeps between polls (for the watchdog and the stop grace).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Poller {
+    /// The record of the step thread whose calls it watches.
+    step: current_call::Thread,
     /// The poller of a run whose rows are held in memory ([`Watchdog`]): nothing is
     /// kept when it ends the process, and its messages say so.
     rows_in_memory: bool,
@@ -131,6 +134,18 @@ enum Ending {
 }
 
 impl Poller {
+    /// The poller of the calling thread's FMI calls: made on the step thread, before
+    /// the writer (or watchdog) thread that polls it is spawned.
+    pub fn for_this_thread() -> Self {
+        Poller {
+            step: current_call::this_thread(),
+            rows_in_memory: false,
+            seen_call: None,
+            seen_stop: None,
+            ending: None,
+        }
+    }
+
     /// Checks for an emergency (a handler asked), a hung call (`--call-timeout`) and a
     /// SIGINT/SIGTERM the step loop did not pick up in [`STOP_GRACE`].
     pub fn poll(&mut self) -> Action {
@@ -138,7 +153,7 @@ impl Poller {
             return Action::Drain;
         }
         let now = std::time::Instant::now();
-        let call = current_call::current();
+        let call = self.step.current();
         if let Some(sig) = stop_signal() {
             let since = *self.seen_stop.get_or_insert(now);
             if now - since > STOP_GRACE {
@@ -221,7 +236,7 @@ impl Poller {
             }
             None => {
                 let sig = EMERGENCY.load(Ordering::Acquire);
-                let msg = crash_message(sig);
+                let msg = crash_message(sig, self.step.current());
                 write_status("crashed", &msg);
                 DRAINED.fetch_add(1, Ordering::SeqCst);
                 // The handler ends the process; this thread writes nothing more.
@@ -243,20 +258,20 @@ pub struct Watchdog {
 }
 
 impl Watchdog {
-    /// Starts the thread.
+    /// Starts the thread, which watches the calling (step) thread's FMI calls.
     pub fn start() -> std::io::Result<Self> {
         let stop = std::sync::Arc::new((Mutex::new(false), std::sync::Condvar::new()));
         let theirs = stop.clone();
+        let mut poller = Poller {
+            rows_in_memory: true,
+            ..Poller::for_this_thread()
+        };
         writer_spawning();
         let thread = std::thread::Builder::new()
             .name("watchdog".into())
             .spawn(move || {
                 writer_started();
                 let _count = WriterCount;
-                let mut poller = Poller {
-                    rows_in_memory: true,
-                    ..Poller::default()
-                };
                 let (lock, wake) = &*theirs;
                 let mut stopped = lock.lock().unwrap_or_else(|e| e.into_inner());
                 while !*stopped {
@@ -308,13 +323,13 @@ fn write_status(state: &str, msg: &str) {
 }
 
 /// The message of a crash (for the status file; the handler prints its own).
-fn crash_message(sig: i32) -> String {
+fn crash_message(sig: i32, call: Option<current_call::Call>) -> String {
     let what = if sig == EXIT_MARK {
         "called exit()".to_owned()
     } else {
         format!("crashed ({})", signal_name(sig).0)
     };
-    match current_call::current() {
+    match call {
         Some(c) => format!(
             "FMU instance {:?} {what} in {} at t = {}",
             c.instance(),

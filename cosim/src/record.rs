@@ -251,10 +251,11 @@ impl Recorder {
         let writer = {
             let shared = shared.clone();
             let names = (partial.clone(), path.to_owned());
+            let poller = crate::guard::Poller::for_this_thread();
             crate::guard::writer_spawning();
             std::thread::Builder::new()
                 .name("csv-writer".into())
-                .spawn(move || write_chunks(shared, file, header, names))
+                .spawn(move || write_chunks(shared, file, header, names, poller))
                 .map_err(|e| {
                     crate::guard::writer_stopped();
                     Error::io(path, e)
@@ -660,12 +661,17 @@ fn append_rebased(c: &mut Chunk, row: &Chunk) {
 }
 
 /// The writer thread: writes `header`, then formats and writes chunks in order until
-/// the recorder closes.
-fn write_chunks(shared: Arc<Shared>, mut file: File, header: Vec<u8>, names: (PathBuf, PathBuf)) {
+/// the recorder closes; `poller` watches the step thread's calls.
+fn write_chunks(
+    shared: Arc<Shared>,
+    mut file: File,
+    header: Vec<u8>,
+    names: (PathBuf, PathBuf),
+    mut poller: crate::guard::Poller,
+) {
     let _stop = StopGuard(shared.clone());
     crate::guard::writer_started();
     let _count = crate::guard::WriterCount;
-    let mut poller = crate::guard::Poller::default();
     let mut fmt = RowFormatter::new();
     let mut failed = false;
     let header_written = file.write_all(&header);

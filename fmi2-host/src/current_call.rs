@@ -7,10 +7,16 @@
 //! nothing, so it is safe inside a signal handler ([`Call::try_instance`] gives the
 //! instance's name there without blocking).
 //!
-//! One record per process, as a master drives its FMUs from one step thread; the stores
-//! are plain (no read-modify-write) because only that thread writes them.
+//! One record per thread that calls FMUs: a sweep drives its cases' FMUs from a pool of
+//! step threads, and each must be told apart (a crash names the faulting thread's call,
+//! a watchdog the call of the step thread it watches: [`this_thread`]). Each record has
+//! a cache line of its own, so the threads' stores do not contend. The stores are plain
+//! (no read-modify-write) because only the record's thread writes it. A thread takes a
+//! record at its first call and gives it back when it ends; past [`THREADS`] threads at
+//! once, the others share one record (their calls may then be misattributed).
 
-use std::sync::atomic::{AtomicU32, AtomicU64, AtomicU8, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicU8, Ordering};
 use std::sync::Mutex;
 
 use fmi2_sys::COSIMULATION_FUNCTIONS;
@@ -44,14 +50,121 @@ const fn const_eq(a: &str, b: &str) -> bool {
     true
 }
 
-/// The function of the call in progress ([`code`]; 0: none).
-static CALL_FN: AtomicU8 = AtomicU8::new(0);
-/// Its instance (slot in [`NAMES`]).
-static CALL_INST: AtomicU32 = AtomicU32::new(0);
-/// Counts calls, so a watchdog tells a long call from two calls.
-static CALL_SEQ: AtomicU64 = AtomicU64::new(0);
-/// The master's current simulation time (f64 bits).
-static CALL_TIME: AtomicU64 = AtomicU64::new(0);
+/// How many threads have a record of their own at once.
+pub const THREADS: usize = 64;
+
+/// One thread's call in progress, on a cache line of its own.
+#[repr(align(64))]
+struct Record {
+    /// The function of the call in progress ([`code`]; 0: none).
+    function: AtomicU8,
+    /// Its instance (slot in [`NAMES`]).
+    instance: AtomicU32,
+    /// Counts calls, so a watchdog tells a long call from two calls.
+    seq: AtomicU64,
+    /// The master's current simulation time (f64 bits).
+    time: AtomicU64,
+}
+
+impl Record {
+    const fn new() -> Self {
+        Record {
+            function: AtomicU8::new(0),
+            instance: AtomicU32::new(0),
+            seq: AtomicU64::new(0),
+            time: AtomicU64::new(0),
+        }
+    }
+
+    fn call(&self) -> Option<Call> {
+        let f = self.function.load(Ordering::Acquire) as usize;
+        if f == 0 {
+            return None;
+        }
+        Some(Call {
+            slot: self.instance.load(Ordering::Relaxed) as usize,
+            function: COSIMULATION_FUNCTIONS
+                .get(f - 1)
+                .copied()
+                .unwrap_or("an FMI function"),
+            time: f64::from_bits(self.time.load(Ordering::Relaxed)),
+            seq: self.seq.load(Ordering::Relaxed),
+        })
+    }
+}
+
+/// The records: one per thread, the last shared by the threads past [`THREADS`].
+static RECORDS: [Record; THREADS + 1] = [const { Record::new() }; THREADS + 1];
+/// Which of the first [`THREADS`] records a thread holds.
+static TAKEN: [AtomicBool; THREADS] = [const { AtomicBool::new(false) }; THREADS];
+
+thread_local! {
+    /// This thread's record, plus one (0: none yet). Constant-initialized and without a
+    /// destructor, so reading it is a plain load, safe in a signal handler.
+    static MINE: Cell<usize> = const { Cell::new(0) };
+    /// Gives the record back when the thread ends (registered when it takes one).
+    static GIVE_BACK: GiveBack = const { GiveBack };
+}
+
+struct GiveBack;
+
+impl Drop for GiveBack {
+    fn drop(&mut self) {
+        let i = MINE.try_with(Cell::get).unwrap_or(0);
+        // A thread that ends inside a call keeps its record: it is the one that called
+        // exit() (glibc runs thread-local destructors before the atexit handler that
+        // reads the record to name that call).
+        if (1..=THREADS).contains(&i) && RECORDS[i - 1].function.load(Ordering::Acquire) == 0 {
+            let _ = MINE.try_with(|m| m.set(0));
+            TAKEN[i - 1].store(false, Ordering::Release);
+        }
+    }
+}
+
+/// This thread's record, taken at its first call.
+#[inline(always)]
+fn record() -> &'static Record {
+    match MINE.with(Cell::get) {
+        0 => take(),
+        i => &RECORDS[i - 1],
+    }
+}
+
+#[cold]
+fn take() -> &'static Record {
+    let i = (0..THREADS)
+        .find(|&i| {
+            TAKEN[i]
+                .compare_exchange(false, true, Ordering::AcqRel, Ordering::Relaxed)
+                .is_ok()
+        })
+        .map_or(THREADS, |i| {
+            // A record left by a thread that ended inside a call says no call.
+            RECORDS[i].function.store(0, Ordering::Release);
+            let _ = GIVE_BACK.try_with(|_| ());
+            i
+        });
+    MINE.with(|m| m.set(i + 1));
+    &RECORDS[i]
+}
+
+/// The record of one thread, for a watchdog in another ([`this_thread`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Thread(usize);
+
+/// The calling thread's record (taken now if it has none yet).
+pub fn this_thread() -> Thread {
+    let r: *const Record = record();
+    Thread((r as usize - RECORDS.as_ptr() as usize) / std::mem::size_of::<Record>())
+}
+
+impl Thread {
+    /// That thread's call in progress, if any (atomic loads only). Once the thread has
+    /// ended, its record may be another thread's.
+    pub fn current(self) -> Option<Call> {
+        RECORDS[self.0].call()
+    }
+}
 
 /// Instance names by slot, for messages (`None`: a free slot).
 static NAMES: Mutex<Vec<Option<String>>> = Mutex::new(Vec::new());
@@ -83,24 +196,25 @@ pub fn unregister(slot: u32) {
 /// An FMI call begins (`function` from [`code`]).
 #[inline(always)]
 pub fn enter(slot: u32, function: u8) {
-    CALL_INST.store(slot, Ordering::Relaxed);
-    CALL_SEQ.store(
-        CALL_SEQ.load(Ordering::Relaxed).wrapping_add(1),
+    let r = record();
+    r.instance.store(slot, Ordering::Relaxed);
+    r.seq.store(
+        r.seq.load(Ordering::Relaxed).wrapping_add(1),
         Ordering::Relaxed,
     );
-    CALL_FN.store(function, Ordering::Release);
+    r.function.store(function, Ordering::Release);
 }
 
 /// The FMI call returned.
 #[inline(always)]
 pub fn leave() {
-    CALL_FN.store(0, Ordering::Release);
+    record().function.store(0, Ordering::Release);
 }
 
 /// The simulation time of the calls that follow.
 #[inline(always)]
 pub fn set_time(t: f64) {
-    CALL_TIME.store(t.to_bits(), Ordering::Relaxed);
+    record().time.store(t.to_bits(), Ordering::Relaxed);
 }
 
 /// The FMI call in progress, as read from the record.
@@ -138,22 +252,14 @@ impl Call {
     }
 }
 
-/// The call in progress, if any (atomic loads only).
+/// The calling thread's call in progress, if any (atomic loads only; takes no
+/// record, so it is safe in a signal handler).
 #[inline]
 pub fn current() -> Option<Call> {
-    let f = CALL_FN.load(Ordering::Acquire) as usize;
-    if f == 0 {
-        return None;
+    match MINE.with(Cell::get) {
+        0 => None,
+        i => RECORDS[i - 1].call(),
     }
-    Some(Call {
-        slot: CALL_INST.load(Ordering::Relaxed) as usize,
-        function: COSIMULATION_FUNCTIONS
-            .get(f - 1)
-            .copied()
-            .unwrap_or("an FMI function"),
-        time: f64::from_bits(CALL_TIME.load(Ordering::Relaxed)),
-        seq: CALL_SEQ.load(Ordering::Relaxed),
-    })
 }
 
 #[cfg(test)]
@@ -183,5 +289,46 @@ mod tests {
         );
         unregister(slot);
         assert_eq!(c.instance(), "?");
+    }
+
+    #[test]
+    fn each_thread_has_its_own_record_read_from_another() {
+        let slot = register("worker");
+        let (inside, release) = (std::sync::Barrier::new(2), std::sync::Barrier::new(2));
+        let handle = std::sync::Mutex::new(None);
+        std::thread::scope(|sc| {
+            let worker = sc.spawn(|| {
+                *handle.lock().unwrap() = Some(this_thread());
+                set_time(2.5);
+                enter(slot, code("fmi2GetReal"));
+                inside.wait();
+                release.wait();
+                leave();
+            });
+            inside.wait();
+            // This thread makes no call; the worker's is read through its handle.
+            assert!(current().is_none());
+            let theirs = handle.lock().unwrap().expect("the worker's record");
+            let c = theirs.current().expect("the worker is in a call");
+            assert_eq!(
+                (c.function, c.time, c.slot),
+                ("fmi2GetReal", 2.5, slot as usize)
+            );
+            assert_ne!(theirs, this_thread());
+            release.wait();
+            worker.join().unwrap();
+            assert!(theirs.current().is_none());
+        });
+        unregister(slot);
+    }
+
+    #[test]
+    fn a_thread_gives_its_record_back_when_it_ends() {
+        // Twice as many threads, one after the other, as there are records: each gets
+        // one of its own only if those before gave theirs back.
+        for _ in 0..2 * THREADS {
+            let r = std::thread::spawn(this_thread).join().unwrap();
+            assert!(r.0 < THREADS, "thread got the shared record");
+        }
     }
 }

@@ -83,7 +83,7 @@ angular_frequency = 1.0
     // directly here, since whether a poll falls in the window below depends on timing.
     let slot = fmi2_host::current_call::register("polled");
     fmi2_host::current_call::enter(slot, 1);
-    let mut poller = cosim::guard::Poller::default();
+    let mut poller = cosim::guard::Poller::for_this_thread();
     let before = testkit::alloc::total();
     for _ in 0..100 {
         assert!(matches!(poller.poll(), cosim::guard::Action::None));

@@ -479,3 +479,50 @@ fn after_an_initialization_failure_no_instance_gets_a_forbidden_call() {
     );
     assert!(!e.contains("[a] fmi2Error"), "{e}");
 }
+
+/// A sweep's step threads each have their own call record: with two cases running at
+/// once, the crash of one is named by its own call and time, not by whatever the other
+/// thread was calling (one record per process once mixed them up).
+#[test]
+fn a_crash_in_a_sweep_names_the_call_of_its_own_thread() {
+    let d = tempfile::tempdir().unwrap();
+    let a = fault_fmu(d.path(), "a", None);
+    let s = two_fmu_scenario(
+        d.path(),
+        &a,
+        &a,
+        "",
+        &format!("fault_in = {}, fault_at = 1.4567", function::DO_STEP),
+        (3.0, 0.0001),
+        "",
+    );
+    let sweep = d.path().join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "extends = {:?}\n[sweep]\n[[sweep.axis]]\nname = \"b.fault\"\nvalues = [{}, {}]\n",
+            s.display().to_string(),
+            kind::NONE,
+            kind::SEGFAULT
+        ),
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let o = orchestrator(&[
+        "--quiet",
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--no-figures",
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(signal_of(&o), Some(libc::SIGSEGV), "{e}");
+    assert!(
+        e.contains("FMU instance \"b\" crashed (SIGSEGV")
+            && e.contains("in fmi2DoStep at t = 1.4567"),
+        "{e}"
+    );
+}
