@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow arm" guid="{9adc079a-97d7-5f2f-9615-5906e29f8426}" description="Forearm about the elbow driven by the robot torque: OpenSim&apos;s arm26 with six Thelen 2003 muscles driven by excitations (default, the plant of Ibarra, Moussa, Lauber, ACC 2024), or the point mass of their eq. 23 with a parametric human torque (model = 2)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="exo-cosim elbow arm" guid="{cd7dd01f-cd1f-e1b0-d536-07eab70b63a9}" description="Forearm about the elbow driven by the robot torque: OpenSim&apos;s arm26 with six Thelen 2003 muscles driven by excitations (default, the plant of Ibarra, Moussa, Lauber, ACC 2024), or the point mass of their eq. 23 with a parametric human torque (model = 2)" author="exo-cosim contributors" version="0.1.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="arm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -273,6 +273,9 @@
     </ScalarVariable>
     <ScalarVariable name="seed" valueReference="115" description="Seed of the sensor noise generator (SplitMix64): the same seed gives the same run bit for bit" causality="parameter" variability="fixed">
       <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="path_geometry" valueReference="120" description="arm26 only: 1 = every muscle path computed exactly at each evaluation (OpenSim&apos;s algorithm), 2 = lengths and moment arms from a Chebyshev table of the exact paths within 1e-13 m, exact where it does not answer (default: the same runs to 3e-15 rad, a third fewer instructions per step)" causality="parameter" variability="fixed">
+      <Integer start="2"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

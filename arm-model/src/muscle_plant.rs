@@ -10,8 +10,9 @@
 //! like the original.
 
 use crate::error::ArmError;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
+use arm26::path_table::PathTable;
 use arm26::{Arm26Model, Inputs, Outputs, State, Stats, N_MUSCLES};
 use fmi2_slave::Field;
 
@@ -78,6 +79,20 @@ pub fn build_model() -> Result<Arm26Model, ArmError> {
         )));
     }
     Ok(model)
+}
+
+/// arm26's path table ([`arm26::path_table::PathTable`]), built once per process from
+/// [`build_model`] (about 10 ms) and shared by every instance: their paths are all the
+/// embedded arm26's, which a subject does not change.
+pub fn path_table() -> Result<Arc<PathTable>, ArmError> {
+    static TABLE: OnceLock<Arc<PathTable>> = OnceLock::new();
+    if let Some(t) = TABLE.get() {
+        return Ok(t.clone());
+    }
+    let model = build_model()?;
+    Ok(TABLE
+        .get_or_init(|| Arc::new(PathTable::build(&model)))
+        .clone())
 }
 
 /// Checks that every excitation is in [0, 1], naming the first bad one.

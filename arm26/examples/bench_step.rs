@@ -3,7 +3,11 @@
 //! the median / mean / p90 step time, the number of integrator steps, and counts heap
 //! allocations made during the steps (a counting global allocator): it must be zero.
 //!
-//! `cargo run --release -p arm26 --example bench_step [-- SECONDS]`
+//! With `table` after the seconds, the path geometry comes from the plant's
+//! [`arm26::path_table::PathTable`] (built before the timing; its build time is
+//! printed) instead of the exact paths.
+//!
+//! `cargo run --release -p arm26 --example bench_step [-- SECONDS [table]]`
 
 use arm26::{Arm26Model, Inputs};
 use std::time::Instant;
@@ -23,7 +27,20 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(10.0);
-    let model = Arm26Model::default();
+    let table = std::env::args().nth(2).is_some_and(|a| a == "table");
+    let mut model = Arm26Model::default();
+    let mode = if table {
+        let t0 = Instant::now();
+        let t = arm26::path_table::PathTable::build(&model);
+        println!(
+            "arm26 rust: path table built in {:.2} ms",
+            t0.elapsed().as_secs_f64() * 1e3
+        );
+        model = model.with_path_table(Some(std::sync::Arc::new(t)));
+        "path table"
+    } else {
+        "exact paths"
+    };
     let mut s = model.equilibrate(0.2, 0.0, &excitation(0.0)).unwrap();
     let dt = 1e-3;
     let n = (secs / dt).round() as usize;
@@ -49,7 +66,7 @@ fn main() {
     let med = times[n / 2];
     let p90 = times[n * 9 / 10];
     println!(
-        "arm26 rust: {n} steps of 1 ms: median {:.2} us, mean {:.2} us, p90 {:.2} us",
+        "arm26 rust ({mode}): {n} steps of 1 ms: median {:.2} us, mean {:.2} us, p90 {:.2} us",
         med * 1e6,
         mean * 1e6,
         p90 * 1e6

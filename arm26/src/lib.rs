@@ -36,6 +36,7 @@ pub mod model;
 pub mod muscle;
 pub mod osim;
 pub mod path;
+pub mod path_table;
 pub mod wrap;
 
 pub use error::Error;

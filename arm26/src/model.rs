@@ -25,8 +25,10 @@ use crate::error::Error;
 use crate::muscle::{MusclePartials, Thelen};
 use crate::osim::{OsimModel, ARM26_OSIM};
 use crate::path::{MusclePath, PathState, WrapCache};
+use crate::path_table::PathTable;
 use crate::wrap::PlacedWrap;
 use nalgebra::SVector;
+use std::sync::Arc;
 
 /// Number of muscles of arm26.
 pub const N_MUSCLES: usize = 6;
@@ -216,6 +218,8 @@ pub struct Arm26Model {
     /// Integrator tolerances (public so callers can tighten or relax them).
     pub tolerances: Tolerances,
     scale: StateVec,
+    /// The fast path geometry, if used ([`Arm26Model::with_path_table`]).
+    path_table: Option<Arc<PathTable>>,
 }
 
 /// Name of the elbow coordinate driven by the plant.
@@ -304,12 +308,39 @@ impl Arm26Model {
             forearm: kin.forearm,
             tolerances: Tolerances::default(),
             scale,
+            path_table: None,
         })
+    }
+
+    /// This model with its path geometry taken from `table` (built by
+    /// [`PathTable::build`] from this model, or from one with the same paths: the
+    /// muscle strengths, mass properties and tolerances do not enter it) where the table
+    /// answers, exact elsewhere; `None`: exact everywhere (the default).
+    pub fn with_path_table(mut self, table: Option<Arc<PathTable>>) -> Self {
+        self.path_table = table;
+        self
+    }
+
+    /// The path table in use, if any.
+    pub fn path_table(&self) -> Option<&PathTable> {
+        self.path_table.as_deref()
     }
 
     /// Muscle names in file order.
     pub fn muscle_names(&self) -> [&str; N_MUSCLES] {
         std::array::from_fn(|i| self.muscles[i].name.as_str())
+    }
+
+    /// Musculotendon length and moment arm of muscle `i` at elbow angle `theta`, exact.
+    pub fn muscle_path(&self, i: usize, theta: f64) -> PathState {
+        let x = self.forearm.transform(theta);
+        self.paths[i].eval(
+            theta,
+            &x,
+            &self.forearm,
+            &self.wraps,
+            &mut WrapCache::default(),
+        )
     }
 
     /// Musculotendon length and moment arm of every muscle at elbow angle `theta`.
@@ -395,8 +426,12 @@ impl Arm26Model {
             ..Default::default()
         };
         let mut cache = WrapCache::default();
+        let table = self.path_table.as_deref();
         for i in 0..N_MUSCLES {
-            let p = self.paths[i].eval(theta, &x, fa, &self.wraps, &mut cache);
+            let p = match table.and_then(|t| t.eval(i, theta)) {
+                Some(p) => p,
+                None => self.paths[i].eval(theta, &x, fa, &self.wraps, &mut cache),
+            };
             g.length[i] = p.length;
             g.moment_arm[i] = p.moment_arm;
         }

@@ -37,6 +37,15 @@ pub const MODEL_ARM26: i32 = 1;
 /// `model` value of the point-mass plant of eq. 23.
 pub const MODEL_POINT_MASS: i32 = 2;
 
+/// `path_geometry` value: every musculotendon length and moment arm computed by
+/// OpenSim's path algorithm at every evaluation (arm26's geometry to 1e-15 m).
+pub const PATHS_EXACT: i32 = 1;
+/// `path_geometry` value (the default): the lengths and moment arms read from
+/// [`arm26::path_table::PathTable`] where it answers (within 1e-13 m of the exact
+/// ones), exact elsewhere; a third fewer instructions per step, and runs that follow the
+/// exact ones to 3e-15 rad.
+pub const PATHS_TABLE: i32 = 2;
+
 /// Start value of every `excitation.<m>` input: a light, constant co-contraction (5 % of
 /// full excitation in each muscle) that holds the elbow near its start angle as a relaxed
 /// arm would, until a master drives the excitations.
@@ -67,10 +76,13 @@ enum Plant {
 #[derive(Debug, Clone)]
 pub struct ArmFmu {
     arm26: Option<Arc<Arm26Model>>,
-    /// arm26 changed to a subject other than arm26's own, built when first needed.
-    subject_model: Option<(Subject, Arc<Arm26Model>)>,
+    /// arm26 changed to a subject, or on the path table (`path_geometry`), built when
+    /// first needed.
+    subject_model: Option<(Subject, i32, Arc<Arm26Model>)>,
     /// The subject the current arm26 plant was built for (saved with the state).
     plant_subject: Subject,
+    /// Its `path_geometry` (saved with the state).
+    plant_paths: i32,
     plant: Option<Plant>,
     /// The sensor once initialized.
     sensor: Option<Sensor>,
@@ -94,19 +106,33 @@ impl ArmFmu {
         Ok(self.arm26.clone().expect("just built"))
     }
 
-    /// The physics of `subject`: arm26's own (shared) when it is arm26, else arm26
-    /// changed to it (kept for the next call with the same subject).
-    fn model_for(&mut self, subject: &Subject) -> Result<Arc<Arm26Model>, ModelError> {
+    /// The physics of `subject` with the path geometry `paths` ([`PATHS_EXACT`] or
+    /// [`PATHS_TABLE`]): arm26's own (shared) when it is arm26 on exact paths, else arm26
+    /// changed to it (kept for the next call with the same subject and paths).
+    fn model_for(&mut self, subject: &Subject, paths: i32) -> Result<Arc<Arm26Model>, ModelError> {
         let base = self.arm26()?;
-        if subject.is_arm26() {
+        let table = match paths {
+            PATHS_EXACT => None,
+            PATHS_TABLE => Some(
+                muscle_plant::path_table()
+                    .map_err(|e| ModelError::error(format!("arm: cannot build arm26: {e}")))?,
+            ),
+            other => {
+                return Err(invalid(format!(
+                    "path_geometry = {other}; expected {PATHS_EXACT} (exact paths) or \
+                     {PATHS_TABLE} (path table)"
+                )))
+            }
+        };
+        if subject.is_arm26() && table.is_none() {
             return Ok(base);
         }
         subject.validate(&muscle_plant::MUSCLES).map_err(invalid)?;
         match &self.subject_model {
-            Some((s, m)) if s == subject => Ok(m.clone()),
+            Some((s, p, m)) if s == subject && *p == paths => Ok(m.clone()),
             _ => {
-                let m = Arc::new(subject.apply(&base));
-                self.subject_model = Some((*subject, m.clone()));
+                let m = Arc::new(subject.apply(&base).with_path_table(table));
+                self.subject_model = Some((*subject, paths, m.clone()));
                 Ok(m)
             }
         }
@@ -116,7 +142,7 @@ impl ArmFmu {
     fn start_plant(&mut self, vars: &ArmVars, ctx: &Context<'_>) -> Result<Plant, ModelError> {
         match vars.model {
             MODEL_ARM26 => {
-                let model = self.model_for(&vars.subject())?;
+                let model = self.model_for(&vars.subject(), vars.path_geometry)?;
                 if let Some((name, v)) = [
                     ("theta_start", vars.theta_start),
                     ("theta_dot_start", vars.theta_dot_start),

@@ -19,6 +19,7 @@ impl ArmFmu {
                 out.f64s(&p.save());
                 // The subject the plant was built for (strength.<m>, hand_load_mass).
                 fmi2_slave::state_record::save(out, &self.plant_subject);
+                out.i32(self.plant_paths);
             }
         }
         // The sensor (present whenever the plant is), with the parameters it was made
@@ -53,10 +54,12 @@ impl ArmFmu {
                 let v = input.f64_array::<SAVED_LEN>()?;
                 let subject: Subject = fmi2_slave::state_record::restore(input)
                     .map_err(|e| StateError(format!("arm subject: {e}")))?;
+                let paths = input.i32()?;
                 let model = self
-                    .model_for(&subject)
+                    .model_for(&subject, paths)
                     .map_err(|e| StateError(e.message))?;
                 self.plant_subject = subject;
+                self.plant_paths = paths;
                 Some(Plant::Muscles(
                     MusclePlant::restore(model, &v).map_err(|e| StateError(e.to_string()))?,
                 ))

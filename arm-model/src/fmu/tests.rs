@@ -126,10 +126,19 @@ fn hooks_step_the_plant_and_report_human_torque_at_the_current_time() {
 
 #[test]
 fn arm26_hooks_match_the_physics_stepped_directly() {
+    // The default: the path table (the same model as the FMU's, shared).
+    assert_eq!(ArmVars::default().path_geometry, PATHS_TABLE);
+    hooks_match_the_physics(PATHS_TABLE);
+    hooks_match_the_physics(PATHS_EXACT);
+}
+
+/// The arm FMU with `path_geometry = paths` steps as arm26 on the same paths does.
+fn hooks_match_the_physics(paths: i32) {
     let logger = Logger::silent("test");
     let mut vars = ArmVars {
         theta_start: 1.2,
         theta_dot_start: 0.3,
+        path_geometry: paths,
         ..Default::default()
     };
     vars.excitation = [0.02, 0.03, 0.04, 0.2, 0.25, 0.3];
@@ -137,7 +146,9 @@ fn arm26_hooks_match_the_physics_stepped_directly() {
     let mut m = ArmFmu::new(&vars);
     m.calculate_values(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
         .unwrap();
-    let model = muscle_plant::build_model().unwrap();
+    let model = muscle_plant::build_model()
+        .unwrap()
+        .with_path_table((paths == PATHS_TABLE).then(|| muscle_plant::path_table().unwrap()));
     let mut s = model
         .equilibrate(1.2, 0.3, &[0.02, 0.03, 0.04, 0.2, 0.25, 0.3])
         .unwrap();
@@ -292,4 +303,18 @@ fn leaving_the_nominal_range_is_flagged_once_per_excursion() {
     }
     assert!(entered >= 1, "theta {}", m.arm26_state().unwrap().theta);
     assert!(m.arm26_state().unwrap().theta > 2.269);
+}
+
+#[test]
+fn an_unknown_path_geometry_is_refused_by_name() {
+    let logger = Logger::silent("test");
+    let mut vars = ArmVars {
+        path_geometry: 3,
+        ..Default::default()
+    };
+    let mut m = ArmFmu::new(&vars);
+    let e = m
+        .exit_initialization(&mut vars, &Context::new(0.0, Mode::Initialization, &logger))
+        .unwrap_err();
+    assert!(e.message.contains("path_geometry = 3"), "{}", e.message);
 }
