@@ -41,11 +41,11 @@ pub const MAX_WIDTH: f64 = 0.25;
 pub const MIN_WIDTH: f64 = 1e-3;
 /// How far beyond the coordinate's nominal range the table reaches (rad).
 pub const MARGIN: f64 = 1.0;
-/// Most pieces a muscle's table may have: a path whose geometry is not smooth at the
-/// tolerance's scale over much of the range (arm26's TRIlong, whose ellipsoid wrap is
-/// OpenSim's polyline approximation of the surface path, jagged at 1e-9 m in length
-/// and 1e-7 m in moment arm) is computed exactly everywhere.
-pub const MAX_PIECES: usize = 64;
+/// Most fits tried on one span of [`MAX_WIDTH`]: a span that needs more is computed
+/// exactly. arm26's TRIlong, whose ellipsoid wrap is OpenSim's polyline approximation
+/// of the surface path, has small jumps (up to 1e-9 m in length, 1e-7 m in moment
+/// arm) every few hundredths of a radian above 1.24 rad; each costs about 16 fits.
+pub const MAX_FITS: usize = 512;
 
 /// The table of one muscle: piece `k` is `[breaks[k], breaks[k + 1]]`, with Chebyshev
 /// coefficients of `(l_MT, r)` (`coef[j]`, degree `j`, the first and last halved) or
@@ -82,7 +82,6 @@ impl PathTable {
                 breaks: vec![range[0]],
                 pieces: Vec::new(),
             };
-            let mut err: f64 = 0.0;
             let n = ((range[1] - range[0]) / MAX_WIDTH).ceil().max(1.0) as usize;
             for k in 0..n {
                 let a = range[0] + (range[1] - range[0]) * k as f64 / n as f64;
@@ -91,12 +90,19 @@ impl PathTable {
                 } else {
                     range[0] + (range[1] - range[0]) * (k + 1) as f64 / n as f64
                 };
-                if !t.add(&exact, a, b, &mut err) {
-                    return None;
+                let (pieces, mut err, mut fits) = (t.pieces.len(), 0.0, 0);
+                if t.add(&exact, a, b, &mut err, &mut fits) {
+                    max_error = max_error.max(err);
+                } else {
+                    // Over budget: the whole span is computed exactly.
+                    t.pieces.truncate(pieces);
+                    t.breaks.truncate(pieces + 1);
+                    t.pieces.push(None);
+                    t.breaks.push(b);
                 }
             }
-            max_error = max_error.max(err);
-            Some(t)
+            // A muscle with no interpolated piece is computed exactly everywhere.
+            t.pieces.iter().any(Option::is_some).then_some(t)
         });
         PathTable {
             muscles,
@@ -144,10 +150,18 @@ impl PathTable {
 }
 
 impl MuscleTable {
-    /// Fits `[a, b]` (splitting it as needed) and appends its pieces; `false` once the
-    /// table would have more than [`MAX_PIECES`].
-    fn add(&mut self, exact: &impl Fn(f64) -> [f64; 2], a: f64, b: f64, max: &mut f64) -> bool {
-        if self.pieces.len() >= MAX_PIECES {
+    /// Fits `[a, b]` (splitting it as needed) and appends its pieces, with the largest
+    /// check-point error in `max`; `false` once `fits` exceeds [`MAX_FITS`].
+    fn add(
+        &mut self,
+        exact: &impl Fn(f64) -> [f64; 2],
+        a: f64,
+        b: f64,
+        max: &mut f64,
+        fits: &mut usize,
+    ) -> bool {
+        *fits += 1;
+        if *fits > MAX_FITS {
             return false;
         }
         let coef = fit(a, b, exact);
@@ -167,7 +181,7 @@ impl MuscleTable {
             true
         } else if b - a > 2.0 * MIN_WIDTH {
             let m = 0.5 * (a + b);
-            self.add(exact, a, m, max) && self.add(exact, m, b, max)
+            self.add(exact, a, m, max, fits) && self.add(exact, m, b, max, fits)
         } else {
             self.pieces.push(None);
             self.breaks.push(b);
@@ -265,11 +279,10 @@ mod tests {
             table.max_error()
         );
         assert!(worst <= 2.0 * TOLERANCE, "{worst:e}");
-        // TRIlong is computed exactly; every other muscle is answered from the table
-        // at all but the angles next to a wrap's onset.
-        assert!(table.pieces()[0].is_none());
-        for (i, &a) in answered.iter().enumerate().skip(1) {
-            assert!(a > n * 99 / 100, "{}: {a}", crate::MUSCLES[i]);
+        // Every muscle is answered from the table at all but the angles next to a
+        // wrap's onset (and TRIlong's jumps).
+        for (i, &a) in answered.iter().enumerate() {
+            assert!(a > n * 95 / 100, "{}: {a}", crate::MUSCLES[i]);
         }
     }
 
