@@ -104,8 +104,13 @@ def rust_sweep_case(s: Path, out: Path) -> tuple[float, float]:
     formatted or written: what every case of `orchestrator sweep` does unless its CSVs
     are kept); returns the case's wall time from cases.csv and the process's CPU time."""
     sweep = s.with_name(s.stem + "_sweep.toml")
-    sweep.write_text(f'extends = "{s.name}"\n[sweep]\n[[sweep.axis]]\nname = "a.gain"\n'
-                     f'values = [1.0]\n')
+    # A case records only the columns its metrics read: one metric on each of the three
+    # recorded columns keeps the recording that the CSV run does (appended to the
+    # scenario's one run), and one case.
+    metrics = "".join(f'[[run.metric]]\nname = "{m}_final"\nkind = "final"\nsignal = "{c}"\n'
+                      for c, m in (("a.y", "a_y"), ("b.y", "b_y"), ("b.x", "b_x")))
+    sweep.write_text(s.read_text() + metrics + '[sweep]\n[[sweep.axis]]\nname = "a.gain"\n'
+                     'values = [1.0]\n')
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([str(orchestrator_binary()), "--quiet", "sweep", str(sweep), "--out", str(out),
                     "--jobs", "1", "--no-figures"], check=True)

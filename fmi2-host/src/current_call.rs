@@ -99,9 +99,9 @@ static RECORDS: [Record; THREADS + 1] = [const { Record::new() }; THREADS + 1];
 static TAKEN: [AtomicBool; THREADS] = [const { AtomicBool::new(false) }; THREADS];
 
 thread_local! {
-    /// This thread's record, plus one (0: none yet). Constant-initialized and without a
+    /// This thread's record (`None`: none yet). Constant-initialized and without a
     /// destructor, so reading it is a plain load, safe in a signal handler.
-    static MINE: Cell<usize> = const { Cell::new(0) };
+    static MINE: Cell<Option<&'static Record>> = const { Cell::new(None) };
     /// Gives the record back when the thread ends (registered when it takes one).
     static GIVE_BACK: GiveBack = const { GiveBack };
 }
@@ -110,23 +110,31 @@ struct GiveBack;
 
 impl Drop for GiveBack {
     fn drop(&mut self) {
-        let i = MINE.try_with(Cell::get).unwrap_or(0);
+        let Some(r) = MINE.try_with(Cell::get).ok().flatten() else {
+            return;
+        };
+        let i = index(r);
         // A thread that ends inside a call keeps its record: it is the one that called
         // exit() (glibc runs thread-local destructors before the atexit handler that
         // reads the record to name that call).
-        if (1..=THREADS).contains(&i) && RECORDS[i - 1].function.load(Ordering::Acquire) == 0 {
-            let _ = MINE.try_with(|m| m.set(0));
-            TAKEN[i - 1].store(false, Ordering::Release);
+        if i < THREADS && r.function.load(Ordering::Acquire) == 0 {
+            let _ = MINE.try_with(|m| m.set(None));
+            TAKEN[i].store(false, Ordering::Release);
         }
     }
+}
+
+/// The index of a record in [`RECORDS`].
+fn index(r: &'static Record) -> usize {
+    (r as *const Record as usize - RECORDS.as_ptr() as usize) / std::mem::size_of::<Record>()
 }
 
 /// This thread's record, taken at its first call.
 #[inline(always)]
 fn record() -> &'static Record {
     match MINE.with(Cell::get) {
-        0 => take(),
-        i => &RECORDS[i - 1],
+        Some(r) => r,
+        None => take(),
     }
 }
 
@@ -144,7 +152,7 @@ fn take() -> &'static Record {
             let _ = GIVE_BACK.try_with(|_| ());
             i
         });
-    MINE.with(|m| m.set(i + 1));
+    MINE.with(|m| m.set(Some(&RECORDS[i])));
     &RECORDS[i]
 }
 
@@ -154,8 +162,7 @@ pub struct Thread(usize);
 
 /// The calling thread's record (taken now if it has none yet).
 pub fn this_thread() -> Thread {
-    let r: *const Record = record();
-    Thread((r as usize - RECORDS.as_ptr() as usize) / std::mem::size_of::<Record>())
+    Thread(index(record()))
 }
 
 impl Thread {
@@ -256,10 +263,7 @@ impl Call {
 /// record, so it is safe in a signal handler).
 #[inline]
 pub fn current() -> Option<Call> {
-    match MINE.with(Cell::get) {
-        0 => None,
-        i => RECORDS[i - 1].call(),
-    }
+    MINE.with(Cell::get).and_then(Record::call)
 }
 
 #[cfg(test)]
