@@ -33,6 +33,7 @@ impl Model for ControllerFmu {
             max_certified_step: 0.0,
             step_warned: false,
             pending: None,
+            reused: false,
         }
     }
 
@@ -63,13 +64,19 @@ impl Model for ControllerFmu {
         ctx.log(
             LogCategory::Events,
             &format!(
-                "gains {} in {:.3} ms: certified decay rates {:.4} 1/s (controller), \
+                "gains {} in {:.3} ms{}: certified decay rates {:.4} 1/s (controller), \
                  {:.4} 1/s ({}); largest stable communication step {} s",
                 match design.source {
                     GainSource::Synthesized => "synthesized",
                     GainSource::User => "from the user, checked",
                 },
                 design.elapsed.as_secs_f64() * 1e3,
+                if self.reused {
+                    " (by an earlier instance in this process with the same design \
+                     parameters: reused)"
+                } else {
+                    ""
+                },
                 design.controller_decay,
                 design.observer_decay,
                 if vars.coupled_observer_decay > 0.0 {

@@ -33,6 +33,8 @@ mod state;
 mod tests;
 mod variables;
 
+use std::sync::Mutex;
+
 pub use docs::*;
 pub use state::*;
 pub use variables::*;
@@ -60,8 +62,21 @@ pub struct ControllerFmu {
     /// there needs the gains) for the parameters of its key, reused by
     /// fmi2ExitInitializationMode and dropped there: the synthesis runs once per set of
     /// design parameters.
-    pending: Option<(DesignKey, Result<CertifiedGains, ControllerError>)>,
+    pending: Option<KeptDesign>,
+    /// Whether that design was computed by an earlier instance of this process
+    /// ([`DESIGNS`]), for the log.
+    reused: bool,
 }
+
+/// Designs computed in this process (most recently used last), reused bit for bit by any
+/// instance with the same design parameters: the synthesis is a deterministic function
+/// of them, and a sweep of patients under one controller then designs it once per
+/// process rather than once per case and run.
+static DESIGNS: Mutex<Vec<KeptDesign>> = Mutex::new(Vec::new());
+/// A design and the parameters it was computed from.
+type KeptDesign = (DesignKey, Result<CertifiedGains, ControllerError>);
+/// How many designs [`DESIGNS`] keeps.
+const KEPT_DESIGNS: usize = 16;
 
 fn invalid(message: impl std::fmt::Display) -> ModelError {
     ModelError::error(format!("controller parameters refused: {message}"))
@@ -77,6 +92,19 @@ impl ControllerFmu {
                 return r.clone();
             }
         }
+        let kept = |designs: &mut Vec<KeptDesign>| {
+            let i = designs.iter().position(|(k, _)| *k == key)?;
+            let d = designs.remove(i);
+            let r = d.1.clone();
+            designs.push(d);
+            Some(r)
+        };
+        if let Some(r) = kept(&mut DESIGNS.lock().unwrap_or_else(|e| e.into_inner())) {
+            self.reused = true;
+            self.pending = Some((key, r.clone()));
+            return r;
+        }
+        self.reused = false;
         let request = vars.design_request();
         let r = match (vars.synthesize_gains, vars.assistance_mode == 1) {
             _ if vars.observer_output == 2 => request.synthesize_angle_only(),
@@ -88,6 +116,12 @@ impl ControllerFmu {
             (true, true) => request.synthesize_assisted(vars.lambda_min),
             (false, true) => request.certify_user_assisted(vars.user_gains(), vars.lambda_min),
         };
+        let mut designs = DESIGNS.lock().unwrap_or_else(|e| e.into_inner());
+        if designs.len() >= KEPT_DESIGNS {
+            drop(designs.remove(0));
+        }
+        designs.push((key.clone(), r.clone()));
+        drop(designs);
         self.pending = Some((key, r.clone()));
         r
     }

@@ -847,3 +847,36 @@ fn out_of_sector_premise_is_warned_once() {
     m.do_step(&mut vars, &ctx, 1e-3).unwrap();
     assert!(m.premise_warned);
 }
+
+#[test]
+fn a_second_instance_with_the_same_design_parameters_reuses_the_design() {
+    let logger = Logger::silent("test");
+    // Parameters no other test uses, so that no other design is in play.
+    let vars = ControllerVars {
+        m: 1.234_567,
+        observer_decay_rate: 17.0,
+        ..Default::default()
+    };
+    let ctx = Context::new(0.0, Mode::Initialization, &logger);
+    let (mut a, mut va) = (ControllerFmu::new(&vars), vars.clone());
+    a.calculate_values(&mut va, &ctx).unwrap();
+    let (mut b, mut vb) = (ControllerFmu::new(&vars), vars.clone());
+    b.calculate_values(&mut vb, &ctx).unwrap();
+    assert!(!a.reused && b.reused);
+    // Bit for bit, its elapsed time included: the same design.
+    assert_eq!(a.pending, b.pending);
+    assert_eq!(va.gains_in_use(), vb.gains_in_use());
+    assert_eq!(
+        vb.gains_in_use(),
+        vars.design_request().synthesize().unwrap().gains
+    );
+    // Another design parameter is another design.
+    let mut vc = ControllerVars {
+        observer_decay_rate: 18.0,
+        ..vars.clone()
+    };
+    let mut c = ControllerFmu::new(&vc);
+    c.calculate_values(&mut vc, &ctx).unwrap();
+    assert!(!c.reused);
+    assert_ne!(vc.gains_in_use(), vb.gains_in_use());
+}
