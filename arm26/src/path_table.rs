@@ -59,12 +59,23 @@ struct MuscleTable {
 type Coefficients = [[f64; 2]; DEGREE + 1];
 
 /// The table of one model's path geometry (see the module documentation).
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct PathTable {
     /// Per muscle (`None`: computed exactly everywhere).
     muscles: [Option<MuscleTable>; N_MUSCLES],
     range: [f64; 2],
     max_error: f64,
+}
+
+impl std::fmt::Debug for PathTable {
+    /// Its size and accuracy, not its thousands of coefficients.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PathTable")
+            .field("range", &self.range)
+            .field("pieces", &self.pieces())
+            .field("max_error", &self.max_error)
+            .finish()
+    }
 }
 
 impl PathTable {
