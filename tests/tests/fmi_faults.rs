@@ -90,11 +90,13 @@ fn stepped_state(t: &Target) -> (Slave<'_>, Vec<u8>) {
 fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
     use tests::state_bytes::{tail_f64, with_f64};
     // The arm26 record, then its subject (its derived record: strength.<m> and the hand
-    // load, 7 more f64 slots), then the sensor: its parameters (encoder counts 4 bytes,
-    // noise and filter 16, seed 4), generator (8), time and last reading (8 + 24).
+    // load, 7 more f64 slots), its path_geometry (an i32), then the sensor: its
+    // parameters (encoder counts 4 bytes, noise and filter 16, seed 4), generator (8),
+    // time and last reading (8 + 24).
     let n_arm = arm_model::muscle_plant::SAVED_LEN + 7;
     const SENSOR_BYTES: usize = 4 + 16 + 4 + 8 + 32;
-    let arm = |good: &[u8], k: usize| tail_f64(good, n_arm, k) - SENSOR_BYTES;
+    const PATHS_BYTES: usize = 4;
+    let arm = |good: &[u8], k: usize| tail_f64(good, n_arm, k) - PATHS_BYTES - SENSOR_BYTES;
     for fmu in Fmu::ALL {
         let t = Target::load(fmu);
         let (s, good) = stepped_state(&t);
@@ -208,6 +210,18 @@ fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
                 "{}: no {needle:?} in {log}",
                 fmu.name()
             );
+        }
+        if let Fmu::Arm = fmu {
+            // The plant's path_geometry, checked as the parameter is.
+            let mut bad = good.clone();
+            let at = good.len() - 8 - SENSOR_BYTES - PATHS_BYTES;
+            assert_eq!(bad[at..at + 4], 2i32.to_le_bytes(), "the saved path_geometry");
+            bad[at..at + 4].copy_from_slice(&7i32.to_le_bytes());
+            tests::state_bytes::fix_checksum(&mut bad);
+            s.log.clear();
+            let (st, _) = s.deserialize(&bad);
+            assert_eq!(st, E);
+            assert!(s.log.has(E, "path_geometry = 7"), "{}", s.log.dump());
         }
         // A variable and the instance time, checked by the framework from the table.
         let (st, _) = s.deserialize(&with_f64(&good, 8 + 4 + 8 + t.guid.len(), f64::NAN));
