@@ -77,8 +77,10 @@ enum Plant {
 pub struct ArmFmu {
     arm26: Option<Arc<Arm26Model>>,
     /// arm26 changed to a subject, or on the path table (`path_geometry`), built when
-    /// first needed.
-    subject_model: Option<(Subject, i32, Arc<Arm26Model>)>,
+    /// first needed. Boxed: behind a pointer the compiler does not compare the fields of
+    /// an empty slot speculatively (valgrind's memcheck flagged the unboxed tuple's
+    /// `i32` as read uninitialized in `model_for`).
+    subject_model: Option<Box<(Subject, i32, Arc<Arm26Model>)>>,
     /// The subject the current arm26 plant was built for (saved with the state).
     plant_subject: Subject,
     /// Its `path_geometry` (saved with the state).
@@ -128,11 +130,11 @@ impl ArmFmu {
             return Ok(base);
         }
         subject.validate(&muscle_plant::MUSCLES).map_err(invalid)?;
-        match &self.subject_model {
+        match self.subject_model.as_deref() {
             Some((s, p, m)) if s == subject && *p == paths => Ok(m.clone()),
             _ => {
                 let m = Arc::new(subject.apply(&base).with_path_table(table));
-                self.subject_model = Some((*subject, paths, m.clone()));
+                self.subject_model = Some(Box::new((*subject, paths, m.clone())));
                 Ok(m)
             }
         }
