@@ -215,7 +215,11 @@ fn corrupt_states_with_a_right_checksum_are_refused_naming_the_field() {
             // The plant's path_geometry, checked as the parameter is.
             let mut bad = good.clone();
             let at = good.len() - 8 - SENSOR_BYTES - PATHS_BYTES;
-            assert_eq!(bad[at..at + 4], 2i32.to_le_bytes(), "the saved path_geometry");
+            assert_eq!(
+                bad[at..at + 4],
+                2i32.to_le_bytes(),
+                "the saved path_geometry"
+            );
             bad[at..at + 4].copy_from_slice(&7i32.to_le_bytes());
             tests::state_bytes::fix_checksum(&mut bad);
             s.log.clear();
