@@ -274,7 +274,7 @@
     <ScalarVariable name="seed" valueReference="115" description="Seed of the sensor noise generator (SplitMix64): the same seed gives the same run bit for bit" causality="parameter" variability="fixed">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="path_geometry" valueReference="120" description="arm26 only: 1 = every muscle path computed exactly at each evaluation (OpenSim&apos;s algorithm), 2 = lengths and moment arms from a Chebyshev table of the exact paths within 1e-13 m, exact where it does not answer (default: the same runs to 3e-15 rad, a third fewer instructions per step)" causality="parameter" variability="fixed">
+    <ScalarVariable name="path_geometry" valueReference="120" description="arm26 only: 1 = every muscle path computed exactly at each evaluation (OpenSim&apos;s algorithm), 2 = lengths and moment arms from a Chebyshev table of the exact paths within 1e-13 m, exact where it does not answer (default: the same runs to 3e-15 rad, less than half the instructions per step)" causality="parameter" variability="fixed">
       <Integer start="2"/>
     </ScalarVariable>
   </ModelVariables>

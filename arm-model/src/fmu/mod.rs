@@ -42,8 +42,8 @@ pub const MODEL_POINT_MASS: i32 = 2;
 pub const PATHS_EXACT: i32 = 1;
 /// `path_geometry` value (the default): the lengths and moment arms read from
 /// [`arm26::path_table::PathTable`] where it answers (within 1e-13 m of the exact
-/// ones), exact elsewhere; a third fewer instructions per step, and runs that follow the
-/// exact ones to 3e-15 rad.
+/// ones), exact elsewhere; less than half the instructions per step, and runs that
+/// follow the exact ones to 3e-15 rad.
 pub const PATHS_TABLE: i32 = 2;
 
 /// Start value of every `excitation.<m>` input: a light, constant co-contraction (5 % of

@@ -64,7 +64,7 @@ fmi2_slave::variables! {
         path_geometry: i32 {
             vr: 120, name: "path_geometry", causality: Parameter, variability: Fixed,
             start: PATHS_TABLE,
-            description: "arm26 only: 1 = every muscle path computed exactly at each evaluation (OpenSim's algorithm), 2 = lengths and moment arms from a Chebyshev table of the exact paths within 1e-13 m, exact where it does not answer (default: the same runs to 3e-15 rad, a third fewer instructions per step)",
+            description: "arm26 only: 1 = every muscle path computed exactly at each evaluation (OpenSim's algorithm), 2 = lengths and moment arms from a Chebyshev table of the exact paths within 1e-13 m, exact where it does not answer (default: the same runs to 3e-15 rad, less than half the instructions per step)",
         },
         human_amplitude: [f64; 2] {
             vr: 30, name: "human_amplitude", causality: Parameter, variability: Fixed,
