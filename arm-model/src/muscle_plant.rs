@@ -82,8 +82,9 @@ pub fn build_model() -> Result<Arm26Model, ArmError> {
 }
 
 /// arm26's path table ([`arm26::path_table::PathTable`]), built once per process from
-/// [`build_model`] (about 10 ms) and shared by every instance: their paths are all the
-/// embedded arm26's, which a subject does not change.
+/// [`build_model`] (33 to 55 ms, the time of some 10,000 exact steps) and shared by
+/// every instance: their paths are all the embedded arm26's, which a subject does not
+/// change.
 pub fn path_table() -> Result<Arc<PathTable>, ArmError> {
     static TABLE: OnceLock<Arc<PathTable>> = OnceLock::new();
     if let Some(t) = TABLE.get() {

@@ -331,7 +331,8 @@ impl Arm26Model {
         std::array::from_fn(|i| self.muscles[i].name.as_str())
     }
 
-    /// Musculotendon length and moment arm of muscle `i` at elbow angle `theta`, exact.
+    /// Musculotendon length and moment arm of muscle `i` (`< N_MUSCLES`, else a panic)
+    /// at elbow angle `theta`, exact.
     pub fn muscle_path(&self, i: usize, theta: f64) -> PathState {
         let x = self.forearm.transform(theta);
         self.paths[i].eval(

@@ -10,12 +10,13 @@
 //!
 //! The table covers the joint's nominal range widened by [`MARGIN`] on each side (the
 //! elbow is not clamped, and the paper's trajectory leaves the nominal range). It starts
-//! from pieces of at most [`MAX_WIDTH`]; on each it interpolates the twelve functions at
-//! the `DEGREE + 1` Chebyshev-Lobatto points and checks the interpolant against the
-//! exact geometry half-way between them. A piece whose error exceeds [`TOLERANCE`] is
-//! halved, down to [`MIN_WIDTH`]; a piece still failing there (a wrap's onset: `r` is
-//! continuous there, but not smooth) is marked exact, and there and outside the table
-//! [`PathTable::eval`] answers `None`: the caller computes the exact geometry.
+//! from spans of at most [`MAX_WIDTH`]; on each piece it interpolates a muscle's length
+//! and moment arm at the `DEGREE + 1` Chebyshev-Lobatto points and checks the
+//! interpolant against the exact geometry half-way between them. A piece whose error
+//! exceeds [`TOLERANCE`] is halved while it is wider than twice [`MIN_WIDTH`]; a piece
+//! still failing then (a wrap's onset, where the moment arm jumps) is marked exact, and
+//! so is a whole span whose pieces need more than [`MAX_FITS`] fits. There and outside
+//! the table [`PathTable::eval`] answers `None`: the caller computes the exact geometry.
 //! The check points are not the interpolation points, so the error measured there bounds
 //! the interpolation error of smooth pieces to within a small factor (Trefethen,
 //! "Approximation Theory and Approximation Practice", 2013, ch. 8: the Chebyshev
@@ -35,9 +36,9 @@ pub const DEGREE: usize = 16;
 pub const TOLERANCE: f64 = 1e-13;
 /// Widest piece (rad).
 pub const MAX_WIDTH: f64 = 0.25;
-/// Narrowest piece (rad): one failing at this width is computed exactly. A wrap's onset
-/// makes arm26's triceps and brachialis moment arms jump (by up to 1.8 cm), so the
-/// pieces around each onset are computed exactly: 1e-3 rad of the range each.
+/// Narrowest piece (rad): a failing piece no wider than twice this is computed exactly.
+/// A wrap's onset makes arm26's triceps and brachialis moment arms jump (by up to
+/// 1.8 cm), so the piece around each onset, 1 to 2 mrad wide, is computed exactly.
 pub const MIN_WIDTH: f64 = 1e-3;
 /// How far beyond the coordinate's nominal range the table reaches (rad).
 pub const MARGIN: f64 = 1.0;
@@ -79,12 +80,17 @@ impl std::fmt::Debug for PathTable {
 }
 
 impl PathTable {
-    /// Builds the table from `model`'s exact path geometry.
+    /// Builds the table from `model`'s exact path geometry (an empty table, every path
+    /// exact, for a coordinate range that is not finite).
     pub fn build(model: &Arm26Model) -> Self {
         let [lo, hi] = model.forearm.range;
         let range = [lo - MARGIN, hi + MARGIN];
         let mut max_error: f64 = 0.0;
+        let finite = range.iter().all(|x| x.is_finite()) && range[0] < range[1];
         let muscles = std::array::from_fn(|i| {
+            if !finite {
+                return None;
+            }
             let exact = |theta: f64| {
                 let p = model.muscle_path(i, theta);
                 [p.length, p.moment_arm]
@@ -122,8 +128,9 @@ impl PathTable {
         }
     }
 
-    /// `(l_MT, r)` of muscle `i` at `theta`, or `None` where it is computed exactly:
-    /// outside the table, in an exact piece, for a muscle without a table.
+    /// `(l_MT, r)` of muscle `i` (`< N_MUSCLES`, else a panic) at `theta`, or `None`
+    /// where it is computed exactly: outside the table, in an exact piece, for a muscle
+    /// without a table.
     #[inline]
     pub fn eval(&self, i: usize, theta: f64) -> Option<PathState> {
         let t = self.muscles[i].as_ref()?;
@@ -291,9 +298,9 @@ mod tests {
         );
         assert!(worst <= 2.0 * TOLERANCE, "{worst:e}");
         // Every muscle is answered from the table at all but the angles next to a
-        // wrap's onset (and TRIlong's jumps).
+        // wrap's onset (and TRIlong's jumps): 98 % for TRIlong, 99.9 % or more else.
         for (i, &a) in answered.iter().enumerate() {
-            assert!(a > n * 95 / 100, "{}: {a}", crate::MUSCLES[i]);
+            assert!(a > n * 97 / 100, "{}: {a}", crate::MUSCLES[i]);
         }
     }
 
@@ -346,6 +353,11 @@ mod tests {
             (a.stats.accepted, a.stats.rejected),
             (b.stats.accepted, b.stats.rejected)
         );
-        assert!(worst < 1e-12, "{worst:e}");
+        assert!(worst < 1e-13, "{worst:e}");
+        // The same integration: the same accepted and rejected steps.
+        assert_eq!(
+            (a.stats.accepted, a.stats.rejected),
+            (b.stats.accepted, b.stats.rejected)
+        );
     }
 }

@@ -12,8 +12,10 @@
 //! a watchdog the call of the step thread it watches: [`this_thread`]). Each record has
 //! a cache line of its own, so the threads' stores do not contend. The stores are plain
 //! (no read-modify-write) because only the record's thread writes it. A thread takes a
-//! record at its first call and gives it back when it ends; past [`THREADS`] threads at
-//! once, the others share one record (their calls may then be misattributed).
+//! record at its first call and gives it back when it ends (one that ends inside a call,
+//! by exit(), keeps it). A thread that finds none of the [`THREADS`] free shares one
+//! record with any other such thread for the rest of its life (their calls may then be
+//! misattributed).
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicU8, Ordering};
@@ -50,8 +52,8 @@ const fn const_eq(a: &str, b: &str) -> bool {
     true
 }
 
-/// How many threads have a record of their own at once.
-pub const THREADS: usize = 64;
+/// How many threads have a record of their own at once (64 bytes each).
+pub const THREADS: usize = 256;
 
 /// One thread's call in progress, on a cache line of its own.
 #[repr(align(64))]
@@ -147,8 +149,6 @@ fn take() -> &'static Record {
                 .is_ok()
         })
         .map_or(THREADS, |i| {
-            // A record left by a thread that ended inside a call says no call.
-            RECORDS[i].function.store(0, Ordering::Release);
             let _ = GIVE_BACK.try_with(|_| ());
             i
         });

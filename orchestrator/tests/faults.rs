@@ -507,22 +507,25 @@ fn a_crash_in_a_sweep_names_the_call_of_its_own_thread() {
         ),
     )
     .unwrap();
-    let out = d.path().join("out");
-    let o = orchestrator(&[
-        "--quiet",
-        "sweep",
-        sweep.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-        "--no-figures",
-    ]);
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(signal_of(&o), Some(libc::SIGSEGV), "{e}");
-    assert!(
-        e.contains("FMU instance \"b\" crashed (SIGSEGV")
-            && e.contains("in fmi2DoStep at t = 1.4567"),
-        "{e}"
-    );
+    // Misattribution needs the other thread to call at the wrong moment: several runs.
+    for run in 0..3 {
+        let out = d.path().join(format!("out{run}"));
+        let o = orchestrator(&[
+            "--quiet",
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "2",
+            "--no-figures",
+        ]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(signal_of(&o), Some(libc::SIGSEGV), "{e}");
+        assert!(
+            e.contains("FMU instance \"b\" crashed (SIGSEGV")
+                && e.contains("in fmi2DoStep at t = 1.4567"),
+            "run {run}: {e}"
+        );
+    }
 }

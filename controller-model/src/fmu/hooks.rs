@@ -87,6 +87,7 @@ impl Model for ControllerFmu {
                 vars.max_certified_step,
             ),
         );
+        self.reused = false;
         if let Some(g) = design.gamma {
             let r = vars.ranges();
             let mut msg = format!(

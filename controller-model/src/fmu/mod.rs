@@ -64,7 +64,8 @@ pub struct ControllerFmu {
     /// design parameters.
     pending: Option<KeptDesign>,
     /// Whether that design was computed by an earlier instance of this process
-    /// ([`DESIGNS`]), for the log.
+    /// ([`DESIGNS`]), for the log; false again once initialization is over (it is not
+    /// part of the FMU state).
     reused: bool,
 }
 
@@ -117,10 +118,13 @@ impl ControllerFmu {
             (false, true) => request.certify_user_assisted(vars.user_gains(), vars.lambda_min),
         };
         let mut designs = DESIGNS.lock().unwrap_or_else(|e| e.into_inner());
-        if designs.len() >= KEPT_DESIGNS {
-            drop(designs.remove(0));
+        // Another instance may have kept the same design meanwhile: keep it once.
+        if !designs.iter().any(|(k, _)| *k == key) {
+            if designs.len() >= KEPT_DESIGNS {
+                drop(designs.remove(0));
+            }
+            designs.push((key.clone(), r.clone()));
         }
-        designs.push((key.clone(), r.clone()));
         drop(designs);
         self.pending = Some((key, r.clone()));
         r
