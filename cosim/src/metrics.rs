@@ -460,7 +460,7 @@ pub fn compute<'a>(
     }
     let mut names: Vec<&str> = Vec::new();
     for m in specs {
-        for s in std::iter::once(&m.signal).chain(m.reference.iter()) {
+        for s in m.columns() {
             if !names.contains(&s.as_str()) {
                 names.push(s);
             }

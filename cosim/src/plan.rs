@@ -732,7 +732,7 @@ fn plan_columns(
 /// Every metric's signal and reference is a recorded column.
 fn check_metric_columns(cx: &Names<'_>, run: &RunSpec, columns: &[(String, Column)]) -> Result<()> {
     for m in &run.metric {
-        for s in std::iter::once(&m.signal).chain(m.reference.iter()) {
+        for s in m.columns() {
             if !columns.iter().any(|(n, _)| n == s) {
                 return Err(Error::Invalid {
                     context: cx.ctx(&format!("metric {:?}", m.name)),

@@ -14,7 +14,7 @@ use crate::log::LogSink;
 use crate::master::Simulation;
 use crate::plan::{effective_run, plan_run, run_instances, RunPlan};
 use crate::record::Destination;
-use crate::scenario::{RunSpec, Scenario};
+use crate::scenario::{MetricSpec, RunSpec, Scenario};
 use crate::table::{Source, Table};
 use fmi2_host::Fmu;
 
@@ -264,7 +264,7 @@ pub fn columns_read(
     let mut read: BTreeSet<String> = run
         .metric
         .iter()
-        .flat_map(|m| std::iter::once(&m.signal).chain(m.reference.iter()))
+        .flat_map(MetricSpec::columns)
         .cloned()
         .collect();
     for id in scenario.identification.iter().filter(|i| i.run == run.name) {

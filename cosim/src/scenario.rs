@@ -498,6 +498,13 @@ pub struct MetricSpec {
     pub jump_window: Option<f64>,
 }
 
+impl MetricSpec {
+    /// The recorded columns it reads: its signal, then its reference if any.
+    pub fn columns(&self) -> impl Iterator<Item = &String> {
+        std::iter::once(&self.signal).chain(self.reference.iter())
+    }
+}
+
 /// Kinds of metrics (see `metrics` for the exact definitions).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
