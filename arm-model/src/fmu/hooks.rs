@@ -31,7 +31,6 @@ impl Model for ArmFmu {
             arm26: None,
             subject_model: None,
             plant_subject: Subject::default(),
-            plant_paths: PATHS_EXACT,
             plant: None,
             sensor: None,
             out_of_range: false,
@@ -49,7 +48,6 @@ impl Model for ArmFmu {
         vars.set_reading(sensor.reading());
         self.sensor = Some(sensor);
         self.plant_subject = vars.subject();
-        self.plant_paths = vars.path_geometry;
         self.out_of_range = false;
         self.plant = Some(plant);
         self.check_range(ctx, ctx.time());

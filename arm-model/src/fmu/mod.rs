@@ -83,8 +83,6 @@ pub struct ArmFmu {
     subject_model: Option<Box<(Subject, i32, Arc<Arm26Model>)>>,
     /// The subject the current arm26 plant was built for (saved with the state).
     plant_subject: Subject,
-    /// Its `path_geometry` (saved with the state).
-    plant_paths: i32,
     plant: Option<Plant>,
     /// The sensor once initialized.
     sensor: Option<Sensor>,

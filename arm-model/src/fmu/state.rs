@@ -19,7 +19,12 @@ impl ArmFmu {
                 out.f64s(&p.save());
                 // The subject the plant was built for (strength.<m>, hand_load_mass).
                 fmi2_slave::state_record::save(out, &self.plant_subject);
-                out.i32(self.plant_paths);
+                // Its path_geometry, as its model says.
+                out.i32(if p.model().path_table().is_some() {
+                    PATHS_TABLE
+                } else {
+                    PATHS_EXACT
+                });
             }
         }
         // The sensor (present whenever the plant is), with the parameters it was made
@@ -59,7 +64,6 @@ impl ArmFmu {
                     .model_for(&subject, paths)
                     .map_err(|e| StateError(e.message))?;
                 self.plant_subject = subject;
-                self.plant_paths = paths;
                 Some(Plant::Muscles(
                     MusclePlant::restore(model, &v).map_err(|e| StateError(e.to_string()))?,
                 ))
