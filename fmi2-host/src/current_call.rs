@@ -1,8 +1,8 @@
 //! The FMI call in progress: which instance, which function, at which simulation time.
 //!
 //! Every call an [`Instance`](crate::Instance) makes into its FMU is bracketed by
-//! [`enter`]/[`leave`], a few plain atomic stores (the time is stored once per step by
-//! the master, [`set_time`]). A master's signal handlers and watchdog read it with
+//! [`enter`]/[`InCall::leave`], a few plain atomic stores (the time is stored once per
+//! step by the master, [`set_time`]). A master's signal handlers and watchdog read it with
 //! [`current`] to say which call crashed or hung: reading needs no lock and allocates
 //! nothing, so it is safe inside a signal handler ([`Call::try_instance`] gives the
 //! instance's name there without blocking).
@@ -200,9 +200,10 @@ pub fn unregister(slot: u32) {
     }
 }
 
-/// An FMI call begins (`function` from [`code`]).
+/// An FMI call begins (`function` from [`code`]); it ends with [`InCall::leave`] on the
+/// same thread.
 #[inline(always)]
-pub fn enter(slot: u32, function: u8) {
+pub fn enter(slot: u32, function: u8) -> InCall {
     let r = record();
     r.instance.store(slot, Ordering::Relaxed);
     r.seq.store(
@@ -210,12 +211,20 @@ pub fn enter(slot: u32, function: u8) {
         Ordering::Relaxed,
     );
     r.function.store(function, Ordering::Release);
+    InCall(r, std::marker::PhantomData)
 }
 
-/// The FMI call returned.
-#[inline(always)]
-pub fn leave() {
-    record().function.store(0, Ordering::Release);
+/// A call in progress on the record of the thread that began it ([`enter`]), so that
+/// ending it needs no second thread-local lookup. Not `Send`: it ends where it began.
+#[must_use = "a call in progress ends with InCall::leave"]
+pub struct InCall(&'static Record, std::marker::PhantomData<*const ()>);
+
+impl InCall {
+    /// The FMI call returned.
+    #[inline(always)]
+    pub fn leave(self) {
+        self.0.function.store(0, Ordering::Release);
+    }
 }
 
 /// The simulation time of the calls that follow.
@@ -281,9 +290,9 @@ mod tests {
     fn the_record_names_the_call_in_progress() {
         let slot = register("probe");
         set_time(1.5);
-        enter(slot, code("fmi2DoStep"));
+        let call = enter(slot, code("fmi2DoStep"));
         let c = current().expect("a call is in progress");
-        leave();
+        call.leave();
         assert!(current().is_none());
         assert_eq!((c.function, c.time), ("fmi2DoStep", 1.5));
         assert_eq!(c.instance(), "probe");
@@ -304,10 +313,10 @@ mod tests {
             let worker = sc.spawn(|| {
                 *handle.lock().unwrap() = Some(this_thread());
                 set_time(2.5);
-                enter(slot, code("fmi2GetReal"));
+                let call = enter(slot, code("fmi2GetReal"));
                 inside.wait();
                 release.wait();
-                leave();
+                call.leave();
             });
             inside.wait();
             // This thread makes no call; the worker's is read through its handle.

@@ -91,7 +91,7 @@ impl Instance {
         let c_uri = c_string(resource_uri, "resource location")?;
         let callbacks = Callbacks::new(log.clone(), name);
         let slot = current_call::register(name);
-        current_call::enter(slot, const { current_call::code("fmi2Instantiate") });
+        let call = current_call::enter(slot, const { current_call::code("fmi2Instantiate") });
         // SAFETY: all strings are NUL-terminated and live across the call; the callbacks
         // are boxed in a `Callbacks` owned by the returned Instance, so they stay valid
         // for as long as the FMU may use them.
@@ -106,7 +106,7 @@ impl Instance {
                 boolean(logging_on),
             )
         };
-        current_call::leave();
+        call.leave();
         if c.is_null() {
             current_call::unregister(slot);
             return Err(Error::Instantiate {
@@ -128,9 +128,9 @@ impl Instance {
     /// watchdog (a few plain stores).
     #[inline(always)]
     fn call<R>(&self, function: u8, f: impl FnOnce() -> R) -> R {
-        current_call::enter(self.slot, function);
+        let call = current_call::enter(self.slot, function);
         let r = f();
-        current_call::leave();
+        call.leave();
         r
     }
 

@@ -82,14 +82,14 @@ angular_frequency = 1.0
     // name each time, which a loaded machine caught as a stray allocation). Checked
     // directly here, since whether a poll falls in the window below depends on timing.
     let slot = fmi2_host::current_call::register("polled");
-    fmi2_host::current_call::enter(slot, 1);
+    let call = fmi2_host::current_call::enter(slot, 1);
     let mut poller = cosim::guard::Poller::for_this_thread();
     let before = testkit::alloc::total();
     for _ in 0..100 {
         assert!(matches!(poller.poll(), cosim::guard::Action::None));
     }
     let n = testkit::alloc::total() - before;
-    fmi2_host::current_call::leave();
+    call.leave();
     fmi2_host::current_call::unregister(slot);
     assert_eq!(n, 0, "{n} allocations in 100 polls during an FMU call");
 
