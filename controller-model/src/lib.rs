@@ -6,8 +6,8 @@
 //! - [`law`]: the computed-torque law (eq. 24) with PDC feedback;
 //! - [`observer`]: the Takagi-Sugeno observer estimating `tau_h`, discretised exactly
 //!   over each communication step;
-//! - [`mod@expm`]: the exponential of a small matrix (Pade, scaling and squaring) and
-//!   the power-of-two balancing that keeps its degree low;
+//! - [`mod@expm`] (`lmi::expm`, re-exported): the exponential of a small matrix (Pade,
+//!   scaling and squaring) and the power-of-two balancing that keeps its degree low;
 //! - [`gains`]: the `F_k` and `L_i` gains;
 //! - [`design`]: their synthesis (LMIs, with the `lmi` crate) or the check of user gains,
 //!   with certified decay rates and the largest stable communication step;
@@ -22,12 +22,12 @@ pub mod assist;
 pub mod controller;
 pub mod design;
 pub mod error;
-pub mod expm;
 pub mod fmu;
 pub mod gains;
 pub mod law;
 pub mod nominal;
 pub mod observer;
+pub use lmi::expm;
 pub mod premise;
 pub mod reference;
 

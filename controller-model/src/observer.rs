@@ -81,12 +81,15 @@
 //! the measurement is up to one step old, and the estimate error grows like `h^2`
 //! (about 0.3 % relative RMS error of `tau_h` at 1 ms in the tests, 35 % at 10 ms).
 
-use crate::expm::{expm, norm1, Balance, ExpmError, Matrix6};
+use crate::expm::{expm, norm1, Balance, ExpmError};
 use crate::gains::Gains;
 use crate::nominal::NominalModel;
 use crate::premise::{Memberships, PremiseBounds};
 use nalgebra::{SMatrix, SVector};
 use std::f64::consts::PI;
+
+/// A 6x6 matrix: the observer's five states and the constant of its held input.
+type Matrix6 = SMatrix<f64, 6, 6>;
 
 /// 5x5 matrix of the observer.
 pub type Matrix5 = SMatrix<f64, 5, 5>;

@@ -27,6 +27,7 @@ pub mod check;
 pub mod controller;
 pub mod coupled;
 pub mod error;
+pub mod expm;
 #[cfg(test)]
 mod fixtures;
 pub mod linexpr;

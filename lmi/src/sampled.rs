@@ -26,7 +26,8 @@
 //! stable (a necessary condition for the blended system; it is what "certified step"
 //! means in this crate, and it is what the controller FMU compares its step with).
 
-use nalgebra::DMatrix;
+use crate::expm::{balancing_scales, expm};
+use nalgebra::{Const, DMatrix, DimMin, SMatrix};
 
 /// The closed loop of one sampled-data analysis.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,8 +57,9 @@ pub struct SampledLoop {
 }
 
 impl SampledLoop {
-    /// One-step map `Phi_ij(h)` for controller vertex `i` and observer vertex `j`.
-    pub fn step_map(&self, i: usize, j: usize, h: f64) -> DMatrix<f64> {
+    /// The generator `[[A_z, B_z], [0, 0]]` of vertex pair `(i, j)` (`2 nz x 2 nz`),
+    /// whose exponential over `h` holds `Phi_ij(h)` in its top rows.
+    fn generator(&self, i: usize, j: usize) -> DMatrix<f64> {
         let n = self.a[i].nrows();
         let no = self.ao[j].nrows();
         let nz = n + no;
@@ -78,34 +80,112 @@ impl SampledLoop {
             }
         }
         big.view_mut((n, nz), (no, n)).copy_from(&ls);
-        let e = (big * h).exp();
+        big
+    }
+
+    /// One-step map `Phi_ij(h)` for controller vertex `i` and observer vertex `j`
+    /// (every entry NaN if its exponential cannot be computed: a non-finite or
+    /// overflowing generator).
+    pub fn step_map(&self, i: usize, j: usize, h: f64) -> DMatrix<f64> {
+        PairMap::new(&self.generator(i, j)).at(h)
+    }
+
+    /// `max_ij rho(Phi_ij(h))` (infinite if a map or its eigenvalues are not finite).
+    pub fn spectral_radius(&self, h: f64) -> f64 {
+        self.pair_maps()
+            .iter()
+            .map(|p| p.radius(h))
+            .fold(0.0, f64::max)
+    }
+
+    /// Every vertex pair's generator, balanced once for any number of steps `h`.
+    fn pair_maps(&self) -> Vec<PairMap> {
+        (0..self.a.len())
+            .flat_map(|i| (0..self.ao.len()).map(move |j| (i, j)))
+            .map(|(i, j)| PairMap::new(&self.generator(i, j)))
+            .collect()
+    }
+}
+
+/// The one-step maps `Phi(h) = [I 0] exp(G h) [I; I]` of one vertex pair, for many `h`.
+///
+/// `G` is balanced once, `G_b = D^-1 G D` with `D` of powers of two
+/// ([`balancing_scales`]): the held copy's coupling (observer gains against unit blocks)
+/// scales it badly, which would cost squarings. Then `exp(G h) = D exp(G_b h) D^-1`
+/// exactly, as `(G_b h)_ij` is `(G h)_ij d_j / d_i` to the bit. For `nz <= 8` the
+/// exponential is [`crate::expm`]'s on stack matrices, beyond that nalgebra's general
+/// `exp`; both agree to rounding (tested). For the paper's loop (`nz = 7`) a map costs
+/// 60k instructions against 134k with nalgebra's `exp` of the unbalanced generator,
+/// which estimates norms of matrix powers to choose its degree and squarings.
+struct PairMap {
+    /// `G_b`, `2 nz x 2 nz`.
+    balanced: DMatrix<f64>,
+    /// `d_j / d_i`, so that `exp(G h)_ij = exp(G_b h)_ij / ratio_ij`.
+    ratio: DMatrix<f64>,
+}
+
+impl PairMap {
+    fn new(g: &DMatrix<f64>) -> Self {
+        let n = g.nrows();
+        let mut d = vec![1.0; n];
+        balancing_scales(|i, j| g[(i, j)].abs(), &mut d);
+        let ratio = DMatrix::from_fn(n, n, |i, j| d[j] / d[i]);
+        PairMap {
+            balanced: g.component_mul(&ratio),
+            ratio,
+        }
+    }
+
+    /// `Phi(h)`, every entry NaN if the exponential cannot be computed.
+    fn at(&self, h: f64) -> DMatrix<f64> {
+        let m = &self.balanced * h;
+        let nz = m.nrows() / 2;
+        let e = match nz {
+            1 => fixed_exp::<2>(&m),
+            2 => fixed_exp::<4>(&m),
+            3 => fixed_exp::<6>(&m),
+            4 => fixed_exp::<8>(&m),
+            5 => fixed_exp::<10>(&m),
+            6 => fixed_exp::<12>(&m),
+            7 => fixed_exp::<14>(&m),
+            8 => fixed_exp::<16>(&m),
+            _ => m.iter().all(|x| x.is_finite()).then(|| m.exp()),
+        };
+        let Some(e) = e.filter(|e| e.iter().all(|x| x.is_finite())) else {
+            return DMatrix::from_element(nz, nz, f64::NAN);
+        };
+        let e = e.component_div(&self.ratio);
         let top = e.rows(0, nz);
         top.columns(0, nz) + top.columns(nz, nz)
     }
 
-    /// `max_ij rho(Phi_ij(h))`.
-    pub fn spectral_radius(&self, h: f64) -> f64 {
-        let mut rho: f64 = 0.0;
-        for i in 0..self.a.len() {
-            for j in 0..self.ao.len() {
-                let m = self.step_map(i, j, h);
-                let r = m
-                    .complex_eigenvalues()
-                    .iter()
-                    .map(|z| z.norm())
-                    .fold(0.0, f64::max);
-                rho = rho.max(r);
-            }
+    /// `rho(Phi(h))`, infinite when not finite.
+    fn radius(&self, h: f64) -> f64 {
+        let eig = self.at(h).complex_eigenvalues();
+        if eig.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+            return f64::INFINITY;
         }
-        rho
+        eig.iter().map(|z| z.norm()).fold(0.0, f64::max)
     }
+}
+
+/// `exp(m)` for an `N x N` `m` through [`expm`] on stack matrices; `None` if it fails.
+fn fixed_exp<const N: usize>(m: &DMatrix<f64>) -> Option<DMatrix<f64>>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    let e = expm(&SMatrix::<f64, N, N>::from_column_slice(m.as_slice())).ok()?;
+    Some(DMatrix::from_column_slice(N, N, e.as_slice()))
 }
 
 /// Largest `h` in `[h_min, h_max]` such that every smaller step on the geometric scan is
 /// stable (`rho < 1`), refined by bisection to 1e-3 relative. Returns `None` if `h_min`
 /// is already unstable, `Some(h_max)` if nothing up to `h_max` is unstable.
 pub fn max_stable_step(lp: &SampledLoop, h_min: f64, h_max: f64) -> Option<f64> {
-    if lp.spectral_radius(h_min) >= 1.0 {
+    let maps = lp.pair_maps();
+    // Stable at h: every pair's rho < 1 (stops at the first pair that is not).
+    let is_stable = |h: f64| maps.iter().all(|p| p.radius(h) < 1.0);
+    if !is_stable(h_min) {
         return None;
     }
     let mut lo = h_min;
@@ -113,7 +193,7 @@ pub fn max_stable_step(lp: &SampledLoop, h_min: f64, h_max: f64) -> Option<f64> 
     let mut h = h_min;
     while h < h_max {
         let next = (h * 1.5).min(h_max);
-        if lp.spectral_radius(next) >= 1.0 {
+        if !is_stable(next) {
             hi = Some(next);
             break;
         }
@@ -125,7 +205,7 @@ pub fn max_stable_step(lp: &SampledLoop, h_min: f64, h_max: f64) -> Option<f64> 
     };
     while hi - lo > 1e-3 * lo {
         let mid = 0.5 * (lo + hi);
-        if lp.spectral_radius(mid) < 1.0 {
+        if is_stable(mid) {
             lo = mid;
         } else {
             hi = mid;
@@ -151,4 +231,163 @@ pub fn forward_euler_max_step(hs: &[DMatrix<f64>]) -> f64 {
             }
         })
         .fold(f64::INFINITY, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic pseudo-random `r x c` matrix with entries in `[-scale, scale]`.
+    fn sample(seed: &mut u64, r: usize, c: usize, scale: f64) -> DMatrix<f64> {
+        DMatrix::from_fn(r, c, |_, _| {
+            *seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((*seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * scale
+        })
+    }
+
+    /// A loop shaped like the elbow's (`n` tracking errors, `no` observer states, two
+    /// vertices each) with observer gains of `gain`, which scales the generator badly.
+    fn a_loop(seed: u64, n: usize, no: usize, gain: f64) -> SampledLoop {
+        let mut s = seed;
+        let two = |s: &mut u64, r, c, k| vec![sample(s, r, c, k), sample(s, r, c, k)];
+        SampledLoop {
+            a: two(&mut s, n, n, 3.0),
+            b: two(&mut s, n, 1, 20.0),
+            f: two(&mut s, 1, n, 50.0),
+            ao: two(&mut s, no, no, 30.0),
+            c: DMatrix::from_fn(1, no, |_, j| if j == 0 { 1.0 } else { 0.0 }),
+            l: two(&mut s, no, 1, gain),
+            s: DMatrix::from_fn(1, n, |_, j| if j == 0 { 1.0 } else { 0.0 }),
+            tau_index: no - 1,
+            estimated_velocity: None,
+        }
+    }
+
+    /// A loop that is stable for small steps and not for large ones: a double
+    /// integrator with damping under PD feedback of bandwidth `k` (held over the step,
+    /// which destabilises it near `h ~ 1/k`) and an observer with gain `gain`.
+    fn a_stable_loop(seed: u64, k: f64, gain: f64) -> SampledLoop {
+        let mut lp = a_loop(seed, 2, 5, 1.0);
+        let mut s = seed;
+        for i in 0..2 {
+            lp.a[i] =
+                DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, -1.0]) + sample(&mut s, 2, 2, 0.1);
+            lp.b[i] = DMatrix::from_column_slice(2, 1, &[0.0, 1.0]);
+            lp.f[i] = DMatrix::from_row_slice(1, 2, &[-k * k, -2.0 * k]) * (1.0 + 0.1 * i as f64);
+            lp.ao[i] = DMatrix::from_fn(
+                5,
+                5,
+                |r, c| if r == c { -5.0 * (r + 1) as f64 } else { 0.0 },
+            ) + sample(&mut s, 5, 5, 0.5);
+            lp.l[i] = DMatrix::from_fn(5, 1, |r, _| if r == 0 { gain } else { 0.0 })
+                + sample(&mut s, 5, 1, 0.1 * gain);
+        }
+        lp
+    }
+
+    /// `Phi(h)` the direct way: nalgebra's general `exp` of the unbalanced generator.
+    fn reference(lp: &SampledLoop, i: usize, j: usize, h: f64) -> DMatrix<f64> {
+        let g = lp.generator(i, j);
+        let nz = g.nrows() / 2;
+        let e = (g * h).exp();
+        let top = e.rows(0, nz);
+        top.columns(0, nz) + top.columns(nz, nz)
+    }
+
+    #[test]
+    fn the_balanced_stack_exponential_gives_the_step_map_of_the_general_one() {
+        // nz = 4 to 7 (stack matrices) and 9 (nalgebra's exp), gains up to 1e5 (the
+        // observer's), steps from 10 us to 1 s.
+        let mut worst: f64 = 0.0;
+        for (seed, (n, no)) in [(2, 2), (2, 3), (2, 5), (3, 4), (4, 5)]
+            .into_iter()
+            .enumerate()
+        {
+            for gain in [1.0, 1e3, 1e5] {
+                let lp = a_loop(seed as u64 + 1, n, no, gain);
+                for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                    for h in [1e-5, 1e-4, 1e-3, 4e-3, 1e-2, 0.1, 1.0] {
+                        let want = reference(&lp, i, j, h);
+                        if !want.iter().all(|x| x.is_finite()) || want.amax() > 1e100 {
+                            continue;
+                        }
+                        let got = lp.step_map(i, j, h);
+                        let e = (&got - &want).amax() / want.amax();
+                        worst = worst.max(e);
+                        assert!(
+                            e < 1e-11,
+                            "n {n}, no {no}, gain {gain:e}, pair {i},{j}, h {h}: \
+                             relative difference {e:e}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(worst > 0.0, "compared nothing");
+    }
+
+    #[test]
+    fn the_largest_stable_step_is_the_one_of_the_general_exponential() {
+        // The same scan and bisection with the reference map: the same step to the bit
+        // (the search compares radii with 1, far from the rounding of either map).
+        let rho = |lp: &SampledLoop, h: f64| {
+            let mut r: f64 = 0.0;
+            for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                let m = reference(lp, i, j, h);
+                r = r.max(
+                    m.complex_eigenvalues()
+                        .iter()
+                        .map(|z| z.norm())
+                        .fold(0.0, f64::max),
+                );
+            }
+            r
+        };
+        let mut found = 0;
+        for seed in 0..12 {
+            let lp = a_stable_loop(
+                100 + seed,
+                20.0 * (1 + seed) as f64,
+                1e3 * (1 + seed % 3) as f64,
+            );
+            let got = max_stable_step(&lp, 1e-5, 1.0);
+            // the reference search (the algorithm of max_stable_step, spelled out)
+            let want = (|| {
+                if rho(&lp, 1e-5) >= 1.0 {
+                    return None;
+                }
+                let (mut lo, mut h) = (1e-5, 1e-5);
+                let mut hi = None;
+                while h < 1.0 {
+                    let next = (h * 1.5f64).min(1.0);
+                    if rho(&lp, next) >= 1.0 {
+                        hi = Some(next);
+                        break;
+                    }
+                    lo = next;
+                    h = next;
+                }
+                let Some(mut hi) = hi else {
+                    return Some(1.0);
+                };
+                while hi - lo > 1e-3 * lo {
+                    let mid = 0.5 * (lo + hi);
+                    if rho(&lp, mid) < 1.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                Some(lo)
+            })();
+            assert_eq!(got, want, "seed {seed}");
+            found += usize::from(matches!(got, Some(h) if h < 1.0));
+        }
+        assert_eq!(
+            found, 12,
+            "loops without a finite bound: not a test of the search"
+        );
+    }
 }

@@ -1,4 +1,5 @@
-//! The exponential of a 6x6 matrix, for the observer's exact step.
+//! The exponential of a small fixed-size matrix: the controller's observer step and
+//! the one-step maps of [`crate::sampled`].
 //!
 //! Scaling and squaring with diagonal Padé approximants of degree 3, 5, 7, 9 or 13,
 //! chosen from the 1-norm (Higham, "The scaling and squaring method for the matrix
@@ -16,7 +17,7 @@
 //! squaring): 4.9k instructions instead of the 8k of nalgebra's general `exp`, which
 //! estimates norms of matrix powers to decide the same thing for any matrix.
 
-use nalgebra::SMatrix;
+use nalgebra::{Const, DimMin, SMatrix};
 
 /// `theta_m` of Higham 2005 (Table 2.3) for the degrees `m` = 3, 5, 7, 9 tried in turn.
 const THETA: [f64; 4] = [
@@ -70,13 +71,10 @@ pub fn norm1<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// A 6x6 matrix: the observer's five states and the constant of its held input.
-pub type Matrix6 = SMatrix<f64, 6, 6>;
-
 /// Most squarings [`expm`] does: it refuses a matrix whose 1-norm exceeds
 /// `2^MAX_SQUARINGS theta_13` (about 1e20) instead of squaring without end; the
 /// exponential of such a matrix is not representable anyway unless it is nilpotent-like,
-/// and the observer never comes near (about 2e3 at the FMU's largest step).
+/// and the controller's observer never comes near (about 2e3 at the FMU's largest step).
 pub const MAX_SQUARINGS: i32 = 64;
 
 /// Why [`expm`] gave no result.
@@ -112,7 +110,11 @@ impl std::fmt::Display for ExpmError {
 /// would need more than [`MAX_SQUARINGS`] squarings, a singular Padé denominator (which
 /// the bounds `theta_m` exclude for finite input) and an overflowing result: it always
 /// returns after a bounded amount of work.
-pub fn expm(a: &Matrix6) -> Result<Matrix6, ExpmError> {
+pub fn expm<const N: usize>(a: &SMatrix<f64, N, N>) -> Result<SMatrix<f64, N, N>, ExpmError>
+where
+    // nalgebra's LU of a fixed size (every size used here has it).
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
     let norm = norm1(a);
     if !norm.is_finite() {
         return Err(ExpmError::NotFinite);
@@ -120,7 +122,7 @@ pub fn expm(a: &Matrix6) -> Result<Matrix6, ExpmError> {
     if norm > THETA_13 * 2f64.powi(MAX_SQUARINGS) {
         return Err(ExpmError::NormTooLarge(norm));
     }
-    let eye = Matrix6::identity();
+    let eye = SMatrix::<f64, N, N>::identity();
     let a2 = a * a;
     // U (odd part) and V (even part) of the approximant r = (V - U)^-1 (V + U).
     let (u, v, s) = if norm <= THETA[0] {
@@ -202,42 +204,7 @@ impl<const N: usize> Balance<N> {
     pub fn of(a: &SMatrix<f64, N, N>) -> Self {
         let a = a.abs();
         let mut d = [1.0; N];
-        for _ in 0..100 {
-            let mut changed = false;
-            for i in 0..N {
-                // off-diagonal column and row sums of the scaled matrix
-                let (mut c, mut r) = (0.0, 0.0);
-                for j in 0..N {
-                    if j != i {
-                        c += a[(j, i)] * d[i] / d[j];
-                        r += a[(i, j)] * d[j] / d[i];
-                    }
-                }
-                if c == 0.0 || r == 0.0 {
-                    continue;
-                }
-                let mut f = 1.0;
-                let (mut cf, mut rf) = (c, r);
-                while cf < rf / 2.0 {
-                    cf *= 2.0;
-                    rf /= 2.0;
-                    f *= 2.0;
-                }
-                while cf > rf * 2.0 {
-                    cf /= 2.0;
-                    rf *= 2.0;
-                    f /= 2.0;
-                }
-                // only when it reduces the combined norm noticeably (dgebal's test)
-                if (cf + rf) < 0.95 * (c + r) {
-                    d[i] *= f;
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-        }
+        balancing_scales(|i, j| a[(i, j)], &mut d);
         Balance {
             d,
             ratio: SMatrix::from_fn(|i, j| d[j] / d[i]),
@@ -247,6 +214,12 @@ impl<const N: usize> Balance<N> {
     /// `D^-1 a D`.
     pub fn apply(&self, a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
         a.component_mul(&self.ratio)
+    }
+
+    /// `D e D^-1`: back from the balanced coordinates (`exp(A)` from the exponential
+    /// of [`Balance::apply`]'s matrix). Exact, as `d` holds powers of two.
+    pub fn restore(&self, e: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        e.component_div(&self.ratio)
     }
 
     /// `D^-1 b` (a column in the balanced coordinates).
@@ -260,11 +233,55 @@ impl<const N: usize> Balance<N> {
     }
 }
 
+/// The powers of two `d` of a balancing `D^-1 |A| D` (Osborne's iteration as in
+/// LAPACK's `dgebal`: row and column `i` of the scaled matrix are brought to within a
+/// factor of two of each other); `a(i, j)` is `|A_ij|`, `d` starts at ones and holds
+/// one scale per row.
+pub fn balancing_scales(a: impl Fn(usize, usize) -> f64, d: &mut [f64]) {
+    let n = d.len();
+    for _ in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            // off-diagonal column and row sums of the scaled matrix
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a(j, i) * d[i] / d[j];
+                    r += a(i, j) * d[j] / d[i];
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut cf, mut rf) = (c, r);
+            while cf < rf / 2.0 {
+                cf *= 2.0;
+                rf /= 2.0;
+                f *= 2.0;
+            }
+            while cf > rf * 2.0 {
+                cf /= 2.0;
+                rf *= 2.0;
+                f /= 2.0;
+            }
+            // only when it reduces the combined norm noticeably (dgebal's test)
+            if (cf + rf) < 0.95 * (c + r) {
+                d[i] *= f;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    type M6 = Matrix6;
+    type M6 = SMatrix<f64, 6, 6>;
 
     fn rel(a: &M6, b: &M6) -> f64 {
         (a - b).norm() / b.norm()
