@@ -119,16 +119,24 @@ impl Table {
 
     /// The field of `row` in column `col` as a number, as a CSV reader parses it: `Err`
     /// with its text when it is a String that is not one.
+    ///
+    /// Inlined into the metrics' pass over every row; a String field, rare there, is
+    /// parsed out of line.
+    #[inline]
     pub(crate) fn number(&self, row: usize, col: usize) -> std::result::Result<f64, String> {
         match self.cells[row * self.columns.len() + col] {
             Cell::Real(x) => Ok(x),
             Cell::Integer(i) => Ok(f64::from(i)),
             Cell::Boolean(b) => Ok(if b { 1.0 } else { 0.0 }),
-            Cell::Str { start, len } => {
-                parse_number(&self.strings[start as usize..(start + len) as usize])
-            }
+            Cell::Str { start, len } => self.string_number(start, len),
             Cell::End => unreachable!("a table holds no row ends"),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn string_number(&self, start: u32, len: u32) -> std::result::Result<f64, String> {
+        parse_number(&self.strings[start as usize..(start + len) as usize])
     }
 }
 

@@ -16,6 +16,11 @@
 //! by exit(), keeps it). A thread that finds none of the [`THREADS`] free shares one
 //! record with any other such thread for the rest of its life (their calls may then be
 //! misattributed).
+//!
+//! An instance, which never leaves the thread that created it (it is neither `Send` nor
+//! `Sync`), [`hold`]s that thread's record for its life and brackets its calls with
+//! [`Holder::enter`]: no thread-local lookup per call. A record still held when its
+//! thread ends (an instance kept in a thread-local, or leaked) is not given back.
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicU8, Ordering};
@@ -66,6 +71,8 @@ struct Record {
     seq: AtomicU64,
     /// The master's current simulation time (f64 bits).
     time: AtomicU64,
+    /// How many [`Holder`]s its thread has (instances bound to it).
+    holders: AtomicU32,
 }
 
 impl Record {
@@ -75,6 +82,7 @@ impl Record {
             instance: AtomicU32::new(0),
             seq: AtomicU64::new(0),
             time: AtomicU64::new(0),
+            holders: AtomicU32::new(0),
         }
     }
 
@@ -118,8 +126,12 @@ impl Drop for GiveBack {
         let i = index(r);
         // A thread that ends inside a call keeps its record: it is the one that called
         // exit() (glibc runs thread-local destructors before the atexit handler that
-        // reads the record to name that call).
-        if i < THREADS && r.function.load(Ordering::Acquire) == 0 {
+        // reads the record to name that call). So does one whose record is still held
+        // by an instance, which may yet call.
+        if i < THREADS
+            && r.function.load(Ordering::Acquire) == 0
+            && r.holders.load(Ordering::Acquire) == 0
+        {
             let _ = MINE.try_with(|m| m.set(None));
             TAKEN[i].store(false, Ordering::Release);
         }
@@ -204,7 +216,11 @@ pub fn unregister(slot: u32) {
 /// same thread.
 #[inline(always)]
 pub fn enter(slot: u32, function: u8) -> InCall {
-    let r = record();
+    begin(record(), slot, function)
+}
+
+#[inline(always)]
+fn begin(r: &'static Record, slot: u32, function: u8) -> InCall {
     r.instance.store(slot, Ordering::Relaxed);
     r.seq.store(
         r.seq.load(Ordering::Relaxed).wrapping_add(1),
@@ -212,6 +228,37 @@ pub fn enter(slot: u32, function: u8) -> InCall {
     );
     r.function.store(function, Ordering::Release);
     InCall(r, std::marker::PhantomData)
+}
+
+/// This thread's record, held (not given back when the thread ends) until the holder
+/// is dropped: for an instance, which makes every call on the thread that created it.
+pub fn hold() -> Holder {
+    let r = record();
+    r.holders.fetch_add(1, Ordering::AcqRel);
+    Holder(r, std::marker::PhantomData)
+}
+
+/// A thread's record held by [`hold`]. Not `Send`: it brackets calls on that thread.
+pub struct Holder(&'static Record, std::marker::PhantomData<*const ()>);
+
+impl std::fmt::Debug for Holder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("Holder").field(&index(self.0)).finish()
+    }
+}
+
+impl Holder {
+    /// [`enter`] on the held record, without looking up the thread's.
+    #[inline(always)]
+    pub fn enter(&self, slot: u32, function: u8) -> InCall {
+        begin(self.0, slot, function)
+    }
+}
+
+impl Drop for Holder {
+    fn drop(&mut self) {
+        self.0.holders.fetch_sub(1, Ordering::AcqRel);
+    }
 }
 
 /// A call in progress on the record of the thread that began it ([`enter`]), so that
@@ -343,5 +390,36 @@ mod tests {
             let r = std::thread::spawn(this_thread).join().unwrap();
             assert!(r.0 < THREADS, "thread got the shared record");
         }
+    }
+
+    #[test]
+    fn a_held_record_brackets_calls_and_outlives_its_thread() {
+        let slot = register("held");
+        // A holder's calls land in its thread's record, as enter's do.
+        let holder = hold();
+        assert_eq!(holder.0 as *const Record, record() as *const Record);
+        set_time(0.25);
+        let call = holder.enter(slot, code("fmi2SetReal"));
+        assert_eq!(current().map(|c| c.function), Some("fmi2SetReal"));
+        call.leave();
+        assert!(current().is_none());
+        drop(holder);
+        // A thread that ends while its record is held does not give it back: no other
+        // thread may take it while an instance can still call through it. (This leaks
+        // one of the THREADS records for the rest of the test process.)
+        let kept = std::thread::spawn(|| {
+            let t = this_thread();
+            std::mem::forget(hold());
+            t
+        })
+        .join()
+        .unwrap();
+        assert!(kept.0 < THREADS);
+        assert!(
+            TAKEN[kept.0].load(Ordering::Acquire),
+            "a held record was given back"
+        );
+        assert_eq!(RECORDS[kept.0].holders.load(Ordering::Acquire), 1);
+        unregister(slot);
     }
 }

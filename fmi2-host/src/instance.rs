@@ -53,6 +53,9 @@ pub struct Instance {
     name: String,
     /// The name's slot in the current-call record ([`current_call::register`]).
     slot: u32,
+    /// The current-call record of the thread that created it, which makes every call
+    /// (an instance is neither `Send` nor `Sync`).
+    record: current_call::Holder,
     fatal: bool,
     // The FMU may keep pointers into it until fmi2FreeInstance (see Drop).
     _callbacks: Callbacks,
@@ -91,7 +94,8 @@ impl Instance {
         let c_uri = c_string(resource_uri, "resource location")?;
         let callbacks = Callbacks::new(log.clone(), name);
         let slot = current_call::register(name);
-        let call = current_call::enter(slot, const { current_call::code("fmi2Instantiate") });
+        let record = current_call::hold();
+        let call = record.enter(slot, const { current_call::code("fmi2Instantiate") });
         // SAFETY: all strings are NUL-terminated and live across the call; the callbacks
         // are boxed in a `Callbacks` owned by the returned Instance, so they stay valid
         // for as long as the FMU may use them.
@@ -119,6 +123,7 @@ impl Instance {
             c,
             name: name.to_owned(),
             slot,
+            record,
             fatal: false,
             _callbacks: callbacks,
         })
@@ -128,7 +133,7 @@ impl Instance {
     /// watchdog (a few plain stores).
     #[inline(always)]
     fn call<R>(&self, function: u8, f: impl FnOnce() -> R) -> R {
-        let call = current_call::enter(self.slot, function);
+        let call = self.record.enter(self.slot, function);
         let r = f();
         call.leave();
         r
