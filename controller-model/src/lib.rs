@@ -27,9 +27,9 @@ pub mod gains;
 pub mod law;
 pub mod nominal;
 pub mod observer;
-pub use lmi::expm;
 pub mod premise;
 pub mod reference;
 
 pub use error::ControllerError;
 pub use fmu::{ControllerFmu, ControllerVars};
+pub use lmi::expm;

@@ -1,11 +1,11 @@
 //! The FMI call in progress: which instance, which function, at which simulation time.
 //!
 //! Every call an [`Instance`](crate::Instance) makes into its FMU is bracketed by
-//! [`enter`]/[`InCall::leave`], a few plain atomic stores (the time is stored once per
-//! step by the master, [`set_time`]). A master's signal handlers and watchdog read it with
-//! [`current`] to say which call crashed or hung: reading needs no lock and allocates
-//! nothing, so it is safe inside a signal handler ([`Call::try_instance`] gives the
-//! instance's name there without blocking).
+//! [`Holder::enter`] (or [`enter`]) and [`InCall::leave`], a few plain atomic stores (the
+//! time is stored once per step by the master, [`set_time`]). A master's signal handlers
+//! and watchdog read it with [`current`] to say which call crashed or hung: reading needs
+//! no lock and allocates nothing, so it is safe inside a signal handler
+//! ([`Call::try_instance`] gives the instance's name there without blocking).
 //!
 //! One record per thread that calls FMUs: a sweep drives its cases' FMUs from a pool of
 //! step threads, and each must be told apart (a crash names the faulting thread's call,
@@ -232,6 +232,7 @@ fn begin(r: &'static Record, slot: u32, function: u8) -> InCall {
 
 /// This thread's record, held (not given back when the thread ends) until the holder
 /// is dropped: for an instance, which makes every call on the thread that created it.
+#[must_use = "the record is held only while the Holder lives"]
 pub fn hold() -> Holder {
     let r = record();
     r.holders.fetch_add(1, Ordering::AcqRel);
@@ -326,6 +327,15 @@ pub fn current() -> Option<Call> {
 mod tests {
     use super::*;
 
+    /// The tests that take and give back records run one at a time: a record given back
+    /// by mistake could otherwise be taken again at once by another test's thread and
+    /// look held.
+    static SERIAL: Mutex<()> = Mutex::new(());
+
+    fn serial() -> std::sync::MutexGuard<'static, ()> {
+        SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     #[test]
     fn every_function_has_its_own_code() {
         for (i, name) in COSIMULATION_FUNCTIONS.iter().enumerate() {
@@ -335,6 +345,7 @@ mod tests {
 
     #[test]
     fn the_record_names_the_call_in_progress() {
+        let _serial = serial();
         let slot = register("probe");
         set_time(1.5);
         let call = enter(slot, code("fmi2DoStep"));
@@ -353,6 +364,7 @@ mod tests {
 
     #[test]
     fn each_thread_has_its_own_record_read_from_another() {
+        let _serial = serial();
         let slot = register("worker");
         let (inside, release) = (std::sync::Barrier::new(2), std::sync::Barrier::new(2));
         let handle = std::sync::Mutex::new(None);
@@ -384,6 +396,7 @@ mod tests {
 
     #[test]
     fn a_thread_gives_its_record_back_when_it_ends() {
+        let _serial = serial();
         // Twice as many threads, one after the other, as there are records: each gets
         // one of its own only if those before gave theirs back.
         for _ in 0..2 * THREADS {
@@ -394,6 +407,7 @@ mod tests {
 
     #[test]
     fn a_held_record_brackets_calls_and_outlives_its_thread() {
+        let _serial = serial();
         let slot = register("held");
         // A holder's calls land in its thread's record, as enter's do.
         let holder = hold();

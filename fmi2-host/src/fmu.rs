@@ -16,7 +16,11 @@
 //! scope. Threads never share a folder, so the cases run in parallel keep their own
 //! copies of each library, as before; the cases of one thread share one, as FMI 2.0
 //! allows unless the FMU says otherwise (global state in an FMU's library, if it keeps
-//! any, now lives on from one of those cases to the next).
+//! any, now lives on from one of those cases to the next). The scope keeps each
+//! folder's model description too, parsed and checked once: the folder is this
+//! process's own and its archive unchanged (the key holds its length and modification
+//! time), so a later open takes a copy instead of reading and parsing the XML again
+//! (6.8 million instructions, 7 % of a 10 s case of the point-mass loop).
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -86,8 +90,15 @@ impl ArchiveKey {
 thread_local! {
     /// The folders of the archives this thread unpacked inside a [`ReuseUnpacked`]
     /// scope (None: no scope open).
-    static UNPACKED: RefCell<Option<HashMap<ArchiveKey, Arc<tempfile::TempDir>>>> =
+    static UNPACKED: RefCell<Option<HashMap<ArchiveKey, Unpacked>>> =
         const { RefCell::new(None) };
+}
+
+/// An archive unpacked in a [`ReuseUnpacked`] scope: its folder and its model
+/// description, as read and checked by the first [`Fmu::open`].
+struct Unpacked {
+    dir: Arc<tempfile::TempDir>,
+    model_description: ModelDescription,
 }
 
 /// While alive, the FMU archives that [`Fmu::open`] opens on this thread are unpacked
@@ -134,16 +145,27 @@ impl Drop for ReuseUnpacked {
     }
 }
 
-/// The folder this thread's scope holds for `key`, if any.
-fn reused(key: &ArchiveKey) -> Option<Arc<tempfile::TempDir>> {
-    UNPACKED.with(|u| u.borrow().as_ref().and_then(|m| m.get(key).cloned()))
+/// The folder and model description this thread's scope holds for `key`, if any.
+fn reused(key: &ArchiveKey) -> Option<(Arc<tempfile::TempDir>, ModelDescription)> {
+    UNPACKED.with(|u| {
+        let u = u.borrow();
+        let kept = u.as_ref()?.get(key)?;
+        Some((kept.dir.clone(), kept.model_description.clone()))
+    })
 }
 
-/// Keeps `dir` for the later opens of `key` on this thread, when a scope is open.
-fn keep(key: ArchiveKey, dir: &Arc<tempfile::TempDir>) {
+/// Keeps `dir` and its model description for the later opens of `key` on this thread,
+/// when a scope is open.
+fn keep(key: ArchiveKey, dir: &Arc<tempfile::TempDir>, model_description: &ModelDescription) {
     UNPACKED.with(|u| {
         if let Some(m) = u.borrow_mut().as_mut() {
-            m.insert(key, dir.clone());
+            m.insert(
+                key,
+                Unpacked {
+                    dir: dir.clone(),
+                    model_description: model_description.clone(),
+                },
+            );
         }
     });
 }
@@ -153,15 +175,21 @@ impl Fmu {
     /// without loading its binary (enough for `check` and `info`).
     pub fn open(path: &Path) -> Result<Self> {
         let key = (!path.is_dir()).then(|| ArchiveKey::of(path));
-        let (root, temp, fresh) = match &key {
-            None => (path.to_owned(), None, false),
-            Some(key) => match reused(key) {
-                Some(temp) => (temp.path().to_owned(), Some(temp), false),
-                None => {
-                    let temp = Arc::new(unpack(path)?);
-                    (temp.path().to_owned(), Some(temp), true)
-                }
-            },
+        if let Some((temp, model_description)) = key.as_ref().and_then(reused) {
+            return Ok(Self {
+                path: path.to_owned(),
+                model_description,
+                root: temp.path().to_owned(),
+                library: None,
+                _temp: Some(temp),
+            });
+        }
+        let (root, temp) = match &key {
+            None => (path.to_owned(), None),
+            Some(_) => {
+                let temp = Arc::new(unpack(path)?);
+                (temp.path().to_owned(), Some(temp))
+            }
         };
         let md_path = root.join("modelDescription.xml");
         let too_large = || Error::TooLarge {
@@ -210,13 +238,13 @@ impl Fmu {
                 path: path.to_owned(),
             });
         }
-        if let (true, Some(key), Some(temp)) = (fresh, key, &temp) {
+        if let (Some(key), Some(temp)) = (key, &temp) {
             let once = model_description
                 .co_simulation
                 .as_ref()
                 .is_some_and(|cs| cs.only_once_per_process);
             if !once {
-                keep(key, temp);
+                keep(key, temp, &model_description);
             }
         }
         Ok(Self {

@@ -47,6 +47,19 @@ pub struct FmuState(fmi2FMUstate);
 ///
 /// Dropping it calls `fmi2FreeInstance`, except after `fmi2Fatal`, when the standard
 /// forbids any further call ([`Instance::mark_fatal`]).
+///
+/// It stays on the thread that created it, whose call record it holds
+/// ([`current_call::hold`]): it is neither `Send` nor `Sync`.
+///
+/// ```compile_fail
+/// fn send<T: Send>() {}
+/// send::<fmi2_host::Instance>();
+/// ```
+///
+/// ```compile_fail
+/// fn sync<T: Sync>() {}
+/// sync::<fmi2_host::Instance>();
+/// ```
 pub struct Instance {
     lib: Arc<Library>,
     c: fmi2Component,

@@ -404,7 +404,8 @@ mod tests {
         }
         // exp(D^-1 A D) = D^-1 exp(A) D
         let eb = expm(&ab).unwrap();
-        let back = M6::from_fn(|i, j| eb[(i, j)] * b.d[i] / b.d[j]);
+        let back = b.restore(&eb);
+        assert_eq!(back, M6::from_fn(|i, j| eb[(i, j)] * b.d[i] / b.d[j]));
         assert!(rel(&back, &a.exp()) < 1e-12);
         // and a column round trip is exact
         let v = SMatrix::<f64, 6, 1>::from_fn(|i, _| i as f64 + 0.3);

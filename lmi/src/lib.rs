@@ -17,6 +17,7 @@
 //! | [`check`] | certificates: common Lyapunov matrix, largest decay rate |
 //! | [`robust`] | parameter polytopes, H-infinity (bounded real lemma), input bounds |
 //! | [`sampled`] | sampled-data spectral radius and the largest stable step |
+//! | [`expm`] | the exponential of a small fixed-size matrix (Padé, scaling and squaring) and its power-of-two balancing |
 //!
 //! BLAS/LAPACK for Clarabel's PSD cones come from the workspace's `linalg/` crates
 //! (pure Rust on nalgebra): nothing native is linked.

@@ -84,8 +84,8 @@ impl SampledLoop {
     }
 
     /// One-step map `Phi_ij(h)` for controller vertex `i` and observer vertex `j`
-    /// (every entry NaN if its exponential cannot be computed: a non-finite or
-    /// overflowing generator).
+    /// (every entry NaN if it cannot be computed: a non-finite generator or step, an
+    /// exponential whose norm is out of range or that overflows).
     pub fn step_map(&self, i: usize, j: usize, h: f64) -> DMatrix<f64> {
         PairMap::new(&self.generator(i, j)).at(h)
     }
@@ -136,12 +136,11 @@ impl PairMap {
         }
     }
 
-    /// `Phi(h)`, every entry NaN if the exponential cannot be computed.
+    /// `Phi(h)`, every entry NaN if it cannot be computed or is not finite.
     fn at(&self, h: f64) -> DMatrix<f64> {
         let m = &self.balanced * h;
         let nz = m.nrows() / 2;
         let e = match nz {
-            1 => fixed_exp::<2>(&m),
             2 => fixed_exp::<4>(&m),
             3 => fixed_exp::<6>(&m),
             4 => fixed_exp::<8>(&m),
@@ -151,17 +150,26 @@ impl PairMap {
             8 => fixed_exp::<16>(&m),
             _ => m.iter().all(|x| x.is_finite()).then(|| m.exp()),
         };
-        let Some(e) = e.filter(|e| e.iter().all(|x| x.is_finite())) else {
-            return DMatrix::from_element(nz, nz, f64::NAN);
-        };
-        let e = e.component_div(&self.ratio);
-        let top = e.rows(0, nz);
-        top.columns(0, nz) + top.columns(nz, nz)
+        let phi = e.map(|e| {
+            let e = e.component_div(&self.ratio);
+            let top = e.rows(0, nz);
+            top.columns(0, nz) + top.columns(nz, nz)
+        });
+        match phi {
+            Some(phi) if phi.iter().all(|x| x.is_finite()) => phi,
+            _ => DMatrix::from_element(nz, nz, f64::NAN),
+        }
     }
 
-    /// `rho(Phi(h))`, infinite when not finite.
+    /// `rho(Phi(h))`, infinite when the map or its eigenvalues are not finite.
     fn radius(&self, h: f64) -> f64 {
-        let eig = self.at(h).complex_eigenvalues();
+        let phi = self.at(h);
+        // Checked first: nalgebra's Schur iteration has no bound and never deflates a
+        // NaN, so the eigenvalues of a non-finite map would not return.
+        if !phi.iter().all(|x| x.is_finite()) {
+            return f64::INFINITY;
+        }
+        let eig = phi.complex_eigenvalues();
         if eig.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
             return f64::INFINITY;
         }
@@ -298,13 +306,20 @@ mod tests {
 
     #[test]
     fn the_balanced_stack_exponential_gives_the_step_map_of_the_general_one() {
-        // nz = 4 to 7 (stack matrices) and 9 (nalgebra's exp), gains up to 1e5 (the
+        // nz = 2 to 8 (stack matrices) and 9 (nalgebra's exp), gains up to 1e5 (the
         // observer's), steps from 10 us to 1 s.
-        let mut worst: f64 = 0.0;
-        for (seed, (n, no)) in [(2, 2), (2, 3), (2, 5), (3, 4), (4, 5)]
-            .into_iter()
-            .enumerate()
-        {
+        let sizes = [
+            (1, 1),
+            (1, 2),
+            (2, 2),
+            (2, 3),
+            (3, 3),
+            (2, 5),
+            (4, 4),
+            (4, 5),
+        ];
+        for (seed, (n, no)) in sizes.into_iter().enumerate() {
+            let mut compared = 0;
             for gain in [1.0, 1e3, 1e5] {
                 let lp = a_loop(seed as u64 + 1, n, no, gain);
                 for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
@@ -315,7 +330,7 @@ mod tests {
                         }
                         let got = lp.step_map(i, j, h);
                         let e = (&got - &want).amax() / want.amax();
-                        worst = worst.max(e);
+                        compared += 1;
                         assert!(
                             e < 1e-11,
                             "n {n}, no {no}, gain {gain:e}, pair {i},{j}, h {h}: \
@@ -324,8 +339,26 @@ mod tests {
                     }
                 }
             }
+            assert!(
+                compared >= 40,
+                "n {n}, no {no}: only {compared} maps compared"
+            );
         }
-        assert!(worst > 0.0, "compared nothing");
+    }
+
+    #[test]
+    fn a_map_that_cannot_be_computed_is_unstable_not_a_hang() {
+        // A NaN gain, a NaN step and a step whose generator norm is beyond what the
+        // exponential squares: every entry NaN, an infinite radius, no certified step.
+        let mut lp = a_stable_loop(3, 20.0, 1e3);
+        assert!(lp.spectral_radius(1e-3) < 1.0);
+        for h in [f64::NAN, 1e30] {
+            assert!(lp.step_map(0, 0, h).iter().all(|x| x.is_nan()), "h {h}");
+            assert_eq!(lp.spectral_radius(h), f64::INFINITY, "h {h}");
+        }
+        lp.l[1][(2, 0)] = f64::NAN;
+        assert_eq!(lp.spectral_radius(1e-3), f64::INFINITY);
+        assert_eq!(max_stable_step(&lp, 1e-5, 1.0), None);
     }
 
     #[test]

@@ -147,10 +147,18 @@ fn in_a_reuse_scope_each_thread_unpacks_an_archive_once() {
     let mut a = Fmu::open(&fmu).unwrap();
     a.load().unwrap();
     let ra = a.root.clone();
+    let described = a.model_description.clone();
     drop(a);
     assert!(ra.exists(), "the folder is kept for the next open");
+    // With its model description, read once: a later open does not read the XML again
+    // (the folder is this process's own, its archive unchanged).
+    std::fs::remove_file(ra.join("modelDescription.xml")).unwrap();
     let mut b = Fmu::open(&fmu).unwrap();
     assert_eq!(b.root, ra);
+    assert_eq!(
+        format!("{:?}", b.model_description),
+        format!("{described:?}")
+    );
     b.load().unwrap();
     // A scope inside the scope changes nothing and removes nothing.
     drop(ReuseUnpacked::begin());
