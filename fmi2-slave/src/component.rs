@@ -170,16 +170,13 @@ pub(crate) fn insert<T: 'static>(value: T) -> Option<usize> {
 }
 
 /// The live entry of a handle, or why not.
+#[inline]
 fn live<T: 'static>(handle: usize) -> Result<(&'static Slot, *mut Entry<T>), Refused> {
     let (index, generation) = decode(handle).ok_or(Refused::Unknown)?;
     let s = slot(index).ok_or(Refused::Unknown)?;
     let current = s.generation.load(Ordering::Acquire);
     if current != generation || generation & 1 == 0 {
-        if current == generation.wrapping_add(1) && generation & 1 == 1 {
-            let logger = s.tombstone.lock().ok().and_then(|t| t.clone());
-            return Err(Refused::Freed(logger));
-        }
-        return Err(Refused::Unknown);
+        return Err(not_live(s, current, generation));
     }
     let p = s.entry.load(Ordering::Acquire);
     if p.is_null() {
@@ -193,6 +190,19 @@ fn live<T: 'static>(handle: usize) -> Result<(&'static Slot, *mut Entry<T>), Ref
         return Err(Refused::Unknown);
     }
     Ok((s, p as *mut Entry<T>))
+}
+
+/// Why the handle of `generation` in slot `s` (now at `current`) is not live: freed
+/// (the generation after it, its logger kept in the tombstone) or never this one's.
+/// Out of line: every call looks its component up, and this is the rare case.
+#[cold]
+#[inline(never)]
+fn not_live(s: &Slot, current: u32, generation: u32) -> Refused {
+    if current == generation.wrapping_add(1) && generation & 1 == 1 {
+        Refused::Freed(s.tombstone.lock().ok().and_then(|t| t.clone()))
+    } else {
+        Refused::Unknown
+    }
 }
 
 /// The instance behind a handle.

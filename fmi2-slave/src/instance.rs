@@ -224,18 +224,27 @@ impl<M: Model> Instance<M> {
         self.fail(f, &format!("internal error (panic caught): {message}"))
     }
 
-    /// The state-machine check done at the entry of every function.
+    /// The state-machine check done at the entry of every function. (The checks made
+    /// at every call keep their refusals out of line, so that what runs when the call
+    /// is in order inlines into the exported function.)
+    #[inline]
     pub fn begin(&mut self, f: Function) -> Result<(), fmi2Status> {
         if self.state.is_in(f.allowed()) {
             Ok(())
         } else {
-            let msg = format!(
-                "not allowed in state {} (allowed in: {})",
-                self.state.name(),
-                f.allowed().names()
-            );
-            Err(self.fail(f, &msg))
+            Err(self.not_allowed(f))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_allowed(&mut self, f: Function) -> fmi2Status {
+        let msg = format!(
+            "not allowed in state {} (allowed in: {})",
+            self.state.name(),
+            f.allowed().names()
+        );
+        self.fail(f, &msg)
     }
 
     fn mode(&self) -> Mode {
@@ -386,6 +395,7 @@ impl<M: Model> Instance<M> {
     /// cloned by the caller so that errors can be logged while it is borrowed) and has
     /// type `ty`; the error names the first bad one. Nothing is collected: get and set
     /// run at every communication step, and this keeps them free of allocation.
+    #[inline]
     fn check_refs(
         &mut self,
         table: &Table<M::Variables>,
@@ -395,33 +405,48 @@ impl<M: Model> Instance<M> {
     ) -> Result<(), fmi2Status> {
         for &vr in vrs {
             match table.by_vr(vr) {
-                None => {
-                    return Err(self.fail(f, &format!("unknown value reference {vr}")));
-                }
-                Some(v) if v.var_type != ty => {
-                    return Err(self.fail(
-                        f,
-                        &format!(
-                            "{} is a {}, not a {}",
-                            v.label(),
-                            v.var_type.name(),
-                            ty.name()
-                        ),
-                    ));
-                }
-                Some(_) => {}
+                Some(v) if v.var_type == ty => {}
+                found => return Err(self.bad_reference(f, vr, found, ty)),
             }
         }
         Ok(())
     }
 
+    #[cold]
+    #[inline(never)]
+    fn bad_reference(
+        &mut self,
+        f: Function,
+        vr: u32,
+        found: Option<&Variable<M::Variables>>,
+        ty: VarType,
+    ) -> fmi2Status {
+        let msg = match found {
+            None => format!("unknown value reference {vr}"),
+            Some(v) => format!(
+                "{} is a {}, not a {}",
+                v.label(),
+                v.var_type.name(),
+                ty.name()
+            ),
+        };
+        self.fail(f, &msg)
+    }
+
     /// The C API passes one count for both arrays; the safe API checks they agree.
+    #[inline]
     fn same_length(&mut self, f: Function, nvr: usize, nvalues: usize) -> Result<(), fmi2Status> {
         if nvr == nvalues {
             Ok(())
         } else {
-            Err(self.fail(f, &format!("{nvr} value references but {nvalues} values")))
+            Err(self.lengths_differ(f, nvr, nvalues))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn lengths_differ(&mut self, f: Function, nvr: usize, nvalues: usize) -> fmi2Status {
+        self.fail(f, &format!("{nvr} value references but {nvalues} values"))
     }
 
     /// Recomputes outputs if anything changed since the last computation.
@@ -537,29 +562,36 @@ impl<M: Model> Instance<M> {
         Ok(&self.strings)
     }
 
-    /// Why `v` cannot be set now, if it cannot.
-    fn refuse_set(&self, v: &Variable<M::Variables>) -> Option<String> {
+    /// Whether `v` can be set now: an input, a tunable parameter, or a fixed one before
+    /// initialization ends.
+    #[inline]
+    fn may_set(&self, v: &Variable<M::Variables>) -> bool {
         let before_exit = matches!(self.state, State::INSTANTIATED | State::INITIALIZATION_MODE);
         match (v.causality, v.variability) {
-            (Causality::Input, _) => None,
-            (Causality::Parameter, Variability::Tunable) => None,
-            (Causality::Parameter, Variability::Fixed) if before_exit => None,
-            (Causality::Parameter, Variability::Fixed) => Some(format!(
+            (Causality::Input, _) => true,
+            (Causality::Parameter, Variability::Tunable) => true,
+            (Causality::Parameter, Variability::Fixed) => before_exit,
+            _ => false,
+        }
+    }
+
+    /// Why `v` cannot be set now (when [`Instance::may_set`] says so).
+    #[cold]
+    #[inline(never)]
+    fn refusal(&self, v: &Variable<M::Variables>) -> String {
+        match (v.causality, v.variability) {
+            (Causality::Parameter, Variability::Fixed) => format!(
                 "{} is a fixed parameter: it can only be set before \
                  fmi2ExitInitializationMode (state is {})",
                 v.label(),
                 self.state.name()
-            )),
-            (Causality::Parameter, other) => Some(format!(
+            ),
+            (Causality::Parameter, other) => format!(
                 "{} is a {} parameter and cannot be set",
                 v.label(),
                 other.name()
-            )),
-            (c, _) => Some(format!(
-                "{} has causality {} and cannot be set",
-                v.label(),
-                c.name()
-            )),
+            ),
+            (c, _) => format!("{} has causality {} and cannot be set", v.label(), c.name()),
         }
     }
 
@@ -581,7 +613,8 @@ impl<M: Model> Instance<M> {
         for (&vr, x) in vrs.iter().zip(values.clone()) {
             // check_refs proved that every reference is known.
             let Some(v) = table.by_vr(vr) else { continue };
-            if let Some(why) = self.refuse_set(v) {
+            if !self.may_set(v) {
+                let why = self.refusal(v);
                 return self.fail(f, &why);
             }
             if let Value::Real(r) = x {
