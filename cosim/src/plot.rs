@@ -41,7 +41,80 @@ struct Curve {
     segments: Vec<Vec<(f64, f64)>>,
 }
 
-fn load_curves(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Result<Vec<Curve>> {
+/// The columns of the runs' CSVs that a scenario's figures draw, each run's CSV read
+/// once for all of them (a figure per series read it again: seven passes over the
+/// paper's runs, a fifth of its whole process).
+pub struct RunColumns {
+    by_run: BTreeMap<String, Read>,
+}
+
+/// One run's `time`, the names of the columns read and their values.
+struct Read {
+    time: Vec<f64>,
+    names: Vec<String>,
+    data: Vec<Vec<f64>>,
+}
+
+impl RunColumns {
+    /// Reads, from each run's CSV, every column that `figures` draw from it. A run whose
+    /// columns cannot all be read is left out: its figures then read their own and
+    /// report what is wrong in their own name.
+    pub fn read<'a>(figures: &'a [FigureSpec], csv_of_run: &BTreeMap<String, PathBuf>) -> Self {
+        let mut wanted: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+        let mut want = |run: &'a str, name: &'a str| {
+            if csv_of_run.contains_key(run) {
+                let names = wanted.entry(run).or_default();
+                if !names.contains(&name) {
+                    names.push(name);
+                }
+            }
+        };
+        for f in figures {
+            for s in &f.series {
+                want(&s.run, &s.signal);
+                if let Some(r) = &s.relative_error_to {
+                    want(&s.run, r);
+                }
+            }
+            if let Some(m) = &f.mark_jumps {
+                want(&m.run, &m.signal);
+            }
+        }
+        let by_run = wanted
+            .into_iter()
+            .filter_map(|(run, names)| {
+                let (time, data) = read_columns(&csv_of_run[run], &names).ok()?;
+                let names = names.into_iter().map(str::to_owned).collect();
+                Some((run.to_owned(), Read { time, names, data }))
+            })
+            .collect();
+        RunColumns { by_run }
+    }
+
+    /// `time` and the columns `names` of `run` (its CSV `csv`): from what was read, or
+    /// from the CSV when they were not.
+    fn columns(&self, run: &str, csv: &Path, names: &[&str]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+        if let Some(read) = self.by_run.get(run) {
+            let found: Option<Vec<Vec<f64>>> = names
+                .iter()
+                .map(|n| {
+                    let k = read.names.iter().position(|h| h == n)?;
+                    Some(read.data[k].clone())
+                })
+                .collect();
+            if let Some(found) = found {
+                return Ok((read.time.clone(), found));
+            }
+        }
+        read_columns(csv, names)
+    }
+}
+
+fn load_curves(
+    spec: &FigureSpec,
+    csv_of_run: &BTreeMap<String, PathBuf>,
+    columns: &RunColumns,
+) -> Result<Vec<Curve>> {
     let mut curves = Vec::new();
     for s in &spec.series {
         let err = |message: String| Error::Plot {
@@ -55,7 +128,9 @@ fn load_curves(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Res
         if let Some(r) = &s.relative_error_to {
             names.push(r);
         }
-        let (time, data) = read_columns(csv, &names).map_err(|e| err(e.to_string()))?;
+        let (time, data) = columns
+            .columns(&s.run, csv, &names)
+            .map_err(|e| err(e.to_string()))?;
         let after = s.after.unwrap_or(f64::NEG_INFINITY);
         let values: Vec<Option<f64>> = match &s.relative_error_to {
             None => data[0].iter().map(|&v| Some(v)).collect(),
@@ -105,7 +180,11 @@ fn load_curves(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Res
 }
 
 /// Times of the jump marks (see [`crate::scenario::JumpMarks`]).
-fn load_marks(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Result<Vec<f64>> {
+fn load_marks(
+    spec: &FigureSpec,
+    csv_of_run: &BTreeMap<String, PathBuf>,
+    columns: &RunColumns,
+) -> Result<Vec<f64>> {
     let Some(m) = &spec.mark_jumps else {
         return Ok(Vec::new());
     };
@@ -116,7 +195,9 @@ fn load_marks(spec: &FigureSpec, csv_of_run: &BTreeMap<String, PathBuf>) -> Resu
     let csv = csv_of_run
         .get(&m.run)
         .ok_or_else(|| err(format!("mark_jumps: no run {:?}", m.run)))?;
-    let (time, data) = read_columns(csv, &[m.signal.as_str()]).map_err(|e| err(e.to_string()))?;
+    let (time, data) = columns
+        .columns(&m.run, csv, &[m.signal.as_str()])
+        .map_err(|e| err(e.to_string()))?;
     Ok(crate::metrics::jump_indices(&data[0], m.threshold)
         .into_iter()
         .map(|i| time[i])
@@ -219,11 +300,12 @@ where
 pub fn render(
     spec: &FigureSpec,
     csv_of_run: &BTreeMap<String, PathBuf>,
+    columns: &RunColumns,
     out: &Path,
 ) -> Result<Vec<PathBuf>> {
     register_font();
-    let curves = load_curves(spec, csv_of_run)?;
-    let marks = load_marks(spec, csv_of_run)?;
+    let curves = load_curves(spec, csv_of_run, columns)?;
+    let marks = load_marks(spec, csv_of_run, columns)?;
     let err = |message: String| Error::Plot {
         name: spec.name.clone(),
         message,
@@ -245,4 +327,88 @@ pub fn render(
     )
     .map_err(err)?;
     Ok(vec![svg, png])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::SeriesSpec;
+
+    fn series(run: &str, signal: &str, relative_to: Option<&str>) -> SeriesSpec {
+        SeriesSpec {
+            run: run.into(),
+            signal: signal.into(),
+            relative_error_to: relative_to.map(Into::into),
+            min_fraction: None,
+            after: None,
+            label: signal.into(),
+        }
+    }
+
+    fn figure(series: Vec<SeriesSpec>) -> FigureSpec {
+        FigureSpec {
+            name: "f".into(),
+            title: "f".into(),
+            y_label: "y".into(),
+            x_label: None,
+            y_range: None,
+            x_range: None,
+            series,
+            mark_jumps: None,
+        }
+    }
+
+    #[test]
+    fn the_columns_read_once_are_those_each_figure_would_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let (r1, r2) = (dir.path().join("r1.csv"), dir.path().join("r2.csv"));
+        std::fs::write(&r1, "time,a,b,c\n0,1,2,3\n0.5,4,5,6\n1,7,8,9\n").unwrap();
+        std::fs::write(&r2, "time,a\n0,-1\n1,-2\n").unwrap();
+        let csv_of_run: BTreeMap<String, PathBuf> = [
+            ("r1".to_string(), r1.clone()),
+            ("r2".to_string(), r2.clone()),
+        ]
+        .into();
+        let figures = [
+            figure(vec![series("r1", "a", Some("c")), series("r2", "a", None)]),
+            figure(vec![series("r1", "b", None), series("r1", "a", None)]),
+        ];
+        let columns = RunColumns::read(&figures, &csv_of_run);
+        // One read per run, of every column its figures draw, each once.
+        assert_eq!(columns.by_run["r1"].names, ["a", "c", "b"]);
+        assert_eq!(columns.by_run["r2"].names, ["a"]);
+        for (run, csv, names) in [
+            ("r1", &r1, vec!["b", "a"]),
+            ("r1", &r1, vec!["c"]),
+            ("r2", &r2, vec!["a"]),
+        ] {
+            let got = columns.columns(run, csv, &names).unwrap();
+            assert_eq!(
+                got,
+                read_columns(csv.as_path(), &names).unwrap(),
+                "{run} {names:?}"
+            );
+        }
+        // A column no figure asked for is read from the CSV.
+        assert_eq!(
+            columns.columns("r1", &r1, &["c", "b"]).unwrap(),
+            read_columns(r1.as_path(), &["c", "b"]).unwrap()
+        );
+        // A run with a column its CSV lacks is left out: the figure that names it reads
+        // the CSV itself and reports the error read_columns gives.
+        let bad = [figure(vec![series("r2", "nope", None)])];
+        let columns = RunColumns::read(&bad, &csv_of_run);
+        assert!(columns.by_run.is_empty());
+        let e = columns
+            .columns("r2", &r2, &["nope"])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            read_columns(r2.as_path(), &["nope"])
+                .unwrap_err()
+                .to_string()
+        );
+        assert!(e.contains("no column \"nope\""), "{e}");
+    }
 }

@@ -411,8 +411,9 @@ fn run_all(
         .map(|r| (r.name.clone(), r.csv.clone()))
         .collect();
     let mut figures = Vec::new();
+    let columns = crate::plot::RunColumns::read(&scenario.figure, &csv_of_run);
     for f in &scenario.figure {
-        figures.extend(crate::plot::render(f, &csv_of_run, &opts.out)?);
+        figures.extend(crate::plot::render(f, &csv_of_run, &columns, &opts.out)?);
     }
     let name = scenario.name.clone().unwrap_or_default();
     let summary = opts.out.join("summary.json");
