@@ -384,6 +384,10 @@ pub fn run_scenario(scenario: &Scenario, opts: &Options) -> Result<ScenarioRepor
                 .into(),
         });
     }
+    // The check and every run open the same archives: each is unpacked once for all of
+    // them, so its library is loaded once (and what it builds once per process, like the
+    // arm's path table, is built once), as for the cases of a sweep worker.
+    let _reuse = fmi2_host::ReuseUnpacked::begin();
     check(scenario, &opts.methods)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     crate::guard::install();

@@ -9,7 +9,7 @@
 //! (its two FMUs), and four memory mappings per library, so a sweep of about 8,000 such
 //! cases would reach Linux's default limit of 65,530 mappings per process. While a
 //! [`ReuseUnpacked`] scope is open on a thread (each worker of `orchestrator sweep`
-//! opens one), the archives that thread opens are unpacked once and their folder, so
+//! opens one, and a scenario's `run` one for its check and all its runs), the archives that thread opens are unpacked once and their folder, so
 //! their binary's path, is reused by its later opens: the loader then hands back the
 //! library it already has. An FMU whose model description says
 //! `canBeInstantiatedOnlyOncePerProcess` is unpacked afresh every time, as without the
