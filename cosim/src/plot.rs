@@ -4,6 +4,7 @@
 //! with plotters' `ab_glyph` backend, so the PNGs have readable labels on any machine,
 //! with no dependency on system fonts.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -45,20 +46,30 @@ struct Curve {
 /// once for all of them (a figure per series read it again: seven passes over the
 /// paper's runs, a fifth of its whole process).
 pub struct RunColumns {
-    by_run: BTreeMap<String, Read>,
+    by_run: BTreeMap<String, RunRead>,
 }
 
+/// What [`RunColumns`] holds of the runs at most: their CSVs' bytes in all. Beyond, the
+/// runs left out are read per series as before, so that a long scenario does not hold
+/// every column of every run at once (a CSV field takes at least two bytes, a value
+/// read eight: at most four times this, as the columns read are some of the CSV's).
+pub const RUN_COLUMNS_CSV_BYTES: u64 = 64 << 20;
+
 /// One run's `time`, the names of the columns read and their values.
-struct Read {
+struct RunRead {
     time: Vec<f64>,
     names: Vec<String>,
     data: Vec<Vec<f64>>,
 }
 
+/// A run's `time` and some of its columns, borrowed from [`RunColumns`] or read.
+type Columns<'c> = (Cow<'c, [f64]>, Vec<Cow<'c, [f64]>>);
+
 impl RunColumns {
-    /// Reads, from each run's CSV, every column that `figures` draw from it. A run whose
-    /// columns cannot all be read is left out: its figures then read their own and
-    /// report what is wrong in their own name.
+    /// Reads, from each run's CSV, every column that `figures` draw from it, while the
+    /// CSVs read stay within [`RUN_COLUMNS_CSV_BYTES`]. A run whose columns cannot all
+    /// be read is left out: its figures then read their own and report what is wrong in
+    /// their own name.
     pub fn read<'a>(figures: &'a [FigureSpec], csv_of_run: &BTreeMap<String, PathBuf>) -> Self {
         let mut wanted: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
         let mut want = |run: &'a str, name: &'a str| {
@@ -80,33 +91,40 @@ impl RunColumns {
                 want(&m.run, &m.signal);
             }
         }
+        let mut bytes = 0u64;
         let by_run = wanted
             .into_iter()
             .filter_map(|(run, names)| {
-                let (time, data) = read_columns(&csv_of_run[run], &names).ok()?;
+                let csv = &csv_of_run[run];
+                bytes = bytes.saturating_add(std::fs::metadata(csv).ok()?.len());
+                if bytes > RUN_COLUMNS_CSV_BYTES {
+                    return None;
+                }
+                let (time, data) = read_columns(csv, &names).ok()?;
                 let names = names.into_iter().map(str::to_owned).collect();
-                Some((run.to_owned(), Read { time, names, data }))
+                Some((run.to_owned(), RunRead { time, names, data }))
             })
             .collect();
         RunColumns { by_run }
     }
 
-    /// `time` and the columns `names` of `run` (its CSV `csv`): from what was read, or
-    /// from the CSV when they were not.
-    fn columns(&self, run: &str, csv: &Path, names: &[&str]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    /// `time` and the columns `names` of `run` (its CSV `csv`): borrowed from what was
+    /// read, or read from the CSV when they were not.
+    fn columns(&self, run: &str, csv: &Path, names: &[&str]) -> Result<Columns<'_>> {
         if let Some(read) = self.by_run.get(run) {
-            let found: Option<Vec<Vec<f64>>> = names
+            let found: Option<Vec<Cow<'_, [f64]>>> = names
                 .iter()
                 .map(|n| {
                     let k = read.names.iter().position(|h| h == n)?;
-                    Some(read.data[k].clone())
+                    Some(Cow::Borrowed(read.data[k].as_slice()))
                 })
                 .collect();
             if let Some(found) = found {
-                return Ok((read.time.clone(), found));
+                return Ok((Cow::Borrowed(read.time.as_slice()), found));
             }
         }
-        read_columns(csv, names)
+        let (time, data) = read_columns(csv, names)?;
+        Ok((Cow::Owned(time), data.into_iter().map(Cow::Owned).collect()))
     }
 }
 
@@ -135,10 +153,10 @@ fn load_curves(
         let values: Vec<Option<f64>> = match &s.relative_error_to {
             None => data[0].iter().map(|&v| Some(v)).collect(),
             Some(_) => {
-                let (sig, r) = (&data[0], &data[1]);
+                let (sig, r): (&[f64], &[f64]) = (&data[0], &data[1]);
                 let max = r
                     .iter()
-                    .zip(&time)
+                    .zip(time.iter())
                     .filter(|(_, &t)| t >= after)
                     .map(|(v, _)| v.abs())
                     .fold(0.0, f64::max);
@@ -358,57 +376,99 @@ mod tests {
         }
     }
 
+    /// `columns` as owned vectors, and whether they came from what was read once.
+    fn owned(c: Columns<'_>) -> ((Vec<f64>, Vec<Vec<f64>>), bool) {
+        let kept = matches!(c.0, Cow::Borrowed(_));
+        let (time, data) = c;
+        (
+            (
+                time.into_owned(),
+                data.into_iter().map(Cow::into_owned).collect(),
+            ),
+            kept,
+        )
+    }
+
     #[test]
     fn the_columns_read_once_are_those_each_figure_would_read() {
         let dir = tempfile::tempdir().unwrap();
         let (r1, r2) = (dir.path().join("r1.csv"), dir.path().join("r2.csv"));
-        std::fs::write(&r1, "time,a,b,c\n0,1,2,3\n0.5,4,5,6\n1,7,8,9\n").unwrap();
+        std::fs::write(&r1, "time,a,b,c,j\n0,1,2,3,0\n0.5,4,5,6,1\n1,7,8,9,1\n").unwrap();
         std::fs::write(&r2, "time,a\n0,-1\n1,-2\n").unwrap();
         let csv_of_run: BTreeMap<String, PathBuf> = [
             ("r1".to_string(), r1.clone()),
             ("r2".to_string(), r2.clone()),
         ]
         .into();
+        let mut marked = figure(vec![series("r1", "b", None), series("r1", "a", None)]);
+        marked.mark_jumps = Some(crate::scenario::JumpMarks {
+            run: "r1".into(),
+            signal: "j".into(),
+            threshold: 0.5,
+            label: "jump".into(),
+        });
         let figures = [
             figure(vec![series("r1", "a", Some("c")), series("r2", "a", None)]),
-            figure(vec![series("r1", "b", None), series("r1", "a", None)]),
+            marked,
         ];
         let columns = RunColumns::read(&figures, &csv_of_run);
         // One read per run, of every column its figures draw, each once.
-        assert_eq!(columns.by_run["r1"].names, ["a", "c", "b"]);
+        assert_eq!(columns.by_run["r1"].names, ["a", "c", "b", "j"]);
         assert_eq!(columns.by_run["r2"].names, ["a"]);
         for (run, csv, names) in [
             ("r1", &r1, vec!["b", "a"]),
-            ("r1", &r1, vec!["c"]),
+            ("r1", &r1, vec!["j"]),
             ("r2", &r2, vec!["a"]),
         ] {
-            let got = columns.columns(run, csv, &names).unwrap();
+            let (got, kept) = owned(columns.columns(run, csv, &names).unwrap());
+            assert!(kept, "{run} {names:?}: read again");
             assert_eq!(
                 got,
                 read_columns(csv.as_path(), &names).unwrap(),
                 "{run} {names:?}"
             );
         }
-        // A column no figure asked for is read from the CSV.
+        // The jump marks of the figure are those of its own read.
         assert_eq!(
-            columns.columns("r1", &r1, &["c", "b"]).unwrap(),
-            read_columns(r1.as_path(), &["c", "b"]).unwrap()
+            load_marks(&figures[1], &csv_of_run, &columns).unwrap(),
+            [0.5]
         );
-        // A run with a column its CSV lacks is left out: the figure that names it reads
-        // the CSV itself and reports the error read_columns gives.
-        let bad = [figure(vec![series("r2", "nope", None)])];
-        let columns = RunColumns::read(&bad, &csv_of_run);
+        // A column no figure asked for is read from the CSV.
+        let (got, kept) = owned(columns.columns("r1", &r1, &["c", "time"]).unwrap());
+        assert!(!kept);
+        assert_eq!(got, read_columns(r1.as_path(), &["c", "time"]).unwrap());
+    }
+
+    #[test]
+    fn a_run_with_a_column_it_lacks_is_read_per_figure_and_named_there() {
+        // One figure names a column r1 lacks, another draws good columns of r1: the run
+        // is left out, the good figure reads its columns itself, the bad one reports
+        // the error read_columns gives.
+        let dir = tempfile::tempdir().unwrap();
+        let r1 = dir.path().join("r1.csv");
+        std::fs::write(&r1, "time,a\n0,1\n1,2\n").unwrap();
+        let csv_of_run: BTreeMap<String, PathBuf> = [("r1".to_string(), r1.clone())].into();
+        let figures = [
+            figure(vec![series("r1", "a", None)]),
+            figure(vec![series("r1", "nope", None)]),
+        ];
+        let columns = RunColumns::read(&figures, &csv_of_run);
         assert!(columns.by_run.is_empty());
-        let e = columns
-            .columns("r2", &r2, &["nope"])
+        let (got, kept) = owned(columns.columns("r1", &r1, &["a"]).unwrap());
+        assert!(!kept);
+        assert_eq!(got, read_columns(r1.as_path(), &["a"]).unwrap());
+        let curves = load_curves(&figures[0], &csv_of_run, &columns).unwrap();
+        assert_eq!(curves[0].segments, [vec![(0.0, 1.0), (1.0, 2.0)]]);
+        let e = match load_curves(&figures[1], &csv_of_run, &columns) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("a column the CSV lacks was drawn"),
+        };
+        let direct = read_columns(r1.as_path(), &["nope"])
             .unwrap_err()
             .to_string();
-        assert_eq!(
-            e,
-            read_columns(r2.as_path(), &["nope"])
-                .unwrap_err()
-                .to_string()
+        assert!(
+            e.contains(&direct) && e.contains("no column \"nope\""),
+            "{e}"
         );
-        assert!(e.contains("no column \"nope\""), "{e}");
     }
 }

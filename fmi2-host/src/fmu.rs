@@ -9,18 +9,20 @@
 //! (its two FMUs), and four memory mappings per library, so a sweep of about 8,000 such
 //! cases would reach Linux's default limit of 65,530 mappings per process. While a
 //! [`ReuseUnpacked`] scope is open on a thread (each worker of `orchestrator sweep`
-//! opens one, and a scenario's `run` one for its check and all its runs), the archives that thread opens are unpacked once and their folder, so
-//! their binary's path, is reused by its later opens: the loader then hands back the
-//! library it already has. An FMU whose model description says
-//! `canBeInstantiatedOnlyOncePerProcess` is unpacked afresh every time, as without the
-//! scope. Threads never share a folder, so the cases run in parallel keep their own
-//! copies of each library, as before; the cases of one thread share one, as FMI 2.0
-//! allows unless the FMU says otherwise (global state in an FMU's library, if it keeps
-//! any, now lives on from one of those cases to the next). The scope keeps each
-//! folder's model description too, parsed and checked once: the folder is this
-//! process's own and its archive unchanged (the key holds its length and modification
-//! time), so a later open takes a copy instead of reading and parsing the XML again
-//! (6.8 million instructions, 7 % of a 10 s case of the point-mass loop).
+//! opens one, and a scenario's `run` one for its check and all its runs), the archives
+//! that thread opens are unpacked once and their folder, so their binary's path, is
+//! reused by its later opens: the loader then hands back the library it already has.
+//! An FMU whose model description says `canBeInstantiatedOnlyOncePerProcess` is
+//! unpacked afresh every time, as without the scope. Threads never share a folder, so
+//! the cases run in parallel keep their own copies of each library, as before; the
+//! cases of one thread share one, as FMI 2.0 allows unless the FMU says otherwise
+//! (global state in an FMU's library, if it keeps any, now lives on from one of those
+//! cases to the next). The scope keeps each folder's model description too, parsed and
+//! checked once: the folder is this process's own and its archive unchanged (the key
+//! holds the archive file's length and modification time, that of the outer archive
+//! for an FMU inside an SSP), so a later open takes a copy instead of reading and
+//! parsing the XML again (`Fmu::open` took 6.8 million instructions of a 10 s case of
+//! the point-mass loop, about 7 %).
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -77,7 +79,9 @@ struct ArchiveKey {
 
 impl ArchiveKey {
     fn of(path: &Path) -> Self {
-        let stamp = fs::metadata(path)
+        // An FMU inside an SSP (`FILE.ssp#entry`) changes when its archive does.
+        let file = crate::archive::split_nested(path).map_or(path, |(archive, _)| archive);
+        let stamp = fs::metadata(file)
             .ok()
             .and_then(|m| Some((m.len(), m.modified().ok()?)));
         ArchiveKey {
@@ -172,7 +176,9 @@ fn keep(key: ArchiveKey, dir: &Arc<tempfile::TempDir>, model_description: &Model
 
 impl Fmu {
     /// Reads an FMU's model description and checks it is an FMI 2.0 co-simulation FMU,
-    /// without loading its binary (enough for `check` and `info`).
+    /// without loading its binary (enough for `check` and `info`); in a
+    /// [`ReuseUnpacked`] scope, an archive opened before gives its folder and a copy of
+    /// the description read then.
     pub fn open(path: &Path) -> Result<Self> {
         let key = (!path.is_dir()).then(|| ArchiveKey::of(path));
         if let Some((temp, model_description)) = key.as_ref().and_then(reused) {
