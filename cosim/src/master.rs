@@ -261,6 +261,9 @@ pub struct RunStats {
 /// every completed row.
 pub struct Simulation {
     plan: RunPlan,
+    /// This thread's call record, which holds the time of the calls (the instances hold
+    /// it too; a simulation, like them, stays on the thread that made it).
+    record: current_call::Holder,
     insts: Vec<Instance>,
     health: Vec<Health>,
     stores: Stores,
@@ -648,6 +651,7 @@ impl Simulation {
 
         let mut sim = Simulation {
             plan: plan.clone(),
+            record: current_call::hold(),
             insts: Vec::with_capacity(n),
             health: Vec::with_capacity(n),
             stores,
@@ -944,7 +948,7 @@ impl Simulation {
     /// exchange, then the first exchange and the row of t0.
     pub fn initialize(&mut self) -> Result<()> {
         let t0 = self.plan.start;
-        current_call::set_time(t0);
+        self.record.set_time(t0);
         for j in 0..self.plan.order.len() {
             let s = self.plan.order[j];
             let st = self.insts[s].enter_initialization_mode();
@@ -1013,7 +1017,7 @@ impl Simulation {
         }
         let t1 = self.plan.time(self.k + 1);
         let h = t1 - t;
-        current_call::set_time(t);
+        self.record.set_time(t);
         for j in 0..self.plan.order.len() {
             let s = self.plan.order[j];
             let st = self.insts[s].do_step(t, h, true);
@@ -1025,7 +1029,7 @@ impl Simulation {
             }
         }
         self.k += 1;
-        current_call::set_time(t1);
+        self.record.set_time(t1);
         self.exchange(t1)?;
         self.record(t1)?;
         Ok(true)
@@ -1081,7 +1085,7 @@ impl Simulation {
     pub fn finish(mut self) -> Result<RunStats> {
         self.finished = true;
         let t = self.plan.time(self.k);
-        current_call::set_time(t);
+        self.record.set_time(t);
         let mut first_err = None;
         for s in 0..self.insts.len() {
             if self.health[s] == Health::Ok {

@@ -1,8 +1,8 @@
 //! The FMI call in progress: which instance, which function, at which simulation time.
 //!
 //! Every call an [`Instance`](crate::Instance) makes into its FMU is bracketed by
-//! [`Holder::enter`] (or [`enter`]) and [`InCall::leave`], a few plain atomic stores (the
-//! time is stored once per step by the master, [`set_time`]). A master's signal handlers
+//! [`Holder::enter`] and [`InCall::leave`], a few plain atomic stores (the time is
+//! stored once per step by the master, [`Holder::set_time`]). A master's signal handlers
 //! and watchdog read it with [`current`] to say which call crashed or hung: reading needs
 //! no lock and allocates nothing, so it is safe inside a signal handler
 //! ([`Call::try_instance`] gives the instance's name there without blocking).
@@ -212,26 +212,9 @@ pub fn unregister(slot: u32) {
     }
 }
 
-/// An FMI call begins (`function` from [`code`]); it ends with [`InCall::leave`] on the
-/// same thread.
-#[inline(always)]
-pub fn enter(slot: u32, function: u8) -> InCall {
-    begin(record(), slot, function)
-}
-
-#[inline(always)]
-fn begin(r: &'static Record, slot: u32, function: u8) -> InCall {
-    r.instance.store(slot, Ordering::Relaxed);
-    r.seq.store(
-        r.seq.load(Ordering::Relaxed).wrapping_add(1),
-        Ordering::Relaxed,
-    );
-    r.function.store(function, Ordering::Release);
-    InCall(r, std::marker::PhantomData)
-}
-
 /// This thread's record, held (not given back when the thread ends) until the holder
-/// is dropped: for an instance, which makes every call on the thread that created it.
+/// is dropped: for an instance, which makes every call on the thread that created it,
+/// and for the master that steps them there.
 #[must_use = "the record is held only while the Holder lives"]
 pub fn hold() -> Holder {
     let r = record();
@@ -249,10 +232,24 @@ impl std::fmt::Debug for Holder {
 }
 
 impl Holder {
-    /// [`enter`] on the held record, without looking up the thread's.
+    /// An FMI call begins (`function` from [`code`]); it ends with [`InCall::leave`] on
+    /// the same thread.
     #[inline(always)]
     pub fn enter(&self, slot: u32, function: u8) -> InCall {
-        begin(self.0, slot, function)
+        let r = self.0;
+        r.instance.store(slot, Ordering::Relaxed);
+        r.seq.store(
+            r.seq.load(Ordering::Relaxed).wrapping_add(1),
+            Ordering::Relaxed,
+        );
+        r.function.store(function, Ordering::Release);
+        InCall(r, std::marker::PhantomData)
+    }
+
+    /// The simulation time of the calls that follow.
+    #[inline(always)]
+    pub fn set_time(&self, t: f64) {
+        self.0.time.store(t.to_bits(), Ordering::Relaxed);
     }
 }
 
@@ -262,8 +259,8 @@ impl Drop for Holder {
     }
 }
 
-/// A call in progress on the record of the thread that began it ([`enter`]), so that
-/// ending it needs no second thread-local lookup. Not `Send`: it ends where it began.
+/// A call in progress on the record of the thread that began it ([`Holder::enter`]), so
+/// that ending it needs no thread-local lookup. Not `Send`: it ends where it began.
 #[must_use = "a call in progress ends with InCall::leave"]
 pub struct InCall(&'static Record, std::marker::PhantomData<*const ()>);
 
@@ -275,12 +272,6 @@ impl InCall {
     }
 }
 
-/// The simulation time of the calls that follow.
-#[inline(always)]
-pub fn set_time(t: f64) {
-    record().time.store(t.to_bits(), Ordering::Relaxed);
-}
-
 /// The FMI call in progress, as read from the record.
 #[derive(Clone, Copy, Debug)]
 pub struct Call {
@@ -288,7 +279,7 @@ pub struct Call {
     pub slot: usize,
     /// The function's name.
     pub function: &'static str,
-    /// The simulation time last given to [`set_time`].
+    /// The simulation time last given to [`Holder::set_time`].
     pub time: f64,
     /// How many calls began before this one ended (tells one long call from two).
     pub seq: u64,
@@ -347,8 +338,9 @@ mod tests {
     fn the_record_names_the_call_in_progress() {
         let _serial = serial();
         let slot = register("probe");
-        set_time(1.5);
-        let call = enter(slot, code("fmi2DoStep"));
+        let holder = hold();
+        holder.set_time(1.5);
+        let call = holder.enter(slot, code("fmi2DoStep"));
         let c = current().expect("a call is in progress");
         call.leave();
         assert!(current().is_none());
@@ -371,8 +363,9 @@ mod tests {
         std::thread::scope(|sc| {
             let worker = sc.spawn(|| {
                 *handle.lock().unwrap() = Some(this_thread());
-                set_time(2.5);
-                let call = enter(slot, code("fmi2GetReal"));
+                let holder = hold();
+                holder.set_time(2.5);
+                let call = holder.enter(slot, code("fmi2GetReal"));
                 inside.wait();
                 release.wait();
                 call.leave();
@@ -409,10 +402,10 @@ mod tests {
     fn a_held_record_brackets_calls_and_outlives_its_thread() {
         let _serial = serial();
         let slot = register("held");
-        // A holder's calls land in its thread's record, as enter's do.
+        // A holder's calls land in its thread's record.
         let holder = hold();
         assert_eq!(holder.0 as *const Record, record() as *const Record);
-        set_time(0.25);
+        holder.set_time(0.25);
         let call = holder.enter(slot, code("fmi2SetReal"));
         assert_eq!(current().map(|c| c.function), Some("fmi2SetReal"));
         call.leave();

@@ -82,7 +82,8 @@ angular_frequency = 1.0
     // name each time, which a loaded machine caught as a stray allocation). Checked
     // directly here, since whether a poll falls in the window below depends on timing.
     let slot = fmi2_host::current_call::register("polled");
-    let call = fmi2_host::current_call::enter(slot, 1);
+    let holder = fmi2_host::current_call::hold();
+    let call = holder.enter(slot, 1);
     let mut poller = cosim::guard::Poller::for_this_thread();
     let before = testkit::alloc::total();
     for _ in 0..100 {
@@ -90,6 +91,7 @@ angular_frequency = 1.0
     }
     let n = testkit::alloc::total() - before;
     call.leave();
+    drop(holder);
     fmi2_host::current_call::unregister(slot);
     assert_eq!(n, 0, "{n} allocations in 100 polls during an FMU call");
 

@@ -509,17 +509,7 @@ fn a_crash_in_a_sweep_names_the_call_of_its_own_thread() {
     .unwrap();
     // Misattribution needs the other thread to call at the wrong moment: several runs.
     for run in 0..3 {
-        let out = d.path().join(format!("out{run}"));
-        let o = orchestrator(&[
-            "--quiet",
-            "sweep",
-            sweep.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "2",
-            "--no-figures",
-        ]);
+        let o = sweep_into(&sweep, &d.path().join(format!("out{run}")), "2", &[]);
         let e = String::from_utf8_lossy(&o.stderr);
         assert_eq!(signal_of(&o), Some(libc::SIGSEGV), "{e}");
         assert!(

@@ -31,27 +31,6 @@ fn fault_sweep(d: &std::path::Path, faults: &[i32]) -> std::path::PathBuf {
     sweep
 }
 
-/// `orchestrator --quiet sweep SWEEP --out OUT --jobs JOBS --no-figures EXTRA...`.
-fn sweep_into(
-    sweep: &std::path::Path,
-    out: &std::path::Path,
-    jobs: &str,
-    extra: &[&str],
-) -> std::process::Output {
-    let mut args = vec![
-        "--quiet",
-        "sweep",
-        sweep.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        jobs,
-        "--no-figures",
-    ];
-    args.extend_from_slice(extra);
-    orchestrator(&args)
-}
-
 /// `cases.csv` as (status, error) by case, with the header checked.
 fn outcomes(out: &std::path::Path) -> Vec<(String, String)> {
     let mut r = csv::Reader::from_path(out.join("cases.csv")).unwrap();

@@ -84,6 +84,22 @@ pub fn orchestrator(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `orchestrator --quiet sweep SWEEP --out OUT --jobs JOBS --no-figures EXTRA...`.
+pub fn sweep_into(sweep: &Path, out: &Path, jobs: &str, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "--quiet",
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        jobs,
+        "--no-figures",
+    ];
+    args.extend_from_slice(extra);
+    orchestrator(&args)
+}
+
 /// The signal that ended the process, if one did.
 pub fn signal_of(out: &Output) -> Option<i32> {
     use std::os::unix::process::ExitStatusExt;
