@@ -22,8 +22,9 @@ the short one, per extra step and FMU. That is the master's exchange and its rec
 into memory, without the CSV.
 
 With --callgrind, the orchestrator's instruction counts per step per FMU are printed
-instead (valgrind's callgrind, the difference of two run lengths, per thread): unlike
-times they repeat exactly on a loaded machine. How the formatting splits between the two
+instead (valgrind's callgrind, the difference of two run lengths, per thread, then for
+the same run as a sweep case with its rows in memory): unlike times they repeat exactly
+on a loaded machine. How the formatting splits between the two
 threads depends on scheduling (valgrind runs one thread at a time, so there the step
 thread formats most chunks); the total over both threads does not.
 """
@@ -99,18 +100,23 @@ def rust_run(s: Path, out: Path) -> tuple[dict, float]:
     return json.loads((out / "summary.json").read_text()), cpu
 
 
-def rust_sweep_case(s: Path, out: Path) -> tuple[float, float]:
-    """Runs the scenario as the one case of a sweep, whose rows stay in memory (no CSV is
-    formatted or written: what every case of `orchestrator sweep` does unless its CSVs
-    are kept); returns the case's wall time from cases.csv and the process's CPU time."""
+def sweep_file(s: Path) -> Path:
+    """The scenario `s` as a sweep of one case. A case records only the columns its
+    metrics read: one metric on each of the three recorded columns keeps the recording
+    that the CSV run does (appended to the scenario's one run)."""
     sweep = s.with_name(s.stem + "_sweep.toml")
-    # A case records only the columns its metrics read: one metric on each of the three
-    # recorded columns keeps the recording that the CSV run does (appended to the
-    # scenario's one run), and one case.
     metrics = "".join(f'[[run.metric]]\nname = "{m}_final"\nkind = "final"\nsignal = "{c}"\n'
                       for c, m in (("a.y", "a_y"), ("b.y", "b_y"), ("b.x", "b_x")))
     sweep.write_text(s.read_text() + metrics + '[sweep]\n[[sweep.axis]]\nname = "a.gain"\n'
                      'values = [1.0]\n')
+    return sweep
+
+
+def rust_sweep_case(s: Path, out: Path) -> tuple[float, float]:
+    """Runs the scenario as the one case of a sweep, whose rows stay in memory (no CSV is
+    formatted or written: what every case of `orchestrator sweep` does unless its CSVs
+    are kept); returns the case's wall time from cases.csv and the process's CPU time."""
+    sweep = sweep_file(s)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([str(orchestrator_binary()), "--quiet", "sweep", str(sweep), "--out", str(out),
                     "--jobs", "1", "--no-figures"], check=True)
@@ -153,6 +159,23 @@ def callgrind(tmp: Path, fmu: Path):
         print(f"  {name:20s} {x:8.1f}")
     print(f"  {'all threads':20s} {total:8.1f}   (FMU code and libm included; the split "
           "between threads depends on scheduling, the total does not)")
+    # The same run as the one case of a sweep, its rows in memory (rust_sweep_case): every
+    # thread of the process, as its step thread is a worker's.
+    ir = {}
+    for n in (n1, n2):
+        sweep = sweep_file(scenario(tmp, fmu, n))
+        out = tmp / f"cgm{n}"
+        subprocess.run(
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cgm{n}.out",
+             str(orchestrator_binary()), "--quiet", "sweep", str(sweep), "--out", str(out),
+             "--jobs", "1", "--no-figures"],
+            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )
+        text = (tmp / f"cgm{n}.out").read_text(errors="replace")
+        ir[n] = int(re.search(r"^summary:\s+(\d+)", text, re.M).group(1))
+    x = (ir[n2] - ir[n1]) / ((n2 - n1) * FMUS)
+    print(f"  {'rows in memory':20s} {x:8.1f}   (the same run as a sweep case, all threads: "
+          "no CSV; its metrics' pass over the rows included)")
 
 
 def scenario_runs(tmp: Path, path: Path, needs: list, fmus: Path, target: str):

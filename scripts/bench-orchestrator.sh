@@ -5,7 +5,7 @@
 # scenario (arm and controller) and of the patient scenario (patient, arm, controller).
 # Prints medians (wall time, and CPU time of all threads) and the ratios.
 # Usage: scripts/bench-orchestrator.sh [repetitions]
-#        scripts/bench-orchestrator.sh --callgrind   (instructions per step, per thread)
+#        scripts/bench-orchestrator.sh --callgrind   (instructions per step, per thread, and in memory)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"

@@ -26,13 +26,14 @@ sweep_peak_rss). Printed: both peaks, their ratio and the target (<= 1.2).
 
     python scripts/bench-sweep.py [--cases 16] [--stop 10] [--repeats 3] [--fmpy-cases 4]
                                   [--memory-cases 1000,10000] [--memory-stop 0.01]
-                                  [--only speed|memory]
+                                  [--only speed|memory] [--callgrind]
 """
 
 import argparse
 import csv
 import math
 import os
+import re
 import resource
 import shutil
 import statistics
@@ -146,6 +147,29 @@ def sweep_peak_rss(exe, sweep, out, jobs, env):
         rows = list(csv.DictReader(f))
     failed = sum(r["status"] != "ok" for r in rows)
     return kib / 1024, seconds, len(rows), failed
+
+
+def case_instructions(a, exe, env, tmp):
+    """Instructions (callgrind Ir, all threads) of one case of the speed sweep: sweeps of
+    3 and of 1 case with --jobs 1, their difference halved, so that startup, unpacking
+    and loading cancel. Unlike times, they repeat on a loaded machine."""
+    table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
+    ir = {}
+    for n in (1, 3):
+        sweep = tmp / f"callgrind-{n}.toml"
+        sweep.write_text(SWEEP.format(fmus=Path(env["CARGO_TARGET_DIR"]) / "fmu", stop=a.stop,
+                                      cases=n, arm=table(ARM), controller=table(CONTROLLER)))
+        cg = tmp / f"callgrind-{n}.out"
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", str(exe),
+                        "--quiet", "sweep", str(sweep), "--out", str(tmp / f"callgrind-{n}"),
+                        "--jobs", "1", "--no-figures"],
+                       check=True, env=env, stdin=subprocess.DEVNULL,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        m = re.search(r"^summary:\s+(\d+)", cg.read_text(errors="replace"), re.M)
+        ir[n] = int(m.group(1))
+    print(f"bench-sweep: instructions of one case of point_mass `assisted` ({a.stop:g} s at "
+          f"1 ms, the controller's model mass drawn per case; callgrind, 3 cases minus 1, "
+          f"halved): {(ir[3] - ir[1]) / 2 / 1e6:.1f} million")
 
 
 def memory_table(exe, env, tmp, counts, stop, cores):
@@ -273,6 +297,9 @@ def main():
                    help="simulated seconds of a case of the memory measurement (0.01)")
     p.add_argument("--only", choices=["speed", "memory"],
                    help="run only the cases/s comparison or only the memory measurement")
+    p.add_argument("--callgrind", action="store_true",
+                   help="instead: the instructions of one case under valgrind's callgrind "
+                        "(a sweep of 3 cases minus one of 1, halved)")
     a = p.parse_args()
     try:
         counts = sorted({int(c) for c in a.memory_cases.split(",")})
@@ -290,6 +317,9 @@ def main():
                                                             str(ROOT / "target"))}
     tmp = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
     try:
+        if a.callgrind:
+            case_instructions(a, exe, env, tmp)
+            return
         if a.only != "memory":
             speed_table(a, exe, env, tmp, cores)
         if a.only != "speed":
