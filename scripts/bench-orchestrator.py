@@ -67,6 +67,23 @@ def build_test_fmu(dest: Path) -> Path:
     return root
 
 
+def build_floor(dest: Path) -> Path:
+    """The plain C loop over the same two test FMUs (scripts/bench-call-floor.c): the
+    calls any master of this scenario makes and nothing else, the anchor issue 20 names."""
+    exe = dest / "call-floor"
+    subprocess.run([os.environ.get("CC", "gcc"), "-O2", "-o", str(exe),
+                    str(ROOT / "scripts" / "bench-call-floor.c"), "-ldl", "-lm"], check=True)
+    return exe
+
+
+def floor_run(exe: Path, fmu: Path, steps: int) -> float:
+    """Seconds per step per FMU of the plain C loop over `steps` steps."""
+    so = fmu / "binaries" / "linux64" / "testfmu.so"
+    out = subprocess.run([str(exe), str(so), str(steps)], check=True, capture_output=True,
+                         text=True).stdout.split()
+    return float(out[0]) * 1e-9
+
+
 def scenario(dest: Path, fmu: Path, steps: int) -> Path:
     p = dest / f"bench_{steps}.toml"
     p.write_text(f"""
@@ -130,8 +147,9 @@ def rust_sweep_case(s: Path, out: Path) -> tuple[float, float]:
     return float(case["wall_time_s"]), cpu
 
 
-def callgrind(tmp: Path, fmu: Path):
-    """Instructions per step per FMU, per thread, from two run lengths under callgrind."""
+def callgrind(tmp: Path, fmu: Path, floor_exe: Path):
+    """Instructions per step per FMU, per thread, from two run lengths under callgrind;
+    then those of the plain C loop (the floor) the same way."""
     n1, n2 = 10_000, 20_000
     per_thread = {}
     for n in (n1, n2):
@@ -176,6 +194,16 @@ def callgrind(tmp: Path, fmu: Path):
     x = (ir[n2] - ir[n1]) / ((n2 - n1) * FMUS)
     print(f"  {'rows in memory':20s} {x:8.1f}   (the same run as a sweep case, all threads: "
           "no CSV; its metrics' pass over the rows included)")
+    so = fmu / "binaries" / "linux64" / "testfmu.so"
+    for n in (n1, n2):
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cgf{n}.out",
+                        str(floor_exe), str(so), str(n)],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        text = (tmp / f"cgf{n}.out").read_text(errors="replace")
+        ir[n] = int(re.search(r"^summary:\s+(\d+)", text, re.M).group(1))
+    x = (ir[n2] - ir[n1]) / ((n2 - n1) * FMUS)
+    print(f"  {'plain C loop (floor)':20s} {x:8.1f}   (scripts/bench-call-floor.c: the same calls, "
+          "no checks, rows stored in memory; test FMU and libm included)")
 
 
 def scenario_runs(tmp: Path, path: Path, needs: list, fmus: Path, target: str):
@@ -204,12 +232,13 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         fmu = build_test_fmu(tmp)
+        floor_exe = build_floor(tmp)
         if CALLGRIND:
-            callgrind(tmp, fmu)
+            callgrind(tmp, fmu, floor_exe)
             return
         s_rust, s_py = scenario(tmp, fmu, RUST_STEPS), scenario(tmp, fmu, PY_STEPS)
         s_base = scenario(tmp, fmu, RUST_BASE_STEPS)
-        rust, rust_cpu, py, py_cpu, mem, mem_cpu = [], [], [], [], [], []
+        rust, rust_cpu, py, py_cpu, mem, mem_cpu, floor = [], [], [], [], [], [], []
         extra = (RUST_STEPS - RUST_BASE_STEPS) * FMUS
         for i in range(REPS):
             # Interleaved, so both see the same machine load.
@@ -223,6 +252,7 @@ def main():
                                                   rust_sweep_case(s_base, tmp / f"membase{i}"))
             mem.append((wall - wall_base) / extra)
             mem_cpu.append((cpu - cpu_base) / extra)
+            floor.append(floor_run(floor_exe, fmu, RUST_STEPS))
             m = PythonMaster(s_py, "r", tmp / f"py{i}")
             t0, c0 = time.perf_counter(), time.process_time()
             m.simulate(tmp / f"py{i}.csv")
@@ -241,11 +271,17 @@ def main():
         print(f"  fmpy Python master    wall median {p * 1e9:9.1f} ns   ({PY_STEPS} steps; all: {ns(py)} ns)")
         print(f"                        CPU  median {pc * 1e9:9.1f} ns   (all: {ns(py_cpu)} ns)")
         print(f"  ratio fmpy / orchestrator: wall {p / r:.1f}x, CPU {pc / rc:.1f}x; rows in memory: wall {p / mm:.1f}x, CPU {pc / mc:.1f}x")
-        print(f"  target (issue 20): orchestrator < 50 ns wall and CPU; fmpy / orchestrator >= 400x")
+        fl = statistics.median(floor)
+        print(f"  plain C loop (floor)  wall median {fl * 1e9:9.1f} ns   ({RUST_STEPS} steps, the same calls, "
+              f"no checks, rows stored in memory; scripts/bench-call-floor.c; all: {ns(floor)} ns)")
+        print(f"  ratio orchestrator / floor: wall {r / fl:.2f}, CPU {rc / fl:.2f}; rows in memory: "
+              f"wall {mm / fl:.2f}, CPU {mc / fl:.2f}")
+        print(f"  target (issue 20): orchestrator < 50 ns wall and CPU ({50e-9 / fl:.2f} times this "
+              "floor); fmpy / orchestrator >= 400x")
 
         fmus = target_dir() / "fmu"
         scenario_runs(tmp, ROOT / "scenarios" / "paper.toml", ["arm", "controller"], fmus,
-                      "a 20 s run at 1 ms under 0.2 s")
+                      "a 20 s run at 1 ms under 0.1 s")
         # The patient in the loop (issue 14): patient, arm and controller FMUs, every run
         # of the four presets alone and assisted.
         scenario_runs(tmp, ROOT / "scenarios" / "patient.toml", ["patient", "arm", "controller"], fmus,
