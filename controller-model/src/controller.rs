@@ -262,6 +262,24 @@ impl Controller {
         inputs: &ControllerInputs,
     ) -> Result<ControllerOutputs, crate::expm::ExpmError> {
         let out = self.outputs(t, inputs);
+        self.step_from(t, h, inputs, out)
+    }
+
+    /// [`Controller::step`] given `out = self.outputs(t, inputs)`, already computed (the
+    /// FMU computes the outputs for the master's get before the step, with the same time,
+    /// inputs and state): the step does not compute them again.
+    pub fn step_from(
+        &mut self,
+        t: f64,
+        h: f64,
+        inputs: &ControllerInputs,
+        out: ControllerOutputs,
+    ) -> Result<ControllerOutputs, crate::expm::ExpmError> {
+        debug_assert_eq!(
+            out.tau_robot.to_bits(),
+            self.outputs(t, inputs).tau_robot.to_bits(),
+            "step_from given outputs of another time, input or state"
+        );
         // Angle only: the velocity input is not read (its gain column is zero anyway).
         let measured_velocity = if self.params.angle_only {
             0.0

@@ -34,6 +34,7 @@ impl Model for ControllerFmu {
             step_warned: false,
             pending: None,
             reused: false,
+            calculated: Memo::default(),
         }
     }
 
@@ -115,6 +116,7 @@ impl Model for ControllerFmu {
         let mut controller = Controller::new(vars.params()).map_err(invalid)?;
         controller.begin_at(ctx.time());
         self.controller = Some(controller);
+        self.calculated = Memo::default();
         self.max_certified_step = vars.max_certified_step;
         self.step_warned = false;
         self.saturation_warned = false;
@@ -141,7 +143,8 @@ impl Model for ControllerFmu {
                 &fresh
             }
         };
-        let out = controller.outputs(ctx.time(), &vars.inputs());
+        let inputs = vars.inputs();
+        let out = controller.outputs(ctx.time(), &inputs);
         vars.tau_robot = out.tau_robot;
         vars.tau_human_hat = out.tau_human_hat;
         vars.theta_d = out.theta_d;
@@ -155,6 +158,9 @@ impl Model for ControllerFmu {
         vars.band_time_fraction = a.map_or(0.0, |a| a.band_fraction());
         vars.cycle_tracking_rms = a.map_or(0.0, |a| a.cycle_tracking_rms);
         vars.cycle_human_share = a.map_or(0.0, |a| a.cycle_human_share);
+        // The step that follows a get at this time and these inputs holds these outputs.
+        self.calculated =
+            Memo((ctx.mode() == Mode::Step).then(|| Calculated::new(ctx.time(), &inputs, out)));
         Ok(())
     }
 
@@ -164,6 +170,7 @@ impl Model for ControllerFmu {
         ctx: &Context<'_>,
         step: f64,
     ) -> Result<(), ModelError> {
+        let calculated = self.calculated.0.take();
         let controller = self
             .controller
             .as_mut()
@@ -196,7 +203,12 @@ impl Model for ControllerFmu {
             ));
         }
         let inputs = vars.inputs();
-        let held = controller.step(ctx.time(), step, &inputs).map_err(|e| {
+        let t = ctx.time();
+        let out = match calculated.and_then(|c| c.at(t, &inputs)) {
+            Some(out) => out,
+            None => controller.outputs(t, &inputs),
+        };
+        let held = controller.step_from(t, step, &inputs, out).map_err(|e| {
             ModelError::error(format!(
                 "t = {}: observer step over h = {step} s: {e} (state unchanged)",
                 ctx.time()

@@ -11,7 +11,7 @@
 //! `state.rs` (the saved internal state), `docs.rs` (the FMU's documentation).
 
 use crate::assist::{AssistParams, AssistState, AssistanceSource};
-use crate::controller::{Controller, ControllerInputs, ControllerParams};
+use crate::controller::{Controller, ControllerInputs, ControllerOutputs, ControllerParams};
 use crate::design::{
     feedback_bound, feedforward_peak, CertifiedGains, DesignRequest, GainSource, RobustRequest,
 };
@@ -67,6 +67,51 @@ pub struct ControllerFmu {
     /// ([`DESIGNS`]), for the log; false again once initialization is over (it is not
     /// part of the FMU state).
     reused: bool,
+    /// The outputs last calculated in step mode, for the step that follows with the
+    /// same time and inputs (dropped by every step, restore and initialization).
+    calculated: Memo,
+}
+
+/// A cache of the outputs, which are a function of the rest of the FMU and its inputs:
+/// it is not part of the FMU's value, so two FMUs equal in the rest are equal whatever
+/// either has cached (an FMU restored from a serialized state has nothing cached).
+#[derive(Debug, Clone, Copy, Default)]
+struct Memo(Option<Calculated>);
+
+impl PartialEq for Memo {
+    fn eq(&self, _: &Memo) -> bool {
+        true
+    }
+}
+
+/// Outputs of the controller at a time and inputs, compared by their bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Calculated {
+    time: u64,
+    inputs: [u64; 5],
+    outputs: ControllerOutputs,
+}
+
+impl Calculated {
+    fn key(time: f64, i: &ControllerInputs) -> (u64, [u64; 5]) {
+        let r = &i.reference;
+        let inputs = [i.theta, i.theta_dot, r.theta, r.theta_dot, r.theta_ddot];
+        (time.to_bits(), inputs.map(f64::to_bits))
+    }
+
+    fn new(time: f64, inputs: &ControllerInputs, outputs: ControllerOutputs) -> Self {
+        let (time, inputs) = Self::key(time, inputs);
+        Calculated {
+            time,
+            inputs,
+            outputs,
+        }
+    }
+
+    /// The outputs if they were calculated at this time and these inputs.
+    fn at(&self, time: f64, inputs: &ControllerInputs) -> Option<ControllerOutputs> {
+        (Self::key(time, inputs) == (self.time, self.inputs)).then_some(self.outputs)
+    }
 }
 
 /// Designs computed in this process (most recently used last), reused bit for bit by any

@@ -31,6 +31,7 @@ impl ControllerFmu {
         self.step_warned = input.bool()?;
         self.saturation_warned = input.bool()?;
         self.max_certified_step = MAX_CERTIFIED_STEP_FIELD.check(input.f64()?, None)?;
+        self.calculated = Memo::default();
         self.controller = if input.bool()? {
             let params: ControllerParams = fmi2_slave::state_record::restore(input)
                 .map_err(|e| StateError(format!("controller parameters: {e}")))?;

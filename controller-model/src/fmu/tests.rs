@@ -292,6 +292,59 @@ fn hooks_compute_outputs_and_step() {
 }
 
 #[test]
+fn a_step_holds_the_outputs_of_the_get_before_it_only_at_the_same_time_and_inputs() {
+    // The step reuses the outputs calculated for the master's get before it (the FMU's
+    // cache) when time and inputs are those of that get, and computes them otherwise:
+    // the controller after each step is the same, bit for bit, as without the cache.
+    let logger = Logger::silent("test");
+    let mut vars = ControllerVars::default();
+    let fresh = init(&mut vars, &logger);
+    let (mut got, mut plain, mut stale) = (fresh.clone(), fresh.clone(), fresh);
+    let (mut vg, mut vp, mut vs) = (vars.clone(), vars.clone(), vars);
+    let h = 1e-3;
+    for k in 0..300 {
+        let t = k as f64 * h;
+        let ctx = Context::new(t, Mode::Step, &logger);
+        let theta = 0.4 * (3.0 * t).sin();
+        for v in [&mut vg, &mut vp, &mut vs] {
+            v.theta = theta;
+            v.theta_dot = 1.2 * (3.0 * t).cos();
+        }
+        // A get at these inputs, then the step: the cached outputs are taken.
+        got.calculate_values(&mut vg, &ctx).unwrap();
+        assert!(got.calculated.0.is_some());
+        got.do_step(&mut vg, &ctx, h).unwrap();
+        assert!(
+            got.calculated.0.is_none(),
+            "the step took the cached outputs"
+        );
+        // No get: the step computes the outputs.
+        plain.do_step(&mut vp, &ctx, h).unwrap();
+        // A get at other inputs, then these set: the cache is not used.
+        vs.theta = theta + 0.05;
+        stale.calculate_values(&mut vs, &ctx).unwrap();
+        vs.theta = theta;
+        stale.do_step(&mut vs, &ctx, h).unwrap();
+        assert_eq!(got.controller, plain.controller, "step {k}");
+        assert_eq!(stale.controller, plain.controller, "step {k}");
+    }
+    // And at another time with the same inputs the cache is not used either.
+    let mut later = plain.clone();
+    let t = 300.0 * h;
+    later
+        .calculate_values(&mut vp, &Context::new(t + h, Mode::Step, &logger))
+        .unwrap();
+    later
+        .do_step(&mut vp, &Context::new(t, Mode::Step, &logger), h)
+        .unwrap();
+    plain
+        .do_step(&mut vp, &Context::new(t, Mode::Step, &logger), h)
+        .unwrap();
+    assert_eq!(later.controller, plain.controller);
+    assert_ne!(plain.controller, got.controller, "the observer moved");
+}
+
+#[test]
 fn bad_parameter_is_refused_at_exit_initialization() {
     let logger = Logger::silent("test");
     let mut vars = ControllerVars {
