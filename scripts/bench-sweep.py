@@ -11,8 +11,9 @@ case count (scripts/bench-sweep.sh). Cases per second, side by side:
    loop: the arm steps first, the controller's torque feeds through).
 
 The sweep: scenarios/point_mass.toml's closed loop (`assisted`, controller and point
-mass) over STOP seconds at a 1 ms step, CASES draws of the controller's model mass m.
-Every way runs the same cases; medians of REPEATS timed repetitions are printed, with
+mass) over STOP seconds at a 1 ms step, CASES draws of the controller's model mass m
+(each case designs its gains) or, with --draw patient-inertia, of the patient's inertia
+(the controller's design is reused within a process). Every way runs the same cases; medians of REPEATS timed repetitions are printed, with
 the ratios and the load average (the machine is shared: a loaded machine lowers the
 parallel ratio). Not run in CI.
 
@@ -27,6 +28,7 @@ sweep_peak_rss). Printed: both peaks, their ratio and the target (<= 1.2).
     python scripts/bench-sweep.py [--cases 16] [--stop 10] [--repeats 3] [--fmpy-cases 4]
                                   [--memory-cases 1000,10000] [--memory-stop 0.01]
                                   [--only speed|memory] [--callgrind]
+                                  [--draw model-mass|patient-inertia]
 """
 
 import argparse
@@ -76,11 +78,25 @@ after = 1.0
 seed = 5
 samples = {cases}
 [[sweep.axis]]
-name = "controller.m"
+name = "{axis}"
 distribution = "uniform"
-low = 1.2
-high = 1.9
+low = {low!r}
+high = {high!r}
 """
+
+#: What a case draws (--draw): the FMU, its parameter and the uniform range. The
+#: controller's model mass makes every case design its gains; the patient's inertia
+#: leaves the design to be reused within the process (the controller FMU keeps it).
+DRAWS = {"model-mass": ("controller", "m", 1.2, 1.9),
+         "patient-inertia": ("arm", "inertia", 0.055, 0.08)}
+
+
+def sweep_text(a, fmus, stop, cases):
+    """The bench's sweep file: STOP seconds, CASES draws of --draw's parameter."""
+    fmu, name, low, high = DRAWS[a.draw]
+    table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"  # noqa: E731
+    return SWEEP.format(fmus=fmus, stop=stop, cases=cases, arm=table(ARM),
+                        controller=table(CONTROLLER), axis=f"{fmu}.{name}", low=low, high=high)
 
 #: scenarios/point_mass.toml's parameters (the fmpy master sets the same).
 ARM = {"model": 2, "inertia": 0.067473, "gravity_torque": 3.151773,
@@ -153,12 +169,10 @@ def case_instructions(a, exe, env, tmp):
     """Instructions (callgrind Ir, all threads) of one case of the speed sweep: sweeps of
     3 and of 1 case with --jobs 1, their difference halved, so that startup, unpacking
     and loading cancel. Unlike times, they repeat on a loaded machine."""
-    table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
     ir = {}
     for n in (1, 3):
         sweep = tmp / f"callgrind-{n}.toml"
-        sweep.write_text(SWEEP.format(fmus=Path(env["CARGO_TARGET_DIR"]) / "fmu", stop=a.stop,
-                                      cases=n, arm=table(ARM), controller=table(CONTROLLER)))
+        sweep.write_text(sweep_text(a, Path(env["CARGO_TARGET_DIR"]) / "fmu", a.stop, n))
         cg = tmp / f"callgrind-{n}.out"
         subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", str(exe),
                         "--quiet", "sweep", str(sweep), "--out", str(tmp / f"callgrind-{n}"),
@@ -167,23 +181,22 @@ def case_instructions(a, exe, env, tmp):
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         m = re.search(r"^summary:\s+(\d+)", cg.read_text(errors="replace"), re.M)
         ir[n] = int(m.group(1))
+    fmu, name, _, _ = DRAWS[a.draw]
     print(f"bench-sweep: instructions of one case of point_mass `assisted` ({a.stop:g} s at "
-          f"1 ms, the controller's model mass drawn per case; callgrind, 3 cases minus 1, "
+          f"1 ms, {fmu}.{name} drawn per case; callgrind, 3 cases minus 1, "
           f"halved): {(ir[3] - ir[1]) / 2 / 1e6:.1f} million")
 
 
-def memory_table(exe, env, tmp, counts, stop, cores):
+def memory_table(a, exe, env, tmp, counts, stop, cores):
     """Peak RSS of a sweep of each of `counts` cheap cases; prints the table and the
     ratio of the largest count's peak to the smallest's."""
     print(f"bench-sweep memory: point_mass `assisted` over {stop:g} s at 1 ms "
           f"({int(round(stop / 1e-3))} steps) per case, --jobs {cores}, figures drawn; "
           f"load average before: {loadavg()}", flush=True)
-    table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
     peaks = {}
     for n in counts:
         sweep = tmp / f"memory-{n}.toml"
-        sweep.write_text(SWEEP.format(fmus=Path(env["CARGO_TARGET_DIR"]) / "fmu", stop=stop,
-                                      cases=n, arm=table(ARM), controller=table(CONTROLLER)))
+        sweep.write_text(sweep_text(a, Path(env["CARGO_TARGET_DIR"]) / "fmu", stop, n))
         peak, seconds, rows, failed = sweep_peak_rss(exe, sweep, tmp / f"memory-{n}", cores,
                                                      env)
         if rows != n:
@@ -200,10 +213,11 @@ def memory_table(exe, env, tmp, counts, stop, cores):
 
 def fmpy_case(args):
     """One case on fmpy's FMU2Slave: (index, tracking RMS after 1 s). `args` is
-    (index, m, stop, step, arm unzip dir, arm model description, controller ...)."""
+    (index, (fmu, parameter, value) drawn, stop, step, arm unzip dir, arm model
+    description, controller ...)."""
     from fmpy.fmi2 import FMU2Slave
 
-    index, m, stop, step, arm_dir, arm_md, ctl_dir, ctl_md = args
+    index, (fmu, name, value), stop, step, arm_dir, arm_md, ctl_dir, ctl_md = args
 
     def slave(md, unzip, name):
         s = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
@@ -225,8 +239,9 @@ def fmpy_case(args):
             else:
                 s.setReal([vr], [float(value)])
 
-    set_params(arm, vr_arm, ARM)
-    set_params(ctl, vr_ctl, {**CONTROLLER, "m": m})
+    drawn = {name: value}
+    set_params(arm, vr_arm, {**ARM, **(drawn if fmu == "arm" else {})})
+    set_params(ctl, vr_ctl, {**CONTROLLER, **(drawn if fmu == "controller" else {})})
     th, thd = vr_arm["theta"][0], vr_arm["theta_dot"][0]
     tau_in = vr_arm["tau_robot"][0]
     c_in = [vr_ctl["theta"][0], vr_ctl["theta_dot"][0]]
@@ -259,7 +274,8 @@ def fmpy_case(args):
 
 
 def fmpy_cases_per_s(cases, stop, step, workers):
-    """Runs `cases` [(index, m)] as a dask.bag over `workers` processes: cases/s."""
+    """Runs `cases` [(index, (fmu, parameter, value))] as a dask.bag over `workers`
+    processes: cases/s."""
     import dask.bag as db
     from fmpy import extract, read_model_description
 
@@ -270,7 +286,7 @@ def fmpy_cases_per_s(cases, stop, step, workers):
     ctl_md = read_model_description(str(fmus / "controller.fmu"), validate=False)
     arm_dir, ctl_dir = extract(str(fmus / "arm.fmu")), extract(str(fmus / "controller.fmu"))
     try:
-        work = [(i, m, stop, step, arm_dir, arm_md, ctl_dir, ctl_md) for i, m in cases]
+        work = [(i, d, stop, step, arm_dir, arm_md, ctl_dir, ctl_md) for i, d in cases]
         bag = db.from_sequence(work, npartitions=min(len(work), workers))
         t = time.perf_counter()
         out = bag.map(fmpy_case).compute(scheduler="processes", num_workers=workers)
@@ -297,6 +313,10 @@ def main():
                    help="simulated seconds of a case of the memory measurement (0.01)")
     p.add_argument("--only", choices=["speed", "memory"],
                    help="run only the cases/s comparison or only the memory measurement")
+    p.add_argument("--draw", choices=sorted(DRAWS), default="model-mass",
+                   help="what each case draws: the controller's model mass m (every case "
+                        "designs its gains; the default) or the patient's inertia (the "
+                        "design is reused)")
     p.add_argument("--callgrind", action="store_true",
                    help="instead: the instructions of one case under valgrind's callgrind "
                         "(a sweep of 3 cases minus one of 1, halved)")
@@ -323,7 +343,7 @@ def main():
         if a.only != "memory":
             speed_table(a, exe, env, tmp, cores)
         if a.only != "speed":
-            memory_table(exe, env, tmp, counts, a.memory_stop, cores)
+            memory_table(a, exe, env, tmp, counts, a.memory_stop, cores)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -331,19 +351,19 @@ def main():
 def speed_table(a, exe, env, tmp, cores):
     """Cases per second three ways, REPEATS times; prints the medians and ratios."""
     sweep = tmp / "sweep.toml"
-    table = lambda d: "{ " + ", ".join(f"{k} = {v!r}" for k, v in d.items()) + " }"
-    sweep.write_text(SWEEP.format(fmus=Path(env["CARGO_TARGET_DIR"]) / "fmu", stop=a.stop,
-                                  cases=a.cases, arm=table(ARM),
-                                  controller=table(CONTROLLER)))
+    sweep.write_text(sweep_text(a, Path(env["CARGO_TARGET_DIR"]) / "fmu", a.stop, a.cases))
+    fmu, name, _, _ = DRAWS[a.draw]
+    column = f"{fmu}.{name}"
     print(f"bench-sweep: {a.cases} cases of point_mass `assisted`, {a.stop:g} s at "
-          f"1 ms ({int(round(a.stop / 1e-3))} steps); {cores} cores; "
+          f"1 ms ({int(round(a.stop / 1e-3))} steps), {column} drawn; {cores} cores; "
           f"{a.repeats} repetitions; load average before: {loadavg()}", flush=True)
     j1, jn, fm = [], [], []
     rows = None
     for r in range(a.repeats):
         c1, rows = orchestrator_cases_per_s(exe, sweep, tmp / "j1", 1, env)
         cn, _ = orchestrator_cases_per_s(exe, sweep, tmp / "jn", cores, env)
-        cases = [(int(x["index"]), float(x["controller.m"])) for x in rows[:a.fmpy_cases]]
+        cases = [(int(x["index"]), (fmu, name, float(x[column])))
+                 for x in rows[:a.fmpy_cases]]
         cf, rms = fmpy_cases_per_s(cases, a.stop, 1e-3, cores)
         j1.append(c1), jn.append(cn), fm.append(cf)
         print(f"  repetition {r + 1}: jobs 1 {c1:.3f}, jobs {cores} {cn:.3f}, "
@@ -358,7 +378,7 @@ def speed_table(a, exe, env, tmp, cores):
     print(f"{f'fmpy FMU2Slave, dask.bag x{cores}':<34}{mf:>18.4f}")
     print(f"ratio jobs {cores} / jobs 1:            {mn / m1:8.2f}  (target >= 1.8)")
     print(f"ratio jobs {cores} / fmpy dask.bag:      {mn / mf:8.1f}  (target >= 100)")
-    print(f"tracking RMS of case {first['index']} (m = {float(first['controller.m']):.4f}): "
+    print(f"tracking RMS of case {first['index']} ({column} = {float(first[column]):.4f}): "
           f"orchestrator {float(first['tracking_rms_rad']):.6e}, fmpy master "
           f"{fmpy_rms:.6e} rad (the fmpy master is a plain Gauss-Seidel loop "
           "without the orchestrator's initialization fixed point)")
