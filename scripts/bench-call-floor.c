@@ -4,9 +4,13 @@
  * at 12 to 16 ns"). No checks of FMI statuses beyond the one that stops the loop, no
  * variable lookup, no recording but a store of each row's four numbers into memory.
  *
- * Per step, as the orchestrator's Gauss-Seidel step of that scenario: the sine source
- * into a.u, a steps, a's outputs y, iy, by are read and set into b's inputs u, iu, bu,
- * b steps, b's y and x are read, and the row (t, a.y, b.y, b.x) is stored.
+ * Per step, in the orchestrator's order (cosim/src/master.rs): both instances step from
+ * t_k, then the Gauss-Seidel exchange at t_{k+1} = (k + 1) h: the sine source into a.u,
+ * a's outputs y, iy, by read and set into b's inputs u, iu, bu, b's y and x read, and
+ * the row (t_{k+1}, a.y, b.y, b.x) stored. Ten FMI calls a step, as the orchestrator's.
+ * The scenario's step (1 ms), its source (amplitude 1, 0.5 Hz) and the test FMU's GUID
+ * are those of scenario() in bench-orchestrator.py and of
+ * orchestrator/tests/fixtures/testfmu/modelDescription.xml.
  *
  *   cc -O2 -o floor bench-call-floor.c -ldl -lm
  *   ./floor TESTFMU.so STEPS      prints: <nanoseconds per step per FMU> <checksum>
@@ -67,9 +71,13 @@ int main(int argc, char **argv) {
         return 2;
     }
     long steps = atol(argv[2]);
+    if (steps <= 0) {
+        fprintf(stderr, "bench-call-floor: STEPS must be a positive count, got %s\n", argv[2]);
+        return 2;
+    }
     void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (lib == NULL || steps <= 0) {
-        fprintf(stderr, "bench-call-floor: cannot load %s (%s) or bad STEPS\n", argv[1], dlerror());
+    if (lib == NULL) {
+        fprintf(stderr, "bench-call-floor: cannot load %s: %s\n", argv[1], dlerror());
         return 2;
     }
     Instantiate instantiate = (Instantiate)need(lib, "fmi2Instantiate");
@@ -100,24 +108,25 @@ int main(int argc, char **argv) {
     if (rows == NULL) return 1;
     double t0 = seconds();
     for (long k = 0; k < steps; k++) {
-        double t = (double)k * h, au = sin(2.0 * pi * 0.5 * t), ay, bout[2];
+        double t = (double)k * h, next = (double)(k + 1) * h, au, ay, bout[2];
         int iy, by, status = 0;
-        status |= set_real(a, &u, 1, &au);
         status |= do_step(a, t, h, 1);
+        status |= do_step(b, t, h, 1);
+        au = sin(2.0 * pi * 0.5 * next);
+        status |= set_real(a, &u, 1, &au);
         status |= get_real(a, &y, 1, &ay);
         status |= get_int(a, &y, 1, &iy);
         status |= get_bool(a, &y, 1, &by);
         status |= set_real(b, &u, 1, &ay);
         status |= set_int(b, &u, 1, &iy);
         status |= set_bool(b, &u, 1, &by);
-        status |= do_step(b, t, h, 1);
         status |= get_real(b, yx, 2, bout);
         if (status) {
             fprintf(stderr, "bench-call-floor: an FMI call failed at step %ld\n", k);
             return 1;
         }
         double *row = rows + 4 * k;
-        row[0] = t + h;
+        row[0] = next;
         row[1] = ay;
         row[2] = bout[0];
         row[3] = bout[1];

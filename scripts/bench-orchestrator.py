@@ -274,8 +274,10 @@ def main():
         fl = statistics.median(floor)
         print(f"  plain C loop (floor)  wall median {fl * 1e9:9.1f} ns   ({RUST_STEPS} steps, the same calls, "
               f"no checks, rows stored in memory; scripts/bench-call-floor.c; all: {ns(floor)} ns)")
+        # The loop has one thread: its wall time is its CPU time.
         print(f"  ratio orchestrator / floor: wall {r / fl:.2f}, CPU {rc / fl:.2f}; rows in memory: "
-              f"wall {mm / fl:.2f}, CPU {mc / fl:.2f}")
+              f"wall {mm / fl:.2f}, CPU {mc / fl:.2f}  (CPU: the orchestrator's CPU time over the "
+              "loop's wall time; it runs on one thread)")
         print(f"  target (issue 20): orchestrator < 50 ns wall and CPU ({50e-9 / fl:.2f} times this "
               "floor); fmpy / orchestrator >= 400x")
 

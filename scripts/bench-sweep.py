@@ -85,8 +85,10 @@ high = {high!r}
 """
 
 #: What a case draws (--draw): the FMU, its parameter and the uniform range. The
-#: controller's model mass makes every case design its gains; the patient's inertia
-#: leaves the design to be reused within the process (the controller FMU keeps it).
+#: controller's model mass makes every case design its gains (1.2 to 1.9 kg around the
+#: paper's 1.53); the patient's inertia (0.055 to 0.08 kg m2, about -18 % to +19 %
+#: around point_mass.toml's 0.067473) leaves the design to be reused within the process
+#: (the controller FMU keeps it).
 DRAWS = {"model-mass": ("controller", "m", 1.2, 1.9),
          "patient-inertia": ("arm", "inertia", 0.055, 0.08)}
 

@@ -267,19 +267,28 @@ impl Controller {
 
     /// [`Controller::step`] given `out = self.outputs(t, inputs)`, already computed (the
     /// FMU computes the outputs for the master's get before the step, with the same time,
-    /// inputs and state): the step does not compute them again.
-    pub fn step_from(
+    /// inputs and state): the step does not compute them again. Crate-private: the
+    /// precondition is checked in debug builds only.
+    pub(crate) fn step_from(
         &mut self,
         t: f64,
         h: f64,
         inputs: &ControllerInputs,
         out: ControllerOutputs,
     ) -> Result<ControllerOutputs, crate::expm::ExpmError> {
-        debug_assert_eq!(
-            out.tau_robot.to_bits(),
-            self.outputs(t, inputs).tau_robot.to_bits(),
-            "step_from given outputs of another time, input or state"
-        );
+        #[cfg(debug_assertions)]
+        {
+            // Every output the step reads, by bits (tau_robot alone could agree when
+            // saturated at tau_max).
+            let bits = |o: &ControllerOutputs| {
+                [o.tau_robot, o.theta_d, o.required_torque, o.tau_human_hat].map(f64::to_bits)
+            };
+            debug_assert_eq!(
+                bits(&out),
+                bits(&self.outputs(t, inputs)),
+                "step_from given outputs of another time, input or state"
+            );
+        }
         // Angle only: the velocity input is not read (its gain column is zero anyway).
         let measured_velocity = if self.params.angle_only {
             0.0

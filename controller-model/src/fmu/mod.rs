@@ -68,7 +68,11 @@ pub struct ControllerFmu {
     /// part of the FMU state).
     reused: bool,
     /// The outputs last calculated in step mode, for the step that follows with the
-    /// same time and inputs (dropped by every step, restore and initialization).
+    /// same time and inputs (dropped by every step, restore and initialization). The
+    /// time must be the same to the bit: the slave computes outputs at its own time `t +
+    /// h` after a step, and a master that counts `start + k h` passes a time that
+    /// differs from it in the last bit at some steps (about 3 in 10 at 1 ms from 0); those
+    /// steps compute the outputs again, so results are bit for bit those without it.
     calculated: Memo,
 }
 

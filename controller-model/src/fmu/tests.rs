@@ -312,18 +312,29 @@ fn a_step_holds_the_outputs_of_the_get_before_it_only_at_the_same_time_and_input
         }
         // A get at these inputs, then the step: the cached outputs are taken.
         got.calculate_values(&mut vg, &ctx).unwrap();
-        assert!(got.calculated.0.is_some());
-        got.do_step(&mut vg, &ctx, h).unwrap();
+        let cached = got
+            .calculated
+            .0
+            .expect("a get in step mode caches its outputs");
         assert!(
-            got.calculated.0.is_none(),
-            "the step took the cached outputs"
+            cached.at(t, &vg.inputs()).is_some(),
+            "the step will use them"
         );
+        got.do_step(&mut vg, &ctx, h).unwrap();
+        assert!(got.calculated.0.is_none(), "the step dropped the cache");
         // No get: the step computes the outputs.
         plain.do_step(&mut vp, &ctx, h).unwrap();
-        // A get at other inputs, then these set: the cache is not used.
-        vs.theta = theta + 0.05;
+        // A get at other inputs, then these set: the cache is not used (each input in
+        // turn: the angle, the velocity, a reference input).
+        let these = vs.clone();
+        match k % 3 {
+            0 => vs.theta += 0.05,
+            1 => vs.theta_dot += 0.05,
+            _ => vs.theta_d_in += 0.05,
+        }
         stale.calculate_values(&mut vs, &ctx).unwrap();
-        vs.theta = theta;
+        vs = these;
+        assert!(stale.calculated.0.unwrap().at(t, &vs.inputs()).is_none());
         stale.do_step(&mut vs, &ctx, h).unwrap();
         assert_eq!(got.controller, plain.controller, "step {k}");
         assert_eq!(stale.controller, plain.controller, "step {k}");
