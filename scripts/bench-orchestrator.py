@@ -43,6 +43,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 from test_orchestrator_fmpy_master import PythonMaster, orchestrator_binary, target_dir  # noqa: E402
+import callgrind_costs  # noqa: E402  (scripts/, next to this file)
 
 ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
 CALLGRIND = "--callgrind" in sys.argv[1:]
@@ -177,6 +178,12 @@ def callgrind(tmp: Path, fmu: Path, floor_exe: Path):
         print(f"  {name:20s} {x:8.1f}")
     print(f"  {'all threads':20s} {total:8.1f}   (FMU code and libm included; the split "
           "between threads depends on scheduling, the total does not)")
+    per = (n2 - n1) * FMUS
+    print("  by function, all threads (the largest; zmij and RowFormatter format the CSV):")
+    for line in callgrind_costs.per_function(
+            callgrind_costs.costs_of(tmp.glob(f"cg{n2}.out-*")),
+            callgrind_costs.costs_of(tmp.glob(f"cg{n1}.out-*")), per, 12, 3.0):
+        print(f"  {line}")
     # The same run as the one case of a sweep, its rows in memory (rust_sweep_case): every
     # thread of the process, as its step thread is a worker's.
     ir = {}
@@ -194,6 +201,11 @@ def callgrind(tmp: Path, fmu: Path, floor_exe: Path):
     x = (ir[n2] - ir[n1]) / ((n2 - n1) * FMUS)
     print(f"  {'rows in memory':20s} {x:8.1f}   (the same run as a sweep case, all threads: "
           "no CSV; its metrics' pass over the rows included)")
+    print("  by function (the largest):")
+    for line in callgrind_costs.per_function(callgrind_costs.self_costs(tmp / f"cgm{n2}.out"),
+                                             callgrind_costs.self_costs(tmp / f"cgm{n1}.out"),
+                                             per, 12, 3.0):
+        print(f"  {line}")
     so = fmu / "binaries" / "linux64" / "testfmu.so"
     for n in (n1, n2):
         subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cgf{n}.out",

@@ -45,6 +45,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import callgrind_costs  # scripts/, next to this file
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # A scenario of the one run fmpy also runs (scenarios/point_mass.toml has three, and a
@@ -187,6 +189,15 @@ def case_instructions(a, exe, env, tmp):
     print(f"bench-sweep: instructions of one case of point_mass `assisted` ({a.stop:g} s at "
           f"1 ms, {fmu}.{name} drawn per case; callgrind, 3 cases minus 1, "
           f"halved): {(ir[3] - ir[1]) / 2 / 1e6:.1f} million")
+    # Whose code they are: the orchestrator's, each FMU's library, the C libraries.
+    split = callgrind_costs.per_object(callgrind_costs.self_costs(tmp / "callgrind-3.out"),
+                                       callgrind_costs.self_costs(tmp / "callgrind-1.out"),
+                                       2e6)
+    print("  by object file (millions; libm's sines are the FMUs', libc's copies and "
+          "allocations both sides'):")
+    for obj, v in sorted(split.items(), key=lambda kv: -kv[1]):
+        if abs(v) >= 0.05:
+            print(f"  {v:8.1f}  {obj}")
 
 
 def memory_table(a, exe, env, tmp, counts, stop, cores):

@@ -69,10 +69,13 @@ pub struct ControllerFmu {
     reused: bool,
     /// The outputs last calculated in step mode, for the step that follows with the
     /// same time and inputs (dropped by every step, restore and initialization). The
-    /// time must be the same to the bit: the slave computes outputs at its own time `t +
-    /// h` after a step, and a master that counts `start + k h` passes a time that
-    /// differs from it in the last bit at some steps (about 3 in 10 at 1 ms from 0); those
-    /// steps compute the outputs again, so results are bit for bit those without it.
+    /// time must be the same to the bit. The slave calculates outputs at its own time
+    /// `t_k + h` after a step. The orchestrator steps by `h = t_{k+1} - t_k` on its
+    /// integer grid, which makes that sum `t_{k+1}` exactly (the difference of two
+    /// doubles within a factor of two is exact), so every one of its steps finds the
+    /// cache. A master that passes one constant `h` can hand a `t_{k+1}` one bit off at
+    /// some steps (about 3 in 10 at 1 ms from 0); those compute the outputs again, so
+    /// results are bit for bit those without the cache.
     calculated: Memo,
 }
 
