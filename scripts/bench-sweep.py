@@ -13,9 +13,9 @@ case count (scripts/bench-sweep.sh). Cases per second, side by side:
 The sweep: scenarios/point_mass.toml's closed loop (`assisted`, controller and point
 mass) over STOP seconds at a 1 ms step, CASES draws of the controller's model mass m
 (each case designs its gains) or, with --draw patient-inertia, of the patient's inertia
-(the controller's design is reused within a process). Every way runs the same cases; medians of REPEATS timed repetitions are printed, with
-the ratios and the load average (the machine is shared: a loaded machine lowers the
-parallel ratio). Not run in CI.
+(the controller's design is reused within a process). Every way runs the same cases;
+medians of REPEATS timed repetitions are printed, with the ratios and the load average
+(the machine is shared: a loaded machine lowers the parallel ratio). Not run in CI.
 
 Then the memory of a sweep against its case count (issue 17: "peak memory of a
 10,000-case sweep stays flat in the case count"): the same loop over MEMORY_STOP
@@ -35,7 +35,6 @@ import argparse
 import csv
 import math
 import os
-import re
 import resource
 import shutil
 import statistics
@@ -173,7 +172,7 @@ def case_instructions(a, exe, env, tmp):
     """Instructions (callgrind Ir, all threads) of one case of the speed sweep: sweeps of
     3 and of 1 case with --jobs 1, their difference halved, so that startup, unpacking
     and loading cancel. Unlike times, they repeat on a loaded machine."""
-    ir = {}
+    costs = {}
     for n in (1, 3):
         sweep = tmp / f"callgrind-{n}.toml"
         sweep.write_text(sweep_text(a, Path(env["CARGO_TARGET_DIR"]) / "fmu", a.stop, n))
@@ -183,16 +182,15 @@ def case_instructions(a, exe, env, tmp):
                         "--jobs", "1", "--no-figures"],
                        check=True, env=env, stdin=subprocess.DEVNULL,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        m = re.search(r"^summary:\s+(\d+)", cg.read_text(errors="replace"), re.M)
-        ir[n] = int(m.group(1))
+        # Per object and function; they sum to the file's total (checked there).
+        costs[n] = callgrind_costs.self_costs(cg)
+    ir = {n: sum(c.values()) for n, c in costs.items()}
     fmu, name, _, _ = DRAWS[a.draw]
     print(f"bench-sweep: instructions of one case of point_mass `assisted` ({a.stop:g} s at "
           f"1 ms, {fmu}.{name} drawn per case; callgrind, 3 cases minus 1, "
           f"halved): {(ir[3] - ir[1]) / 2 / 1e6:.1f} million")
     # Whose code they are: the orchestrator's, each FMU's library, the C libraries.
-    split = callgrind_costs.per_object(callgrind_costs.self_costs(tmp / "callgrind-3.out"),
-                                       callgrind_costs.self_costs(tmp / "callgrind-1.out"),
-                                       2e6)
+    split = callgrind_costs.per_object(costs[3], costs[1], 2e6)
     print("  by object file (millions; libm's sines are the FMUs', libc's copies and "
           "allocations both sides'):")
     for obj, v in sorted(split.items(), key=lambda kv: -kv[1]):
